@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.10)
+project(bamddpg)
+
+# catkin leaves the build type empty, which means no optimisation at all.
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(SimdFlags)
+# -Wno-maybe-uninitialized: GCC 12 reports its own AVX-512 intrinsics (the `__Y = __Y` idiom).
+add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized ${BAMDDPG_SIMD_FLAGS})
+# Eigen: our own thread pool parallelises across members, and the matrix-product blocking buffers
+# (up to about 1 MB at these layer sizes) go on the stack instead of the heap, so an update
+# allocates nothing.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=4194304)
+
+find_package(catkin REQUIRED COMPONENTS roscpp tf2 tf2_ros sensor_msgs std_msgs message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES bamddpg_core
+  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs message_runtime
+  DEPENDS EIGEN3 urdfdom ZLIB
+)
+
+# ---------------------------------------------------------------------------------------------
+# The ROS-free core: networks, replay, bootstrap, ensemble, checkpoints, environments, training.
+add_library(bamddpg_core
+  src/core/adam.cpp
+  src/core/bootstrap.cpp
+  src/core/central_replay.cpp
+  src/core/ddpg_member.cpp
+  src/core/ensemble.cpp
+  src/core/mlp.cpp
+  src/core/ou_noise.cpp
+  src/core/replay_buffer.cpp
+  src/core/thread_pool.cpp
+)
+target_include_directories(bamddpg_core PUBLIC include)
+# SYSTEM: Eigen's own warnings are not ours to fix.
+target_include_directories(bamddpg_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(bamddpg_core PUBLIC ${urdfdom_LIBRARIES} ZLIB::ZLIB Threads::Threads)
+
+install(TARGETS bamddpg_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+# ---------------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  set(BAMDDPG_CORE_TESTS
+    test_mlp
+    test_adam
+    test_replay
+    test_bootstrap
+    test_ou_noise
+    test_ensemble
+  )
+  foreach(name ${BAMDDPG_CORE_TESTS})
+    catkin_add_gtest(${name} test/core/${name}.cpp)
+    target_link_libraries(${name} bamddpg_core gtest_main)
+  endforeach()
+endif()

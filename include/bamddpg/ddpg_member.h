@@ -1,0 +1,101 @@
+// One DDPG actor-critic pair with its target networks (paper eq. 2-6).
+//
+// The critic takes the action at its input, Q([s; a]), so each of its layers is one matrix product
+// and the gradient dQ/da is the tail of the input gradient. The actor's output activation bounds
+// the action (tanh: [-1, 1]).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bamddpg/adam.h"
+#include "bamddpg/bootstrap.h"
+#include "bamddpg/mlp.h"
+#include "bamddpg/replay_buffer.h"
+
+namespace bamddpg {
+
+struct DdpgConfig {
+  int state_size = 0;
+  int action_size = 0;
+  std::vector<int> actor_hidden{300, 600};
+  std::vector<int> critic_hidden{300, 600};
+  Activation actor_output = Activation::kTanh;
+  AdamConfig actor_optimizer{1e-4};
+  AdamConfig critic_optimizer{1e-3};
+  double gamma = 0.99;
+  double tau = 0.001;
+  int batch_size = 64;
+  // A terminal transition's target is r alone (no bootstrap from s'); time-limit ends are not terminal.
+  bool terminal_masking = true;
+
+  MlpShape actorShape() const;
+  MlpShape criticShape() const;
+  // Throws std::invalid_argument naming the first invalid field.
+  void validate() const;
+};
+
+struct UpdateStats {
+  double critic_loss = 0.0;  // mean squared TD error before the step
+  double mean_q = 0.0;       // mean Q(s, a) of the minibatch before the step
+};
+
+class DdpgMember {
+ public:
+  using Net = Mlp<Scalar>;
+
+  // Initialises actor and critic from `seed` and copies them into the targets.
+  DdpgMember(const DdpgConfig& config, uint64_t seed);
+
+  // Deterministic policy mu(s) for one state. Uses a private buffer: one caller at a time.
+  void act(const Scalar* state, Scalar* action);
+
+  // One critic step (eq. 4), one actor step (eq. 5) and the soft target updates (eq. 6) on a
+  // minibatch drawn from this member's bootstrap subsample. Allocates nothing. Throws
+  // std::runtime_error, before changing any weight, when the TD loss is not finite.
+  UpdateStats update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index);
+
+  const DdpgConfig& config() const { return config_; }
+  Net& actor() { return actor_; }
+  Net& actorTarget() { return actor_target_; }
+  Net& critic() { return critic_; }
+  Net& criticTarget() { return critic_target_; }
+  const Net& actor() const { return actor_; }
+  const Net& actorTarget() const { return actor_target_; }
+  const Net& critic() const { return critic_; }
+  const Net& criticTarget() const { return critic_target_; }
+  Adam<Scalar>& actorOptimizer() { return actor_optimizer_; }
+  Adam<Scalar>& criticOptimizer() { return critic_optimizer_; }
+  const Adam<Scalar>& actorOptimizer() const { return actor_optimizer_; }
+  const Adam<Scalar>& criticOptimizer() const { return critic_optimizer_; }
+  // The generator that draws this member's minibatches.
+  Rng& rng() { return rng_; }
+  const Rng& rng() const { return rng_; }
+  long updates() const { return critic_optimizer_.steps(); }
+
+ private:
+  void gatherMinibatch(const ReplayBuffer& replay);
+  void criticStep(UpdateStats& stats);
+  void actorStep();
+  void softUpdate(const Net& source, Net& target) const;
+
+  DdpgConfig config_;
+  Rng rng_;
+  Net actor_, actor_target_, critic_, critic_target_;
+  Adam<Scalar> actor_optimizer_, critic_optimizer_;
+
+  Net::Workspace act_ws_;           // batch of one, for acting
+  Net::Workspace actor_ws_;         // mu(s)
+  Net::Workspace actor_target_ws_;  // mu'(s')
+  Net::Workspace critic_ws_;        // Q([s; a]), then Q([s; mu(s)])
+  Net::Workspace critic_target_ws_; // Q'([s'; mu'(s')])
+  Vector actor_grads_, critic_grads_;
+  Matrix q_grad_;           // 1 x batch
+  Matrix critic_input_grad_;  // (state + action) x batch
+  Matrix action_grad_;        // action x batch
+  Matrix targets_;            // 1 x batch: y = r + gamma * (1 - terminal) * Q'
+  Matrix discounts_;          // 1 x batch
+  std::vector<Index> slots_;
+};
+
+}  // namespace bamddpg

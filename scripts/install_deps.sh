@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs every Debian package bamddpg needs to build, test and run. Safe to run again.
+set -euo pipefail
+
+packages=(
+  # build
+  cmake g++ make catkin
+  # ROS 1 from Debian
+  ros-core-dev libroscpp-dev ros-message-generation ros-message-runtime
+  libstd-msgs-dev libsensor-msgs-dev libtf2-dev libtf2-ros-dev
+  librosbag-dev python3-rosbag python3-rostopic python3-rosgraph rosout
+  librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher
+  # core library
+  libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
+  # tests
+  libgtest-dev googletest
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+echo "install_deps: installing ${missing[*]}"
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+"${sudo_cmd[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

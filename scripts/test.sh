@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs, builds and runs every test (gtest and rostest); ends with "N passed, N failed".
+# The exit code is catkin_test_results' verdict (catkin_make run_tests itself exits 0 on failures).
+set -uo pipefail
+here=$(dirname "${BASH_SOURCE[0]}")
+source "$here/env.sh"
+
+bash "$here/install_deps.sh" || { echo "0 passed, 1 failed"; exit 1; }
+bash "$here/build.sh" tests || { echo "build failed"; echo "0 passed, 1 failed"; exit 1; }
+
+results="$workspace/build/test_results"
+rm -rf "$results"
+# -j1: the tests that train and time things get both cores to themselves.
+(cd "$workspace" && catkin_make run_tests -j1 -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3) \
+  || echo "test: run_tests returned an error (the results decide)"
+
+summary=$(catkin_test_results --verbose "$results")
+verdict=$?
+echo "$summary" | grep -vE '^(Summary|$)' | grep -E 'Failure|failure|error|Error|Missing' | head -50
+line=$(echo "$summary" | grep -E '^Summary:' | tail -1)
+echo "$line"
+tests=$(echo "$line" | sed -nE 's/^Summary: ([0-9]+) tests.*/\1/p')
+errors=$(echo "$line" | sed -nE 's/.* ([0-9]+) errors.*/\1/p')
+failures=$(echo "$line" | sed -nE 's/.* ([0-9]+) failures.*/\1/p')
+skipped=$(echo "$line" | sed -nE 's/.* ([0-9]+) skipped.*/\1/p')
+tests=${tests:-0}; errors=${errors:-0}; failures=${failures:-0}; skipped=${skipped:-0}
+failed=$((errors + failures))
+passed=$((tests - failed - skipped))
+if [ "$tests" -eq 0 ]; then failed=$((failed + 1)); verdict=1; echo "test: no test result was found"; fi
+echo "$passed passed, $failed failed, $skipped skipped"
+exit $verdict

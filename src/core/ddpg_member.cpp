@@ -1,0 +1,155 @@
+#include "bamddpg/ddpg_member.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace bamddpg {
+
+MlpShape DdpgConfig::actorShape() const {
+  MlpShape shape;
+  shape.layer_sizes.push_back(state_size);
+  shape.layer_sizes.insert(shape.layer_sizes.end(), actor_hidden.begin(), actor_hidden.end());
+  shape.layer_sizes.push_back(action_size);
+  shape.output_activation = actor_output;
+  return shape;
+}
+
+MlpShape DdpgConfig::criticShape() const {
+  MlpShape shape;
+  shape.layer_sizes.push_back(state_size + action_size);
+  shape.layer_sizes.insert(shape.layer_sizes.end(), critic_hidden.begin(), critic_hidden.end());
+  shape.layer_sizes.push_back(1);
+  shape.output_activation = Activation::kLinear;
+  return shape;
+}
+
+void DdpgConfig::validate() const {
+  auto fail = [](const std::string& message) { throw std::invalid_argument("ddpg: " + message); };
+  if (state_size < 1) fail("state_size " + std::to_string(state_size) + " is below 1");
+  if (action_size < 1) fail("action_size " + std::to_string(action_size) + " is below 1");
+  if (!(gamma >= 0.0 && gamma <= 1.0)) fail("gamma " + std::to_string(gamma) + " is outside [0, 1]");
+  if (!(tau > 0.0 && tau <= 1.0)) fail("tau " + std::to_string(tau) + " is outside (0, 1]");
+  if (batch_size < 1) fail("batch_size " + std::to_string(batch_size) + " is below 1");
+  actorShape().validate("ddpg: actor");
+  criticShape().validate("ddpg: critic");
+  actor_optimizer.validate("ddpg: actor_optimizer");
+  critic_optimizer.validate("ddpg: critic_optimizer");
+}
+
+namespace {
+DdpgMember::Net makeInitialised(const MlpShape& shape, Rng& rng) {
+  DdpgMember::Net net(shape);
+  net.initialize(rng);
+  return net;
+}
+}  // namespace
+
+DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
+    : config_((config.validate(), config)),
+      rng_(seed),
+      actor_(makeInitialised(config_.actorShape(), rng_)),
+      actor_target_(actor_),
+      critic_(makeInitialised(config_.criticShape(), rng_)),
+      critic_target_(critic_),
+      actor_optimizer_(actor_.numParams(), config_.actor_optimizer),
+      critic_optimizer_(critic_.numParams(), config_.critic_optimizer),
+      act_ws_(actor_.makeWorkspace(1)),
+      actor_ws_(actor_.makeWorkspace(config_.batch_size)),
+      actor_target_ws_(actor_.makeWorkspace(config_.batch_size)),
+      critic_ws_(critic_.makeWorkspace(config_.batch_size)),
+      critic_target_ws_(critic_.makeWorkspace(config_.batch_size)),
+      actor_grads_(Vector::Zero(actor_.numParams())),
+      critic_grads_(Vector::Zero(critic_.numParams())),
+      q_grad_(Matrix::Zero(1, config_.batch_size)),
+      critic_input_grad_(Matrix::Zero(config_.state_size + config_.action_size, config_.batch_size)),
+      action_grad_(Matrix::Zero(config_.action_size, config_.batch_size)),
+      targets_(Matrix::Zero(1, config_.batch_size)),
+      discounts_(Matrix::Zero(1, config_.batch_size)),
+      slots_(static_cast<size_t>(config_.batch_size)) {}
+
+void DdpgMember::act(const Scalar* state, Scalar* action) {
+  act_ws_.input() = Eigen::Map<const Matrix>(state, config_.state_size, 1);
+  actor_.forward(act_ws_);
+  Eigen::Map<Matrix>(action, config_.action_size, 1) = act_ws_.output();
+}
+
+void DdpgMember::gatherMinibatch(const ReplayBuffer& replay) {
+  const int s = config_.state_size;
+  const int a = config_.action_size;
+  const Scalar gamma = static_cast<Scalar>(config_.gamma);
+  Matrix& critic_in = critic_ws_.input();
+  Matrix& target_actor_in = actor_target_ws_.input();
+  Matrix& target_critic_in = critic_target_ws_.input();
+  for (int j = 0; j < config_.batch_size; ++j) {
+    const Index slot = slots_[static_cast<size_t>(j)];
+    const Scalar* state = replay.state(slot);
+    const Scalar* next = replay.nextState(slot);
+    std::copy(state, state + s, critic_in.col(j).data());
+    std::copy(replay.action(slot), replay.action(slot) + a, critic_in.col(j).data() + s);
+    std::copy(next, next + s, target_actor_in.col(j).data());
+    std::copy(next, next + s, target_critic_in.col(j).data());
+    targets_(0, j) = replay.reward(slot);
+    const bool cut = config_.terminal_masking && replay.terminal(slot);
+    discounts_(0, j) = cut ? Scalar(0) : gamma;
+  }
+}
+
+void DdpgMember::criticStep(UpdateStats& stats) {
+  const int a = config_.action_size;
+  const Scalar batch = static_cast<Scalar>(config_.batch_size);
+  actor_target_.forward(actor_target_ws_);
+  critic_target_ws_.input().bottomRows(a) = actor_target_ws_.output();
+  critic_target_.forward(critic_target_ws_);
+  targets_.array() += discounts_.array() * critic_target_ws_.output().array();
+
+  critic_.forward(critic_ws_);
+  q_grad_ = critic_ws_.output() - targets_;  // TD error
+  stats.critic_loss = static_cast<double>(q_grad_.squaredNorm()) / config_.batch_size;
+  stats.mean_q = static_cast<double>(critic_ws_.output().mean());
+  if (!std::isfinite(stats.critic_loss)) {
+    throw std::runtime_error("ddpg: the critic's TD loss is " + std::to_string(stats.critic_loss) + " after " +
+                             std::to_string(updates()) + " updates (diverged: lower the learning rates)");
+  }
+  q_grad_ *= Scalar(2) / batch;  // d mean((Q - y)^2) / dQ
+  critic_.backward(q_grad_, critic_ws_, &critic_grads_, nullptr);
+  critic_optimizer_.step(critic_.params(), critic_grads_);
+}
+
+void DdpgMember::actorStep() {
+  const int s = config_.state_size;
+  const int a = config_.action_size;
+  // The states are already in the critic's input: reuse them for the actor, then put mu(s)
+  // where the replayed actions were.
+  actor_ws_.input() = critic_ws_.input().topRows(s);
+  actor_.forward(actor_ws_);
+  critic_ws_.input().bottomRows(a) = actor_ws_.output();
+  critic_.forward(critic_ws_);
+  q_grad_.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
+  critic_.backward(q_grad_, critic_ws_, nullptr, &critic_input_grad_);
+  action_grad_ = critic_input_grad_.bottomRows(a);
+  actor_.backward(action_grad_, actor_ws_, &actor_grads_, nullptr);
+  actor_optimizer_.step(actor_.params(), actor_grads_);
+}
+
+void DdpgMember::softUpdate(const Net& source, Net& target) const {
+  const Scalar tau = static_cast<Scalar>(config_.tau);
+  target.params() += tau * (source.params() - target.params());
+}
+
+UpdateStats DdpgMember::update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index) {
+  if (replay.stateSize() != config_.state_size || replay.actionSize() != config_.action_size) {
+    throw std::invalid_argument("ddpg: replay buffer sizes do not match the member's networks");
+  }
+  if (replay.size() == 0) throw std::logic_error("ddpg: update called on an empty replay buffer");
+  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
+  gatherMinibatch(replay);
+  UpdateStats stats;
+  criticStep(stats);
+  actorStep();
+  softUpdate(actor_, actor_target_);
+  softUpdate(critic_, critic_target_);
+  return stats;
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,67 @@
+#include "bamddpg/ensemble.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+namespace bamddpg {
+
+void EnsembleConfig::validate() const {
+  if (members < 1) throw std::invalid_argument("ensemble: members = " + std::to_string(members) + " (need at least 1)");
+  if (threads < 0) throw std::invalid_argument("ensemble: threads = " + std::to_string(threads) + " is negative");
+  member.validate();
+}
+
+uint64_t deriveSeed(uint64_t seed, uint64_t stream) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+namespace {
+int threadCount(const EnsembleConfig& config) {
+  config.validate();
+  int threads = config.threads;
+  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::min(threads, config.members);
+}
+}  // namespace
+
+Ensemble::Ensemble(const EnsembleConfig& config)
+    : config_(config),
+      stats_(static_cast<size_t>(std::max(config.members, 0))),
+      member_actions_(Matrix::Zero(std::max(config.member.action_size, 1), std::max(config.members, 1))),
+      pool_(threadCount(config)) {
+  for (int i = 0; i < config_.members; ++i) {
+    members_.push_back(std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
+  }
+}
+
+void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
+  if (member_index < 0 || member_index >= size()) {
+    throw std::out_of_range("ensemble: no member " + std::to_string(member_index) + " in " + std::to_string(size()));
+  }
+  member(member_index).act(state, action);
+}
+
+void Ensemble::aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread) {
+  for (int i = 0; i < size(); ++i) member(i).act(state, member_actions_.col(i).data());
+  Eigen::Map<Vector> mean_out(mean, actionSize());
+  mean_out = member_actions_.rowwise().mean();
+  if (spread != nullptr) {
+    Eigen::Map<Vector> spread_out(spread, actionSize());
+    spread_out = (member_actions_.colwise() - mean_out).rowwise().squaredNorm() / static_cast<Scalar>(size());
+    spread_out = spread_out.cwiseSqrt();
+  }
+}
+
+const std::vector<UpdateStats>& Ensemble::updateAll(const CentralReplay& replay) {
+  pool_.parallelFor(size(), [&](int i) {
+    stats_[static_cast<size_t>(i)] = member(i).update(replay.buffer(), replay.sampler(), i);
+  });
+  return stats_;
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,149 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "bamddpg/ensemble.h"
+
+using namespace bamddpg;
+
+namespace {
+EnsembleConfig smallConfig(int members, int threads) {
+  EnsembleConfig config;
+  config.members = members;
+  config.threads = threads;
+  config.seed = 17;
+  config.member.state_size = 3;
+  config.member.action_size = 2;
+  config.member.actor_hidden = {16, 16};
+  config.member.critic_hidden = {16, 16};
+  config.member.batch_size = 8;
+  return config;
+}
+
+void fillRandom(CentralReplay& replay, int count, uint64_t seed) {
+  Rng rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int k = 0; k < count; ++k) {
+    const float s[3] = {u(rng), u(rng), u(rng)};
+    const float a[2] = {u(rng), u(rng)};
+    const float s2[3] = {u(rng), u(rng), u(rng)};
+    replay.store(TransitionView{s, a, u(rng), s2, k % 10 == 0});
+  }
+}
+}  // namespace
+
+TEST(Ensemble, AggregateIsTheMeanAndSpreadTheStdOfTheMembersActions) {
+  Ensemble ensemble(smallConfig(4, 1));
+  // Larger weights than the 3e-3 output init so the members' actions differ visibly.
+  for (int i = 0; i < 4; ++i) ensemble.member(i).actor().params() *= 5.0f;
+  const float state[3] = {0.3f, -0.7f, 0.1f};
+  Eigen::MatrixXf actions(2, 4);
+  for (int i = 0; i < 4; ++i) ensemble.act(i, state, actions.col(i).data());
+  float mean[2], spread[2];
+  ensemble.aggregateAct(state, mean, spread);
+  for (int d = 0; d < 2; ++d) {
+    const double m = actions.row(d).mean();
+    const double var = (actions.row(d).array() - m).square().mean();
+    EXPECT_NEAR(mean[d], m, 1e-6);
+    EXPECT_NEAR(spread[d], std::sqrt(var), 1e-6);
+  }
+  EXPECT_GT(spread[0], 1e-3f) << "independently initialised members should disagree";
+}
+
+TEST(Ensemble, MembersAreInitialisedIndependently) {
+  Ensemble ensemble(smallConfig(3, 1));
+  EXPECT_NE(ensemble.member(0).actor().params(), ensemble.member(1).actor().params());
+  EXPECT_NE(ensemble.member(1).critic().params(), ensemble.member(2).critic().params());
+  EXPECT_EQ(ensemble.member(0).actor().params(), ensemble.member(0).actorTarget().params());
+  EXPECT_EQ(ensemble.member(0).critic().params(), ensemble.member(0).criticTarget().params());
+}
+
+TEST(Ensemble, UpdatesAreIdenticalWithOneOrTwoThreads) {
+  Ensemble serial(smallConfig(3, 1));
+  Ensemble parallel(smallConfig(3, 2));
+  ReplayConfig rc;
+  rc.capacity = 500;
+  CentralReplay replay(rc, 3, 2, 3, 5);
+  fillRandom(replay, 300, 1);
+  for (int step = 0; step < 20; ++step) {
+    serial.updateAll(replay);
+    parallel.updateAll(replay);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(serial.member(i).actor().params(), parallel.member(i).actor().params());
+    EXPECT_EQ(serial.member(i).criticTarget().params(), parallel.member(i).criticTarget().params());
+    EXPECT_NE(serial.member(i).actor().params(), serial.member(i).actorTarget().params());
+  }
+}
+
+TEST(Ensemble, SoftUpdateMovesTargetsByTau) {
+  EnsembleConfig config = smallConfig(1, 1);
+  config.member.tau = 0.25;
+  Ensemble ensemble(config);
+  ReplayConfig rc;
+  rc.capacity = 100;
+  CentralReplay replay(rc, 3, 2, 1, 5);
+  fillRandom(replay, 50, 2);
+  const Vector before_target = ensemble.member(0).criticTarget().params();
+  ensemble.updateAll(replay);
+  const Vector expected = before_target + 0.25f * (ensemble.member(0).critic().params() - before_target);
+  EXPECT_LT((ensemble.member(0).criticTarget().params() - expected).cwiseAbs().maxCoeff(), 1e-6f);
+}
+
+TEST(Ddpg, LearnsTheBestActionOfAOneStepTask) {
+  // One-step episodes with reward -(a - target)^2: the critic must learn the parabola and the
+  // actor must climb it. A sign error anywhere in eq. 4-6 sends the action to the wrong bound.
+  EnsembleConfig config = smallConfig(1, 1);
+  config.member.state_size = 1;
+  config.member.action_size = 1;
+  config.member.batch_size = 32;
+  config.member.actor_optimizer.learning_rate = 1e-3;
+  config.member.tau = 0.05;
+  Ensemble ensemble(config);
+  ReplayConfig rc;
+  rc.capacity = 2000;
+  rc.subsample_ratio = 1.0;
+  CentralReplay replay(rc, 1, 1, 1, 5);
+  Rng rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const float target = 0.4f;
+  const float state[1] = {1.0f};
+  for (int k = 0; k < 2000; ++k) {
+    const float a[1] = {u(rng)};
+    replay.store(TransitionView{state, a, -(a[0] - target) * (a[0] - target), state, true});
+  }
+  for (int step = 0; step < 3000; ++step) ensemble.updateAll(replay);
+  float action[1];
+  ensemble.act(0, state, action);
+  EXPECT_NEAR(action[0], target, 0.05f);
+}
+
+TEST(Ddpg, DivergenceIsReportedBeforeAnyWeightChanges) {
+  Ensemble ensemble(smallConfig(2, 2));
+  ReplayConfig rc;
+  rc.capacity = 100;
+  CentralReplay replay(rc, 3, 2, 2, 5);
+  fillRandom(replay, 50, 3);
+  ensemble.member(1).criticTarget().params()[0] = std::numeric_limits<float>::quiet_NaN();
+  const Vector critic_before = ensemble.member(1).critic().params();
+  EXPECT_THROW(ensemble.updateAll(replay), std::runtime_error);
+  EXPECT_EQ(ensemble.member(1).critic().params(), critic_before);
+}
+
+TEST(Ensemble, RejectsInvalidConfiguration) {
+  EnsembleConfig config = smallConfig(0, 1);
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config = smallConfig(2, 1);
+  config.member.state_size = 0;
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config = smallConfig(2, 1);
+  config.member.tau = 0.0;
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config = smallConfig(2, 1);
+  config.member.actor_hidden = {0};
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  Ensemble ok(smallConfig(2, 1));
+  float s[3] = {0, 0, 0}, a[2];
+  EXPECT_THROW(ok.act(2, s, a), std::out_of_range);
+}
