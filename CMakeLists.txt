@@ -35,14 +35,19 @@ catkin_package(
 # The ROS-free core: networks, replay, bootstrap, ensemble, checkpoints, environments, training.
 add_library(bamddpg_core
   src/core/adam.cpp
+  src/core/arm_experiment.cpp
   src/core/bootstrap.cpp
   src/core/central_replay.cpp
+  src/core/checkpoint.cpp
   src/core/ddpg_member.cpp
   src/core/ensemble.cpp
+  src/core/envs/arm_geometry.cpp
+  src/core/envs/arm_task.cpp
   src/core/mlp.cpp
   src/core/ou_noise.cpp
   src/core/replay_buffer.cpp
   src/core/thread_pool.cpp
+  src/core/train.cpp
 )
 target_include_directories(bamddpg_core PUBLIC include)
 # SYSTEM: Eigen's own warnings are not ours to fix.
@@ -56,6 +61,16 @@ install(TARGETS bamddpg_core
 install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
+# ROS-free command-line tools (rosrun bamddpg <tool>).
+add_executable(bamddpg_arm_experiment src/tools/arm_experiment_main.cpp)
+target_link_libraries(bamddpg_arm_experiment bamddpg_core)
+target_compile_definitions(bamddpg_arm_experiment PRIVATE
+  BAMDDPG_DEFAULT_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
+
+install(TARGETS bamddpg_arm_experiment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY urdf config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   set(BAMDDPG_CORE_TESTS
     test_mlp
@@ -64,9 +79,13 @@ if(CATKIN_ENABLE_TESTING)
     test_bootstrap
     test_ou_noise
     test_ensemble
+    test_checkpoint
+    test_arm_task
+    test_train
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)
     target_link_libraries(${name} bamddpg_core gtest_main)
+    target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
   endforeach()
 endif()

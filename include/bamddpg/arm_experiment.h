@@ -1,0 +1,24 @@
+// Training and evaluating BAMDDPG on the 2D arm in one process: the settings and the run.
+// Shared by the command-line tool and the learning test so both train the same way.
+#pragma once
+
+#include <string>
+
+#include "bamddpg/envs/arm_task.h"
+#include "bamddpg/train.h"
+
+namespace bamddpg {
+
+struct ArmExperimentConfig {
+  EnsembleConfig ensemble;
+  ReplayConfig replay;
+  TrainConfig train;
+  ArmTaskConfig task;
+  int eval_episodes = 20;
+  uint64_t eval_seed = 12345;
+};
+
+// The settings this package uses for the arm (the README lists them and how they were chosen).
+ArmExperimentConfig defaultArmExperiment();
+
+}  // namespace bamddpg

@@ -1,0 +1,50 @@
+// Versioned binary checkpoints of a whole ensemble, optionally with its replay buffer.
+//
+// File layout (little-endian): magic "BAMDDPG\n", u32 format version, u32 flags, the network
+// shapes, then per member the actor, critic, both targets, both Adam states and the minibatch
+// generator; with the replay flag the buffer's records, ring position, bootstrap subsamples and
+// their generator; last the zlib crc32 of everything before it. Written to a temporary file that
+// is renamed over the target, so a crash mid-write never leaves a half-written checkpoint.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bamddpg/central_replay.h"
+#include "bamddpg/ensemble.h"
+
+namespace bamddpg {
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr uint32_t kCheckpointVersion = 1;
+
+struct CheckpointInfo {
+  uint32_t version = 0;
+  int members = 0;
+  int state_size = 0;
+  int action_size = 0;
+  MlpShape actor;
+  MlpShape critic;
+  bool has_replay = false;
+};
+
+// Writes `ensemble` (and `replay` when not null) to `path`. Throws CheckpointError on I/O failure.
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr);
+
+// Reads only the header (after checking the whole file's checksum). Throws CheckpointError.
+CheckpointInfo inspectCheckpoint(const std::string& path);
+
+// An ensemble configuration whose members have the checkpoint's shapes (training settings default).
+EnsembleConfig ensembleConfigFor(const CheckpointInfo& info);
+
+// Loads into `ensemble` and, when `replay` is not null, into `replay` (the file must then hold one).
+// Throws CheckpointError naming the problem (missing, truncated, corrupted, other version, shapes
+// that differ from `ensemble`) and then leaves `ensemble` and `replay` exactly as they were.
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay = nullptr);
+
+}  // namespace bamddpg

@@ -1,0 +1,71 @@
+// Algorithm 1 (BAMDDPG) over one or several environments.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bamddpg/central_replay.h"
+#include "bamddpg/ensemble.h"
+#include "bamddpg/envs/environment.h"
+#include "bamddpg/ou_noise.h"
+
+namespace bamddpg {
+
+struct TrainConfig {
+  int episodes = 600;
+  // Transitions stored before the first update (the buffer must hold a few minibatches first).
+  Index warmup_transitions = 1000;
+  // OU process per action dimension; one value is repeated for every dimension.
+  std::vector<OuParams> noise{OuParams{}};
+  // The noise scale sigma is multiplied by this after every episode (1 keeps it constant),
+  // down to min_noise_scale of its initial value.
+  double noise_decay = 1.0;
+  double min_noise_scale = 0.0;
+  uint64_t seed = 1;
+  // Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+struct EpisodeRecord {
+  int episode = 0;
+  int environment = 0;
+  int member = 0;  // the acting subpolicy
+  int steps = 0;
+  double total_reward = 0.0;
+  bool success = false;
+  long total_steps = 0;  // environment steps so far, over all environments
+  double wall_seconds = 0.0;  // since training started
+};
+
+using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
+
+// The member acting in environment k during an episode: with one environment the members take
+// turns episode by episode; with several, member k is bound to environment k.
+int actingMember(int episode, int environment, int members, int environments);
+
+// Runs Algorithm 1. With several environments there must be one per member. `on_episode` is
+// called after every finished episode of every environment. The ensemble and the replay keep
+// their state, so a run can continue where another stopped.
+void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
+                  const TrainConfig& config, const EpisodeCallback& on_episode = {});
+
+// Score of one policy over the evaluation episodes.
+struct PolicyScore {
+  std::string name;  // "subpolicy 1".."subpolicy N", "aggregated"
+  int episodes = 0;
+  double total_reward = 0.0;
+  double average_reward = 0.0;
+  int successes = 0;
+  double average_steps = 0.0;
+};
+
+// Runs every subpolicy and then the aggregate, without noise, on the same `episodes` episodes
+// (episode k of every policy starts from the same reset seed).
+std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed);
+
+// The Table 1 comparison as a Markdown table and as JSON.
+std::string scoresMarkdown(const std::vector<PolicyScore>& scores);
+std::string scoresJson(const std::vector<PolicyScore>& scores);
+
+}  // namespace bamddpg

@@ -1,0 +1,386 @@
+#include "bamddpg/checkpoint.h"
+
+#include <zlib.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <type_traits>
+#include <unistd.h>
+
+namespace bamddpg {
+
+namespace {
+
+constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
+constexpr uint32_t kFlagReplay = 1u;
+
+class Writer {
+ public:
+  template <typename T>
+  void put(T value) {
+    static_assert(std::is_trivially_copyable<T>::value, "plain values only");
+    const auto* p = reinterpret_cast<const uint8_t*>(&value);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <typename T>
+  void putArray(const T* data, size_t count) {
+    put<uint64_t>(count);
+    const auto* p = reinterpret_cast<const uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + count * sizeof(T));
+  }
+  void putString(const std::string& s) { putArray(s.data(), s.size()); }
+  void putShape(const MlpShape& shape) {
+    put<uint32_t>(static_cast<uint32_t>(shape.layer_sizes.size()));
+    for (int size : shape.layer_sizes) put<int32_t>(size);
+    put<int32_t>(static_cast<int32_t>(shape.output_activation));
+  }
+  template <typename Engine>
+  void putEngine(const Engine& engine) {
+    std::ostringstream text;
+    text << engine;
+    putString(text.str());
+  }
+  std::vector<uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<uint8_t> bytes_;
+};
+
+class Reader {
+ public:
+  Reader(const std::vector<uint8_t>& bytes, size_t end, std::string path)
+      : bytes_(bytes), end_(end), path_(std::move(path)) {}
+
+  template <typename T>
+  T get() {
+    T value;
+    need(sizeof(T));
+    std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return value;
+  }
+  template <typename T>
+  std::vector<T> getArray(size_t expected_count) {
+    const auto count = get<uint64_t>();
+    if (count != expected_count) {
+      fail("an array holds " + std::to_string(count) + " values where " + std::to_string(expected_count) +
+           " were expected");
+    }
+    return getValues<T>(count);
+  }
+  template <typename T>
+  std::vector<T> getAnyArray(size_t max_count) {
+    const auto count = get<uint64_t>();
+    if (count > max_count) fail("an array is larger than possible");
+    return getValues<T>(count);
+  }
+  std::string getString() {
+    const auto chars = getAnyArray<char>(1 << 20);
+    return std::string(chars.begin(), chars.end());
+  }
+  MlpShape getShape() {
+    MlpShape shape;
+    const auto count = get<uint32_t>();
+    if (count < 2 || count > 64) fail("a network has " + std::to_string(count) + " layer sizes");
+    for (uint32_t i = 0; i < count; ++i) shape.layer_sizes.push_back(get<int32_t>());
+    const auto activation = get<int32_t>();
+    if (activation < 0 || activation > static_cast<int32_t>(Activation::kLinear)) fail("unknown activation");
+    shape.output_activation = static_cast<Activation>(activation);
+    try {
+      shape.validate("network");
+    } catch (const std::invalid_argument& e) {
+      fail(e.what());
+    }
+    return shape;
+  }
+  template <typename Engine>
+  Engine getEngine() {
+    std::istringstream text(getString());
+    Engine engine;
+    text >> engine;
+    if (!text) fail("a random generator state is unreadable");
+    return engine;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw CheckpointError("checkpoint " + path_ + ": " + what);
+  }
+
+ private:
+  void need(size_t n) const {
+    if (pos_ + n > end_) fail("truncated (ends inside a record)");
+  }
+  template <typename T>
+  std::vector<T> getValues(size_t count) {
+    if (count > (end_ - pos_) / sizeof(T)) fail("truncated (an array runs past the end)");
+    std::vector<T> values(count);
+    std::memcpy(values.data(), bytes_.data() + pos_, count * sizeof(T));
+    pos_ += count * sizeof(T);
+    return values;
+  }
+
+  const std::vector<uint8_t>& bytes_;
+  size_t end_;
+  size_t pos_ = 0;
+  std::string path_;
+};
+
+uint32_t crcOf(const uint8_t* data, size_t size) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes uInt lengths: feed large buffers in pieces.
+  while (size > 0) {
+    const uInt piece = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
+    crc = crc32(crc, data, piece);
+    data += piece;
+    size -= piece;
+  }
+  return static_cast<uint32_t>(crc);
+}
+
+template <typename VectorT>
+void putVector(Writer& w, const VectorT& v) {
+  w.putArray(v.data(), static_cast<size_t>(v.size()));
+}
+
+struct StagedAdam {
+  long steps;
+  std::vector<Scalar> m, v;
+};
+
+struct StagedMember {
+  std::vector<Scalar> actor, actor_target, critic, critic_target;
+  StagedAdam actor_adam, critic_adam;
+  Rng rng;
+};
+
+struct StagedReplay {
+  Index capacity, size, next;
+  std::vector<Scalar> records;
+  double ratio;
+  std::vector<std::vector<int32_t>> in, out;
+  Rng rng;
+};
+
+void putAdam(Writer& w, const Adam<Scalar>& adam) {
+  w.put<int64_t>(adam.steps());
+  putVector(w, adam.firstMoment());
+  putVector(w, adam.secondMoment());
+}
+
+StagedAdam getAdam(Reader& r, size_t size) {
+  StagedAdam adam;
+  adam.steps = static_cast<long>(r.get<int64_t>());
+  if (adam.steps < 0) r.fail("negative optimiser step count");
+  adam.m = r.getArray<Scalar>(size);
+  adam.v = r.getArray<Scalar>(size);
+  return adam;
+}
+
+std::vector<uint8_t> readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError("checkpoint " + path + ": cannot open the file (missing or unreadable)");
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw CheckpointError("checkpoint " + path + ": read error");
+  return bytes;
+}
+
+// Checks magic, checksum and version, and reads the header.
+CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const std::string& path) {
+  const size_t minimum = sizeof(kMagic) + 2 * sizeof(uint32_t) + sizeof(uint32_t);
+  if (bytes.size() < minimum) throw CheckpointError("checkpoint " + path + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
+  if (std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    throw CheckpointError("checkpoint " + path + ": not a bamddpg checkpoint (bad magic)");
+  }
+  uint32_t stored_crc;
+  std::memcpy(&stored_crc, bytes.data() + bytes.size() - sizeof(uint32_t), sizeof(uint32_t));
+  for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>();
+  CheckpointInfo info;
+  info.version = r.get<uint32_t>();
+  if (info.version != kCheckpointVersion) {
+    r.fail("format version " + std::to_string(info.version) + ", this build reads version " +
+           std::to_string(kCheckpointVersion));
+  }
+  if (crcOf(bytes.data(), bytes.size() - sizeof(uint32_t)) != stored_crc) {
+    r.fail("checksum mismatch (the file is corrupted or truncated)");
+  }
+  const auto flags = r.get<uint32_t>();
+  info.has_replay = (flags & kFlagReplay) != 0;
+  info.members = r.get<int32_t>();
+  info.state_size = r.get<int32_t>();
+  info.action_size = r.get<int32_t>();
+  if (info.members < 1 || info.state_size < 1 || info.action_size < 1) r.fail("invalid sizes in the header");
+  info.actor = r.getShape();
+  info.critic = r.getShape();
+  return info;
+}
+
+std::string describe(const MlpShape& shape) {
+  std::string s;
+  for (int size : shape.layer_sizes) s += (s.empty() ? "" : "-") + std::to_string(size);
+  return s + " " + activationName(shape.output_activation);
+}
+
+}  // namespace
+
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay) {
+  Writer w;
+  for (char c : kMagic) w.put<char>(c);
+  w.put<uint32_t>(kCheckpointVersion);
+  w.put<uint32_t>(replay != nullptr ? kFlagReplay : 0u);
+  w.put<int32_t>(ensemble.size());
+  w.put<int32_t>(ensemble.stateSize());
+  w.put<int32_t>(ensemble.actionSize());
+  w.putShape(ensemble.config().member.actorShape());
+  w.putShape(ensemble.config().member.criticShape());
+  for (int i = 0; i < ensemble.size(); ++i) {
+    const DdpgMember& m = ensemble.member(i);
+    putVector(w, m.actor().params());
+    putVector(w, m.actorTarget().params());
+    putVector(w, m.critic().params());
+    putVector(w, m.criticTarget().params());
+    putAdam(w, m.actorOptimizer());
+    putAdam(w, m.criticOptimizer());
+    w.putEngine(m.rng());
+  }
+  if (replay != nullptr) {
+    const ReplayBuffer& buffer = replay->buffer();
+    const BootstrapSampler& sampler = replay->sampler();
+    w.put<int64_t>(buffer.capacity());
+    w.put<int64_t>(buffer.size());
+    w.put<int64_t>(buffer.nextSlot());
+    w.putArray(buffer.records().data(), buffer.records().size());
+    w.put<double>(sampler.ratio());
+    for (int i = 0; i < sampler.members(); ++i) {
+      w.putArray(sampler.subsample(i).data(), sampler.subsample(i).size());
+      w.putArray(sampler.complement(i).data(), sampler.complement(i).size());
+    }
+    w.putEngine(sampler.generator());
+  }
+  const uint32_t crc = crcOf(w.bytes().data(), w.bytes().size());
+  w.put<uint32_t>(crc);
+
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  FILE* file = std::fopen(temporary.c_str(), "wb");
+  if (file == nullptr) throw CheckpointError("checkpoint " + path + ": cannot create " + temporary);
+  const bool written = std::fwrite(w.bytes().data(), 1, w.bytes().size(), file) == w.bytes().size() &&
+                       std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  const bool closed = std::fclose(file) == 0;
+  if (!written || !closed || std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw CheckpointError("checkpoint " + path + ": write failed (disk full or no permission?)");
+  }
+}
+
+CheckpointInfo inspectCheckpoint(const std::string& path) {
+  const std::vector<uint8_t> bytes = readFile(path);
+  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
+  return readHeader(r, bytes, path);
+}
+
+EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
+  EnsembleConfig config;
+  config.members = info.members;
+  config.member.state_size = info.state_size;
+  config.member.action_size = info.action_size;
+  config.member.actor_hidden.assign(info.actor.layer_sizes.begin() + 1, info.actor.layer_sizes.end() - 1);
+  config.member.critic_hidden.assign(info.critic.layer_sizes.begin() + 1, info.critic.layer_sizes.end() - 1);
+  config.member.actor_output = info.actor.output_activation;
+  return config;
+}
+
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay) {
+  const std::vector<uint8_t> bytes = readFile(path);
+  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
+  const CheckpointInfo info = readHeader(r, bytes, path);
+
+  const DdpgConfig& expected = ensemble.config().member;
+  if (info.members != ensemble.size()) {
+    r.fail("holds " + std::to_string(info.members) + " members, the ensemble has " + std::to_string(ensemble.size()));
+  }
+  if (info.state_size != ensemble.stateSize() || info.action_size != ensemble.actionSize()) {
+    r.fail("made for state " + std::to_string(info.state_size) + " / action " + std::to_string(info.action_size) +
+           ", the ensemble has state " + std::to_string(ensemble.stateSize()) + " / action " +
+           std::to_string(ensemble.actionSize()));
+  }
+  if (info.actor != expected.actorShape()) {
+    r.fail("actor is " + describe(info.actor) + ", the ensemble's is " + describe(expected.actorShape()));
+  }
+  if (info.critic != expected.criticShape()) {
+    r.fail("critic is " + describe(info.critic) + ", the ensemble's is " + describe(expected.criticShape()));
+  }
+  if (replay != nullptr && !info.has_replay) r.fail("holds no replay buffer");
+
+  std::vector<StagedMember> members(static_cast<size_t>(info.members));
+  for (int i = 0; i < info.members; ++i) {
+    const DdpgMember& m = ensemble.member(i);
+    const auto actor_size = static_cast<size_t>(m.actor().numParams());
+    const auto critic_size = static_cast<size_t>(m.critic().numParams());
+    StagedMember& s = members[static_cast<size_t>(i)];
+    s.actor = r.getArray<Scalar>(actor_size);
+    s.actor_target = r.getArray<Scalar>(actor_size);
+    s.critic = r.getArray<Scalar>(critic_size);
+    s.critic_target = r.getArray<Scalar>(critic_size);
+    s.actor_adam = getAdam(r, actor_size);
+    s.critic_adam = getAdam(r, critic_size);
+    s.rng = r.getEngine<Rng>();
+  }
+  StagedReplay staged_replay;
+  if (info.has_replay) {
+    staged_replay.capacity = r.get<int64_t>();
+    staged_replay.size = r.get<int64_t>();
+    staged_replay.next = r.get<int64_t>();
+    const Index record_size = 2 * info.state_size + info.action_size + 2;
+    if (staged_replay.capacity < 1 || staged_replay.capacity > (Index(1) << 40) / record_size) {
+      r.fail("replay capacity out of range");
+    }
+    staged_replay.records = r.getArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
+    staged_replay.ratio = r.get<double>();
+    for (int i = 0; i < info.members; ++i) {
+      staged_replay.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
+      staged_replay.out.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
+    }
+    staged_replay.rng = r.getEngine<Rng>();
+  }
+
+  if (replay != nullptr) {
+    // Validate the replay part against the caller's buffer on copies, so a failure changes nothing.
+    if (staged_replay.capacity != replay->buffer().capacity()) {
+      r.fail("replay capacity " + std::to_string(staged_replay.capacity) + " differs from the buffer's " +
+             std::to_string(replay->buffer().capacity()));
+    }
+    if (staged_replay.ratio != replay->sampler().ratio()) r.fail("bootstrap ratio differs from the configured one");
+    ReplayBuffer buffer = replay->buffer();
+    BootstrapSampler sampler = replay->sampler();
+    try {
+      buffer.restore(std::move(staged_replay.records), staged_replay.size, staged_replay.next);
+      sampler.restore(staged_replay.size, staged_replay.in, staged_replay.out);
+    } catch (const std::invalid_argument& e) {
+      r.fail(e.what());
+    }
+    sampler.generator() = staged_replay.rng;
+    replay->buffer() = std::move(buffer);
+    replay->sampler() = std::move(sampler);
+  }
+  auto assign = [](Vector& target, const std::vector<Scalar>& values) {
+    target = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
+  };
+  for (int i = 0; i < info.members; ++i) {
+    DdpgMember& m = ensemble.member(i);
+    StagedMember& s = members[static_cast<size_t>(i)];
+    assign(m.actor().params(), s.actor);
+    assign(m.actorTarget().params(), s.actor_target);
+    assign(m.critic().params(), s.critic);
+    assign(m.criticTarget().params(), s.critic_target);
+    assign(m.actorOptimizer().firstMoment(), s.actor_adam.m);
+    assign(m.actorOptimizer().secondMoment(), s.actor_adam.v);
+    m.actorOptimizer().setSteps(s.actor_adam.steps);
+    assign(m.criticOptimizer().firstMoment(), s.critic_adam.m);
+    assign(m.criticOptimizer().secondMoment(), s.critic_adam.v);
+    m.criticOptimizer().setSteps(s.critic_adam.steps);
+    m.rng() = s.rng;
+  }
+}
+
+}  // namespace bamddpg

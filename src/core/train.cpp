@@ -1,0 +1,183 @@
+#include "bamddpg/train.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace bamddpg {
+
+void TrainConfig::validate() const {
+  if (episodes < 0) throw std::invalid_argument("train: episodes must be >= 0");
+  if (warmup_transitions < 1) throw std::invalid_argument("train: warmup_transitions must be >= 1");
+  if (noise.empty()) throw std::invalid_argument("train: noise needs at least one OU parameter set");
+  if (!(noise_decay > 0.0 && noise_decay <= 1.0)) throw std::invalid_argument("train: noise_decay must be in (0, 1]");
+  if (!(min_noise_scale >= 0.0 && min_noise_scale <= 1.0)) {
+    throw std::invalid_argument("train: min_noise_scale must be in [0, 1]");
+  }
+}
+
+int actingMember(int episode, int environment, int members, int environments) {
+  return environments == 1 ? episode % members : environment;
+}
+
+namespace {
+
+std::vector<OuParams> noiseFor(const TrainConfig& config, int action_size, double scale) {
+  std::vector<OuParams> params;
+  for (int d = 0; d < action_size; ++d) {
+    OuParams p = config.noise.size() == 1 ? config.noise.front() : config.noise.at(static_cast<size_t>(d));
+    p.sigma *= scale;
+    params.push_back(p);
+  }
+  return params;
+}
+
+// One environment's episode in progress.
+struct Rollout {
+  Environment* env;
+  Vector state, action, next_state;
+  EpisodeRecord record;
+  bool running = false;
+};
+
+}  // namespace
+
+void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
+                  const TrainConfig& config, const EpisodeCallback& on_episode) {
+  config.validate();
+  const int n_env = static_cast<int>(environments.size());
+  if (n_env < 1) throw std::invalid_argument("train: no environment");
+  if (n_env > 1 && n_env != ensemble.size()) {
+    throw std::invalid_argument("train: " + std::to_string(n_env) + " environments for " +
+                                std::to_string(ensemble.size()) + " members (several environments need one per member)");
+  }
+  if (config.noise.size() != 1 && static_cast<int>(config.noise.size()) != ensemble.actionSize()) {
+    throw std::invalid_argument("train: noise has " + std::to_string(config.noise.size()) +
+                                " parameter sets for " + std::to_string(ensemble.actionSize()) + " action dimensions");
+  }
+  for (Environment* env : environments) {
+    if (env->stateSize() != ensemble.stateSize() || env->actionSize() != ensemble.actionSize()) {
+      throw std::invalid_argument("train: an environment's state or action size differs from the ensemble's");
+    }
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  Rng noise_rng(deriveSeed(config.seed, 1000));
+  std::vector<Rollout> rollouts(static_cast<size_t>(n_env));
+  for (int k = 0; k < n_env; ++k) {
+    Rollout& r = rollouts[static_cast<size_t>(k)];
+    r.env = environments[static_cast<size_t>(k)];
+    r.state = Vector::Zero(ensemble.stateSize());
+    r.next_state = r.state;
+    r.action = Vector::Zero(ensemble.actionSize());
+  }
+  long total_steps = 0;
+  double noise_scale = 1.0;
+
+  for (int episode = 0; episode < config.episodes; ++episode) {
+    // A fresh Ornstein-Uhlenbeck process for this episode, one per environment.
+    std::vector<OuNoise> noise(static_cast<size_t>(n_env), OuNoise(noiseFor(config, ensemble.actionSize(), noise_scale)));
+    // #Env == 1: the members take turns; #Env > 1: member k is bound to environment k.
+    for (int k = 0; k < n_env; ++k) {
+      Rollout& r = rollouts[static_cast<size_t>(k)];
+      r.record = EpisodeRecord{};
+      r.record.episode = episode;
+      r.record.environment = k;
+      r.record.member = actingMember(episode, k, ensemble.size(), n_env);
+      r.env->reset(deriveSeed(config.seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(k)), r.state.data());
+      r.running = true;
+    }
+    for (bool any_running = true; any_running;) {
+      any_running = false;
+      for (int k = 0; k < n_env; ++k) {
+        Rollout& r = rollouts[static_cast<size_t>(k)];
+        if (!r.running) continue;
+        // a_t = mu_i(s_t) + N_t, kept inside the action bounds.
+        ensemble.act(r.record.member, r.state.data(), r.action.data());
+        r.action = (r.action + noise[static_cast<size_t>(k)].sample(noise_rng)).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+        const StepResult result = r.env->step(r.action.data(), r.next_state.data());
+        // Store (s_t, a_t, r_t, s_t+1) in R.
+        replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
+        std::swap(r.state, r.next_state);
+        ++r.record.steps;
+        ++total_steps;
+        r.record.total_reward += result.reward;
+        if (result.done()) {
+          r.running = false;
+          r.record.success = result.success;
+          r.record.total_steps = total_steps;
+          r.record.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          if (on_episode) on_episode(r.record);
+        }
+        any_running = any_running || r.running;
+      }
+      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6).
+      if (replay.size() >= config.warmup_transitions) ensemble.updateAll(replay);
+    }
+    noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
+  }
+}
+
+std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed) {
+  if (episodes < 1) throw std::invalid_argument("evaluate: episodes must be >= 1");
+  const int policies = ensemble.size() + 1;
+  std::vector<PolicyScore> scores(static_cast<size_t>(policies));
+  Vector state(ensemble.stateSize()), next(ensemble.stateSize()), action(ensemble.actionSize());
+  for (int p = 0; p < policies; ++p) {
+    const bool aggregate = p == ensemble.size();
+    PolicyScore& score = scores[static_cast<size_t>(p)];
+    score.name = aggregate ? "aggregated" : "subpolicy " + std::to_string(p + 1);
+    score.episodes = episodes;
+    long steps = 0;
+    for (int e = 0; e < episodes; ++e) {
+      environment.reset(deriveSeed(seed, static_cast<uint64_t>(e)), state.data());
+      for (bool done = false; !done;) {
+        if (aggregate) {
+          ensemble.aggregateAct(state.data(), action.data());
+        } else {
+          ensemble.act(p, state.data(), action.data());
+        }
+        const StepResult result = environment.step(action.data(), next.data());
+        score.total_reward += result.reward;
+        ++steps;
+        std::swap(state, next);
+        done = result.done();
+        if (result.success) ++score.successes;
+      }
+    }
+    score.average_reward = score.total_reward / episodes;
+    score.average_steps = static_cast<double>(steps) / episodes;
+  }
+  return scores;
+}
+
+std::string scoresMarkdown(const std::vector<PolicyScore>& scores) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2);
+  out << "| policy | episodes | total reward | average reward | successes | average steps |\n";
+  out << "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const PolicyScore& s : scores) {
+    out << "| " << s.name << " | " << s.episodes << " | " << s.total_reward << " | " << s.average_reward << " | "
+        << s.successes << " | " << s.average_steps << " |\n";
+  }
+  return out.str();
+}
+
+std::string scoresJson(const std::vector<PolicyScore>& scores) {
+  std::ostringstream out;
+  out << std::setprecision(10);
+  out << "{\"policies\": [";
+  for (size_t i = 0; i < scores.size(); ++i) {
+    const PolicyScore& s = scores[i];
+    out << (i ? ", " : "") << "{\"name\": \"" << s.name << "\", \"episodes\": " << s.episodes
+        << ", \"total_reward\": " << s.total_reward << ", \"average_reward\": " << s.average_reward
+        << ", \"successes\": " << s.successes << ", \"average_steps\": " << s.average_steps << "}";
+  }
+  out << "]}\n";
+  return out.str();
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,85 @@
+// A small command-line flag reader for the ROS-free tools: --name value and --switch.
+#pragma once
+
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bamddpg {
+namespace tools {
+
+class Flags {
+ public:
+  // `switches` are flags without a value. Throws std::invalid_argument on a malformed command line.
+  Flags(int argc, char** argv, std::set<std::string> switches) : switches_(std::move(switches)) {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      if (arg.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + arg + "'");
+      const std::string name = arg.substr(2);
+      if (switches_.count(name)) {
+        values_[name] = "1";
+      } else if (i + 1 < argc) {
+        values_[name] = argv[++i];
+      } else {
+        throw std::invalid_argument("--" + name + " needs a value");
+      }
+    }
+  }
+
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+
+  std::string text(const std::string& name, const std::string& fallback) {
+    used_.insert(name);
+    auto it = values_.find(name);
+    return it == values_.end() ? fallback : it->second;
+  }
+
+  template <typename T>
+  T number(const std::string& name, T fallback) {
+    const std::string value = text(name, "");
+    if (value.empty()) return fallback;
+    std::istringstream in(value);
+    T parsed;
+    if (!(in >> parsed) || !in.eof()) throw std::invalid_argument("--" + name + " '" + value + "' is not a number");
+    return parsed;
+  }
+
+  std::vector<int> sizes(const std::string& name, std::vector<int> fallback) {
+    const std::string value = text(name, "");
+    if (value.empty()) return fallback;
+    std::vector<int> out;
+    std::istringstream in(value);
+    for (std::string item; std::getline(in, item, ',');) {
+      char* end = nullptr;
+      const long size = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0') throw std::invalid_argument("--" + name + " wants sizes like 64,64");
+      out.push_back(static_cast<int>(size));
+    }
+    return out;
+  }
+
+  bool flag(const std::string& name) {
+    used_.insert(name);
+    return has(name);
+  }
+
+  // Throws for any flag given on the command line that no call asked for (a typo).
+  void rejectUnknown() const {
+    for (const auto& entry : values_) {
+      if (!used_.count(entry.first)) throw std::invalid_argument("unknown flag --" + entry.first);
+    }
+  }
+
+ private:
+  std::set<std::string> switches_;
+  std::map<std::string, std::string> values_;
+  std::set<std::string> used_;
+};
+
+}  // namespace tools
+}  // namespace bamddpg

@@ -1,0 +1,180 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <zlib.h>
+
+#include "bamddpg/checkpoint.h"
+
+using namespace bamddpg;
+
+namespace {
+
+EnsembleConfig config(uint64_t seed, std::vector<int> hidden = {8, 8}) {
+  EnsembleConfig c;
+  c.members = 2;
+  c.threads = 1;
+  c.seed = seed;
+  c.member.state_size = 3;
+  c.member.action_size = 2;
+  c.member.actor_hidden = hidden;
+  c.member.critic_hidden = hidden;
+  c.member.batch_size = 4;
+  return c;
+}
+
+ReplayConfig replayConfig() {
+  ReplayConfig r;
+  r.capacity = 40;
+  r.subsample_ratio = 0.5;
+  return r;
+}
+
+void fill(CentralReplay& replay, int count) {
+  Rng rng(4);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int k = 0; k < count; ++k) {
+    const float s[3] = {u(rng), u(rng), u(rng)}, a[2] = {u(rng), u(rng)}, s2[3] = {u(rng), u(rng), u(rng)};
+    replay.store(TransitionView{s, a, u(rng), s2, k % 7 == 0});
+  }
+}
+
+std::vector<uint8_t> readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+void expectSameMembers(Ensemble& a, Ensemble& b) {
+  for (int i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.member(i).actor().params(), b.member(i).actor().params());
+    EXPECT_EQ(a.member(i).actorTarget().params(), b.member(i).actorTarget().params());
+    EXPECT_EQ(a.member(i).critic().params(), b.member(i).critic().params());
+    EXPECT_EQ(a.member(i).criticTarget().params(), b.member(i).criticTarget().params());
+    EXPECT_EQ(a.member(i).actorOptimizer().secondMoment(), b.member(i).actorOptimizer().secondMoment());
+    EXPECT_EQ(a.member(i).criticOptimizer().firstMoment(), b.member(i).criticOptimizer().firstMoment());
+    EXPECT_EQ(a.member(i).criticOptimizer().steps(), b.member(i).criticOptimizer().steps());
+  }
+}
+
+class CheckpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = ::testing::TempDir() + "bamddpg_test_" + std::to_string(::getpid()) + ".ckpt";
+    fill(replay_, 60);
+    for (int step = 0; step < 5; ++step) trained_.updateAll(replay_);
+    saveCheckpoint(path_, trained_, &replay_);
+  }
+  void TearDown() override { std::remove(path_.c_str()); }
+
+  // Loading `bytes` must fail with a message containing `expected` and change nothing.
+  void expectRejected(const std::vector<uint8_t>& bytes, const std::string& expected) {
+    writeBytes(path_, bytes);
+    Ensemble target(config(99));
+    const Vector before = target.member(1).critic().params();
+    CentralReplay target_replay(replayConfig(), 3, 2, 2, 1);
+    try {
+      loadCheckpoint(path_, target, &target_replay);
+      ADD_FAILURE() << "a bad checkpoint was accepted (expected: " << expected << ")";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(target.member(1).critic().params(), before);
+    EXPECT_EQ(target_replay.size(), 0);
+  }
+
+  std::string path_;
+  Ensemble trained_{config(5)};
+  CentralReplay replay_{replayConfig(), 3, 2, 2, 8};
+};
+
+}  // namespace
+
+TEST_F(CheckpointTest, RoundTripIsBitExactAndTrainingContinuesIdentically) {
+  Ensemble loaded(config(99));
+  CentralReplay loaded_replay(replayConfig(), 3, 2, 2, 1);
+  loadCheckpoint(path_, loaded, &loaded_replay);
+  expectSameMembers(trained_, loaded);
+  EXPECT_EQ(loaded_replay.buffer().records(), replay_.buffer().records());
+  EXPECT_EQ(loaded_replay.buffer().nextSlot(), replay_.buffer().nextSlot());
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(loaded_replay.sampler().subsample(i), replay_.sampler().subsample(i));
+
+  fill(replay_, 3);
+  fill(loaded_replay, 3);
+  trained_.updateAll(replay_);
+  loaded.updateAll(loaded_replay);
+  expectSameMembers(trained_, loaded);
+}
+
+TEST_F(CheckpointTest, InspectReportsShapesAndBuildsAMatchingEnsemble) {
+  const CheckpointInfo info = inspectCheckpoint(path_);
+  EXPECT_EQ(info.version, kCheckpointVersion);
+  EXPECT_EQ(info.members, 2);
+  EXPECT_EQ(info.actor.layer_sizes, (std::vector<int>{3, 8, 8, 2}));
+  EXPECT_EQ(info.critic.layer_sizes, (std::vector<int>{5, 8, 8, 1}));
+  EXPECT_TRUE(info.has_replay);
+  Ensemble rebuilt(ensembleConfigFor(info));
+  loadCheckpoint(path_, rebuilt);
+  EXPECT_EQ(rebuilt.member(1).actor().params(), trained_.member(1).actor().params());
+}
+
+TEST_F(CheckpointTest, RejectsTruncatedFilesAtEveryLength) {
+  const std::vector<uint8_t> bytes = readBytes(path_);
+  for (size_t length : {size_t(0), size_t(5), size_t(12), bytes.size() / 3, bytes.size() / 2, bytes.size() - 4,
+                        bytes.size() - 1}) {
+    SCOPED_TRACE(length);
+    const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(length));
+    // Too short for a header: "truncated"; otherwise the checksum no longer matches.
+    expectRejected(cut, length < 20 ? "truncated" : "checksum");
+  }
+}
+
+TEST_F(CheckpointTest, RejectsCorruptedBytes) {
+  std::vector<uint8_t> bytes = readBytes(path_);
+  for (size_t offset : {size_t(20), bytes.size() / 2, bytes.size() - 2}) {
+    std::vector<uint8_t> bad = bytes;
+    bad[offset] ^= 0x40;
+    expectRejected(bad, "checksum");
+  }
+  std::vector<uint8_t> bad_magic = bytes;
+  bad_magic[0] = 'X';
+  expectRejected(bad_magic, "bad magic");
+}
+
+TEST_F(CheckpointTest, RejectsAnotherFormatVersion) {
+  std::vector<uint8_t> bytes = readBytes(path_);
+  bytes[8] = 77;  // version field, then a valid checksum so only the version is wrong
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  expectRejected(bytes, "format version 77");
+}
+
+TEST_F(CheckpointTest, RejectsOtherShapesAndMissingParts) {
+  Ensemble wider(config(1, {16, 8}));
+  const Vector before = wider.member(0).actor().params();
+  try {
+    loadCheckpoint(path_, wider);
+    ADD_FAILURE() << "a checkpoint with other layer sizes was accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("actor is 3-8-8-2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(wider.member(0).actor().params(), before);
+
+  EnsembleConfig three = config(1);
+  three.members = 3;
+  Ensemble more(three);
+  EXPECT_THROW(loadCheckpoint(path_, more), CheckpointError);
+
+  Ensemble no_replay_source(config(3));
+  saveCheckpoint(path_, no_replay_source);
+  Ensemble target(config(4));
+  CentralReplay target_replay(replayConfig(), 3, 2, 2, 1);
+  EXPECT_THROW(loadCheckpoint(path_, target, &target_replay), CheckpointError);
+
+  EXPECT_THROW(loadCheckpoint(path_ + ".missing", target), CheckpointError);
+}

@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+
+#include "bamddpg/train.h"
+
+using namespace bamddpg;
+
+namespace {
+
+// A two-state counter task: each episode lasts `length` steps, reward = action[0].
+class CountingTask : public Environment {
+ public:
+  explicit CountingTask(int length) : length_(length) {}
+  int stateSize() const override { return 2; }
+  int actionSize() const override { return 1; }
+  void reset(uint64_t seed, Scalar* state) override {
+    steps_ = 0;
+    seeds.push_back(seed);
+    state[0] = 0;
+    state[1] = static_cast<Scalar>(seed % 7);
+  }
+  StepResult step(const Scalar* action, Scalar* next) override {
+    ++steps_;
+    next[0] = static_cast<Scalar>(steps_);
+    next[1] = 0;
+    StepResult r;
+    r.reward = action[0];
+    r.truncated = steps_ >= length_;
+    return r;
+  }
+  std::vector<uint64_t> seeds;
+
+ private:
+  int length_;
+  int steps_ = 0;
+};
+
+EnsembleConfig tinyEnsemble(int members) {
+  EnsembleConfig c;
+  c.members = members;
+  c.threads = 1;
+  c.member.state_size = 2;
+  c.member.action_size = 1;
+  c.member.actor_hidden = {4};
+  c.member.critic_hidden = {4};
+  c.member.batch_size = 4;
+  return c;
+}
+
+}  // namespace
+
+TEST(Train, MembersTakeTurnsWithOneEnvironmentAndAreBoundWithSeveral) {
+  EXPECT_EQ(actingMember(0, 0, 3, 1), 0);
+  EXPECT_EQ(actingMember(4, 0, 3, 1), 1);
+  EXPECT_EQ(actingMember(4, 2, 3, 3), 2);
+}
+
+TEST(Train, OneEnvironmentAlternatesMembersAndFillsTheSharedBuffer) {
+  Ensemble ensemble(tinyEnsemble(3));
+  CentralReplay replay(ReplayConfig{}, 2, 1, 3, 1);
+  CountingTask task(10);
+  TrainConfig config;
+  config.episodes = 6;
+  config.warmup_transitions = 5;
+  std::vector<EpisodeRecord> records;
+  trainBamddpg(ensemble, replay, {&task}, config, [&](const EpisodeRecord& r) { records.push_back(r); });
+  ASSERT_EQ(records.size(), 6u);
+  for (int e = 0; e < 6; ++e) {
+    EXPECT_EQ(records[static_cast<size_t>(e)].member, e % 3);
+    EXPECT_EQ(records[static_cast<size_t>(e)].steps, 10);
+  }
+  EXPECT_EQ(records.back().total_steps, 60);
+  EXPECT_EQ(replay.size(), 60);
+  // Updates start once 5 transitions are stored: 56 updates for every member.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(ensemble.member(i).updates(), 56);
+}
+
+TEST(Train, SeveralEnvironmentsBindOneMemberEach) {
+  Ensemble ensemble(tinyEnsemble(2));
+  CentralReplay replay(ReplayConfig{}, 2, 1, 2, 1);
+  CountingTask a(5), b(8);
+  TrainConfig config;
+  config.episodes = 2;
+  config.warmup_transitions = 1;
+  std::vector<EpisodeRecord> records;
+  trainBamddpg(ensemble, replay, {&a, &b}, config, [&](const EpisodeRecord& r) { records.push_back(r); });
+  ASSERT_EQ(records.size(), 4u);
+  for (const EpisodeRecord& r : records) EXPECT_EQ(r.member, r.environment);
+  EXPECT_EQ(replay.size(), 2 * (5 + 8));
+  EXPECT_NE(a.seeds[0], b.seeds[0]);
+
+  CountingTask c(3);
+  EXPECT_THROW(trainBamddpg(ensemble, replay, {&a, &b, &c}, config), std::invalid_argument);
+}
+
+TEST(Evaluate, EveryPolicyRunsTheSameEpisodes) {
+  Ensemble ensemble(tinyEnsemble(2));
+  ensemble.member(1).actor().params() = ensemble.member(0).actor().params();
+  CountingTask task(4);
+  const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, task, 3, 9);
+  ASSERT_EQ(scores.size(), 3u);
+  EXPECT_EQ(scores[2].name, "aggregated");
+  EXPECT_EQ(task.seeds.size(), 9u);
+  for (int e = 0; e < 3; ++e) {
+    EXPECT_EQ(task.seeds[static_cast<size_t>(e)], task.seeds[static_cast<size_t>(3 + e)]);
+    EXPECT_EQ(task.seeds[static_cast<size_t>(e)], task.seeds[static_cast<size_t>(6 + e)]);
+  }
+  // Identical members: every policy, the aggregate included, earns the same.
+  EXPECT_FLOAT_EQ(static_cast<float>(scores[0].total_reward), static_cast<float>(scores[1].total_reward));
+  EXPECT_FLOAT_EQ(static_cast<float>(scores[0].total_reward), static_cast<float>(scores[2].total_reward));
+  EXPECT_DOUBLE_EQ(scores[0].average_steps, 4.0);
+  const std::string md = scoresMarkdown(scores);
+  EXPECT_NE(md.find("| aggregated | 3 |"), std::string::npos) << md;
+  EXPECT_NE(scoresJson(scores).find("\"name\": \"subpolicy 2\""), std::string::npos);
+}
