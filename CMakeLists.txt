@@ -82,6 +82,7 @@ if(CATKIN_ENABLE_TESTING)
     test_checkpoint
     test_arm_task
     test_train
+    test_arm_learning
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)

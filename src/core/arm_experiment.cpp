@@ -17,7 +17,7 @@ ArmExperimentConfig defaultArmExperiment() {
   c.ensemble.member.batch_size = 64;
   c.replay.capacity = 50000;
   c.replay.subsample_ratio = 0.5;
-  c.train.episodes = 300;
+  c.train.episodes = 500;
   c.train.warmup_transitions = 1000;
   OuParams noise;
   noise.theta = 0.15;
