@@ -67,7 +67,10 @@ target_link_libraries(bamddpg_arm_experiment bamddpg_core)
 target_compile_definitions(bamddpg_arm_experiment PRIVATE
   BAMDDPG_DEFAULT_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
 
-install(TARGETS bamddpg_arm_experiment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(bamddpg_bench src/tools/bench_main.cpp)
+target_link_libraries(bamddpg_bench bamddpg_core)
+
+install(TARGETS bamddpg_arm_experiment bamddpg_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY urdf config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------

@@ -1,0 +1,230 @@
+// bamddpg_bench: speed of the learning core, one "key: value" line per figure.
+//
+// The configuration is the one of the speed issue: obs 29, actions 3, actor 29-300-600-3,
+// critic (29+3)-300-600-1, batch 64, Adam, tau 0.001, gamma 0.99, replay capacity 100000 filled
+// with random transitions, N = 5 members, one update per member per step.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include "bamddpg/ensemble.h"
+#include "flags.h"
+
+using namespace bamddpg;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kState = 29;
+constexpr int kAction = 3;
+
+EnsembleConfig benchEnsemble(int members, int threads, int batch) {
+  EnsembleConfig c;
+  c.members = members;
+  c.threads = threads;
+  c.seed = 1;
+  c.member.state_size = kState;
+  c.member.action_size = kAction;
+  c.member.actor_hidden = {300, 600};
+  c.member.critic_hidden = {300, 600};
+  c.member.batch_size = batch;
+  c.member.tau = 0.001;
+  c.member.gamma = 0.99;
+  return c;
+}
+
+void fillRandom(CentralReplay& replay, Index count) {
+  Rng rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> s(kState), a(kAction), s2(kState);
+  for (Index k = 0; k < count; ++k) {
+    for (float& v : s) v = u(rng);
+    for (float& v : a) v = u(rng);
+    for (float& v : s2) v = u(rng);
+    replay.store(TransitionView{s.data(), a.data(), u(rng), s2.data(), k % 100 == 0});
+  }
+}
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// FLOP of one member update, counting 2 per multiply-add of every matrix product:
+// F(net) = 2 * batch * sum(in * out) is one forward pass; a backward pass with weight gradients
+// costs F for dW plus F minus the first layer for the gradients flowing down; the actor step
+// needs only the critic's input gradient (F, no dW).
+// update = target actor F_a + target critic F_c + critic F_c + critic backward (2 F_c - first_c)
+//        + actor F_a + critic F_c + critic input gradient F_c + actor backward (2 F_a - first_a).
+double updateFlop(const DdpgConfig& c) {
+  auto forward = [&](const MlpShape& s) {
+    double sum = 0;
+    for (int l = 0; l < s.numLayers(); ++l) sum += double(s.layer_sizes[l]) * s.layer_sizes[l + 1];
+    return 2.0 * c.batch_size * sum;
+  };
+  auto first = [&](const MlpShape& s) { return 2.0 * c.batch_size * s.layer_sizes[0] * s.layer_sizes[1]; };
+  const double fa = forward(c.actorShape()), fc = forward(c.criticShape());
+  return 4 * fa - first(c.actorShape()) + 6 * fc - first(c.criticShape());
+}
+
+// Member updates per second for `members` members, over about `duration` seconds.
+double memberUpdatesPerSecond(int members, int threads, int batch, double duration, const CentralReplay& replay) {
+  Ensemble ensemble(benchEnsemble(members, threads, batch));
+  for (int warm = 0; warm < 3; ++warm) ensemble.updateAll(replay);
+  long steps = 0;
+  const auto start = Clock::now();
+  double elapsed = 0;
+  while (elapsed < duration) {
+    ensemble.updateAll(replay);
+    ++steps;
+    elapsed = seconds(Clock::now() - start);
+  }
+  return steps * members / elapsed;
+}
+
+// GFLOP/s of Eigen's single-threaded products at exactly the shapes of one update.
+double gemmGflops(const DdpgConfig& c, double duration) {
+  struct Product {
+    Matrix lhs, rhs, out;
+    int kind;  // 0: W X, 1: G X^T, 2: W^T G
+  };
+  std::vector<Product> products;
+  for (const MlpShape& s : {c.actorShape(), c.criticShape()}) {
+    for (int l = 0; l < s.numLayers(); ++l) {
+      const int in = s.layer_sizes[l], out = s.layer_sizes[l + 1], b = c.batch_size;
+      products.push_back({Matrix::Random(out, in), Matrix::Random(in, b), Matrix(out, b), 0});
+      products.push_back({Matrix::Random(out, b), Matrix::Random(in, b), Matrix(out, in), 1});
+      products.push_back({Matrix::Random(out, in), Matrix::Random(out, b), Matrix(in, b), 2});
+    }
+  }
+  double flop_per_round = 0;
+  for (const Product& p : products) {
+    const double m = p.out.rows(), n = p.out.cols();
+    const double k = p.kind == 1 ? p.lhs.cols() : (p.kind == 0 ? p.lhs.cols() : p.lhs.rows());
+    flop_per_round += 2 * m * n * k;
+  }
+  long rounds = 0;
+  const auto start = Clock::now();
+  double elapsed = 0;
+  while (elapsed < duration) {
+    for (Product& p : products) {
+      if (p.kind == 0) p.out.noalias() = p.lhs * p.rhs;
+      if (p.kind == 1) p.out.noalias() = p.lhs * p.rhs.transpose();
+      if (p.kind == 2) p.out.noalias() = p.lhs.transpose() * p.rhs;
+    }
+    ++rounds;
+    elapsed = seconds(Clock::now() - start);
+  }
+  return flop_per_round * rounds / elapsed / 1e9;
+}
+
+// Nanoseconds to draw and gather one minibatch (the sampling part of an update) from a full
+// buffer of `capacity` transitions.
+double sampleNanoseconds(Index capacity, int batch, double duration) {
+  ReplayConfig rc;
+  rc.capacity = capacity;
+  rc.subsample_ratio = 0.5;
+  CentralReplay replay(rc, kState, kAction, 1, 5);
+  fillRandom(replay, capacity);
+  Rng rng(1);
+  std::vector<Index> slots(static_cast<size_t>(batch));
+  Matrix gathered(2 * kState + kAction + 2, batch);
+  long rounds = 0;
+  const auto start = Clock::now();
+  double elapsed = 0;
+  float checksum = 0;
+  while (elapsed < duration) {
+    for (int r = 0; r < 256; ++r) {
+      replay.sampler().sample(0, rng, batch, slots.data());
+      for (int j = 0; j < batch; ++j) {
+        const Scalar* record = replay.buffer().state(slots[static_cast<size_t>(j)]);
+        std::copy(record, record + gathered.rows(), gathered.col(j).data());
+      }
+      checksum += gathered(0, 0);
+    }
+    rounds += 256;
+    elapsed = seconds(Clock::now() - start);
+  }
+  if (checksum == 12345.678f) std::cout << "";  // keeps the gather from being optimised away
+  return elapsed / rounds * 1e9;
+}
+
+// Latency of the aggregated action for one state: p50 and p99 in microseconds.
+std::pair<double, double> aggregateLatency(int members, int samples) {
+  Ensemble ensemble(benchEnsemble(members, 1, 64));
+  Rng rng(2);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> state(kState), mean(kAction), spread(kAction);
+  std::vector<double> us;
+  us.reserve(static_cast<size_t>(samples));
+  for (int i = 0; i < samples + 100; ++i) {
+    for (float& v : state) v = u(rng);
+    const auto start = Clock::now();
+    ensemble.aggregateAct(state.data(), mean.data(), spread.data());
+    if (i >= 100) us.push_back(seconds(Clock::now() - start) * 1e6);
+  }
+  std::sort(us.begin(), us.end());
+  return {us[us.size() / 2], us[us.size() * 99 / 100]};
+}
+
+int run(int argc, char** argv) {
+  tools::Flags flags(argc, argv, {"help"});
+  if (flags.flag("help")) {
+    std::cout << "usage: bamddpg_bench [--members 5] [--batch 64] [--seconds 3] [--threads 2]\n";
+    return 0;
+  }
+  const int members = flags.number("members", 5);
+  const int batch = flags.number("batch", 64);
+  const double duration = flags.number("seconds", 3.0);
+  const int threads = flags.number("threads", static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  flags.rejectUnknown();
+  if (members < 1 || batch < 1 || threads < 1 || !(duration > 0)) {
+    throw std::invalid_argument("--members, --batch, --threads and --seconds must be positive");
+  }
+
+  ReplayConfig rc;
+  rc.capacity = 100000;
+  rc.subsample_ratio = 0.5;
+  CentralReplay replay(rc, kState, kAction, 30, 5);
+  fillRandom(replay, rc.capacity);
+
+  const DdpgConfig shape = benchEnsemble(members, threads, batch).member;
+  const double flop = updateFlop(shape);
+  const double updates = memberUpdatesPerSecond(members, threads, batch, duration, replay);
+  const double gflops = gemmGflops(shape, duration / 2);
+  const double roofline = gflops * 1e9 * std::min(threads, members) / flop;
+  std::printf("config: members %d, batch %d, threads %d, actor 29-300-600-3, critic 32-300-600-1\n", members, batch,
+              threads);
+  std::printf("update_mflop: %.2f\n", flop / 1e6);
+  std::printf("member_updates_per_s: %.1f\n", updates);
+  std::printf("gemm_gflops: %.1f\n", gflops);
+  std::printf("roofline_member_updates_per_s: %.1f\n", roofline);
+  std::printf("efficiency: %.3f\n", updates / roofline);
+
+  // Per-member cost growth, one thread for both so that only the cost of more members shows.
+  const double one = memberUpdatesPerSecond(1, 1, batch, duration / 2, replay);
+  const double thirty = memberUpdatesPerSecond(30, 1, batch, duration, replay);
+  std::printf("per_member_cost_ratio_n30_vs_n1: %.3f\n", one / thirty);
+
+  const double small = sampleNanoseconds(10000, batch, duration / 3);
+  const double large = sampleNanoseconds(1000000, batch, duration / 3);
+  std::printf("sample_ns_1e4: %.0f\n", small);
+  std::printf("sample_ns_1e6: %.0f\n", large);
+  std::printf("sample_cost_ratio_1e6_vs_1e4: %.3f\n", large / small);
+
+  const auto latency = aggregateLatency(10, 5000);
+  std::printf("aggregate_act_us_p50: %.1f\n", latency.first);
+  std::printf("aggregate_act_us_p99: %.1f\n", latency.second);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bamddpg_bench: error: " << e.what() << "\n";
+    return 2;
+  }
+}
