@@ -18,16 +18,27 @@ add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized ${BAMDDPG_SIMD_FLAGS}
 # allocates nothing.
 add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=4194304)
 
-find_package(catkin REQUIRED COMPONENTS roscpp tf2 tf2_ros sensor_msgs std_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS
+  roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
+add_message_files(FILES
+  ActionSpread.msg
+  ArmCommand.msg
+  ArmObservation.msg
+  EpisodeSummary.msg
+  Transition.msg
+)
+add_service_files(FILES ResetEpisode.srv)
+generate_messages(DEPENDENCIES std_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES bamddpg_core
-  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs message_runtime
+  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs message_runtime
   DEPENDS EIGEN3 urdfdom ZLIB
 )
 
@@ -61,6 +72,25 @@ install(TARGETS bamddpg_core
 install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
+# ROS nodes: thin wrappers around the core.
+add_library(bamddpg_nodes
+  src/nodes/arm_learning_params.cpp
+  src/nodes/arm_sim.cpp
+  src/nodes/inference.cpp
+  src/nodes/ros_arm_environment.cpp
+  src/nodes/trainer.cpp
+)
+target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(bamddpg_nodes PUBLIC bamddpg_core ${catkin_LIBRARIES})
+add_dependencies(bamddpg_nodes ${PROJECT_NAME}_generate_messages_cpp)
+
+foreach(node arm_sim trainer inference evaluator)
+  add_executable(${node}_node src/nodes/${node}_main.cpp)
+  target_link_libraries(${node}_node bamddpg_nodes)
+  install(TARGETS ${node}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+
+# ---------------------------------------------------------------------------------------------
 # ROS-free command-line tools (rosrun bamddpg <tool>).
 add_executable(bamddpg_arm_experiment src/tools/arm_experiment_main.cpp)
 target_link_libraries(bamddpg_arm_experiment bamddpg_core)
@@ -71,7 +101,7 @@ add_executable(bamddpg_bench src/tools/bench_main.cpp)
 target_link_libraries(bamddpg_bench bamddpg_core)
 
 install(TARGETS bamddpg_arm_experiment bamddpg_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY urdf config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY urdf config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -91,5 +121,15 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} test/core/${name}.cpp)
     target_link_libraries(${name} bamddpg_core gtest_main)
     target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
+  endforeach()
+
+  find_package(rostest REQUIRED)
+  find_package(rosbag REQUIRED)
+  foreach(name arm_sim node_params inference train_e2e)
+    add_rostest_gtest(test_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
+    target_link_libraries(test_${name} bamddpg_nodes ${rosbag_LIBRARIES})
+    target_include_directories(test_${name} PRIVATE ${rosbag_INCLUDE_DIRS})
+    target_compile_definitions(test_${name} PRIVATE BAMDDPG_NODE_DIR="${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}")
+    add_dependencies(test_${name} arm_sim_node trainer_node inference_node evaluator_node)
   endforeach()
 endif()

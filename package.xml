@@ -19,12 +19,17 @@
   <depend>tf2_ros</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>eigen</depend>
   <depend>urdfdom</depend>
   <depend>zlib</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rosbag</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

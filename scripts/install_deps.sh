@@ -7,7 +7,8 @@ packages=(
   cmake g++ make catkin
   # ROS 1 from Debian
   ros-core-dev libroscpp-dev ros-message-generation ros-message-runtime
-  libstd-msgs-dev libsensor-msgs-dev libtf2-dev libtf2-ros-dev
+  libstd-msgs-dev libstd-srvs-dev libsensor-msgs-dev libgeometry-msgs-dev ros-rosgraph-msgs
+  libtf2-dev libtf2-ros-dev
   librosbag-dev python3-rosbag python3-rostopic python3-rosgraph rosout
   librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher
   # core library

@@ -40,6 +40,8 @@ class Ensemble {
   // The final policy mu(s) = mean of mu_i(s), and optionally the members' spread (population
   // standard deviation per action dimension).
   void aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread = nullptr);
+  // Every member's action from the last aggregateAct(), one column per member.
+  const Matrix& memberActions() const { return member_actions_; }
 
   // Updates every member once from the shared replay (Algorithm 1, inner loop over i), members in
   // parallel. Each member draws from its own generator, so the result does not depend on the

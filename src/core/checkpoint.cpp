@@ -196,14 +196,15 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   uint32_t stored_crc;
   std::memcpy(&stored_crc, bytes.data() + bytes.size() - sizeof(uint32_t), sizeof(uint32_t));
   for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>();
+  // The checksum first: a damaged file must not be reported as another format version.
+  if (crcOf(bytes.data(), bytes.size() - sizeof(uint32_t)) != stored_crc) {
+    r.fail("checksum mismatch (the file is corrupted or truncated)");
+  }
   CheckpointInfo info;
   info.version = r.get<uint32_t>();
   if (info.version != kCheckpointVersion) {
     r.fail("format version " + std::to_string(info.version) + ", this build reads version " +
            std::to_string(kCheckpointVersion));
-  }
-  if (crcOf(bytes.data(), bytes.size() - sizeof(uint32_t)) != stored_crc) {
-    r.fail("checksum mismatch (the file is corrupted or truncated)");
   }
   const auto flags = r.get<uint32_t>();
   info.has_replay = (flags & kFlagReplay) != 0;

@@ -1,0 +1,29 @@
+# trainer_node / evaluator_node on the arm. Equal to defaultArmExperiment() in
+# src/core/arm_experiment.cpp, which the in-process tool uses (a rostest checks they agree).
+members: 3
+envs: 1                  # 1: members take turns per episode; N = members: member k drives env k
+episodes: 500
+seed: 1
+threads: 0               # 0: one per core, at most one per member
+actor_hidden: [128, 128]
+critic_hidden: [128, 128]
+actor_learning_rate: 1.0e-3
+critic_learning_rate: 1.0e-3
+gamma: 0.95
+tau: 0.01
+batch_size: 64
+replay_capacity: 50000
+subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
+warmup_transitions: 1000
+noise_theta: 0.15        # Ornstein-Uhlenbeck, per action dimension, fresh each episode
+noise_sigma: 0.3
+noise_dt: 1.0
+noise_decay: 0.99        # sigma x this after every episode ...
+min_noise_scale: 0.1     # ... down to this fraction of its start value
+eval_episodes: 100       # after training: Table 1 on these many episodes (0: skip)
+eval_seed: 12345
+checkpoint_every: 50     # episodes (0: only at the end)
+step_timeout: 5.0        # s to wait for an observation before giving up
+publish_transitions: false
+wait_for_recorder: false # true: start only once rosbag record subscribed (train_arm.launch record:=true)
+env_dt: 0.1              # s of simulated time per step, for the episode summaries

@@ -1,0 +1,16 @@
+<!-- Runs a checkpoint's subpolicies and their aggregate on the same arm episodes; prints Table 1.
+     roslaunch bamddpg eval_arm.launch checkpoint:=DIR/ensemble.ckpt episodes:=100 -->
+<launch>
+  <arg name="checkpoint"/>
+  <arg name="episodes" default="100"/>
+  <arg name="seed" default="12345"/>
+  <arg name="out" default=""/>
+  <include file="$(find bamddpg)/launch/arm_env.launch"><arg name="publish_clock" value="false"/></include>
+  <node pkg="bamddpg" type="evaluator_node" name="evaluator" output="screen" required="true">
+    <param name="checkpoint" value="$(arg checkpoint)"/>
+    <param name="eval_episodes" value="$(arg episodes)"/>
+    <param name="eval_seed" value="$(arg seed)"/>
+    <param name="step_timeout" value="5.0"/>
+    <param name="output_dir" value="$(arg out)"/>
+  </node>
+</launch>

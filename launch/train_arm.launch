@@ -1,0 +1,42 @@
+<!-- Trains BAMDDPG on the arm over ROS, then prints Table 1.
+     roslaunch bamddpg train_arm.launch members:=3 episodes:=500 envs:=1 seed:=1 record:=false out:=DIR
+     envs:=1: the members take turns; envs:=members (up to 4): member k drives env k. -->
+<launch>
+  <arg name="members" default="3"/>
+  <arg name="episodes" default="500"/>
+  <arg name="envs" default="1"/>
+  <arg name="seed" default="1"/>
+  <arg name="record" default="false"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_arm"/>
+  <arg name="eval_episodes" default="100"/>
+  <arg name="use_sim_time" default="true"/>
+  <arg name="publish_transitions" default="$(arg record)"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+
+  <include file="$(find bamddpg)/launch/arm_env.launch"><arg name="ns" value="env0"/></include>
+  <include file="$(find bamddpg)/launch/arm_env.launch" if="$(eval int(arg('envs')) > 1)">
+    <arg name="ns" value="env1"/><arg name="publish_clock" value="false"/>
+  </include>
+  <include file="$(find bamddpg)/launch/arm_env.launch" if="$(eval int(arg('envs')) > 2)">
+    <arg name="ns" value="env2"/><arg name="publish_clock" value="false"/>
+  </include>
+  <include file="$(find bamddpg)/launch/arm_env.launch" if="$(eval int(arg('envs')) > 3)">
+    <arg name="ns" value="env3"/><arg name="publish_clock" value="false"/>
+  </include>
+
+  <node pkg="bamddpg" type="trainer_node" name="trainer" output="screen" required="true">
+    <rosparam command="load" file="$(find bamddpg)/config/train_arm.yaml"/>
+    <param name="members" value="$(arg members)"/>
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="envs" value="$(arg envs)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="eval_episodes" value="$(arg eval_episodes)"/>
+    <param name="output_dir" value="$(arg out)"/>
+    <param name="publish_transitions" value="$(arg publish_transitions)"/>
+    <param name="wait_for_recorder" value="$(arg record)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
+        args="-O $(arg out)/arm.bag -e '/env[0-9]+/(observation|command|joint_states|transition)|/trainer/episode|/tf|/tf_static|/clock'"/>
+</launch>

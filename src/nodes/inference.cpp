@@ -1,0 +1,66 @@
+#include "inference.h"
+
+#include <cmath>
+
+#include "bamddpg/ActionSpread.h"
+#include "bamddpg/ArmCommand.h"
+#include "bamddpg/checkpoint.h"
+#include "bamddpg/envs/arm_task.h"
+#include "param_reader.h"
+
+namespace bamddpg {
+namespace nodes {
+
+InferenceNode::InferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  const ParamReader params(private_nh);
+  const std::string path = params.get<std::string>("checkpoint");
+  const CheckpointInfo info = inspectCheckpoint(path);
+  if (info.state_size != ArmTask::kStateSize || info.action_size != ArmTask::kActionSize) {
+    throw CheckpointError("checkpoint " + path + " was trained for state " + std::to_string(info.state_size) +
+                          " / action " + std::to_string(info.action_size) + ", but the arm has state " +
+                          std::to_string(ArmTask::kStateSize) + " / action " + std::to_string(ArmTask::kActionSize));
+  }
+  EnsembleConfig config = ensembleConfigFor(info);
+  config.threads = 1;
+  ensemble_ = std::make_unique<Ensemble>(config);
+  loadCheckpoint(path, *ensemble_);
+  mean_ = Vector::Zero(info.action_size);
+  spread_ = Vector::Zero(info.action_size);
+  command_pub_ = nh.advertise<ArmCommand>("command", 10);
+  spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
+  observation_sub_ = nh.subscribe("observation", 10, &InferenceNode::onObservation, this,
+                                  ros::TransportHints().tcpNoDelay());
+  ROS_INFO("inference: %d members from %s", info.members, path.c_str());
+}
+
+void InferenceNode::onObservation(const ArmObservation::ConstPtr& observation) {
+  bool finite = observation->state.size() == static_cast<size_t>(ensemble_->stateSize());
+  for (float v : observation->state) finite = finite && std::isfinite(v);
+  if (!finite) {
+    ++rejected_;
+    ROS_ERROR_THROTTLE(1.0, "inference: ignored %lu observations with a wrong size or NaN (expected %d values)",
+                       static_cast<unsigned long>(rejected_), ensemble_->stateSize());
+    return;
+  }
+  if (observation->done) return;  // nothing to answer until the next episode starts
+  ensemble_->aggregateAct(observation->state.data(), mean_.data(), spread_.data());
+
+  ArmCommand command;
+  command.header.stamp = observation->header.stamp;
+  command.step = observation->step;
+  command.action.assign(mean_.data(), mean_.data() + mean_.size());
+  command_pub_.publish(command);
+
+  if (spread_pub_.getNumSubscribers() > 0) {
+    ActionSpread spread;
+    spread.header = command.header;
+    spread.mean = command.action;
+    spread.std.assign(spread_.data(), spread_.data() + spread_.size());
+    const Matrix& members = ensemble_->memberActions();
+    spread.members.assign(members.data(), members.data() + members.size());
+    spread_pub_.publish(spread);
+  }
+}
+
+}  // namespace nodes
+}  // namespace bamddpg

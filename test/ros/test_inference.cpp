@@ -1,0 +1,108 @@
+// rostest of inference_node: the command it publishes is the mean of the members' actions of the
+// checkpoint it loaded, and the spread holds every member's action and their standard deviation.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <mutex>
+
+#include "bamddpg/ActionSpread.h"
+#include "bamddpg/ArmCommand.h"
+#include "bamddpg/ArmObservation.h"
+#include "bamddpg/checkpoint.h"
+#include "spawn.h"
+
+namespace {
+
+bool waitUntil(const std::function<bool()>& done, double seconds) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
+  return done();
+}
+
+bamddpg::EnsembleConfig armEnsemble() {
+  bamddpg::EnsembleConfig c;
+  c.members = 4;
+  c.threads = 1;
+  c.seed = 21;
+  c.member.state_size = 7;
+  c.member.action_size = 2;
+  c.member.actor_hidden = {32, 32};
+  c.member.critic_hidden = {32, 32};
+  return c;
+}
+
+}  // namespace
+
+TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
+  bamddpg::Ensemble ensemble(armEnsemble());
+  // Spread the members apart (the last layer starts within +-3e-3).
+  for (int i = 0; i < ensemble.size(); ++i) ensemble.member(i).actor().params() *= 8.0f;
+  const std::string path = "/tmp/bamddpg_inference_test.ckpt";
+  bamddpg::saveCheckpoint(path, ensemble);
+
+  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/inference_node", "__name:=inference",
+                                   "_checkpoint:=" + path, "observation:=/inf/observation", "command:=/inf/command",
+                                   "spread:=/inf/spread"},
+                                  "/tmp/bamddpg_inference_test.log");
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<bamddpg::ArmCommand> commands;
+  std::vector<bamddpg::ActionSpread> spreads;
+  auto command_sub = nh.subscribe<bamddpg::ArmCommand>("/inf/command", 10, [&](const bamddpg::ArmCommand::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    commands.push_back(*m);
+  });
+  auto spread_sub = nh.subscribe<bamddpg::ActionSpread>("/inf/spread", 10, [&](const bamddpg::ActionSpread::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    spreads.push_back(*m);
+  });
+  auto obs_pub = nh.advertise<bamddpg::ArmObservation>("/inf/observation", 10);
+  ASSERT_TRUE(waitUntil([&] {
+    return obs_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0 && spread_sub.getNumPublishers() > 0;
+  }, 20)) << node.output();
+
+  const std::vector<std::vector<float>> states = {{0, 0.1f, -0.2f, 0.3f, 0.4f, -0.5f, 0.25f},
+                                                  {1, -0.3f, 0.2f, 0.0f, -0.1f, 0.2f, -0.4f}};
+  for (size_t k = 0; k < states.size(); ++k) {
+    bamddpg::ArmObservation obs;
+    obs.state = states[k];
+    obs.step = static_cast<uint32_t>(10 + k);
+    obs_pub.publish(obs);
+    ASSERT_TRUE(waitUntil([&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return commands.size() > k && spreads.size() > k;
+    }, 5));
+  }
+  // A malformed observation is refused, not answered.
+  bamddpg::ArmObservation bad;
+  bad.state = {1, 2, 3};
+  obs_pub.publish(bad);
+  ros::WallDuration(0.3).sleep();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(commands.size(), 2u);
+  for (size_t k = 0; k < states.size(); ++k) {
+    float mean[2], spread[2];
+    ensemble.aggregateAct(states[k].data(), mean, spread);
+    EXPECT_EQ(commands[k].step, 10 + k);
+    ASSERT_EQ(commands[k].action.size(), 2u);
+    EXPECT_NEAR(commands[k].action[0], mean[0], 1e-6);
+    EXPECT_NEAR(commands[k].action[1], mean[1], 1e-6);
+    EXPECT_NEAR(spreads[k].std[0], spread[0], 1e-6);
+    ASSERT_EQ(spreads[k].members.size(), 8u);
+    float member[2];
+    ensemble.act(2, states[k].data(), member);
+    EXPECT_NEAR(spreads[k].members[4], member[0], 1e-6);
+    EXPECT_GT(spread[0], 1e-4f);
+  }
+  node.interrupt();
+  node.wait(10);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_inference");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,117 @@
+// Every node refuses a wrong configuration with a FATAL message naming it and exit code 1
+// (node_params.test loads the shipped YAML files under each test's node name first), and the
+// shipped training YAML equals the in-process tool's defaults.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cstdio>
+#include <functional>
+
+#include "../../src/nodes/arm_learning_params.h"
+#include "bamddpg/checkpoint.h"
+#include "spawn.h"
+
+using bamddpg_test::spawn;
+
+namespace {
+
+const std::string kBin = BAMDDPG_NODE_DIR;
+
+// Starts `node` under a fresh name whose private parameters are a copy of /templates/<config>
+// plus `extra` (a private parameter given on the command line stays on the server, so every case
+// needs its own name); expects exit code 1 and a FATAL message containing `message`.
+void expectRejected(const std::string& node, const std::string& config, const std::vector<std::string>& extra,
+                    const std::string& message, const std::string& ns = "",
+                    const std::function<void(XmlRpc::XmlRpcValue&)>& edit = {}) {
+  static int counter = 0;
+  const std::string name = "case" + std::to_string(++counter);
+  XmlRpc::XmlRpcValue params;
+  ASSERT_TRUE(ros::param::get("/templates/" + config, params));
+  if (edit) edit(params);  // for values the command line cannot carry (lists)
+  ros::param::set(ns + "/" + name, params);
+  std::vector<std::string> argv = {kBin + "/" + node, "__name:=" + name};
+  if (!ns.empty()) argv.push_back("__ns:=" + ns);
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  auto child = spawn(argv, "/tmp/bamddpg_param_test_" + name + ".log");
+  const int code = child.wait(30.0);
+  const std::string out = child.output();
+  EXPECT_EQ(code, 1) << node << " " << name << " should exit with 1; output:\n" << out;
+  EXPECT_NE(out.find("FATAL"), std::string::npos) << out;
+  EXPECT_NE(out.find(message), std::string::npos) << "expected '" << message << "' in:\n" << out;
+}
+
+}  // namespace
+
+TEST(ArmSimParams, RejectsWrongValuesAndAMissingOrBrokenUrdf) {
+  expectRejected("arm_sim_node", "arm_sim", {"_dt:=-0.1"}, "/dt must be > 0");
+  expectRejected("arm_sim_node", "arm_sim", {"_max_steps:=0"}, "/max_steps must be a positive integer");
+  expectRejected("arm_sim_node", "arm_sim", {"_real_time:=maybe"}, "/real_time is missing or has the wrong type");
+  expectRejected("arm_sim_node", "arm_sim", {}, "robot_description (the arm's URDF) is missing", "/no_urdf");
+  expectRejected("arm_sim_node", "arm_sim", {}, "arm URDF: urdfdom could not parse", "/broken_urdf");
+  expectRejected("arm_sim_node", "arm_sim", {}, "must be revolute or continuous", "/prismatic_urdf");
+}
+
+TEST(TrainerParams, RejectsWrongValues) {
+  expectRejected("trainer_node", "trainer", {"_members:=0"}, "/members must be a positive integer");
+  expectRejected("trainer_node", "trainer", {"_replay_capacity:=0"}, "replay_capacity must be a positive integer");
+  expectRejected("trainer_node", "trainer", {"_replay_capacity:=10"}, "replay_capacity (10) must be at least batch_size");
+  expectRejected("trainer_node", "trainer", {"_subsample_ratio:=1.5"}, "subsample_ratio must be in (0, 1]");
+  expectRejected("trainer_node", "trainer", {"_tau:=0.0"}, "tau must be in (0, 1]");
+  expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 or equal to members (3)");
+  expectRejected("trainer_node", "trainer", {}, "actor_hidden must be a non-empty list", "",
+                 [](XmlRpc::XmlRpcValue& p) { p["actor_hidden"][1] = 0; });
+  expectRejected("trainer_node", "trainer", {}, "critic_hidden is missing or has the wrong type", "",
+                 [](XmlRpc::XmlRpcValue& p) { p["critic_hidden"] = "wide"; });
+  expectRejected("trainer_node", "trainer", {"_gamma:=1.5"}, "gamma must be in");
+}
+
+TEST(InferenceParams, RejectsMissingDamagedOrMismatchedCheckpoints) {
+  expectRejected("inference_node", "inference", {"_checkpoint:=/nonexistent.ckpt"}, "cannot open the file");
+  const std::string broken = "/tmp/bamddpg_param_test_broken.ckpt";
+  std::FILE* f = std::fopen(broken.c_str(), "wb");
+  std::fputs("BAMDDPG\nthis is no checkpoint", f);
+  std::fclose(f);
+  expectRejected("inference_node", "inference", {"_checkpoint:=" + broken}, "checksum mismatch");
+
+  bamddpg::EnsembleConfig car;
+  car.members = 2;
+  car.threads = 1;
+  car.member.state_size = 29;
+  car.member.action_size = 3;
+  car.member.actor_hidden = {8};
+  car.member.critic_hidden = {8};
+  const std::string other = "/tmp/bamddpg_param_test_car.ckpt";
+  bamddpg::saveCheckpoint(other, bamddpg::Ensemble(car));
+  expectRejected("inference_node", "inference", {"_checkpoint:=" + other}, "trained for state 29 / action 3");
+}
+
+TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
+  const bamddpg::nodes::ParamReader params(ros::NodeHandle("/trainer_defaults"));
+  const bamddpg::ArmExperimentConfig yaml = bamddpg::nodes::readArmExperiment(params);
+  const bamddpg::ArmExperimentConfig code = bamddpg::defaultArmExperiment();
+  EXPECT_EQ(yaml.ensemble.members, code.ensemble.members);
+  EXPECT_EQ(yaml.ensemble.seed, code.ensemble.seed);
+  EXPECT_EQ(yaml.ensemble.member.actor_hidden, code.ensemble.member.actor_hidden);
+  EXPECT_EQ(yaml.ensemble.member.critic_hidden, code.ensemble.member.critic_hidden);
+  EXPECT_EQ(yaml.ensemble.member.actor_optimizer.learning_rate, code.ensemble.member.actor_optimizer.learning_rate);
+  EXPECT_EQ(yaml.ensemble.member.critic_optimizer.learning_rate, code.ensemble.member.critic_optimizer.learning_rate);
+  EXPECT_EQ(yaml.ensemble.member.gamma, code.ensemble.member.gamma);
+  EXPECT_EQ(yaml.ensemble.member.tau, code.ensemble.member.tau);
+  EXPECT_EQ(yaml.ensemble.member.batch_size, code.ensemble.member.batch_size);
+  EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
+  EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
+  EXPECT_EQ(yaml.train.episodes, code.train.episodes);
+  EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
+  EXPECT_EQ(yaml.train.noise.front().theta, code.train.noise.front().theta);
+  EXPECT_EQ(yaml.train.noise.front().sigma, code.train.noise.front().sigma);
+  EXPECT_EQ(yaml.train.noise.front().dt, code.train.noise.front().dt);
+  EXPECT_EQ(yaml.train.noise_decay, code.train.noise_decay);
+  EXPECT_EQ(yaml.train.min_noise_scale, code.train.min_noise_scale);
+  EXPECT_EQ(yaml.eval_seed, code.eval_seed);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_node_params");
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,96 @@
+// End to end over ROS (train_e2e.test): trainer_node learns on arm_sim_node while rosbag records.
+// The aggregated learning must show in the returns, and the bag must hold every message.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <numeric>
+
+#include "bamddpg/EpisodeSummary.h"
+#include "spawn.h"
+
+namespace {
+constexpr int kEpisodes = 120;
+const std::string kBag = "/tmp/bamddpg_e2e_test.bag";
+}  // namespace
+
+TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsEveryMessage) {
+  std::remove(kBag.c_str());  // a bag of an earlier run must not be mistaken for this one
+  auto recorder = bamddpg_test::spawn({"rosbag", "record", "-O", kBag, "/env0/observation", "/env0/command",
+                                       "/env0/joint_states", "/env0/transition", "/trainer/episode", "/tf",
+                                       "__name:=e2e_recorder"},
+                                      "/tmp/bamddpg_e2e_recorder.log");
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<bamddpg::EpisodeSummary> episodes;
+  auto sub = nh.subscribe<bamddpg::EpisodeSummary>("/trainer/episode", 1000,
+                                                   [&](const bamddpg::EpisodeSummary::ConstPtr& m) {
+                                                     std::lock_guard<std::mutex> lock(mutex);
+                                                     episodes.push_back(*m);
+                                                   });
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (static_cast<int>(episodes.size()) >= kEpisodes) break;
+    }
+    ASSERT_LT(ros::WallTime::now(), deadline) << "training over ROS did not finish in time";
+    ros::WallDuration(0.1).sleep();
+  }
+  ros::WallDuration(1.0).sleep();
+  recorder.interrupt();
+  ASSERT_EQ(recorder.wait(30.0), 0) << recorder.output();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  long steps = 0;
+  for (int e = 0; e < kEpisodes; ++e) {
+    EXPECT_EQ(episodes[static_cast<size_t>(e)].episode, static_cast<uint32_t>(e));
+    EXPECT_EQ(episodes[static_cast<size_t>(e)].member, static_cast<uint32_t>(e % 3)) << "members take turns";
+    steps += episodes[static_cast<size_t>(e)].steps;
+  }
+  auto meanReturn = [&](int from, int to) {
+    double sum = 0;
+    for (int e = from; e < to; ++e) sum += episodes[static_cast<size_t>(e)].total_reward;
+    return sum / (to - from);
+  };
+  const double first = meanReturn(0, 20), last = meanReturn(kEpisodes - 20, kEpisodes);
+  // Seed 1 here: first 20 average -92.8, episodes 100-119 average 78.9 (the same run in-process).
+  EXPECT_GT(last, first + 80.0) << "first 20 episodes " << first << ", last 20 " << last;
+
+  // `rosbag record` hands the file over to its recorder process, which renames it from
+  // .bag.active once closed, a moment after the wrapper exits.
+  rosbag::Bag bag;
+  const ros::WallTime bag_deadline = ros::WallTime::now() + ros::WallDuration(30.0);
+  for (bool opened = false; !opened;) {
+    try {
+      bag.open(kBag, rosbag::bagmode::Read);
+      opened = true;
+    } catch (const rosbag::BagException&) {
+      ASSERT_LT(ros::WallTime::now(), bag_deadline) << kBag << " was not closed";
+      ros::WallDuration(0.2).sleep();
+    }
+  }
+  std::map<std::string, long> counts;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) ++counts[m.getTopic()];
+  EXPECT_EQ(counts["/trainer/episode"], kEpisodes);
+  EXPECT_EQ(counts["/env0/command"], steps);
+  EXPECT_EQ(counts["/env0/transition"], steps);
+  // One observation per step and one per reset (plus the latched one of the episode the
+  // simulator started with).
+  EXPECT_GE(counts["/env0/observation"], steps + kEpisodes);
+  EXPECT_LE(counts["/env0/observation"], steps + kEpisodes + 1);
+  EXPECT_EQ(counts["/env0/joint_states"], steps + kEpisodes);  // not latched: no extra one
+  EXPECT_GE(counts["/tf"], steps);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_train_e2e");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
