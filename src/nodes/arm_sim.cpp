@@ -64,6 +64,11 @@ ArmSimNode::ArmSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(n
   if (real_time_) {
     real_time_timer_ = nh.createWallTimer(ros::WallDuration(config.dt), &ArmSimNode::onRealTimeTick, this);
   }
+  if (publish_clock_) {
+    // Between steps sim time stands still; repeating it lets late subscribers (rosbag record,
+    // rostopic) see a valid time instead of waiting for the next step.
+    clock_timer_ = nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { publishClock(); });
+  }
   ROS_INFO("arm_sim: links %.3f m and %.3f m from the URDF, %s mode, dt %.3f s%s",
            task_->geometry().link1_length, task_->geometry().link2_length, real_time_ ? "real-time" : "lockstep",
            config.dt, publish_clock_ ? ", publishing /clock" : "");
@@ -95,13 +100,15 @@ void ArmSimNode::stepWith(const float* action) {
   publish();
 }
 
+void ArmSimNode::publishClock() {
+  rosgraph_msgs::Clock clock;
+  clock.clock = sim_time_;
+  clock_pub_.publish(clock);
+}
+
 void ArmSimNode::publish() {
   const ros::Time stamp = real_time_ ? ros::Time::now() : sim_time_;
-  if (publish_clock_) {
-    rosgraph_msgs::Clock clock;
-    clock.clock = sim_time_;
-    clock_pub_.publish(clock);
-  }
+  if (publish_clock_) publishClock();
   observation_.header.stamp = stamp;
   observation_.header.frame_id = task_->geometry().base_frame;
 

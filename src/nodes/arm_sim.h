@@ -32,6 +32,7 @@ class ArmSimNode {
   void startEpisode(uint64_t seed);
   void stepWith(const float* action);
   void publish();
+  void publishClock();
 
   ros::NodeHandle nh_;
   std::unique_ptr<ArmTask> task_;
@@ -49,7 +50,7 @@ class ArmSimNode {
   ros::Publisher observation_pub_, joint_state_pub_, clock_pub_;
   ros::Subscriber command_sub_;
   ros::ServiceServer reset_srv_;
-  ros::WallTimer real_time_timer_;
+  ros::WallTimer real_time_timer_, clock_timer_;
   tf2_ros::TransformBroadcaster tf_;
   sensor_msgs::JointState joint_state_;
 };

@@ -174,24 +174,25 @@ TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
 }
 
 TEST_F(ArmSimTest, ClockAdvancesByDtPerStep) {
-  resetWith(1);
-  ros::WallDuration(0.1).sleep();
-  size_t first;
-  ros::Time start;
-  {
-    std::lock_guard<std::mutex> lock(rec_.mutex);
-    first = rec_.clocks.size();
-    start = rec_.clocks.back();
-  }
+  const bamddpg::ArmObservation start = resetWith(1);
   for (uint32_t step = 0; step < 10; ++step) stepWith(step, 0, 0);
+  const ros::Time end = start.header.stamp + ros::Duration(1.0);
   ASSERT_TRUE(waitUntil([&] {
     std::lock_guard<std::mutex> lock(rec_.mutex);
-    return rec_.clocks.size() >= first + 10;
-  }, 5));
+    return !rec_.clocks.empty() && rec_.clocks.back() == end;
+  }, 5)) << "/clock did not reach 10 steps of 0.1 s after the reset";
   std::lock_guard<std::mutex> lock(rec_.mutex);
-  EXPECT_NEAR((rec_.clocks.back() - start).toSec(), 1.0, 1e-6);
-  EXPECT_NEAR((rec_.clocks[first + 1] - rec_.clocks[first]).toSec(), 0.1, 1e-6);
-  EXPECT_EQ(rec_.observations.back().header.stamp, rec_.clocks.back());
+  // Between steps the same time is repeated; every change is one step of dt, never backwards.
+  std::vector<ros::Time> distinct;
+  for (const ros::Time& t : rec_.clocks) {
+    if (t < start.header.stamp) continue;
+    if (distinct.empty() || t != distinct.back()) {
+      if (!distinct.empty()) EXPECT_NEAR((t - distinct.back()).toSec(), 0.1, 1e-6);
+      distinct.push_back(t);
+    }
+  }
+  EXPECT_EQ(distinct.size(), 11u);
+  EXPECT_EQ(rec_.observations.back().header.stamp, end);
 }
 
 int main(int argc, char** argv) {
