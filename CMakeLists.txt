@@ -57,8 +57,8 @@ add_library(bamddpg_core
   src/core/mlp.cpp
   src/core/ou_noise.cpp
   src/core/replay_buffer.cpp
-  src/core/thread_pool.cpp
   src/core/train.cpp
+  src/core/update_scheduler.cpp
 )
 target_include_directories(bamddpg_core PUBLIC include)
 # SYSTEM: Eigen's own warnings are not ours to fix.

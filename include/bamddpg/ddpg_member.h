@@ -51,9 +51,17 @@ class DdpgMember {
   void act(const Scalar* state, Scalar* action);
 
   // One critic step (eq. 4), one actor step (eq. 5) and the soft target updates (eq. 6) on a
-  // minibatch drawn from this member's bootstrap subsample. Allocates nothing. Throws
-  // std::runtime_error, before changing any weight, when the TD loss is not finite.
+  // minibatch drawn from this member's bootstrap subsample: stage() then learn() on one thread.
   UpdateStats update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index);
+
+  // The two halves of update(), for updates that overlap with acting and with other members:
+  // stage() draws the minibatch from the member's subsample and copies its records into staging
+  // slot `slot` (the replay buffer may change afterwards); learn() trains on that slot. Neither
+  // allocates. learn() throws std::runtime_error, before changing any weight, when the TD loss
+  // is not finite.
+  void stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot);
+  UpdateStats learn(int slot);
+  static constexpr int kStagingSlots = 2;
 
   const DdpgConfig& config() const { return config_; }
   Net& actor() { return actor_; }
@@ -74,7 +82,7 @@ class DdpgMember {
   long updates() const { return critic_optimizer_.steps(); }
 
  private:
-  void gatherMinibatch(const ReplayBuffer& replay);
+  void unpackMinibatch(const Matrix& records);
   void criticStep(UpdateStats& stats);
   void actorStep();
   void softUpdate(const Net& source, Net& target) const;
@@ -96,6 +104,7 @@ class DdpgMember {
   Matrix targets_;            // 1 x batch: y = r + gamma * (1 - terminal) * Q'
   Matrix discounts_;          // 1 x batch
   std::vector<Index> slots_;
+  std::vector<Matrix> staged_;  // kStagingSlots minibatches of raw replay records, one per column
 };
 
 }  // namespace bamddpg

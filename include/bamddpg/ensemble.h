@@ -7,14 +7,14 @@
 
 #include "bamddpg/central_replay.h"
 #include "bamddpg/ddpg_member.h"
-#include "bamddpg/thread_pool.h"
+#include "bamddpg/update_scheduler.h"
 
 namespace bamddpg {
 
 struct EnsembleConfig {
   int members = 3;
   DdpgConfig member;
-  // Threads for updating the members in parallel; 0 = one per core, at most one per member.
+  // Worker threads that update the members; 0 = one per core, at most one per member.
   int threads = 0;
   uint64_t seed = 1;
   // Throws std::invalid_argument naming the field (members = 0, a bad member setting...).
@@ -32,10 +32,11 @@ class Ensemble {
   int size() const { return static_cast<int>(members_.size()); }
   int stateSize() const { return config_.member.state_size; }
   int actionSize() const { return config_.member.action_size; }
-  DdpgMember& member(int i) { return *members_[static_cast<size_t>(i)]; }
-  const DdpgMember& member(int i) const { return *members_[static_cast<size_t>(i)]; }
+  // A member, once every update submitted for it has finished (so its weights can be read).
+  DdpgMember& member(int i);
+  const DdpgMember& member(int i) const;
 
-  // Subpolicy i: mu_i(s).
+  // Subpolicy i: mu_i(s), after member i's submitted updates.
   void act(int member, const Scalar* state, Scalar* action);
   // The final policy mu(s) = mean of mu_i(s), and optionally the members' spread (population
   // standard deviation per action dimension).
@@ -43,17 +44,24 @@ class Ensemble {
   // Every member's action from the last aggregateAct(), one column per member.
   const Matrix& memberActions() const { return member_actions_; }
 
-  // Updates every member once from the shared replay (Algorithm 1, inner loop over i), members in
-  // parallel. Each member draws from its own generator, so the result does not depend on the
-  // number of threads. Returns each member's statistics.
-  const std::vector<UpdateStats>& updateAll(const CentralReplay& replay);
+  // Submits one update of every member from the shared replay (Algorithm 1, inner loop over i)
+  // and returns without waiting: the minibatches are drawn now, on this thread, and the updates
+  // run on the workers while the caller goes on (the replay buffer may change meanwhile). Results
+  // are identical to updating every member at once, in order, whatever the number of threads.
+  // An update's error (a diverged loss) is rethrown by the next call that waits for that member.
+  void updateAll(const CentralReplay& replay);
+  // Waits for every submitted update; rethrows the first error.
+  void synchronize() const;
+  // Each member's statistics of its latest finished update.
+  const std::vector<UpdateStats>& stats() const;
+  int threads() const { return scheduler_->workers(); }
 
  private:
   EnsembleConfig config_;
   std::vector<std::unique_ptr<DdpgMember>> members_;
   std::vector<UpdateStats> stats_;
   Matrix member_actions_;  // action x members, for aggregation
-  ThreadPool pool_;
+  std::unique_ptr<UpdateScheduler> scheduler_;  // last: its workers use the members
 };
 
 }  // namespace bamddpg

@@ -66,7 +66,8 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
       action_grad_(Matrix::Zero(config_.action_size, config_.batch_size)),
       targets_(Matrix::Zero(1, config_.batch_size)),
       discounts_(Matrix::Zero(1, config_.batch_size)),
-      slots_(static_cast<size_t>(config_.batch_size)) {}
+      slots_(static_cast<size_t>(config_.batch_size)),
+      staged_(kStagingSlots, Matrix::Zero(2 * config_.state_size + config_.action_size + 2, config_.batch_size)) {}
 
 void DdpgMember::act(const Scalar* state, Scalar* action) {
   act_ws_.input() = Eigen::Map<const Matrix>(state, config_.state_size, 1);
@@ -74,23 +75,38 @@ void DdpgMember::act(const Scalar* state, Scalar* action) {
   Eigen::Map<Matrix>(action, config_.action_size, 1) = act_ws_.output();
 }
 
-void DdpgMember::gatherMinibatch(const ReplayBuffer& replay) {
+void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot) {
+  if (replay.stateSize() != config_.state_size || replay.actionSize() != config_.action_size) {
+    throw std::invalid_argument("ddpg: replay buffer sizes do not match the member's networks");
+  }
+  if (replay.size() == 0) throw std::logic_error("ddpg: update called on an empty replay buffer");
+  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
+  // Ask for every record's cache lines before copying any: the misses of a large buffer then
+  // overlap instead of arriving one record at a time.
+  const Index record_bytes = replay.recordSize() * static_cast<Index>(sizeof(Scalar));
+  for (int j = 0; j < config_.batch_size; ++j) {
+    const char* record = reinterpret_cast<const char*>(replay.state(slots_[static_cast<size_t>(j)]));
+    for (Index offset = 0; offset < record_bytes; offset += 64) __builtin_prefetch(record + offset);
+    __builtin_prefetch(record + record_bytes - 1);  // a record straddles one more line than it fills
+  }
+  Matrix& records = staged_[static_cast<size_t>(slot)];
+  for (int j = 0; j < config_.batch_size; ++j) {
+    const Scalar* record = replay.state(slots_[static_cast<size_t>(j)]);
+    std::copy(record, record + replay.recordSize(), records.col(j).data());
+  }
+}
+
+// Spreads the staged records [s | a | r | s' | terminal] over the networks' input buffers.
+void DdpgMember::unpackMinibatch(const Matrix& records) {
   const int s = config_.state_size;
   const int a = config_.action_size;
   const Scalar gamma = static_cast<Scalar>(config_.gamma);
-  Matrix& critic_in = critic_ws_.input();
-  Matrix& target_actor_in = actor_target_ws_.input();
-  Matrix& target_critic_in = critic_target_ws_.input();
+  critic_ws_.input().topRows(s + a) = records.topRows(s + a);
+  targets_ = records.row(s + a);
+  actor_target_ws_.input() = records.middleRows(s + a + 1, s);
+  critic_target_ws_.input().topRows(s) = records.middleRows(s + a + 1, s);
   for (int j = 0; j < config_.batch_size; ++j) {
-    const Index slot = slots_[static_cast<size_t>(j)];
-    const Scalar* state = replay.state(slot);
-    const Scalar* next = replay.nextState(slot);
-    std::copy(state, state + s, critic_in.col(j).data());
-    std::copy(replay.action(slot), replay.action(slot) + a, critic_in.col(j).data() + s);
-    std::copy(next, next + s, target_actor_in.col(j).data());
-    std::copy(next, next + s, target_critic_in.col(j).data());
-    targets_(0, j) = replay.reward(slot);
-    const bool cut = config_.terminal_masking && replay.terminal(slot);
+    const bool cut = config_.terminal_masking && records(2 * s + a + 1, j) != Scalar(0);
     discounts_(0, j) = cut ? Scalar(0) : gamma;
   }
 }
@@ -137,19 +153,19 @@ void DdpgMember::softUpdate(const Net& source, Net& target) const {
   target.params() += tau * (source.params() - target.params());
 }
 
-UpdateStats DdpgMember::update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index) {
-  if (replay.stateSize() != config_.state_size || replay.actionSize() != config_.action_size) {
-    throw std::invalid_argument("ddpg: replay buffer sizes do not match the member's networks");
-  }
-  if (replay.size() == 0) throw std::logic_error("ddpg: update called on an empty replay buffer");
-  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
-  gatherMinibatch(replay);
+UpdateStats DdpgMember::learn(int slot) {
+  unpackMinibatch(staged_[static_cast<size_t>(slot)]);
   UpdateStats stats;
   criticStep(stats);
   actorStep();
   softUpdate(actor_, actor_target_);
   softUpdate(critic_, critic_target_);
   return stats;
+}
+
+UpdateStats DdpgMember::update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index) {
+  stage(replay, sampler, member_index, 0);
+  return learn(0);
 }
 
 }  // namespace bamddpg

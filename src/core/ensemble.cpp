@@ -32,11 +32,32 @@ int threadCount(const EnsembleConfig& config) {
 Ensemble::Ensemble(const EnsembleConfig& config)
     : config_(config),
       stats_(static_cast<size_t>(std::max(config.members, 0))),
-      member_actions_(Matrix::Zero(std::max(config.member.action_size, 1), std::max(config.members, 1))),
-      pool_(threadCount(config)) {
+      member_actions_(Matrix::Zero(std::max(config.member.action_size, 1), std::max(config.members, 1))) {
+  const int workers = threadCount(config);
   for (int i = 0; i < config_.members; ++i) {
     members_.push_back(std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
   }
+  scheduler_ = std::make_unique<UpdateScheduler>(workers, config_.members, DdpgMember::kStagingSlots,
+                                                 [this](int i, int slot) {
+                                                   stats_[static_cast<size_t>(i)] = members_[static_cast<size_t>(i)]->learn(slot);
+                                                 });
+}
+
+DdpgMember& Ensemble::member(int i) {
+  scheduler_->waitMember(i);
+  return *members_[static_cast<size_t>(i)];
+}
+
+const DdpgMember& Ensemble::member(int i) const {
+  scheduler_->waitMember(i);
+  return *members_[static_cast<size_t>(i)];
+}
+
+void Ensemble::synchronize() const { scheduler_->waitAll(); }
+
+const std::vector<UpdateStats>& Ensemble::stats() const {
+  synchronize();
+  return stats_;
 }
 
 void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
@@ -57,11 +78,12 @@ void Ensemble::aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread) {
   }
 }
 
-const std::vector<UpdateStats>& Ensemble::updateAll(const CentralReplay& replay) {
-  pool_.parallelFor(size(), [&](int i) {
-    stats_[static_cast<size_t>(i)] = member(i).update(replay.buffer(), replay.sampler(), i);
-  });
-  return stats_;
+void Ensemble::updateAll(const CentralReplay& replay) {
+  for (int i = 0; i < size(); ++i) {
+    const int slot = scheduler_->acquireSlot(i);
+    members_[static_cast<size_t>(i)]->stage(replay.buffer(), replay.sampler(), i, slot);
+    scheduler_->submit(i);
+  }
 }
 
 }  // namespace bamddpg

@@ -71,15 +71,15 @@ double updateFlop(const DdpgConfig& c) {
 double memberUpdatesPerSecond(int members, int threads, int batch, double duration, const CentralReplay& replay) {
   Ensemble ensemble(benchEnsemble(members, threads, batch));
   for (int warm = 0; warm < 3; ++warm) ensemble.updateAll(replay);
+  ensemble.synchronize();
   long steps = 0;
   const auto start = Clock::now();
-  double elapsed = 0;
-  while (elapsed < duration) {
+  while (seconds(Clock::now() - start) < duration) {
     ensemble.updateAll(replay);
     ++steps;
-    elapsed = seconds(Clock::now() - start);
   }
-  return steps * members / elapsed;
+  ensemble.synchronize();  // count only finished updates
+  return steps * members / seconds(Clock::now() - start);
 }
 
 // GFLOP/s of Eigen's single-threaded products at exactly the shapes of one update.
@@ -118,35 +118,23 @@ double gemmGflops(const DdpgConfig& c, double duration) {
   return flop_per_round * rounds / elapsed / 1e9;
 }
 
-// Nanoseconds to draw and gather one minibatch (the sampling part of an update) from a full
-// buffer of `capacity` transitions.
+// Nanoseconds to draw one minibatch from a member's subsample and copy its records into the
+// member's staging slot (DdpgMember::stage, the sampling part of an update), from a full buffer of
+// `capacity` transitions.
 double sampleNanoseconds(Index capacity, int batch, double duration) {
   ReplayConfig rc;
   rc.capacity = capacity;
   rc.subsample_ratio = 0.5;
   CentralReplay replay(rc, kState, kAction, 1, 5);
   fillRandom(replay, capacity);
-  Rng rng(1);
-  std::vector<Index> slots(static_cast<size_t>(batch));
-  Matrix gathered(2 * kState + kAction + 2, batch);
+  DdpgMember member(benchEnsemble(1, 1, batch).member, 1);
   long rounds = 0;
   const auto start = Clock::now();
-  double elapsed = 0;
-  float checksum = 0;
-  while (elapsed < duration) {
-    for (int r = 0; r < 256; ++r) {
-      replay.sampler().sample(0, rng, batch, slots.data());
-      for (int j = 0; j < batch; ++j) {
-        const Scalar* record = replay.buffer().state(slots[static_cast<size_t>(j)]);
-        std::copy(record, record + gathered.rows(), gathered.col(j).data());
-      }
-      checksum += gathered(0, 0);
-    }
+  while (seconds(Clock::now() - start) < duration) {
+    for (int r = 0; r < 256; ++r) member.stage(replay.buffer(), replay.sampler(), 0, r % DdpgMember::kStagingSlots);
     rounds += 256;
-    elapsed = seconds(Clock::now() - start);
   }
-  if (checksum == 12345.678f) std::cout << "";  // keeps the gather from being optimised away
-  return elapsed / rounds * 1e9;
+  return seconds(Clock::now() - start) / rounds * 1e9;
 }
 
 // Latency of the aggregated action for one state: p50 and p99 in microseconds.

@@ -70,10 +70,36 @@ TEST(Ensemble, UpdatesAreIdenticalWithOneOrTwoThreads) {
     serial.updateAll(replay);
     parallel.updateAll(replay);
   }
+  EXPECT_EQ(serial.threads(), 1);
+  EXPECT_EQ(parallel.threads(), 2);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(serial.member(i).actor().params(), parallel.member(i).actor().params());
     EXPECT_EQ(serial.member(i).criticTarget().params(), parallel.member(i).criticTarget().params());
     EXPECT_NE(serial.member(i).actor().params(), serial.member(i).actorTarget().params());
+  }
+}
+
+TEST(Ensemble, OverlappingUpdatesEqualPlainSequentialOnesWhileTheBufferChanges) {
+  // The ensemble's updates run on workers while this thread keeps storing transitions; the
+  // result must equal members updated one after the other with nothing in flight.
+  const EnsembleConfig config = smallConfig(3, 2);
+  Ensemble ensemble(config);
+  std::vector<std::unique_ptr<DdpgMember>> reference;
+  for (int i = 0; i < 3; ++i) reference.push_back(std::make_unique<DdpgMember>(config.member, deriveSeed(config.seed, i)));
+  ReplayConfig rc;
+  rc.capacity = 64;
+  CentralReplay replay_a(rc, 3, 2, 3, 5), replay_b(rc, 3, 2, 3, 5);
+  fillRandom(replay_a, 20, 1);
+  fillRandom(replay_b, 20, 1);
+  for (int step = 0; step < 60; ++step) {
+    ensemble.updateAll(replay_a);
+    for (int i = 0; i < 3; ++i) reference[static_cast<size_t>(i)]->update(replay_b.buffer(), replay_b.sampler(), i);
+    fillRandom(replay_a, 1, 100 + step);  // wraps the ring while updates are in flight
+    fillRandom(replay_b, 1, 100 + step);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(ensemble.member(i).actor().params(), reference[static_cast<size_t>(i)]->actor().params());
+    EXPECT_EQ(ensemble.member(i).critic().params(), reference[static_cast<size_t>(i)]->critic().params());
   }
 }
 
@@ -127,7 +153,8 @@ TEST(Ddpg, DivergenceIsReportedBeforeAnyWeightChanges) {
   fillRandom(replay, 50, 3);
   ensemble.member(1).criticTarget().params()[0] = std::numeric_limits<float>::quiet_NaN();
   const Vector critic_before = ensemble.member(1).critic().params();
-  EXPECT_THROW(ensemble.updateAll(replay), std::runtime_error);
+  ensemble.updateAll(replay);  // returns at once: the error comes from the next wait
+  EXPECT_THROW(ensemble.synchronize(), std::runtime_error);
   EXPECT_EQ(ensemble.member(1).critic().params(), critic_before);
 }
 

@@ -1,0 +1,58 @@
+// Runs the members' updates on worker threads without a barrier per environment step.
+//
+// Each member owns a short queue of staged minibatches. The caller stages member i's next batch
+// (drawn from the replay buffer on the caller's thread, so the draw does not depend on timing) and
+// submits it; a worker takes any member that has a batch queued and is not already being updated,
+// so one member's updates stay in order while different members overlap freely, also across
+// steps. With 5 members on 2 threads no thread waits at the end of a step for the one that got
+// 3 members, and the environment can step while the updates of the members not acting run.
+// Waiting for a member (before it acts or is read) makes the results identical to running every
+// update at once, in order, whatever the number of threads.
+#pragma once
+
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace bamddpg {
+
+class UpdateScheduler {
+ public:
+  // `learn(member, slot)` runs one staged update; `depth` batches per member may wait in line.
+  UpdateScheduler(int workers, int members, int depth, std::function<void(int, int)> learn);
+  ~UpdateScheduler();
+  UpdateScheduler(const UpdateScheduler&) = delete;
+  UpdateScheduler& operator=(const UpdateScheduler&) = delete;
+
+  // Blocks until `member` has a free staging slot and returns it; stage into it, then submit().
+  int acquireSlot(int member);
+  void submit(int member);
+  // Blocks until `member` has no update queued or running; rethrows an update's exception.
+  void waitMember(int member);
+  void waitAll();
+  int workers() const { return static_cast<int>(threads_.size()); }
+
+ private:
+  struct Queue {
+    int head = 0;      // slot of the oldest queued batch
+    int queued = 0;    // batches waiting or running
+    bool running = false;
+    std::exception_ptr error;
+  };
+  void workerLoop();
+  void rethrow(Queue& q);
+
+  std::function<void(int, int)> learn_;
+  int depth_;
+  std::vector<Queue> queues_;
+  int next_member_ = 0;  // where workers start looking, so members are served in turn
+  bool stopping_ = false;
+  std::mutex mutex_;
+  std::condition_variable work_, progress_;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace bamddpg
