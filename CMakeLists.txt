@@ -54,6 +54,8 @@ add_library(bamddpg_core
   src/core/ensemble.cpp
   src/core/envs/arm_geometry.cpp
   src/core/envs/arm_task.cpp
+  src/core/envs/scr_protocol.cpp
+  src/core/envs/torcs_task.cpp
   src/core/mlp.cpp
   src/core/ou_noise.cpp
   src/core/replay_buffer.cpp
@@ -116,6 +118,8 @@ if(CATKIN_ENABLE_TESTING)
     test_arm_task
     test_train
     test_arm_learning
+    test_scr_protocol
+    test_torcs_task
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)

@@ -1,0 +1,79 @@
+// The SCR ("Simulated Car Racing") UDP protocol between a TORCS robot and its client, both ends
+// (shared/spec/scr-protocol.md). Messages are parsed by key, never by position, and unknown keys are
+// skipped, so servers that order fields differently or add some (a pose, say) still work.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace bamddpg {
+
+constexpr int kScrTrackSensors = 19;
+constexpr int kScrOpponentSectors = 36;
+constexpr int kScrFocusSensors = 5;
+// Typical packets are under 1000 bytes; anything beyond this is refused as malformed.
+constexpr std::size_t kScrMaxPacketBytes = 4096;
+
+struct ScrSensors {
+  double angle = 0;            // rad, track direction minus car heading
+  double cur_lap_time = 0;     // s (negative before the start signal)
+  double damage = 0;
+  double dist_from_start = 0;  // m along the track
+  double dist_raced = 0;       // m since the start
+  double fuel = 0;             // l
+  int gear = 0;
+  double last_lap_time = 0;    // s, 0 before the first lap is complete
+  std::array<double, kScrOpponentSectors> opponents{};
+  int race_pos = 1;
+  double rpm = 0;
+  double speed_x = 0, speed_y = 0, speed_z = 0;  // km/h along the car's axes
+  std::array<double, kScrTrackSensors> track{};  // m to the edge per init angle; -1 off track
+  double track_pos = 0;                          // 0 on the axis, +-1 at the edges
+  std::array<double, 4> wheel_spin_vel{};        // rad/s
+  double z = 0;                                  // m above the track surface
+  std::array<double, kScrFocusSensors> focus{};
+  // Optional extension: the car's pose in the track's frame (m, m, rad), for tf and odometry.
+  bool has_pose = false;
+  double x = 0, y = 0, yaw = 0;
+};
+
+struct ScrCommand {
+  double accel = 0;   // [0, 1]
+  double brake = 0;   // [0, 1]
+  int gear = 1;       // -1..6
+  double steer = 0;   // [-1, 1], +1 full left
+  double clutch = 0;  // [0, 1]
+  double focus = 0;   // degrees, [-90, 90]
+  bool meta = false;  // true asks the server to restart the race
+};
+
+enum class ScrServerMessage { kSensors, kIdentified, kRestart, kShutdown };
+
+class ScrParseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The reference client's default track-sensor angles, -90 to 90 degrees.
+std::array<double, kScrTrackSensors> defaultScrTrackAngles();
+
+// Client side. Throws ScrParseError naming the problem (empty, oversized, unbalanced, a missing
+// sensor, a wrong count, a non-number, a non-finite value); `sensors` is only written on success.
+ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSensors& sensors);
+std::string formatScrInit(const std::string& id, const std::array<double, kScrTrackSensors>& angles_deg);
+// Clamps every field to its range (the reference server does not).
+std::string formatScrCommand(const ScrCommand& command);
+
+// Server side (our TORCS robot and the test server). A client's init: true when `data` starts with
+// `id` followed by "(init"; unparsable or missing angles fall back to the defaults, as the
+// reference server does.
+bool parseScrInit(const char* data, std::size_t size, const std::string& id,
+                  std::array<double, kScrTrackSensors>& angles_deg);
+// A client's command; missing fields keep the protocol's defaults. Throws ScrParseError on a
+// malformed packet.
+ScrCommand parseScrCommand(const char* data, std::size_t size);
+std::string formatScrSensors(const ScrSensors& sensors);
+
+}  // namespace bamddpg

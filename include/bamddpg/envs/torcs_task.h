@@ -1,0 +1,79 @@
+// The TORCS driving task on top of SCR sensors: observation, reward (paper eq. 14), episode end,
+// automatic gears and the mapping of the learned actions to a command.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/types.h"
+
+namespace bamddpg {
+
+// Observation, 29 values, each scaled to about [-1, 1]:
+//   [0]      angle / pi
+//   [1..19]  track edges / 200 (m; -1/200 off track)
+//   [20]     trackPos
+//   [21..23] speedX, speedY, speedZ / 300 (km/h)
+//   [24..27] wheelSpinVel / 100 (rad/s)
+//   [28]     rpm / 10000
+constexpr int kTorcsStateSize = 29;
+void torcsObservation(const ScrSensors& sensors, Scalar* state);
+
+// Actions (Table 3): [0] steer in [-1, 1]; [1] throttle and [2] brake, each mapped from the
+// actor's [-1, 1] to [0, 1]. Gears are automatic.
+constexpr int kTorcsActionSize = 3;
+
+struct TorcsRewardConfig {
+  double alpha = 120.0;          // eq. 15 scale
+  double beta = 180.0;           // eq. 15: best turn speed (1 + beta) / 2 km/h
+  double turn_distance = 10.0;   // m: edge ahead closer than this means a turn (eq. 15)
+  double look_ahead = 50.0;      // m: eq. 16 scales the reward below this distance
+  int ahead_sensor = 9;          // index of the 0-degree track sensor (d1)
+  void validate() const;
+};
+
+// Eq. 14 with v = speedX, phi = angle, d1 = the edge straight ahead, d2 = trackPos:
+//   r = f(v) * cos(phi) * (1 - |sin(phi)|) * (1 - |d2|) * (|d1| / 50 if |d1| <= 50, else 1)
+//   f(v) = v * (1 + beta - v) / alpha when |d1| <= 10 (a turn), else v.
+// As printed, eq. 15 reads v (1 - |v - beta|) / alpha, which has a minimum, not a maximum, near
+// 90 km/h; the text and Fig. 7 (maximum 90.5 km/h for alpha 120, beta 180) describe the parabola
+// v (1 + beta - v) / alpha, whose vertex is (1 + beta) / 2 = 90.5. We use that one.
+double torcsReward(const ScrSensors& sensors, const TorcsRewardConfig& config);
+
+enum class TorcsEpisodeEnd { kRunning, kOffTrack, kBackwards, kNoProgress, kStepLimit, kLapComplete };
+const char* torcsEpisodeEndName(TorcsEpisodeEnd end);
+
+struct TorcsEpisodeConfig {
+  int max_steps = 5000;
+  int no_progress_steps = 100;  // end when distRaced grew less than min_progress within this many steps
+  double min_progress = 2.0;    // m
+  bool end_on_lap = false;      // evaluation: a completed lap ends the episode
+  void validate() const;
+};
+
+// Judges each step's sensors. Off track and running backwards are terminal (the car failed);
+// the step limit is a truncation; a completed lap is a success.
+class TorcsEpisodeJudge {
+ public:
+  explicit TorcsEpisodeJudge(const TorcsEpisodeConfig& config);
+  void reset();
+  TorcsEpisodeEnd judge(const ScrSensors& sensors);
+  int steps() const { return steps_; }
+  int laps() const { return laps_; }
+
+ private:
+  TorcsEpisodeConfig config_;
+  int steps_ = 0;
+  int laps_ = 0;
+  double last_lap_time_ = 0.0;
+  std::vector<double> raced_;  // distRaced of the last no_progress_steps steps (ring)
+};
+
+// Gear for a speed (km/h), the usual thresholds 50/80/110/140/170: 1..6.
+int automaticGear(double speed_kmh);
+
+// The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
+ScrCommand torcsCommand(const Scalar* action, double speed_kmh);
+
+}  // namespace bamddpg

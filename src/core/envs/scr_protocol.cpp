@@ -1,0 +1,230 @@
+#include "bamddpg/envs/scr_protocol.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <vector>
+
+namespace bamddpg {
+
+namespace {
+
+using Groups = std::map<std::string, std::vector<double>>;
+
+[[noreturn]] void fail(const std::string& what) { throw ScrParseError("SCR packet: " + what); }
+
+// Splits "(key v1 v2)(key v)..." into groups. Anything outside parentheses but white space (and
+// a trailing NUL) is an error.
+Groups splitGroups(const char* data, std::size_t size) {
+  if (size == 0) fail("empty");
+  if (size > kScrMaxPacketBytes) fail("oversized (" + std::to_string(size) + " bytes)");
+  while (size > 0 && (data[size - 1] == '\0' || std::isspace(static_cast<unsigned char>(data[size - 1])))) --size;
+  Groups groups;
+  std::size_t i = 0;
+  while (i < size) {
+    if (std::isspace(static_cast<unsigned char>(data[i]))) {
+      ++i;
+      continue;
+    }
+    if (data[i] != '(') fail("unexpected character at byte " + std::to_string(i));
+    const char* close = static_cast<const char*>(std::memchr(data + i, ')', size - i));
+    if (close == nullptr) fail("unbalanced parenthesis (truncated?)");
+    const std::string body(data + i + 1, close);
+    if (body.find('(') != std::string::npos) fail("nested parenthesis");
+    const char* p = body.c_str();
+    while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+    const char* key_end = p;
+    while (*key_end != '\0' && !std::isspace(static_cast<unsigned char>(*key_end))) ++key_end;
+    const std::string key(p, key_end);
+    if (key.empty()) fail("a group without a key");
+    std::vector<double> values;
+    for (p = key_end; *p != '\0';) {
+      while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (*p == '\0') break;
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p || (*end != '\0' && !std::isspace(static_cast<unsigned char>(*end)))) {
+        fail("'" + key + "' holds a value that is not a number");
+      }
+      if (!std::isfinite(v)) fail("'" + key + "' holds a non-finite value");
+      values.push_back(v);
+      p = end;
+    }
+    groups[key] = std::move(values);
+    i = static_cast<std::size_t>(close - data) + 1;
+  }
+  if (groups.empty()) fail("no data");
+  return groups;
+}
+
+const std::vector<double>& need(const Groups& groups, const char* key, std::size_t count) {
+  const auto it = groups.find(key);
+  if (it == groups.end()) fail(std::string("missing '") + key + "'");
+  if (it->second.size() != count) {
+    fail(std::string("'") + key + "' has " + std::to_string(it->second.size()) + " values, expected " +
+         std::to_string(count));
+  }
+  return it->second;
+}
+
+template <std::size_t N>
+void copyInto(const std::vector<double>& from, std::array<double, N>& to) {
+  std::copy(from.begin(), from.end(), to.begin());
+}
+
+bool isControl(const char* data, std::size_t size, const char* word) {
+  const std::size_t n = std::strlen(word);
+  if (size < n || std::memcmp(data, word, n) != 0) return false;
+  for (std::size_t i = n; i < size; ++i) {
+    if (data[i] != '\0' && !std::isspace(static_cast<unsigned char>(data[i]))) return false;
+  }
+  return true;
+}
+
+void appendGroup(std::string& out, const char* key, const double* values, std::size_t count) {
+  out += '(';
+  out += key;
+  char buffer[32];
+  for (std::size_t i = 0; i < count; ++i) {
+    std::snprintf(buffer, sizeof(buffer), " %.9g", values[i]);
+    out += buffer;
+  }
+  out += ')';
+}
+
+void appendGroup(std::string& out, const char* key, double value) { appendGroup(out, key, &value, 1); }
+
+}  // namespace
+
+std::array<double, kScrTrackSensors> defaultScrTrackAngles() {
+  return {-90, -75, -60, -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45, 60, 75, 90};
+}
+
+ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSensors& sensors) {
+  if (isControl(data, size, "***identified***")) return ScrServerMessage::kIdentified;
+  if (isControl(data, size, "***restart***")) return ScrServerMessage::kRestart;
+  if (isControl(data, size, "***shutdown***")) return ScrServerMessage::kShutdown;
+  const Groups g = splitGroups(data, size);
+  ScrSensors s;
+  s.angle = need(g, "angle", 1)[0];
+  s.cur_lap_time = need(g, "curLapTime", 1)[0];
+  s.damage = need(g, "damage", 1)[0];
+  s.dist_from_start = need(g, "distFromStart", 1)[0];
+  s.dist_raced = need(g, "distRaced", 1)[0];
+  s.fuel = need(g, "fuel", 1)[0];
+  s.gear = static_cast<int>(std::lround(need(g, "gear", 1)[0]));
+  s.last_lap_time = need(g, "lastLapTime", 1)[0];
+  copyInto(need(g, "opponents", kScrOpponentSectors), s.opponents);
+  s.race_pos = static_cast<int>(std::lround(need(g, "racePos", 1)[0]));
+  s.rpm = need(g, "rpm", 1)[0];
+  s.speed_x = need(g, "speedX", 1)[0];
+  s.speed_y = need(g, "speedY", 1)[0];
+  s.speed_z = need(g, "speedZ", 1)[0];
+  copyInto(need(g, "track", kScrTrackSensors), s.track);
+  s.track_pos = need(g, "trackPos", 1)[0];
+  copyInto(need(g, "wheelSpinVel", 4), s.wheel_spin_vel);
+  s.z = need(g, "z", 1)[0];
+  copyInto(need(g, "focus", kScrFocusSensors), s.focus);
+  if (g.count("x") && g.count("y") && g.count("yaw")) {
+    s.has_pose = true;
+    s.x = need(g, "x", 1)[0];
+    s.y = need(g, "y", 1)[0];
+    s.yaw = need(g, "yaw", 1)[0];
+  }
+  sensors = s;
+  return ScrServerMessage::kSensors;
+}
+
+std::string formatScrInit(const std::string& id, const std::array<double, kScrTrackSensors>& angles_deg) {
+  std::string out = id + "(init";
+  char buffer[32];
+  for (double a : angles_deg) {
+    std::snprintf(buffer, sizeof(buffer), " %g", a);
+    out += buffer;
+  }
+  return out + ")";
+}
+
+std::string formatScrCommand(const ScrCommand& c) {
+  std::string out;
+  appendGroup(out, "accel", std::clamp(c.accel, 0.0, 1.0));
+  appendGroup(out, "brake", std::clamp(c.brake, 0.0, 1.0));
+  appendGroup(out, "gear", std::clamp(c.gear, -1, 6));
+  appendGroup(out, "steer", std::clamp(c.steer, -1.0, 1.0));
+  appendGroup(out, "clutch", std::clamp(c.clutch, 0.0, 1.0));
+  appendGroup(out, "focus", std::clamp(c.focus, -90.0, 90.0));
+  appendGroup(out, "meta", c.meta ? 1.0 : 0.0);
+  return out;
+}
+
+bool parseScrInit(const char* data, std::size_t size, const std::string& id,
+                  std::array<double, kScrTrackSensors>& angles_deg) {
+  const std::string prefix = id + "(init";
+  if (size < prefix.size() || std::memcmp(data, prefix.data(), prefix.size()) != 0) return false;
+  angles_deg = defaultScrTrackAngles();
+  try {
+    const Groups g = splitGroups(data + id.size(), size - id.size());
+    const auto it = g.find("init");
+    if (it != g.end() && it->second.size() == kScrTrackSensors) {
+      std::copy(it->second.begin(), it->second.end(), angles_deg.begin());
+    }
+  } catch (const ScrParseError&) {
+    // Unparsable angles: keep the defaults, as the reference server does.
+  }
+  return true;
+}
+
+ScrCommand parseScrCommand(const char* data, std::size_t size) {
+  const Groups g = splitGroups(data, size);
+  ScrCommand c;
+  auto one = [&](const char* key, double fallback) {
+    const auto it = g.find(key);
+    if (it == g.end()) return fallback;
+    if (it->second.size() != 1) fail(std::string("'") + key + "' must hold one value");
+    return it->second[0];
+  };
+  c.accel = one("accel", 0.0);
+  c.brake = one("brake", 0.0);
+  c.gear = static_cast<int>(std::lround(one("gear", 1.0)));
+  c.steer = one("steer", 0.0);
+  c.clutch = one("clutch", 0.0);
+  c.focus = one("focus", 0.0);
+  c.meta = one("meta", 0.0) >= 0.5;
+  return c;
+}
+
+std::string formatScrSensors(const ScrSensors& s) {
+  std::string out;
+  out.reserve(1024);
+  appendGroup(out, "angle", s.angle);
+  appendGroup(out, "curLapTime", s.cur_lap_time);
+  appendGroup(out, "damage", s.damage);
+  appendGroup(out, "distFromStart", s.dist_from_start);
+  appendGroup(out, "distRaced", s.dist_raced);
+  appendGroup(out, "fuel", s.fuel);
+  appendGroup(out, "gear", s.gear);
+  appendGroup(out, "lastLapTime", s.last_lap_time);
+  appendGroup(out, "opponents", s.opponents.data(), s.opponents.size());
+  appendGroup(out, "racePos", s.race_pos);
+  appendGroup(out, "rpm", s.rpm);
+  appendGroup(out, "speedX", s.speed_x);
+  appendGroup(out, "speedY", s.speed_y);
+  appendGroup(out, "speedZ", s.speed_z);
+  appendGroup(out, "track", s.track.data(), s.track.size());
+  appendGroup(out, "trackPos", s.track_pos);
+  appendGroup(out, "wheelSpinVel", s.wheel_spin_vel.data(), s.wheel_spin_vel.size());
+  appendGroup(out, "z", s.z);
+  appendGroup(out, "focus", s.focus.data(), s.focus.size());
+  if (s.has_pose) {
+    appendGroup(out, "x", s.x);
+    appendGroup(out, "y", s.y);
+    appendGroup(out, "yaw", s.yaw);
+  }
+  return out;
+}
+
+}  // namespace bamddpg

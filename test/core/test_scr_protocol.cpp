@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "bamddpg/envs/scr_protocol.h"
+
+using namespace bamddpg;
+
+namespace {
+
+ScrSensors sampleSensors() {
+  ScrSensors s;
+  s.angle = 0.125;
+  s.cur_lap_time = 12.5;
+  s.damage = 3;
+  s.dist_from_start = 1234.5;
+  s.dist_raced = 2234.25;
+  s.fuel = 93.75;
+  s.gear = 3;
+  s.last_lap_time = 0;
+  for (int i = 0; i < kScrOpponentSectors; ++i) s.opponents[static_cast<size_t>(i)] = 200 - i;
+  s.race_pos = 1;
+  s.rpm = 6543.5;
+  s.speed_x = 101.25;
+  s.speed_y = -1.5;
+  s.speed_z = 0.25;
+  for (int i = 0; i < kScrTrackSensors; ++i) s.track[static_cast<size_t>(i)] = 5.5 + i;
+  s.track_pos = -0.375;
+  s.wheel_spin_vel = {80.5, 81.5, 82.5, 83.5};
+  s.z = 0.34375;
+  s.focus = {-1, -1, -1, -1, -1};
+  return s;
+}
+
+ScrServerMessage parse(const std::string& text, ScrSensors& s) { return parseScrServerMessage(text.data(), text.size(), s); }
+
+void expectRejected(const std::string& packet, const std::string& reason) {
+  ScrSensors s = sampleSensors();
+  try {
+    parse(packet, s);
+    ADD_FAILURE() << "accepted: " << packet.substr(0, 80);
+  } catch (const ScrParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.speed_x, 101.25) << "a refused packet must not change the sensors";
+}
+
+}  // namespace
+
+TEST(ScrProtocol, SensorsRoundTripWithEveryField) {
+  const ScrSensors in = sampleSensors();
+  ScrSensors out;
+  ASSERT_EQ(parse(formatScrSensors(in), out), ScrServerMessage::kSensors);
+  EXPECT_EQ(out.angle, in.angle);
+  EXPECT_EQ(out.cur_lap_time, in.cur_lap_time);
+  EXPECT_EQ(out.dist_raced, in.dist_raced);
+  EXPECT_EQ(out.gear, 3);
+  EXPECT_EQ(out.opponents, in.opponents);
+  EXPECT_EQ(out.track, in.track);
+  EXPECT_EQ(out.wheel_spin_vel, in.wheel_spin_vel);
+  EXPECT_EQ(out.focus, in.focus);
+  EXPECT_EQ(out.track_pos, in.track_pos);
+  EXPECT_EQ(out.z, in.z);
+  EXPECT_FALSE(out.has_pose);
+}
+
+TEST(ScrProtocol, ParsesByKeyInAnyOrderAndSkipsUnknownKeys) {
+  const std::string reordered =
+      "(z 0.3)(focus -1 -1 -1 -1 -1)(wheelSpinVel 1 2 3 4)(trackPos 0.1)"
+      "(track 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19)(speedZ 0)(speedY 0)(speedX 55)(rpm 4000)"
+      "(racePos 2)(opponents 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 200 "
+      "200 200 200 200 200 200 200 200 200 200 200 200 200 200)(lastLapTime 0)(gear 2)(fuel 50)(distRaced 10)"
+      "(distFromStart 5)(damage 0)(curLapTime 1.5)(angle -0.2)(someNewSensor 7 8)(x 10)(y -20)(yaw 1.5)";
+  ScrSensors s;
+  ASSERT_EQ(parse(reordered, s), ScrServerMessage::kSensors);
+  EXPECT_EQ(s.speed_x, 55);
+  EXPECT_EQ(s.track[18], 19);
+  EXPECT_EQ(s.race_pos, 2);
+  EXPECT_TRUE(s.has_pose);
+  EXPECT_EQ(s.y, -20);
+}
+
+TEST(ScrProtocol, RecognisesControlMessagesWithTheReferenceServersTrailingNul) {
+  ScrSensors s;
+  EXPECT_EQ(parseScrServerMessage("***identified***\0", 17, s), ScrServerMessage::kIdentified);
+  EXPECT_EQ(parse("***restart***", s), ScrServerMessage::kRestart);
+  EXPECT_EQ(parse("***shutdown***", s), ScrServerMessage::kShutdown);
+}
+
+TEST(ScrProtocol, RefusesMalformedPacketsNamingTheProblem) {
+  const std::string good = formatScrSensors(sampleSensors());
+  expectRejected("", "empty");
+  expectRejected("garbage", "unexpected character");
+  expectRejected(good.substr(0, good.size() / 2), "");  // cut inside a group or before a sensor
+  expectRejected(good.substr(0, good.size() - 3), "unbalanced");
+  std::string no_speed = good;
+  no_speed.erase(no_speed.find("(speedX"), no_speed.find(")", no_speed.find("(speedX")) - no_speed.find("(speedX") + 1);
+  expectRejected(no_speed, "missing 'speedX'");
+  std::string short_track = good;
+  short_track.replace(short_track.find("(track 5.5 "), 11, "(track ");
+  expectRejected(short_track, "'track' has 18 values, expected 19");
+  std::string word = good;
+  word.replace(word.find("(angle 0.125)"), 13, "(angle abc)");
+  expectRejected(word, "'angle' holds a value that is not a number");
+  std::string nan = good;
+  nan.replace(nan.find("(angle 0.125)"), 13, "(angle nan)");
+  expectRejected(nan, "non-finite");
+  expectRejected(good + std::string(kScrMaxPacketBytes, ' '), "oversized");
+  expectRejected("((angle 1))", "nested");
+}
+
+TEST(ScrProtocol, RandomlyDamagedPacketsAreParsedOrRefusedNeverCrash) {
+  const std::string good = formatScrSensors(sampleSensors());
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<int> byte(0, 255);
+  int refused = 0;
+  for (int round = 0; round < 20000; ++round) {
+    std::string packet = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % packet.size();
+      switch (rng() % 3) {
+        case 0: packet[at] = static_cast<char>(byte(rng)); break;
+        case 1: packet.erase(at, 1 + rng() % 20); break;
+        default: packet.insert(at, 1, "()-. 0123e"[rng() % 10]); break;
+      }
+      if (packet.empty()) packet = "(";
+    }
+    ScrSensors s;
+    try {
+      parse(packet, s);
+    } catch (const ScrParseError&) {
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 10000);  // most damage must be noticed
+}
+
+TEST(ScrProtocol, CommandsAreClampedAndMissingFieldsTakeTheDefaults) {
+  ScrCommand c;
+  c.accel = 2.0;
+  c.brake = -1.0;
+  c.gear = 9;
+  c.steer = -3.0;
+  c.meta = true;
+  const std::string text = formatScrCommand(c);
+  EXPECT_EQ(text, "(accel 1)(brake 0)(gear 6)(steer -1)(clutch 0)(focus 0)(meta 1)");
+  const ScrCommand back = parseScrCommand(text.data(), text.size());
+  EXPECT_EQ(back.accel, 1.0);
+  EXPECT_EQ(back.gear, 6);
+  EXPECT_TRUE(back.meta);
+  const ScrCommand partial = parseScrCommand("(accel 0.5)", 11);
+  EXPECT_EQ(partial.accel, 0.5);
+  EXPECT_EQ(partial.gear, 1);
+  EXPECT_EQ(partial.brake, 0.0);
+  EXPECT_FALSE(partial.meta);
+  EXPECT_THROW(parseScrCommand("(accel", 6), ScrParseError);
+}
+
+TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {
+  const auto angles = defaultScrTrackAngles();
+  const std::string init = formatScrInit("SCR", angles);
+  EXPECT_EQ(init, "SCR(init -90 -75 -60 -45 -30 -20 -15 -10 -5 0 5 10 15 20 30 45 60 75 90)");
+  std::array<double, kScrTrackSensors> parsed{};
+  ASSERT_TRUE(parseScrInit(init.data(), init.size(), "SCR", parsed));
+  EXPECT_EQ(parsed, angles);
+  auto custom = angles;
+  custom[0] = -80;
+  const std::string other = formatScrInit("SCR", custom);
+  ASSERT_TRUE(parseScrInit(other.data(), other.size(), "SCR", parsed));
+  EXPECT_EQ(parsed[0], -80);
+  EXPECT_FALSE(parseScrInit(init.data(), init.size(), "BOT", parsed));
+  ASSERT_TRUE(parseScrInit("SCR(init x y)", 13, "SCR", parsed));
+  EXPECT_EQ(parsed, angles) << "unparsable angles fall back to the defaults";
+}

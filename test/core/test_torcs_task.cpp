@@ -1,0 +1,141 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bamddpg/envs/torcs_task.h"
+
+using namespace bamddpg;
+
+namespace {
+ScrSensors straight(double speed) {
+  ScrSensors s;
+  s.speed_x = speed;
+  s.track.fill(100.0);
+  s.cur_lap_time = 1.0;
+  return s;
+}
+}  // namespace
+
+TEST(TorcsReward, EquationFourteenAtHandComputedStates) {
+  const TorcsRewardConfig c;
+  // On the axis, aligned, nothing close ahead: r = v.
+  EXPECT_DOUBLE_EQ(torcsReward(straight(100), c), 100.0);
+  // Edge 30 m ahead: eq. 16 scales by 30 / 50.
+  ScrSensors s = straight(100);
+  s.track[9] = 30;
+  EXPECT_NEAR(torcsReward(s, c), 60.0, 1e-12);
+  // A turn (edge 8 m ahead) at 90.5 km/h: 90.5 * (181 - 90.5) / 120 * 8 / 50.
+  s = straight(90.5);
+  s.track[9] = 8;
+  EXPECT_NEAR(torcsReward(s, c), 90.5 * 90.5 / 120.0 * 0.16, 1e-9);
+  // Heading 0.3 rad off and halfway to the edge: x cos(0.3) (1 - sin(0.3)) x 0.5.
+  s = straight(100);
+  s.angle = 0.3;
+  s.track_pos = 0.5;
+  EXPECT_NEAR(torcsReward(s, c), 100.0 * std::cos(0.3) * (1.0 - std::sin(0.3)) * 0.5, 1e-9);
+  // Off the track the (1 - |d2|) factor turns the reward negative.
+  s = straight(50);
+  s.track_pos = 1.5;
+  EXPECT_LT(torcsReward(s, c), 0.0);
+}
+
+TEST(TorcsReward, TurnSpeedTermPeaksAt90Point5KmH) {
+  const TorcsRewardConfig c;
+  auto at = [&](double v) {
+    ScrSensors s = straight(v);
+    s.track[9] = 5;
+    return torcsReward(s, c);
+  };
+  EXPECT_GT(at(90.5), at(90.0));
+  EXPECT_GT(at(90.5), at(91.0));
+  EXPECT_GT(at(90.5), at(60.0));
+  EXPECT_GT(at(90.5), at(150.0));
+}
+
+TEST(TorcsObservation, ScalesThe29Values) {
+  ScrSensors s = straight(150);
+  s.angle = M_PI / 2;
+  s.track[0] = 200;
+  s.track_pos = -0.25;
+  s.speed_y = 30;
+  s.wheel_spin_vel = {50, 50, 100, 100};
+  s.rpm = 5000;
+  float state[kTorcsStateSize];
+  torcsObservation(s, state);
+  EXPECT_FLOAT_EQ(state[0], 0.5f);
+  EXPECT_FLOAT_EQ(state[1], 1.0f);
+  EXPECT_FLOAT_EQ(state[2], 0.5f);
+  EXPECT_FLOAT_EQ(state[20], -0.25f);
+  EXPECT_FLOAT_EQ(state[21], 0.5f);
+  EXPECT_FLOAT_EQ(state[22], 0.1f);
+  EXPECT_FLOAT_EQ(state[24], 0.5f);
+  EXPECT_FLOAT_EQ(state[27], 1.0f);
+  EXPECT_FLOAT_EQ(state[28], 0.5f);
+}
+
+TEST(TorcsEpisode, EndsOffTrackBackwardsWithoutProgressOrAtTheLimit) {
+  TorcsEpisodeConfig config;
+  config.max_steps = 300;
+  TorcsEpisodeJudge judge(config);
+  ScrSensors s = straight(100);
+  for (int k = 0; k < 10; ++k) {
+    s.dist_raced += 0.5;
+    EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning);
+  }
+  s.track_pos = 1.1;
+  EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kOffTrack);
+
+  judge.reset();
+  s = straight(100);
+  s.angle = 2.0;
+  EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kBackwards);
+
+  // Standing still before the start signal is fine; after it, 100 steps without 2 m end it.
+  judge.reset();
+  s = straight(0);
+  s.cur_lap_time = -0.5;
+  for (int k = 0; k < 150; ++k) ASSERT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning) << k;
+  s.cur_lap_time = 1.0;
+  EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kNoProgress);
+
+  judge.reset();
+  s = straight(100);
+  TorcsEpisodeEnd end = TorcsEpisodeEnd::kRunning;
+  int steps = 0;
+  while (end == TorcsEpisodeEnd::kRunning) {
+    s.dist_raced += 0.5;
+    end = judge.judge(s);
+    ++steps;
+  }
+  EXPECT_EQ(end, TorcsEpisodeEnd::kStepLimit);
+  EXPECT_EQ(steps, 300);
+}
+
+TEST(TorcsEpisode, CountsLapsAndEndsOnOneWhenEvaluating) {
+  TorcsEpisodeConfig config;
+  config.end_on_lap = true;
+  TorcsEpisodeJudge judge(config);
+  ScrSensors s = straight(100);
+  s.dist_raced = 10;
+  EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning);
+  s.last_lap_time = 81.3;
+  s.dist_raced = 20;
+  EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kLapComplete);
+  EXPECT_EQ(judge.laps(), 1);
+  EXPECT_STREQ(torcsEpisodeEndName(TorcsEpisodeEnd::kLapComplete), "lap complete");
+}
+
+TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
+  EXPECT_EQ(automaticGear(0), 1);
+  EXPECT_EQ(automaticGear(60), 2);
+  EXPECT_EQ(automaticGear(115), 4);
+  EXPECT_EQ(automaticGear(175), 6);
+  const float action[3] = {0.5f, 1.0f, -1.0f};
+  const ScrCommand c = torcsCommand(action, 90);
+  EXPECT_DOUBLE_EQ(c.steer, 0.5);
+  EXPECT_DOUBLE_EQ(c.accel, 1.0);
+  EXPECT_DOUBLE_EQ(c.brake, 0.0);
+  EXPECT_EQ(c.gear, 3);
+  const float centre[3] = {0.0f, 0.0f, 0.0f};
+  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0).accel, 0.5);
+}
