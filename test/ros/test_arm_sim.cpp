@@ -12,8 +12,11 @@
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/ResetEpisode.h"
+#include "test_helpers.h"
 
 namespace {
+
+using bamddpg_test::waitUntil;
 
 struct Recorder {
   std::mutex mutex;
@@ -37,12 +40,6 @@ struct Recorder {
     return observations.size();
   }
 };
-
-bool waitUntil(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
-  return done();
-}
 
 std::string topicType(const std::string& name) {
   ros::master::V_TopicInfo topics;

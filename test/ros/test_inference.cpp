@@ -9,15 +9,11 @@
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/checkpoint.h"
-#include "spawn.h"
+#include "test_helpers.h"
 
 namespace {
 
-bool waitUntil(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
-  return done();
-}
+using bamddpg_test::waitUntil;
 
 bamddpg::EnsembleConfig armEnsemble() {
   bamddpg::EnsembleConfig c;

@@ -9,7 +9,7 @@
 
 #include "../../src/nodes/arm_learning_params.h"
 #include "bamddpg/checkpoint.h"
-#include "spawn.h"
+#include "test_helpers.h"
 
 using bamddpg_test::spawn;
 

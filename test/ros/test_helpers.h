@@ -1,5 +1,8 @@
-// Runs a program as a child process for the tests that check how a node starts or fails.
+// Helpers of the rostests: waiting in wall time (sim time stands still between lockstep steps) and
+// running a node as a child process to check how it starts or fails.
 #pragma once
+
+#include <ros/ros.h>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -8,12 +11,20 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 namespace bamddpg_test {
+
+// Polls `done` until it holds or `seconds` of wall time have passed; returns its last value.
+inline bool waitUntil(const std::function<bool()>& done, double seconds) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
+  return done();
+}
 
 struct Child {
   pid_t pid = -1;
