@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Builds bamddpg in a catkin workspace (default: .ws in the repository, or $BAMDDPG_WS), Release.
+# Builds bamddpg in Release in its catkin workspace (.ws in the repository, or $BAMDDPG_WS).
+# Then: source .ws/devel/setup.bash
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 
-mkdir -p "$workspace/src"
-ln -sfn "$repo_root" "$workspace/src/bamddpg"
-cd "$workspace"
-catkin_make -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 "$@"
+mkdir -p "$sources" "$workspace"
+ln -sfn "$repo_root" "$sources/bamddpg"
+catkin_make "${catkin_args[@]}" "$@"

@@ -10,7 +10,7 @@ packages=(
   libstd-msgs-dev libstd-srvs-dev libsensor-msgs-dev libgeometry-msgs-dev ros-rosgraph-msgs
   libtf2-dev libtf2-ros-dev
   librosbag-dev python3-rosbag python3-rostopic python3-rosgraph rosout
-  librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher
+  librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
   # tests

@@ -11,7 +11,7 @@ bash "$here/build.sh" tests || { echo "build failed"; echo "0 passed, 1 failed";
 results="$workspace/build/test_results"
 rm -rf "$results"
 # -j1: the tests that train and time things get both cores to themselves.
-(cd "$workspace" && catkin_make run_tests -j1 -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3) \
+catkin_make "${catkin_args[@]}" run_tests -j1 \
   || echo "test: run_tests returned an error (the results decide)"
 
 summary=$(catkin_test_results --verbose "$results")
