@@ -5,6 +5,7 @@
 // the action (tanh: [-1, 1]).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,23 @@ class DdpgMember {
   // Deterministic policy mu(s) for one state. Uses a private buffer: one caller at a time.
   void act(const Scalar* state, Scalar* action);
 
+  // The buffers of one update. Any member of the same shape can use them: a worker thread keeps
+  // one and lends it to whichever member it updates, so the buffers stay in cache and a member
+  // holds only what must persist (networks, targets, optimiser state).
+  struct LearnScratch {
+    Net::Workspace actor;          // mu(s)
+    Net::Workspace actor_target;   // mu'(s')
+    Net::Workspace critic;         // Q([s; a]), then Q([s; mu(s)])
+    Net::Workspace critic_target;  // Q'([s'; mu'(s')])
+    Vector actor_grads, critic_grads;
+    Matrix q_grad;             // 1 x batch
+    Matrix critic_input_grad;  // (state + action) x batch
+    Matrix action_grad;        // action x batch
+    Matrix targets;            // 1 x batch: y = r + gamma * (1 - terminal) * Q'
+    Matrix discounts;          // 1 x batch
+  };
+  LearnScratch makeLearnScratch() const;
+
   // One critic step (eq. 4), one actor step (eq. 5) and the soft target updates (eq. 6) on a
   // minibatch drawn from this member's bootstrap subsample: stage() then learn() on one thread.
   UpdateStats update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index);
@@ -60,7 +78,7 @@ class DdpgMember {
   // allocates. learn() throws std::runtime_error, before changing any weight, when the TD loss
   // is not finite.
   void stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot);
-  UpdateStats learn(int slot);
+  UpdateStats learn(int slot, LearnScratch& scratch);
   static constexpr int kStagingSlots = 2;
 
   const DdpgConfig& config() const { return config_; }
@@ -82,9 +100,9 @@ class DdpgMember {
   long updates() const { return critic_optimizer_.steps(); }
 
  private:
-  void unpackMinibatch(const Matrix& records);
-  void criticStep(UpdateStats& stats);
-  void actorStep();
+  void unpackMinibatch(const Matrix& records, LearnScratch& x);
+  void criticStep(UpdateStats& stats, LearnScratch& x);
+  void actorStep(LearnScratch& x);
   void softUpdate(const Net& source, Net& target) const;
 
   DdpgConfig config_;
@@ -92,19 +110,10 @@ class DdpgMember {
   Net actor_, actor_target_, critic_, critic_target_;
   Adam<Scalar> actor_optimizer_, critic_optimizer_;
 
-  Net::Workspace act_ws_;           // batch of one, for acting
-  Net::Workspace actor_ws_;         // mu(s)
-  Net::Workspace actor_target_ws_;  // mu'(s')
-  Net::Workspace critic_ws_;        // Q([s; a]), then Q([s; mu(s)])
-  Net::Workspace critic_target_ws_; // Q'([s'; mu'(s')])
-  Vector actor_grads_, critic_grads_;
-  Matrix q_grad_;           // 1 x batch
-  Matrix critic_input_grad_;  // (state + action) x batch
-  Matrix action_grad_;        // action x batch
-  Matrix targets_;            // 1 x batch: y = r + gamma * (1 - terminal) * Q'
-  Matrix discounts_;          // 1 x batch
+  Net::Workspace act_ws_;  // batch of one, for acting
   std::vector<Index> slots_;
   std::vector<Matrix> staged_;  // kStagingSlots minibatches of raw replay records, one per column
+  std::unique_ptr<LearnScratch> own_scratch_;  // for update(), made on first use
 };
 
 }  // namespace bamddpg

@@ -60,6 +60,7 @@ class Ensemble {
   EnsembleConfig config_;
   std::vector<std::unique_ptr<DdpgMember>> members_;
   std::vector<UpdateStats> stats_;
+  std::vector<DdpgMember::LearnScratch> scratch_;  // one per worker thread
   Matrix member_actions_;  // action x members, for aggregation
   std::unique_ptr<UpdateScheduler> scheduler_;  // last: its workers use the members
 };

@@ -21,8 +21,9 @@ namespace bamddpg {
 
 class UpdateScheduler {
  public:
-  // `learn(member, slot)` runs one staged update; `depth` batches per member may wait in line.
-  UpdateScheduler(int workers, int members, int depth, std::function<void(int, int)> learn);
+  // `learn(member, slot, worker)` runs one staged update on worker thread `worker`; `depth`
+  // batches per member may wait in line.
+  UpdateScheduler(int workers, int members, int depth, std::function<void(int, int, int)> learn);
   ~UpdateScheduler();
   UpdateScheduler(const UpdateScheduler&) = delete;
   UpdateScheduler& operator=(const UpdateScheduler&) = delete;
@@ -42,10 +43,10 @@ class UpdateScheduler {
     bool running = false;
     std::exception_ptr error;
   };
-  void workerLoop();
+  void workerLoop(int worker);
   void rethrow(Queue& q);
 
-  std::function<void(int, int)> learn_;
+  std::function<void(int, int, int)> learn_;
   int depth_;
   std::vector<Queue> queues_;
   int next_member_ = 0;  // where workers start looking, so members are served in turn

@@ -55,17 +55,6 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
       actor_optimizer_(actor_.numParams(), config_.actor_optimizer),
       critic_optimizer_(critic_.numParams(), config_.critic_optimizer),
       act_ws_(actor_.makeWorkspace(1)),
-      actor_ws_(actor_.makeWorkspace(config_.batch_size)),
-      actor_target_ws_(actor_.makeWorkspace(config_.batch_size)),
-      critic_ws_(critic_.makeWorkspace(config_.batch_size)),
-      critic_target_ws_(critic_.makeWorkspace(config_.batch_size)),
-      actor_grads_(Vector::Zero(actor_.numParams())),
-      critic_grads_(Vector::Zero(critic_.numParams())),
-      q_grad_(Matrix::Zero(1, config_.batch_size)),
-      critic_input_grad_(Matrix::Zero(config_.state_size + config_.action_size, config_.batch_size)),
-      action_grad_(Matrix::Zero(config_.action_size, config_.batch_size)),
-      targets_(Matrix::Zero(1, config_.batch_size)),
-      discounts_(Matrix::Zero(1, config_.batch_size)),
       slots_(static_cast<size_t>(config_.batch_size)),
       staged_(kStagingSlots, Matrix::Zero(2 * config_.state_size + config_.action_size + 2, config_.batch_size)) {}
 
@@ -97,55 +86,55 @@ void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampl
 }
 
 // Spreads the staged records [s | a | r | s' | terminal] over the networks' input buffers.
-void DdpgMember::unpackMinibatch(const Matrix& records) {
+void DdpgMember::unpackMinibatch(const Matrix& records, LearnScratch& x) {
   const int s = config_.state_size;
   const int a = config_.action_size;
   const Scalar gamma = static_cast<Scalar>(config_.gamma);
-  critic_ws_.input().topRows(s + a) = records.topRows(s + a);
-  targets_ = records.row(s + a);
-  actor_target_ws_.input() = records.middleRows(s + a + 1, s);
-  critic_target_ws_.input().topRows(s) = records.middleRows(s + a + 1, s);
+  x.critic.input().topRows(s + a) = records.topRows(s + a);
+  x.targets = records.row(s + a);
+  x.actor_target.input() = records.middleRows(s + a + 1, s);
+  x.critic_target.input().topRows(s) = records.middleRows(s + a + 1, s);
   for (int j = 0; j < config_.batch_size; ++j) {
     const bool cut = config_.terminal_masking && records(2 * s + a + 1, j) != Scalar(0);
-    discounts_(0, j) = cut ? Scalar(0) : gamma;
+    x.discounts(0, j) = cut ? Scalar(0) : gamma;
   }
 }
 
-void DdpgMember::criticStep(UpdateStats& stats) {
+void DdpgMember::criticStep(UpdateStats& stats, LearnScratch& x) {
   const int a = config_.action_size;
   const Scalar batch = static_cast<Scalar>(config_.batch_size);
-  actor_target_.forward(actor_target_ws_);
-  critic_target_ws_.input().bottomRows(a) = actor_target_ws_.output();
-  critic_target_.forward(critic_target_ws_);
-  targets_.array() += discounts_.array() * critic_target_ws_.output().array();
+  actor_target_.forward(x.actor_target);
+  x.critic_target.input().bottomRows(a) = x.actor_target.output();
+  critic_target_.forward(x.critic_target);
+  x.targets.array() += x.discounts.array() * x.critic_target.output().array();
 
-  critic_.forward(critic_ws_);
-  q_grad_ = critic_ws_.output() - targets_;  // TD error
-  stats.critic_loss = static_cast<double>(q_grad_.squaredNorm()) / config_.batch_size;
-  stats.mean_q = static_cast<double>(critic_ws_.output().mean());
+  critic_.forward(x.critic);
+  x.q_grad = x.critic.output() - x.targets;  // TD error
+  stats.critic_loss = static_cast<double>(x.q_grad.squaredNorm()) / config_.batch_size;
+  stats.mean_q = static_cast<double>(x.critic.output().mean());
   if (!std::isfinite(stats.critic_loss)) {
     throw std::runtime_error("ddpg: the critic's TD loss is " + std::to_string(stats.critic_loss) + " after " +
                              std::to_string(updates()) + " updates (diverged: lower the learning rates)");
   }
-  q_grad_ *= Scalar(2) / batch;  // d mean((Q - y)^2) / dQ
-  critic_.backward(q_grad_, critic_ws_, &critic_grads_, nullptr);
-  critic_optimizer_.step(critic_.params(), critic_grads_);
+  x.q_grad *= Scalar(2) / batch;  // d mean((Q - y)^2) / dQ
+  critic_.backward(x.q_grad, x.critic, &x.critic_grads, nullptr);
+  critic_optimizer_.step(critic_.params(), x.critic_grads);
 }
 
-void DdpgMember::actorStep() {
+void DdpgMember::actorStep(LearnScratch& x) {
   const int s = config_.state_size;
   const int a = config_.action_size;
   // The states are already in the critic's input: reuse them for the actor, then put mu(s)
   // where the replayed actions were.
-  actor_ws_.input() = critic_ws_.input().topRows(s);
-  actor_.forward(actor_ws_);
-  critic_ws_.input().bottomRows(a) = actor_ws_.output();
-  critic_.forward(critic_ws_);
-  q_grad_.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
-  critic_.backward(q_grad_, critic_ws_, nullptr, &critic_input_grad_);
-  action_grad_ = critic_input_grad_.bottomRows(a);
-  actor_.backward(action_grad_, actor_ws_, &actor_grads_, nullptr);
-  actor_optimizer_.step(actor_.params(), actor_grads_);
+  x.actor.input() = x.critic.input().topRows(s);
+  actor_.forward(x.actor);
+  x.critic.input().bottomRows(a) = x.actor.output();
+  critic_.forward(x.critic);
+  x.q_grad.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
+  critic_.backward(x.q_grad, x.critic, nullptr, &x.critic_input_grad);
+  x.action_grad = x.critic_input_grad.bottomRows(a);
+  actor_.backward(x.action_grad, x.actor, &x.actor_grads, nullptr);
+  actor_optimizer_.step(actor_.params(), x.actor_grads);
 }
 
 void DdpgMember::softUpdate(const Net& source, Net& target) const {
@@ -153,19 +142,36 @@ void DdpgMember::softUpdate(const Net& source, Net& target) const {
   target.params() += tau * (source.params() - target.params());
 }
 
-UpdateStats DdpgMember::learn(int slot) {
-  unpackMinibatch(staged_[static_cast<size_t>(slot)]);
+DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
+  const int b = config_.batch_size;
+  LearnScratch x{actor_.makeWorkspace(b),
+                 actor_.makeWorkspace(b),
+                 critic_.makeWorkspace(b),
+                 critic_.makeWorkspace(b),
+                 Vector::Zero(actor_.numParams()),
+                 Vector::Zero(critic_.numParams()),
+                 Matrix::Zero(1, b),
+                 Matrix::Zero(config_.state_size + config_.action_size, b),
+                 Matrix::Zero(config_.action_size, b),
+                 Matrix::Zero(1, b),
+                 Matrix::Zero(1, b)};
+  return x;
+}
+
+UpdateStats DdpgMember::learn(int slot, LearnScratch& scratch) {
+  unpackMinibatch(staged_[static_cast<size_t>(slot)], scratch);
   UpdateStats stats;
-  criticStep(stats);
-  actorStep();
+  criticStep(stats, scratch);
+  actorStep(scratch);
   softUpdate(actor_, actor_target_);
   softUpdate(critic_, critic_target_);
   return stats;
 }
 
 UpdateStats DdpgMember::update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index) {
+  if (!own_scratch_) own_scratch_ = std::make_unique<LearnScratch>(makeLearnScratch());
   stage(replay, sampler, member_index, 0);
-  return learn(0);
+  return learn(0, *own_scratch_);
 }
 
 }  // namespace bamddpg

@@ -37,10 +37,12 @@ Ensemble::Ensemble(const EnsembleConfig& config)
   for (int i = 0; i < config_.members; ++i) {
     members_.push_back(std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
   }
-  scheduler_ = std::make_unique<UpdateScheduler>(workers, config_.members, DdpgMember::kStagingSlots,
-                                                 [this](int i, int slot) {
-                                                   stats_[static_cast<size_t>(i)] = members_[static_cast<size_t>(i)]->learn(slot);
-                                                 });
+  for (int w = 0; w < workers; ++w) scratch_.push_back(members_.front()->makeLearnScratch());
+  scheduler_ = std::make_unique<UpdateScheduler>(
+      workers, config_.members, DdpgMember::kStagingSlots, [this](int i, int slot, int worker) {
+        stats_[static_cast<size_t>(i)] =
+            members_[static_cast<size_t>(i)]->learn(slot, scratch_[static_cast<size_t>(worker)]);
+      });
 }
 
 DdpgMember& Ensemble::member(int i) {

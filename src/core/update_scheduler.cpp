@@ -5,11 +5,11 @@
 
 namespace bamddpg {
 
-UpdateScheduler::UpdateScheduler(int workers, int members, int depth, std::function<void(int, int)> learn)
+UpdateScheduler::UpdateScheduler(int workers, int members, int depth, std::function<void(int, int, int)> learn)
     : learn_(std::move(learn)), depth_(depth), queues_(static_cast<size_t>(members)) {
   if (workers < 1) throw std::invalid_argument("update scheduler: " + std::to_string(workers) + " workers is below 1");
   if (depth < 1) throw std::invalid_argument("update scheduler: queue depth must be at least 1");
-  for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { workerLoop(); });
+  for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { workerLoop(i); });
 }
 
 UpdateScheduler::~UpdateScheduler() {
@@ -63,7 +63,7 @@ void UpdateScheduler::waitAll() {
   for (Queue& q : queues_) rethrow(q);
 }
 
-void UpdateScheduler::workerLoop() {
+void UpdateScheduler::workerLoop(int worker) {
   const int members = static_cast<int>(queues_.size());
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
@@ -88,7 +88,7 @@ void UpdateScheduler::workerLoop() {
     lock.unlock();
     std::exception_ptr error;
     try {
-      learn_(chosen, slot);
+      learn_(chosen, slot, worker);
     } catch (...) {
       error = std::current_exception();
     }
