@@ -54,6 +54,7 @@ add_library(bamddpg_core
   src/core/ensemble.cpp
   src/core/envs/arm_geometry.cpp
   src/core/envs/arm_task.cpp
+  src/core/envs/scr_client.cpp
   src/core/envs/scr_protocol.cpp
   src/core/envs/torcs_task.cpp
   src/core/mlp.cpp
@@ -119,6 +120,7 @@ if(CATKIN_ENABLE_TESTING)
     test_train
     test_arm_learning
     test_scr_protocol
+    test_scr_client
     test_torcs_task
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
