@@ -106,6 +106,38 @@ target_link_libraries(bamddpg_bench bamddpg_core)
 install(TARGETS bamddpg_arm_experiment bamddpg_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY urdf config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
+add_executable(bamddpg_scr_drive src/tools/scr_drive_main.cpp)
+target_link_libraries(bamddpg_scr_drive bamddpg_core)
+install(TARGETS bamddpg_scr_drive RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# ---------------------------------------------------------------------------------------------
+# The TORCS robot module (SCR protocol server), built against the headers of Debian's TORCS
+# source package, which scripts/fetch_torcs_headers.sh puts in a cache (no binary package has
+# them). Without them the module is skipped, and so is its test.
+set(BAMDDPG_TORCS_HEADERS "" CACHE PATH "TORCS robot-module headers (scripts/fetch_torcs_headers.sh)")
+set(BAMDDPG_TORCS_LIBDIR "/usr/lib/x86_64-linux-gnu/torcs/lib" CACHE PATH "TORCS's own libraries")
+set(BAMDDPG_TORCS_DRIVER_DIR "${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}/torcs_driver")
+if(BAMDDPG_TORCS_HEADERS AND EXISTS "${BAMDDPG_TORCS_HEADERS}/robot.h" AND EXISTS "${BAMDDPG_TORCS_LIBDIR}/librobottools.so")
+  add_library(bamddpg_scr MODULE
+    src/torcs_robot/bamddpg_scr.cpp
+    src/torcs_robot/scr_sensors.cpp
+    src/torcs_robot/scr_server.cpp
+    src/core/envs/scr_protocol.cpp
+  )
+  target_include_directories(bamddpg_scr PRIVATE include)
+  target_include_directories(bamddpg_scr SYSTEM PRIVATE ${BAMDDPG_TORCS_HEADERS})
+  target_link_libraries(bamddpg_scr PRIVATE "${BAMDDPG_TORCS_LIBDIR}/librobottools.so" "${BAMDDPG_TORCS_LIBDIR}/libtgf.so")
+  # TORCS loads drivers/<name>/<name>.so and calls the function <name>: no "lib" prefix.
+  set_target_properties(bamddpg_scr PROPERTIES PREFIX "" OUTPUT_NAME bamddpg_scr
+    LIBRARY_OUTPUT_DIRECTORY "${BAMDDPG_TORCS_DRIVER_DIR}" LINK_FLAGS "-Wl,--no-undefined")
+  install(TARGETS bamddpg_scr LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}/torcs_driver)
+  set(BAMDDPG_HAVE_TORCS_ROBOT TRUE)
+  message(STATUS "bamddpg: building the TORCS robot module into ${BAMDDPG_TORCS_DRIVER_DIR}")
+else()
+  message(STATUS "bamddpg: TORCS robot headers not found (BAMDDPG_TORCS_HEADERS): robot module skipped")
+endif()
+install(PROGRAMS scripts/torcs_race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # ---------------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   set(BAMDDPG_CORE_TESTS
@@ -128,6 +160,16 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} bamddpg_core gtest_main)
     target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
   endforeach()
+
+  if(BAMDDPG_HAVE_TORCS_ROBOT)
+    # Against the real simulator: scripts/torcs_race.sh starts TORCS with our robot module.
+    catkin_add_gtest(test_torcs_robot test/torcs/test_torcs_robot.cpp)
+    target_link_libraries(test_torcs_robot bamddpg_core gtest_main)
+    target_compile_definitions(test_torcs_robot PRIVATE
+      BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
+      BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
+    add_dependencies(test_torcs_robot bamddpg_scr)
+  endif()
 
   find_package(rostest REQUIRED)
   find_package(rosbag REQUIRED)

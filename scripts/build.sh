@@ -6,4 +6,10 @@ source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 
 mkdir -p "$sources" "$workspace"
 ln -sfn "$repo_root" "$sources/bamddpg"
-catkin_make "${catkin_args[@]}" "$@"
+# The TORCS robot module needs TORCS's headers, fetched once into a cache outside the repository.
+# BAMDDPG_SKIP_TORCS=1 builds without the module (and without its tests) on purpose.
+torcs_headers=
+if [ "${BAMDDPG_SKIP_TORCS:-0}" != 1 ]; then
+  torcs_headers=$(bash "$(dirname "${BASH_SOURCE[0]}")/fetch_torcs_headers.sh")
+fi
+catkin_make "${catkin_args[@]}" -DBAMDDPG_TORCS_HEADERS="$torcs_headers" "$@"

@@ -15,6 +15,8 @@ packages=(
   librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
+  # the TORCS simulator (its robot headers come from the source package: fetch_torcs_headers.sh)
+  torcs libplib-dev
   # tests
   libgtest-dev googletest
 )

@@ -95,7 +95,12 @@ TEST(TorcsEpisode, EndsOffTrackBackwardsWithoutProgressOrAtTheLimit) {
   s = straight(0);
   s.cur_lap_time = -0.5;
   for (int k = 0; k < 150; ++k) ASSERT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning) << k;
-  s.cur_lap_time = 1.0;
+  s.cur_lap_time = 0.02;
+  for (int k = 0; k < 100; ++k) {
+    s.dist_raced += 0.015;  // 1.5 m in 100 steps: too little, but only a full window tells
+    ASSERT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning) << k;
+  }
+  s.dist_raced += 0.015;
   EXPECT_EQ(judge.judge(s), TorcsEpisodeEnd::kNoProgress);
 
   judge.reset();
@@ -138,4 +143,15 @@ TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
   EXPECT_EQ(c.gear, 3);
   const float centre[3] = {0.0f, 0.0f, 0.0f};
   EXPECT_DOUBLE_EQ(torcsCommand(centre, 0).accel, 0.5);
+}
+
+TEST(TorcsEpisode, MeasuresProgressFromTheFirstStepBehindTheLine) {
+  // distRaced is negative until the car crosses the start line; driving on is progress.
+  TorcsEpisodeJudge judge(TorcsEpisodeConfig{});
+  ScrSensors s = straight(40);
+  s.dist_raced = -25.0;
+  for (int k = 0; k < 300; ++k) {
+    s.dist_raced += 0.25;  // 12.5 m/s... 0.25 m per 20 ms step
+    ASSERT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning) << k;
+  }
 }

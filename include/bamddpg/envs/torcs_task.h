@@ -46,7 +46,8 @@ const char* torcsEpisodeEndName(TorcsEpisodeEnd end);
 
 struct TorcsEpisodeConfig {
   int max_steps = 5000;
-  int no_progress_steps = 100;  // end when distRaced grew less than min_progress within this many steps
+  int no_progress_steps = 100;  // end when distRaced grew less than min_progress within this many
+                                // steps after the start signal
   double min_progress = 2.0;    // m
   bool end_on_lap = false;      // evaluation: a completed lap ends the episode
   void validate() const;
@@ -65,6 +66,7 @@ class TorcsEpisodeJudge {
  private:
   TorcsEpisodeConfig config_;
   int steps_ = 0;
+  int racing_steps_ = 0;  // steps since the start signal
   int laps_ = 0;
   double last_lap_time_ = 0.0;
   std::vector<double> raced_;  // distRaced of the last no_progress_steps steps (ring)

@@ -61,15 +61,13 @@ TorcsEpisodeJudge::TorcsEpisodeJudge(const TorcsEpisodeConfig& config) : config_
 
 void TorcsEpisodeJudge::reset() {
   steps_ = 0;
+  racing_steps_ = 0;
   laps_ = 0;
   last_lap_time_ = 0.0;
   raced_.assign(static_cast<size_t>(config_.no_progress_steps), 0.0);
 }
 
 TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
-  const size_t window = raced_.size();
-  const double raced_before = raced_[static_cast<size_t>(steps_) % window];
-  raced_[static_cast<size_t>(steps_) % window] = s.dist_raced;
   ++steps_;
   // A new lastLapTime means the car crossed the line: a lap is complete.
   if (s.last_lap_time > 0.0 && s.last_lap_time != last_lap_time_) {
@@ -79,10 +77,19 @@ TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
   }
   if (std::abs(s.track_pos) > 1.0) return TorcsEpisodeEnd::kOffTrack;
   if (std::cos(s.angle) < 0.0) return TorcsEpisodeEnd::kBackwards;
-  // Before the start signal (negative lap time) standing still is expected.
-  if (steps_ > config_.no_progress_steps && s.cur_lap_time > 0.0 &&
-      s.dist_raced - raced_before < config_.min_progress) {
-    return TorcsEpisodeEnd::kNoProgress;
+  // Progress counts from the start signal (the steps before it have a negative lap time and the
+  // car stands on the grid): distRaced must grow by min_progress within every window of
+  // no_progress_steps racing steps.
+  if (s.cur_lap_time > 0.0) {
+    const size_t window = raced_.size();
+    if (racing_steps_ == 0) std::fill(raced_.begin(), raced_.end(), s.dist_raced);
+    const size_t slot = static_cast<size_t>(racing_steps_) % window;
+    const double window_start = raced_[slot];
+    raced_[slot] = s.dist_raced;
+    ++racing_steps_;
+    if (racing_steps_ > config_.no_progress_steps && s.dist_raced - window_start < config_.min_progress) {
+      return TorcsEpisodeEnd::kNoProgress;
+    }
   }
   if (steps_ >= config_.max_steps) return TorcsEpisodeEnd::kStepLimit;
   return TorcsEpisodeEnd::kRunning;

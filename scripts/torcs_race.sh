@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Runs one headless TORCS race with bamddpg_scr cars, which SCR clients drive over UDP, and prints
+# the results file. No root needed and nothing written under /usr: a private library directory
+# (stock modules linked, our driver added) and a fresh local directory per run.
+#   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
+#                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR]
+# DIR holds bamddpg_scr.so. Exit status: 0 when the race ran and wrote results, 1 otherwise.
+set -euo pipefail
+
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work=
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --driver-dir) driver_dir=$2; shift 2 ;;
+    --track) track=$2; shift 2 ;;
+    --laps) laps=$2; shift 2 ;;
+    --cars) cars=$2; shift 2 ;;
+    --port) port=$2; shift 2 ;;
+    --sync) sync=1; shift ;;
+    --timeout-ms) timeout_ms=$2; shift 2 ;;
+    --time-limit) time_limit=$2; shift 2 ;;
+    --work) work=$2; shift 2 ;;
+    *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+data=/usr/share/games/torcs
+stock=/usr/lib/x86_64-linux-gnu/torcs
+[ -x "$stock/torcs-bin" ] || { echo "torcs_race: TORCS is not installed ($stock/torcs-bin)" >&2; exit 1; }
+[ -f "$driver_dir/bamddpg_scr.so" ] || { echo "torcs_race: no bamddpg_scr.so in --driver-dir '$driver_dir'" >&2; exit 1; }
+[ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
+[ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
+
+work=${work:-$(mktemp -d -t bamddpg_torcs.XXXXXX)}
+lib=$work/lib local=$work/local
+rm -rf "$lib" "$local"
+mkdir -p "$lib/drivers" "$local"
+ln -s "$stock/modules" "$lib/modules"
+ln -s "$stock/lib" "$lib/lib"
+ln -s "$(cd "$driver_dir" && pwd)" "$lib/drivers/bamddpg_scr"
+(cd "$data" && bash "$stock/setup_linux.sh" "$local" > /dev/null 2>&1) || true
+mkdir -p "$local/drivers/bamddpg_scr"
+{
+  echo '<?xml version="1.0" encoding="UTF-8"?>'
+  echo '<params name="bamddpg_scr" type="robotdef"><section name="Robots"><section name="index">'
+  for ((i = 0; i < 10; i++)); do
+    echo "<section name=\"$i\"><attstr name=\"name\" val=\"bamddpg_scr $i\"/><attstr name=\"desc\" val=\"SCR client car\"/>"
+    echo "<attstr name=\"team\" val=\"bamddpg\"/><attstr name=\"author\" val=\"bamddpg\"/><attstr name=\"car name\" val=\"car1-trb1\"/>"
+    echo "<attnum name=\"race number\" val=\"$((i + 1))\"/></section>"
+  done
+  echo '</section></section></params>'
+} > "$local/drivers/bamddpg_scr/bamddpg_scr.xml"
+
+race=$work/race.xml
+{
+  echo '<?xml version="1.0" encoding="UTF-8"?>'
+  echo '<params name="Quick Race" type="param" mode="mw">'
+  echo '<section name="Header"><attstr name="name" val="Quick Race"/><attnum name="priority" val="10"/></section>'
+  echo "<section name=\"Tracks\"><attnum name=\"maximum number\" val=\"1\"/><section name=\"1\">"
+  echo "<attstr name=\"name\" val=\"$(basename "$track")\"/><attstr name=\"category\" val=\"$(dirname "$track")\"/></section></section>"
+  echo '<section name="Races"><section name="1"><attstr name="name" val="Quick Race"/></section></section>'
+  echo '<section name="Quick Race"><attnum name="distance" val="0"/><attstr name="type" val="race"/>'
+  echo '<attstr name="starting order" val="drivers list"/><attstr name="restart" val="yes"/>'
+  echo "<attstr name=\"display mode\" val=\"results only\"/><attnum name=\"laps\" val=\"$laps\"/>"
+  echo '<section name="Starting Grid"><attnum name="rows" val="2"/><attnum name="distance to start" val="25"/>'
+  echo '<attnum name="distance between columns" val="20"/><attnum name="offset within a column" val="10"/>'
+  echo '<attnum name="initial speed" val="0"/><attnum name="initial height" val="0.2"/></section></section>'
+  echo '<section name="Drivers"><attnum name="maximum number" val="40"/>'
+  for ((i = 0; i < cars; i++)); do
+    echo "<section name=\"$((i + 1))\"><attnum name=\"idx\" val=\"$i\"/><attstr name=\"module\" val=\"bamddpg_scr\"/></section>"
+  done
+  echo '</section></params>'
+} > "$race"
+
+# torcs-bin must never outlive this script, nor run past the time limit.
+pid= watchdog=
+cleanup() {
+  [ -n "$pid" ] && kill -9 "$pid" 2> /dev/null
+  if [ -n "$watchdog" ]; then pkill -P "$watchdog" 2> /dev/null; kill "$watchdog" 2> /dev/null; fi
+  true
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+cd "$data"
+BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms \
+  LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+  "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race" > "$work/torcs.log" 2>&1 &
+pid=$!
+(sleep "$time_limit"; echo "torcs_race: time limit of $time_limit s reached" >&2; kill -9 "$pid" 2> /dev/null) &
+watchdog=$!
+status=0
+wait "$pid" || status=$?
+pid=
+results=$(ls -t "$local"/results/*/results-*.xml 2> /dev/null | head -1 || true)
+if [ -z "$results" ]; then
+  echo "torcs_race: no results (torcs-bin status $status); log: $work/torcs.log" >&2
+  exit 1
+fi
+echo "$results"

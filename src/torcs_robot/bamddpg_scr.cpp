@@ -1,0 +1,109 @@
+// bamddpg_scr: a TORCS robot module that lets an SCR-protocol client drive the car over UDP.
+//
+// Up to 10 cars, car k on port BAMDDPG_SCR_PORT + k (see scr_server.h for the settings). Each
+// simulation step (0.02 s) sends every sensor and applies the client's answer. A client's meta=1
+// asks for a restart: the module answers ***restart*** and ends the TORCS process, which the race
+// launcher then starts again for the next episode (a race restart inside TORCS is not offered to
+// robots). At the end of the race the client gets ***shutdown***.
+#include <robot.h>
+#include <tgf.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include "scr_sensors.h"
+#include "scr_server.h"
+
+namespace {
+
+using bamddpg::ScrCommand;
+using bamddpg::ScrSensors;
+using bamddpg::torcs_robot::ScrServer;
+using bamddpg::torcs_robot::ScrServerConfig;
+
+constexpr int kCars = 10;
+
+struct Car {
+  std::unique_ptr<ScrServer> server;
+  ScrCommand command;
+  ScrSensors sensors;
+  bool gave_up = false;  // no client came: the car stands still
+};
+Car cars[kCars];
+
+void newTrack(int, tTrack*, void*, void** car_settings, tSituation*) { *car_settings = nullptr; }
+
+void newRace(int index, tCarElt*, tSituation*) {
+  Car& c = cars[index];
+  c.command = ScrCommand{};
+  c.command.gear = 0;  // neutral until the client answers
+  try {
+    c.server = std::make_unique<ScrServer>(ScrServerConfig::fromEnvironment(index));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    c.gave_up = true;
+  }
+}
+
+void drive(int index, tCarElt* car, tSituation* s) {
+  Car& c = cars[index];
+  if (!c.gave_up && !c.server->identified() && !c.server->waitForClient()) {
+    std::fprintf(stderr, "bamddpg_scr: car %d: no client identified; the car stays still\n", index);
+    c.gave_up = true;
+  }
+  if (!c.gave_up) {
+    bamddpg::torcs_robot::computeSensors(car, s, c.server->trackAngles(), c.command.focus, c.sensors);
+    c.server->exchange(c.sensors, c.command);
+    if (c.command.meta) {
+      c.server->sendRestart();
+      std::fflush(nullptr);
+      std::_Exit(0);
+    }
+  }
+  car->_steerCmd = static_cast<tdble>(c.command.steer);
+  car->_accelCmd = static_cast<tdble>(c.command.accel);
+  car->_brakeCmd = static_cast<tdble>(c.command.brake);
+  car->_clutchCmd = static_cast<tdble>(c.command.clutch);
+  car->_gearCmd = c.command.gear;
+}
+
+void shutdown(int index) {
+  Car& c = cars[index];
+  if (c.server) {
+    c.server->sendShutdown();
+    std::fprintf(stderr, "bamddpg_scr: car %d: %lu answers missed the window, %lu bad packets\n", index,
+                 static_cast<unsigned long>(c.server->timeouts()), static_cast<unsigned long>(c.server->badPackets()));
+  }
+  c.server.reset();
+}
+
+int initInterface(int index, void* pointer) {
+  auto* itf = static_cast<tRobotItf*>(pointer);
+  itf->rbNewTrack = newTrack;
+  itf->rbNewRace = newRace;
+  itf->rbDrive = drive;
+  itf->rbPitCmd = nullptr;
+  itf->rbEndRace = nullptr;
+  itf->rbShutdown = shutdown;
+  itf->index = index;
+  return 0;
+}
+
+}  // namespace
+
+// The module's entry point; TORCS looks it up by the library's base name.
+extern "C" int bamddpg_scr(tModInfo* info) {
+  std::memset(info, 0, kCars * sizeof(tModInfo));
+  for (int i = 0; i < kCars; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "bamddpg_scr %d", i);
+    info[i].name = strdup(name);  // TORCS frees both strings when it unloads the module
+    info[i].desc = strdup("SCR-protocol UDP driver of the bamddpg package");
+    info[i].fctInit = initInterface;
+    info[i].gfId = ROB_IDENT;
+    info[i].index = i;
+  }
+  return 0;
+}

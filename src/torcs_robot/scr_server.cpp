@@ -1,0 +1,127 @@
+#include "scr_server.h"
+
+#include <arpa/inet.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+namespace bamddpg {
+namespace torcs_robot {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+std::string environment(const char* name, const char* fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+double seconds(Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); }
+}  // namespace
+
+ScrServerConfig ScrServerConfig::fromEnvironment(int car_index) {
+  ScrServerConfig c;
+  c.address = environment("BAMDDPG_SCR_ADDRESS", "127.0.0.1");
+  c.port = std::atoi(environment("BAMDDPG_SCR_PORT", "3001").c_str()) + car_index;
+  c.id = environment("BAMDDPG_SCR_ID", "SCR");
+  c.timeout_s = std::atof(environment("BAMDDPG_SCR_TIMEOUT_MS", "10").c_str()) / 1000.0;
+  c.sync = environment("BAMDDPG_SCR_SYNC", "0") == "1";
+  c.sync_limit_s = std::atof(environment("BAMDDPG_SCR_SYNC_LIMIT_S", "30").c_str());
+  c.identify_s = std::atof(environment("BAMDDPG_SCR_IDENTIFY_S", "60").c_str());
+  return c;
+}
+
+ScrServer::ScrServer(const ScrServerConfig& config) : config_(config) {
+  socket_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  local.sin_port = htons(static_cast<uint16_t>(config_.port));
+  if (socket_ < 0 || ::inet_pton(AF_INET, config_.address.c_str(), &local.sin_addr) != 1 ||
+      ::bind(socket_, reinterpret_cast<const sockaddr*>(&local), sizeof(local)) != 0) {
+    const std::string why = std::strerror(errno);
+    if (socket_ >= 0) ::close(socket_);
+    throw std::runtime_error("bamddpg_scr: cannot listen on " + config_.address + ":" + std::to_string(config_.port) +
+                             ": " + why);
+  }
+}
+
+ScrServer::~ScrServer() {
+  if (socket_ >= 0) ::close(socket_);
+}
+
+void ScrServer::sendText(const std::string& text) {
+  if (!identified_) return;
+  ::sendto(socket_, text.data(), text.size(), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
+}
+
+ScrServer::Received ScrServer::receive(double timeout_s, ScrCommand& command) {
+  pollfd fd{socket_, POLLIN, 0};
+  if (::poll(&fd, 1, static_cast<int>(timeout_s * 1000.0 + 0.999)) <= 0) return Received::kNothing;
+  char buffer[kScrMaxPacketBytes + 1];
+  sockaddr_in from{};
+  socklen_t from_size = sizeof(from);
+  const ssize_t n = ::recvfrom(socket_, buffer, sizeof(buffer), 0, reinterpret_cast<sockaddr*>(&from), &from_size);
+  if (n <= 0) return Received::kOther;
+  std::array<double, kScrTrackSensors> angles;
+  if (parseScrInit(buffer, static_cast<size_t>(n), config_.id, angles)) {
+    // A new client, or the same one after a restart: it becomes the one we answer.
+    client_ = from;
+    identified_ = true;
+    angles_ = angles;
+    static const char kIdentified[] = "***identified***";
+    ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
+    return Received::kInit;
+  }
+  if (!identified_ || from.sin_addr.s_addr != client_.sin_addr.s_addr || from.sin_port != client_.sin_port) {
+    return Received::kOther;  // not our client
+  }
+  try {
+    command = parseScrCommand(buffer, static_cast<size_t>(n));
+    return Received::kCommand;
+  } catch (const ScrParseError&) {
+    ++bad_packets_;
+    return Received::kOther;
+  }
+}
+
+bool ScrServer::waitForClient() {
+  const auto start = Clock::now();
+  ScrCommand ignored;
+  while (seconds(start) < config_.identify_s) {
+    if (receive(0.5, ignored) == Received::kInit) return true;
+  }
+  return false;
+}
+
+bool ScrServer::exchange(const ScrSensors& sensors, ScrCommand& command) {
+  const std::string packet = formatScrSensors(sensors);
+  sendText(packet);
+  const auto start = Clock::now();
+  // In sync mode a client that let the limit pass once is taken as gone: the race goes on with the
+  // normal window (and its last command) instead of waiting the limit again every step.
+  const double window = config_.sync && !client_silent_ ? config_.sync_limit_s : config_.timeout_s;
+  for (double left = window; left > 0.0; left = window - seconds(start)) {
+    switch (receive(left, command)) {
+      case Received::kCommand: client_silent_ = false; return true;
+      case Received::kInit: sendText(packet); break;  // re-identified: it still needs this step
+      case Received::kNothing: left = 0.0; break;
+      case Received::kOther: break;
+    }
+    if (left <= 0.0) break;
+  }
+  ++timeouts_;
+  if (config_.sync) client_silent_ = true;
+  return false;
+}
+
+void ScrServer::sendRestart() { sendText("***restart***"); }
+void ScrServer::sendShutdown() { sendText("***shutdown***"); }
+
+}  // namespace torcs_robot
+}  // namespace bamddpg

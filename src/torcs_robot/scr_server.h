@@ -1,0 +1,71 @@
+// The server end of the SCR protocol for one car, inside TORCS: a UDP socket on its own port,
+// identification, one sensor packet per simulation step and the client's answer.
+#pragma once
+
+#include <netinet/in.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "bamddpg/envs/scr_protocol.h"
+
+namespace bamddpg {
+namespace torcs_robot {
+
+// Read from the environment of torcs-bin (the race launcher sets them), with these defaults:
+//   BAMDDPG_SCR_ADDRESS   127.0.0.1   address to bind (0.0.0.0 for remote clients)
+//   BAMDDPG_SCR_PORT      3001        port of car 0; car k uses port + k
+//   BAMDDPG_SCR_ID        SCR         the id a client's init must start with
+//   BAMDDPG_SCR_TIMEOUT_MS 10         answer window per step, like the reference server
+//   BAMDDPG_SCR_SYNC      0           1: wait for every answer (training, deterministic tests)
+//   BAMDDPG_SCR_SYNC_LIMIT_S 30       even in sync mode, give up on an answer after this
+//   BAMDDPG_SCR_IDENTIFY_S 60         how long the first step waits for a client
+struct ScrServerConfig {
+  std::string address = "127.0.0.1";
+  int port = 3001;
+  std::string id = "SCR";
+  double timeout_s = 0.010;
+  bool sync = false;
+  double sync_limit_s = 30.0;
+  double identify_s = 60.0;
+  static ScrServerConfig fromEnvironment(int car_index);
+};
+
+class ScrServer {
+ public:
+  explicit ScrServer(const ScrServerConfig& config);
+  ~ScrServer();
+  ScrServer(const ScrServer&) = delete;
+  ScrServer& operator=(const ScrServer&) = delete;
+
+  // Waits for a client's init (answering ***identified***); false after identify_s without one.
+  bool waitForClient();
+  bool identified() const { return identified_; }
+  // Sends the sensors and waits for the answer within the window (or, in sync mode, until it
+  // comes). Returns true and fills `command` when an answer arrived in time; false keeps the
+  // previous command (a time-out). A client's new init is answered and identifies it again.
+  bool exchange(const ScrSensors& sensors, ScrCommand& command);
+  void sendRestart();
+  void sendShutdown();
+  const std::array<double, kScrTrackSensors>& trackAngles() const { return angles_; }
+  uint64_t timeouts() const { return timeouts_; }
+  uint64_t badPackets() const { return bad_packets_; }
+
+ private:
+  enum class Received { kNothing, kInit, kCommand, kOther };
+  Received receive(double timeout_s, ScrCommand& command);
+  void sendText(const std::string& text);
+
+  ScrServerConfig config_;
+  int socket_ = -1;
+  sockaddr_in client_{};
+  bool identified_ = false;
+  bool client_silent_ = false;
+  std::array<double, kScrTrackSensors> angles_ = defaultScrTrackAngles();
+  uint64_t timeouts_ = 0;
+  uint64_t bad_packets_ = 0;
+};
+
+}  // namespace torcs_robot
+}  // namespace bamddpg

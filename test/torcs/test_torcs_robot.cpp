@@ -1,0 +1,111 @@
+// Against the real simulator: TORCS (Debian's 1.3.7, headless) with our bamddpg_scr robot module,
+// started by scripts/torcs_race.sh, driven over UDP by the package's own SCR client.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../common/child_process.h"
+#include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/torcs_task.h"
+
+using namespace bamddpg;
+
+namespace {
+
+// A port of its own per test, away from the SCR default 3001 a user's race may hold.
+bamddpg_test::Child startRace(int port, bool sync, const std::string& name) {
+  std::vector<std::string> argv = {"bash", BAMDDPG_TORCS_RACE, "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR,
+                                   "--track", "road/aalborg", "--laps", "1", "--port", std::to_string(port),
+                                   "--time-limit", "120", "--timeout-ms", "10", "--work",
+                                   "/tmp/bamddpg_torcs_test_" + name};
+  if (sync) argv.push_back("--sync");
+  return bamddpg_test::spawn(argv, "/tmp/bamddpg_torcs_test_" + name + ".log");
+}
+
+ScrClient makeClient(int port) {
+  ScrClientConfig config;
+  config.server_port = port;
+  config.identify_resend_s = 0.2;
+  return ScrClient(config);
+}
+
+// Steers back to the axis, holds about 60 km/h.
+ScrCommand steady(const ScrSensors& s) {
+  ScrCommand c;
+  c.steer = std::clamp((s.angle - 0.5 * s.track_pos) / 0.366519, -1.0, 1.0);
+  c.accel = std::clamp((60.0 - s.speed_x) / 20.0, 0.0, 1.0);
+  c.brake = std::clamp((s.speed_x - 60.0) / 20.0, 0.0, 1.0);
+  c.gear = automaticGear(s.speed_x);
+  return c;
+}
+
+}  // namespace
+
+TEST(TorcsRobot, IdentifiesDrivesALapAndShutsDown) {
+  auto race = startRace(3111, true, "lap");
+  ScrClient client = makeClient(3111);
+  ASSERT_TRUE(client.identify(60.0)) << race.output();
+  TorcsEpisodeJudge judge(TorcsEpisodeConfig{});
+  ScrSensors s;
+  int steps = 0, on_track = 0;
+  double top_speed = 0;
+  ScrClientEvent event;
+  while ((event = client.receive(20.0, s)) == ScrClientEvent::kSensors) {
+    ++steps;
+    judge.judge(s);
+    top_speed = std::max(top_speed, s.speed_x);
+    if (std::abs(s.track_pos) < 1.0) {
+      ++on_track;
+      for (double edge : s.track) ASSERT_TRUE(edge >= 0.0 && edge <= 200.0) << edge;
+    }
+    ASSERT_TRUE(std::isfinite(s.angle) && std::abs(s.angle) <= M_PI);
+    ASSERT_EQ(s.opponents[0], 200.0) << "no other car in the race";
+    client.send(steady(s));
+  }
+  EXPECT_EQ(event, ScrClientEvent::kShutdown) << "the race must end with ***shutdown***";
+  EXPECT_EQ(judge.laps(), 1) << "the simple controller completes Aalborg";
+  EXPECT_GT(steps, 5000);  // a lap at about 60 km/h takes over 100 s of 20 ms steps
+  EXPECT_GT(on_track, steps * 99 / 100);
+  EXPECT_GT(top_speed, 50.0);
+  EXPECT_LT(top_speed, 75.0);
+  EXPECT_EQ(client.counters().bad_packets, 0u);
+  EXPECT_EQ(race.wait(30.0), 0) << "the race must write its results: " << race.output();
+}
+
+TEST(TorcsRobot, RestartEndsTheRaceAndTheNextRaceIdentifiesAgain) {
+  auto race = startRace(3112, true, "restart");
+  ScrClient client = makeClient(3112);
+  ASSERT_TRUE(client.identify(60.0)) << race.output();
+  ScrSensors s;
+  for (int step = 0; step < 50; ++step) {
+    ASSERT_EQ(client.receive(20.0, s), ScrClientEvent::kSensors);
+    client.send(steady(s));
+  }
+  ASSERT_EQ(client.receive(20.0, s), ScrClientEvent::kSensors);
+  ScrCommand restart = steady(s);
+  restart.meta = true;
+  client.send(restart);
+  EXPECT_EQ(client.receive(20.0, s), ScrClientEvent::kRestart);
+  race.wait(30.0);  // the process ends; the launcher reports that the race left no results
+
+  auto next = startRace(3112, true, "restart2");
+  ASSERT_TRUE(client.identify(60.0)) << next.output();
+  ASSERT_EQ(client.receive(20.0, s), ScrClientEvent::kSensors);
+  EXPECT_LT(s.dist_raced, 1.0) << "a fresh race starts at the grid";
+  EXPECT_EQ(client.counters().identifications, 2u);
+  EXPECT_EQ(client.counters().restarts, 1u);
+  next.interrupt();
+  EXPECT_NE(next.wait(30.0), -1) << "the launcher must end, and end torcs-bin, on SIGINT";
+}
+
+TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
+  auto race = startRace(3113, false, "silent");
+  ScrClient client = makeClient(3113);
+  ASSERT_TRUE(client.identify(60.0)) << race.output();
+  ScrSensors s;
+  // Never answer: the server waits 10 ms per step, then drives on with the last command.
+  for (int step = 0; step < 100; ++step) ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << step;
+  EXPECT_GT(s.cur_lap_time, -1.0);
+  race.interrupt();
+  EXPECT_NE(race.wait(30.0), -1);
+}
