@@ -56,6 +56,7 @@ add_library(bamddpg_core
   src/core/envs/arm_task.cpp
   src/core/envs/scr_client.cpp
   src/core/envs/scr_protocol.cpp
+  src/core/envs/torcs_environment.cpp
   src/core/envs/torcs_task.cpp
   src/core/mlp.cpp
   src/core/ou_noise.cpp
@@ -108,7 +109,9 @@ install(DIRECTORY urdf config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DES
 
 add_executable(bamddpg_scr_drive src/tools/scr_drive_main.cpp)
 target_link_libraries(bamddpg_scr_drive bamddpg_core)
-install(TARGETS bamddpg_scr_drive RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(bamddpg_torcs_experiment src/tools/torcs_experiment_main.cpp)
+target_link_libraries(bamddpg_torcs_experiment bamddpg_core)
+install(TARGETS bamddpg_scr_drive bamddpg_torcs_experiment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
 # The TORCS robot module (SCR protocol server), built against the headers of Debian's TORCS

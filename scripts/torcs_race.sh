@@ -70,25 +70,29 @@ race=$work/race.xml
   echo '</section></params>'
 } > "$race"
 
-# torcs-bin must never outlive this script, nor run past the time limit.
-pid= watchdog=
+# torcs-bin must never outlive this script, nor run past the time limit. `timeout` enforces the
+# limit; on any exit of this script its child torcs-bin is killed first, then `timeout` itself.
+pid=
 cleanup() {
-  [ -n "$pid" ] && kill -9 "$pid" 2> /dev/null
-  if [ -n "$watchdog" ]; then pkill -P "$watchdog" 2> /dev/null; kill "$watchdog" 2> /dev/null; fi
+  if [ -n "$pid" ]; then
+    pkill -9 -P "$pid" 2> /dev/null
+    kill -9 "$pid" 2> /dev/null
+    wait "$pid" 2> /dev/null
+  fi
   true
 }
 trap cleanup EXIT
-trap 'exit 130' INT TERM
+trap 'exec 2> /dev/null; exit 130' INT TERM  # quiet: bash would report the job it kills
 cd "$data"
 BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms \
   LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
-  "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race" > "$work/torcs.log" 2>&1 &
+  timeout --signal=KILL "$time_limit" "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race" \
+  > "$work/torcs.log" 2>&1 &
 pid=$!
-(sleep "$time_limit"; echo "torcs_race: time limit of $time_limit s reached" >&2; kill -9 "$pid" 2> /dev/null) &
-watchdog=$!
 status=0
 wait "$pid" || status=$?
 pid=
+[ "$status" -eq 137 ] && echo "torcs_race: time limit of $time_limit s reached" >&2
 results=$(ls -t "$local"/results/*/results-*.xml 2> /dev/null | head -1 || true)
 if [ -z "$results" ]; then
   echo "torcs_race: no results (torcs-bin status $status); log: $work/torcs.log" >&2

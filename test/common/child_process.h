@@ -32,6 +32,7 @@ struct Child {
     return -1;
   }
   void interrupt() { ::kill(pid, SIGINT); }
+  void terminate() { ::kill(pid, SIGTERM); }
   std::string output() const {
     std::ifstream in(log_path);
     std::stringstream text;

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "../common/child_process.h"
 #include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/envs/torcs_task.h"
 
 using namespace bamddpg;
@@ -20,6 +22,18 @@ bamddpg_test::Child startRace(int port, bool sync, const std::string& name) {
                                    "/tmp/bamddpg_torcs_test_" + name};
   if (sync) argv.push_back("--sync");
   return bamddpg_test::spawn(argv, "/tmp/bamddpg_torcs_test_" + name + ".log");
+}
+
+// True when no torcs-bin of this test's races is running (zombies awaiting init count as gone).
+bool noTorcsLeft(const std::string& name) {
+  const std::string command = "ps -eo stat=,args= | grep -v '^Z' | grep -c '[t]orcs-bin -l /tmp/bamddpg_torcs_test_" + name + "'";
+  FILE* p = ::popen(command.c_str(), "r");
+  int count = -1;
+  if (p != nullptr) {
+    if (std::fscanf(p, "%d", &count) != 1) count = -1;
+    ::pclose(p);
+  }
+  return count == 0;
 }
 
 ScrClient makeClient(int port) {
@@ -70,6 +84,7 @@ TEST(TorcsRobot, IdentifiesDrivesALapAndShutsDown) {
   EXPECT_LT(top_speed, 75.0);
   EXPECT_EQ(client.counters().bad_packets, 0u);
   EXPECT_EQ(race.wait(30.0), 0) << "the race must write its results: " << race.output();
+  EXPECT_TRUE(noTorcsLeft("lap"));
 }
 
 TEST(TorcsRobot, RestartEndsTheRaceAndTheNextRaceIdentifiesAgain) {
@@ -94,8 +109,9 @@ TEST(TorcsRobot, RestartEndsTheRaceAndTheNextRaceIdentifiesAgain) {
   EXPECT_LT(s.dist_raced, 1.0) << "a fresh race starts at the grid";
   EXPECT_EQ(client.counters().identifications, 2u);
   EXPECT_EQ(client.counters().restarts, 1u);
-  next.interrupt();
-  EXPECT_NE(next.wait(30.0), -1) << "the launcher must end, and end torcs-bin, on SIGINT";
+  next.terminate();
+  EXPECT_NE(next.wait(30.0), -1) << "the launcher must end, and end torcs-bin, on SIGTERM";
+  EXPECT_TRUE(noTorcsLeft("restart"));
 }
 
 TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
@@ -106,6 +122,38 @@ TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
   // Never answer: the server waits 10 ms per step, then drives on with the last command.
   for (int step = 0; step < 100; ++step) ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << step;
   EXPECT_GT(s.cur_lap_time, -1.0);
-  race.interrupt();
+  race.terminate();
   EXPECT_NE(race.wait(30.0), -1);
+  ::usleep(200000);  // the killed torcs-bin is reaped by init
+  EXPECT_TRUE(noTorcsLeft("silent"));
+}
+
+TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
+  TorcsEnvironmentConfig config;
+  config.race_script = BAMDDPG_TORCS_RACE;
+  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.port = 3114;
+  config.work_dir = "/tmp/bamddpg_torcs_test_env";
+  float first[kTorcsStateSize], again[kTorcsStateSize], next[kTorcsStateSize];
+  {
+    TorcsEnvironment env(config);
+    env.reset(0, first);
+    const float full_throttle[3] = {0.0f, 1.0f, -1.0f};
+    double total = 0;
+    StepResult r;
+    int steps = 0;
+    for (; steps < 400 && !r.done(); ++steps) {
+      r = env.step(full_throttle, next);
+      ASSERT_TRUE(std::isfinite(r.reward));
+      total += r.reward;
+      EXPECT_NEAR(r.reward, torcsReward(env.sensors(), TorcsRewardConfig{}), 1e-3);
+    }
+    EXPECT_GT(env.sensors().speed_x, 30.0) << "full throttle for " << steps << " steps";
+    EXPECT_GT(total, 0.0);
+    // A new episode is a new race from the grid: the same first observation.
+    env.reset(1, again);
+    for (int i = 0; i < kTorcsStateSize; ++i) EXPECT_NEAR(again[i], first[i], 1e-4) << i;
+  }
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";
 }
