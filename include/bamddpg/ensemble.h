@@ -52,7 +52,7 @@ class Ensemble {
   void updateAll(const CentralReplay& replay);
   // Waits for every submitted update; rethrows the first error.
   void synchronize() const;
-  // Each member's statistics of its latest finished update.
+  // Each member's statistics of its latest finished update (waits for the submitted ones).
   const std::vector<UpdateStats>& stats() const;
   int threads() const { return scheduler_->workers(); }
 

@@ -10,7 +10,7 @@ namespace nodes {
 
 RosArmEnvironment::RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns, int index, double timeout_s,
                                      bool publish_transitions)
-    : ns_(ns), index_(index), timeout_(timeout_s), publish_transitions_(publish_transitions), nh_(nh, ns) {
+    : index_(index), timeout_(timeout_s), publish_transitions_(publish_transitions), nh_(nh, ns) {
   command_pub_ = nh_.advertise<ArmCommand>("command", 10);
   if (publish_transitions_) transition_pub_ = nh_.advertise<Transition>("transition", 100);
   observation_sub_ = nh_.subscribe("observation", 10, &RosArmEnvironment::onObservation, this,

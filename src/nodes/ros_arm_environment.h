@@ -37,7 +37,6 @@ class RosArmEnvironment : public Environment {
 
   // Called at the start of every step, from the training thread (checkpoint requests).
   void setBetweenSteps(std::function<void()> hook) { between_steps_ = std::move(hook); }
-  const std::string& ns() const { return ns_; }
   uint32_t commandSubscribers() const { return command_pub_.getNumSubscribers(); }
   // Simulated time of the latest observation.
   ros::Time stamp() const { return last_.header.stamp; }
@@ -47,7 +46,6 @@ class RosArmEnvironment : public Environment {
   // Waits for the observation of (episode, step), publishing `resend` again while it is missing.
   ArmObservation waitFor(uint32_t episode, uint32_t step, const ArmCommand* resend);
 
-  std::string ns_;
   int index_;
   ros::WallDuration timeout_;
   bool publish_transitions_;

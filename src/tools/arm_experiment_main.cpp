@@ -100,9 +100,12 @@ int run(int argc, char** argv) {
       for (bool s : recent) successes += s;
       const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
       const double eta = r.wall_seconds / (r.episode + 1) * (c.train.episodes - r.episode - 1);
-      std::printf("episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  %6.0f steps/s  ETA %s\n",
+      double loss = 0.0;
+      for (const UpdateStats& s : ensemble.stats()) loss += s.critic_loss / ensemble.size();
+      std::printf("episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
+                  "%6.0f steps/s  ETA %s\n",
                   r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
-                  recent.size(), rate, formatDuration(eta).c_str());
+                  recent.size(), loss, rate, formatDuration(eta).c_str());
       std::fflush(stdout);
     }
   });
