@@ -159,8 +159,15 @@ TEST(Mlp, LayerBlocksAreAlignedAndDisjoint) {
   Mlp<float> net(MlpShape{{29, 300, 600, 3}, Activation::kTanh});
   Index covered = 0;
   for (int l = 0; l < 3; ++l) {
-    EXPECT_EQ(reinterpret_cast<uintptr_t>(net.weight(net.params(), l).data()) % 64, 0u);
-    EXPECT_EQ(reinterpret_cast<uintptr_t>(net.bias(net.params(), l).data()) % 64, 0u);
+    // Blocks start 64 bytes apart inside the buffer; the buffer itself has Eigen's alignment for
+    // the instruction set of the build (16 bytes in a portable build, 64 with AVX-512).
+    const auto* base = reinterpret_cast<const char*>(net.params().data());
+    const auto* w = reinterpret_cast<const char*>(net.weight(net.params(), l).data());
+    const auto* b = reinterpret_cast<const char*>(net.bias(net.params(), l).data());
+    EXPECT_EQ((w - base) % 64, 0);
+    EXPECT_EQ((b - base) % 64, 0);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(w) % EIGEN_MAX_ALIGN_BYTES, 0u);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(b) % EIGEN_MAX_ALIGN_BYTES, 0u);
     covered += net.weight(net.params(), l).size() + net.bias(net.params(), l).size();
   }
   EXPECT_EQ(covered, 29 * 300 + 300 + 300 * 600 + 600 + 600 * 3 + 3);
