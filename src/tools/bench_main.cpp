@@ -208,11 +208,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "bamddpg_bench: error: " << e.what() << "\n";
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return bamddpg::tools::runTool("bamddpg_bench", argc, argv, run); }

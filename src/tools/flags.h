@@ -81,5 +81,17 @@ class Flags {
   std::set<std::string> used_;
 };
 
+// A tool's main: runs `run`, and turns an exception into "<name>: error: ..." (plus `usage`)
+// on stderr and exit code 2.
+template <typename Run>
+int runTool(const char* name, int argc, char** argv, Run&& run, const char* usage = "") {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n" << usage;
+    return 2;
+  }
+}
+
 }  // namespace tools
 }  // namespace bamddpg

@@ -14,17 +14,6 @@ using namespace bamddpg;
 
 namespace {
 
-// Steers back to the axis and along the track; holds a target speed.
-ScrCommand controller(const ScrSensors& s, double target_kmh) {
-  ScrCommand c;
-  c.steer = std::clamp((s.angle - 0.5 * s.track_pos) / 0.366519, -1.0, 1.0);
-  const double error = target_kmh - s.speed_x;
-  c.accel = std::clamp(error / 20.0, 0.0, 1.0);
-  c.brake = std::clamp(-error / 20.0, 0.0, 1.0);
-  c.gear = automaticGear(s.speed_x);
-  return c;
-}
-
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help"});
   if (flags.flag("help")) {
@@ -59,7 +48,7 @@ int run(int argc, char** argv) {
       break;
     }
     ++steps;
-    ScrCommand command = controller(sensors, speed);
+    ScrCommand command = followTrackAxis(sensors, speed);
     command.meta = restart_after > 0 && steps >= restart_after;
     client.send(command);
     const TorcsEpisodeEnd end = judge.judge(sensors);
@@ -82,11 +71,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "bamddpg_scr_drive: error: " << e.what() << "\n";
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return bamddpg::tools::runTool("bamddpg_scr_drive", argc, argv, run); }

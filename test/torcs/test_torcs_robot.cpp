@@ -43,15 +43,8 @@ ScrClient makeClient(int port) {
   return ScrClient(config);
 }
 
-// Steers back to the axis, holds about 60 km/h.
-ScrCommand steady(const ScrSensors& s) {
-  ScrCommand c;
-  c.steer = std::clamp((s.angle - 0.5 * s.track_pos) / 0.366519, -1.0, 1.0);
-  c.accel = std::clamp((60.0 - s.speed_x) / 20.0, 0.0, 1.0);
-  c.brake = std::clamp((s.speed_x - 60.0) / 20.0, 0.0, 1.0);
-  c.gear = automaticGear(s.speed_x);
-  return c;
-}
+// The package's fixed driver at about 60 km/h.
+ScrCommand steady(const ScrSensors& s) { return followTrackAxis(s, 60.0); }
 
 }  // namespace
 

@@ -78,4 +78,8 @@ int automaticGear(double speed_kmh);
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
 ScrCommand torcsCommand(const Scalar* action, double speed_kmh);
 
+// A fixed hand-written driver for checks and timing: steers back to the track axis and along it,
+// and holds `target_kmh` with throttle and brake; gears automatic.
+ScrCommand followTrackAxis(const ScrSensors& sensors, double target_kmh);
+
 }  // namespace bamddpg

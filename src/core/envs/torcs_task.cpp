@@ -111,4 +111,15 @@ ScrCommand torcsCommand(const Scalar* action, double speed_kmh) {
   return c;
 }
 
+ScrCommand followTrackAxis(const ScrSensors& s, double target_kmh) {
+  constexpr double kFullLock = 0.366519;  // rad of steering at steer = 1
+  ScrCommand c;
+  c.steer = std::clamp((s.angle - 0.5 * s.track_pos) / kFullLock, -1.0, 1.0);
+  const double error = target_kmh - s.speed_x;
+  c.accel = std::clamp(error / 20.0, 0.0, 1.0);
+  c.brake = std::clamp(-error / 20.0, 0.0, 1.0);
+  c.gear = automaticGear(s.speed_x);
+  return c;
+}
+
 }  // namespace bamddpg
