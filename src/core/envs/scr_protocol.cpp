@@ -98,6 +98,53 @@ void appendGroup(std::string& out, const char* key, const double* values, std::s
 
 void appendGroup(std::string& out, const char* key, double value) { appendGroup(out, key, &value, 1); }
 
+// The protocol's sensor groups, in the reference server's order: the one list that both parsing
+// and formatting walk. `visit(key, field)` is called with a double, an int or an array field.
+template <typename Sensors, typename Visit>
+void forEachSensor(Sensors& s, Visit&& visit) {
+  visit("angle", s.angle);
+  visit("curLapTime", s.cur_lap_time);
+  visit("damage", s.damage);
+  visit("distFromStart", s.dist_from_start);
+  visit("distRaced", s.dist_raced);
+  visit("fuel", s.fuel);
+  visit("gear", s.gear);
+  visit("lastLapTime", s.last_lap_time);
+  visit("opponents", s.opponents);
+  visit("racePos", s.race_pos);
+  visit("rpm", s.rpm);
+  visit("speedX", s.speed_x);
+  visit("speedY", s.speed_y);
+  visit("speedZ", s.speed_z);
+  visit("track", s.track);
+  visit("trackPos", s.track_pos);
+  visit("wheelSpinVel", s.wheel_spin_vel);
+  visit("z", s.z);
+  visit("focus", s.focus);
+}
+
+// Reads one group into a field of the matching kind.
+struct GroupReader {
+  const Groups& groups;
+  void operator()(const char* key, double& field) const { field = need(groups, key, 1)[0]; }
+  void operator()(const char* key, int& field) const { field = static_cast<int>(std::lround(need(groups, key, 1)[0])); }
+  template <std::size_t N>
+  void operator()(const char* key, std::array<double, N>& field) const {
+    copyInto(need(groups, key, N), field);
+  }
+};
+
+// Appends one field as a group.
+struct GroupWriter {
+  std::string& out;
+  void operator()(const char* key, double field) const { appendGroup(out, key, field); }
+  void operator()(const char* key, int field) const { appendGroup(out, key, static_cast<double>(field)); }
+  template <std::size_t N>
+  void operator()(const char* key, const std::array<double, N>& field) const {
+    appendGroup(out, key, field.data(), N);
+  }
+};
+
 }  // namespace
 
 std::array<double, kScrTrackSensors> defaultScrTrackAngles() {
@@ -110,25 +157,7 @@ ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSe
   if (isControl(data, size, "***shutdown***")) return ScrServerMessage::kShutdown;
   const Groups g = splitGroups(data, size);
   ScrSensors s;
-  s.angle = need(g, "angle", 1)[0];
-  s.cur_lap_time = need(g, "curLapTime", 1)[0];
-  s.damage = need(g, "damage", 1)[0];
-  s.dist_from_start = need(g, "distFromStart", 1)[0];
-  s.dist_raced = need(g, "distRaced", 1)[0];
-  s.fuel = need(g, "fuel", 1)[0];
-  s.gear = static_cast<int>(std::lround(need(g, "gear", 1)[0]));
-  s.last_lap_time = need(g, "lastLapTime", 1)[0];
-  copyInto(need(g, "opponents", kScrOpponentSectors), s.opponents);
-  s.race_pos = static_cast<int>(std::lround(need(g, "racePos", 1)[0]));
-  s.rpm = need(g, "rpm", 1)[0];
-  s.speed_x = need(g, "speedX", 1)[0];
-  s.speed_y = need(g, "speedY", 1)[0];
-  s.speed_z = need(g, "speedZ", 1)[0];
-  copyInto(need(g, "track", kScrTrackSensors), s.track);
-  s.track_pos = need(g, "trackPos", 1)[0];
-  copyInto(need(g, "wheelSpinVel", 4), s.wheel_spin_vel);
-  s.z = need(g, "z", 1)[0];
-  copyInto(need(g, "focus", kScrFocusSensors), s.focus);
+  forEachSensor(s, GroupReader{g});
   if (g.count("x") && g.count("y") && g.count("yaw")) {
     s.has_pose = true;
     s.x = need(g, "x", 1)[0];
@@ -200,25 +229,7 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
 std::string formatScrSensors(const ScrSensors& s) {
   std::string out;
   out.reserve(1024);
-  appendGroup(out, "angle", s.angle);
-  appendGroup(out, "curLapTime", s.cur_lap_time);
-  appendGroup(out, "damage", s.damage);
-  appendGroup(out, "distFromStart", s.dist_from_start);
-  appendGroup(out, "distRaced", s.dist_raced);
-  appendGroup(out, "fuel", s.fuel);
-  appendGroup(out, "gear", s.gear);
-  appendGroup(out, "lastLapTime", s.last_lap_time);
-  appendGroup(out, "opponents", s.opponents.data(), s.opponents.size());
-  appendGroup(out, "racePos", s.race_pos);
-  appendGroup(out, "rpm", s.rpm);
-  appendGroup(out, "speedX", s.speed_x);
-  appendGroup(out, "speedY", s.speed_y);
-  appendGroup(out, "speedZ", s.speed_z);
-  appendGroup(out, "track", s.track.data(), s.track.size());
-  appendGroup(out, "trackPos", s.track_pos);
-  appendGroup(out, "wheelSpinVel", s.wheel_spin_vel.data(), s.wheel_spin_vel.size());
-  appendGroup(out, "z", s.z);
-  appendGroup(out, "focus", s.focus.data(), s.focus.size());
+  forEachSensor(s, GroupWriter{out});
   if (s.has_pose) {
     appendGroup(out, "x", s.x);
     appendGroup(out, "y", s.y);
