@@ -19,7 +19,8 @@ add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized ${BAMDDPG_SIMD_FLAGS}
 add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=4194304)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs message_generation)
+  roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs diagnostic_updater diagnostic_msgs
+  message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -29,16 +30,19 @@ add_message_files(FILES
   ActionSpread.msg
   ArmCommand.msg
   ArmObservation.msg
+  CarCommand.msg
+  CarState.msg
   EpisodeSummary.msg
   Transition.msg
 )
-add_service_files(FILES ResetEpisode.srv)
+add_service_files(FILES ResetEpisode.srv RestartRace.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES bamddpg_core
-  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs message_runtime
+  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs diagnostic_updater
+    diagnostic_msgs message_runtime
   DEPENDS EIGEN3 urdfdom ZLIB
 )
 
@@ -57,10 +61,12 @@ add_library(bamddpg_core
   src/core/envs/scr_client.cpp
   src/core/envs/scr_protocol.cpp
   src/core/envs/torcs_environment.cpp
+  src/core/envs/torcs_race.cpp
   src/core/envs/torcs_task.cpp
   src/core/mlp.cpp
   src/core/ou_noise.cpp
   src/core/replay_buffer.cpp
+  src/core/torcs_experiment.cpp
   src/core/train.cpp
   src/core/update_scheduler.cpp
 )
@@ -80,15 +86,19 @@ install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINAT
 add_library(bamddpg_nodes
   src/nodes/arm_learning_params.cpp
   src/nodes/arm_sim.cpp
+  src/nodes/car_state_conversions.cpp
   src/nodes/inference.cpp
+  src/nodes/policy_loader.cpp
   src/nodes/ros_arm_environment.cpp
+  src/nodes/torcs_bridge.cpp
+  src/nodes/torcs_inference.cpp
   src/nodes/trainer.cpp
 )
 target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(bamddpg_nodes PUBLIC bamddpg_core ${catkin_LIBRARIES})
 add_dependencies(bamddpg_nodes ${PROJECT_NAME}_generate_messages_cpp)
 
-foreach(node arm_sim trainer inference evaluator)
+foreach(node arm_sim trainer inference evaluator torcs_bridge torcs_inference)
   add_executable(${node}_node src/nodes/${node}_main.cpp)
   target_link_libraries(${node}_node bamddpg_nodes)
   install(TARGETS ${node}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

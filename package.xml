@@ -22,6 +22,8 @@
   <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
   <depend>eigen</depend>
   <depend>urdfdom</depend>
   <depend>zlib</depend>

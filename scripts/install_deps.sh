@@ -12,6 +12,7 @@ packages=(
   librosbag-dev python3-rosbag python3-rostopic python3-rosgraph rosout
   # Python bindings of the standard messages, for rostopic, rosservice and rosbag
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs python3-rosgraph-msgs
+  python3-diagnostic-msgs
   librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev

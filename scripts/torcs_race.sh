@@ -29,14 +29,26 @@ stock=/usr/lib/x86_64-linux-gnu/torcs
 [ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
 [ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
 
-work=${work:-$(mktemp -d -t bamddpg_torcs.XXXXXX)}
+# Without --work the race runs in a temporary directory that goes with it (training starts
+# thousands of races); its results file is then printed whole instead of by name.
+temporary=0
+[ -n "$work" ] || { work=$(mktemp -d -t bamddpg_torcs.XXXXXX); temporary=1; }
 lib=$work/lib local=$work/local
 rm -rf "$lib" "$local"
 mkdir -p "$lib/drivers" "$local"
 ln -s "$stock/modules" "$lib/modules"
 ln -s "$stock/lib" "$lib/lib"
 ln -s "$(cd "$driver_dir" && pwd)" "$lib/drivers/bamddpg_scr"
-(cd "$data" && bash "$stock/setup_linux.sh" "$local" > /dev/null 2>&1) || true
+# TORCS's own set-up of a local directory takes half a second, more than the rest of a race start:
+# it runs once into a cache, and every race copies the result (milliseconds).
+template=${XDG_CACHE_HOME:-$HOME/.cache}/bamddpg/torcs-local-$(stat -c %Y "$stock/setup_linux.sh")
+if [ ! -d "$template" ]; then
+  mkdir -p "$(dirname "$template")"
+  fresh=$(mktemp -d "$template.XXXXXX")
+  (cd "$data" && bash "$stock/setup_linux.sh" "$fresh" > /dev/null 2>&1) || true
+  mv -T "$fresh" "$template" 2> /dev/null || rm -rf "$fresh"  # a parallel race made it first
+fi
+cp -a "$template/." "$local/"
 mkdir -p "$local/drivers/bamddpg_scr"
 {
   echo '<?xml version="1.0" encoding="UTF-8"?>'
@@ -79,6 +91,7 @@ cleanup() {
     kill -9 "$pid" 2> /dev/null
     wait "$pid" 2> /dev/null
   fi
+  [ "$temporary" = 1 ] && rm -rf "$work"
   true
 }
 trap cleanup EXIT
@@ -95,7 +108,8 @@ pid=
 [ "$status" -eq 137 ] && echo "torcs_race: time limit of $time_limit s reached" >&2
 results=$(ls -t "$local"/results/*/results-*.xml 2> /dev/null | head -1 || true)
 if [ -z "$results" ]; then
-  echo "torcs_race: no results (torcs-bin status $status); log: $work/torcs.log" >&2
+  echo "torcs_race: no results (torcs-bin status $status); its log:" >&2
+  tail -n 20 "$work/torcs.log" >&2
   exit 1
 fi
-echo "$results"
+if [ "$temporary" = 1 ]; then cat "$results"; else echo "$results"; fi

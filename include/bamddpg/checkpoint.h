@@ -1,8 +1,9 @@
-// Versioned binary checkpoints of a whole ensemble, optionally with its replay buffer.
+// Versioned binary checkpoints of a whole ensemble, optionally with its replay buffer, or of its
+// actors alone (what driving needs: a small file to ship with a trained policy).
 //
 // File layout (little-endian): magic "BAMDDPG\n", u32 format version, u32 flags, the network
 // shapes, then per member the actor, critic, both targets, both Adam states and the minibatch
-// generator; with the replay flag the buffer's records, ring position, bootstrap subsamples and
+// generator (actors-only flag: the actor alone); with the replay flag the buffer's records, ring position, bootstrap subsamples and
 // their generator; last the zlib crc32 of everything before it. Written to a temporary file that
 // is renamed over the target, so a crash mid-write never leaves a half-written checkpoint.
 #pragma once
@@ -31,10 +32,14 @@ struct CheckpointInfo {
   MlpShape actor;
   MlpShape critic;
   bool has_replay = false;
+  bool actors_only = false;
 };
 
 // Writes `ensemble` (and `replay` when not null) to `path`. Throws CheckpointError on I/O failure.
 void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr);
+
+// Writes only the members' actors: enough to act and aggregate, not to go on training.
+void saveActors(const std::string& path, const Ensemble& ensemble);
 
 // Reads only the header (after checking the whole file's checksum). Throws CheckpointError.
 CheckpointInfo inspectCheckpoint(const std::string& path);
@@ -45,6 +50,7 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info);
 // Loads into `ensemble` and, when `replay` is not null, into `replay` (the file must then hold one).
 // Throws CheckpointError naming the problem (missing, truncated, corrupted, other version, shapes
 // that differ from `ensemble`) and then leaves `ensemble` and `replay` exactly as they were.
+// An actors-only file sets each member's actor and actor target and leaves the rest as it was.
 void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay = nullptr);
 
 }  // namespace bamddpg

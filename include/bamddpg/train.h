@@ -14,6 +14,9 @@ namespace bamddpg {
 
 struct TrainConfig {
   int episodes = 600;
+  // Number of the first episode: a run continued in chunks numbers its episodes, takes turns and
+  // decays the noise as if it had run in one go.
+  int first_episode = 0;
   // Transitions stored before the first update (the buffer must hold a few minibatches first).
   Index warmup_transitions = 1000;
   // OU process per action dimension; one value is repeated for every dimension.
@@ -63,6 +66,9 @@ struct PolicyScore {
 // Runs every subpolicy and then the aggregate, without noise, on the same `episodes` episodes
 // (episode k of every policy starts from the same reset seed).
 std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed);
+
+// The same for one policy: member `policy` (0..N-1), or the aggregate when policy == N.
+PolicyScore evaluatePolicy(Ensemble& ensemble, Environment& environment, int policy, int episodes, uint64_t seed);
 
 // The Table 1 comparison as a Markdown table and as JSON.
 std::string scoresMarkdown(const std::vector<PolicyScore>& scores);

@@ -19,6 +19,7 @@ using binary_io::crcOf;
 
 constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
 constexpr uint32_t kFlagReplay = 1u;
+constexpr uint32_t kFlagActorsOnly = 2u;
 
 template <typename VectorT>
 void putVector(Writer& w, const VectorT& v) {
@@ -89,6 +90,8 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   }
   const auto flags = r.get<uint32_t>();
   info.has_replay = (flags & kFlagReplay) != 0;
+  info.actors_only = (flags & kFlagActorsOnly) != 0;
+  if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
   info.members = r.get<int32_t>();
   info.state_size = r.get<int32_t>();
   info.action_size = r.get<int32_t>();
@@ -106,11 +109,13 @@ std::string describe(const MlpShape& shape) {
 
 }  // namespace
 
-void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay) {
+namespace {
+
+void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only) {
   Writer w;
   for (char c : kMagic) w.put<char>(c);
   w.put<uint32_t>(kCheckpointVersion);
-  w.put<uint32_t>(replay != nullptr ? kFlagReplay : 0u);
+  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u));
   w.put<int32_t>(ensemble.size());
   w.put<int32_t>(ensemble.stateSize());
   w.put<int32_t>(ensemble.actionSize());
@@ -119,6 +124,7 @@ void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const Cen
   for (int i = 0; i < ensemble.size(); ++i) {
     const DdpgMember& m = ensemble.member(i);
     putVector(w, m.actor().params());
+    if (actors_only) continue;
     putVector(w, m.actorTarget().params());
     putVector(w, m.critic().params());
     putVector(w, m.criticTarget().params());
@@ -154,6 +160,14 @@ void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const Cen
     throw CheckpointError("checkpoint " + path + ": write failed (disk full or no permission?)");
   }
 }
+
+}  // namespace
+
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay) {
+  writeCheckpoint(path, ensemble, replay, false);
+}
+
+void saveActors(const std::string& path, const Ensemble& ensemble) { writeCheckpoint(path, ensemble, nullptr, true); }
 
 CheckpointInfo inspectCheckpoint(const std::string& path) {
   const std::vector<uint8_t> bytes = readFile(path);
@@ -201,6 +215,7 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     const auto critic_size = static_cast<size_t>(m.critic().numParams());
     StagedMember& s = members[static_cast<size_t>(i)];
     s.actor = r.getArray<Scalar>(actor_size);
+    if (info.actors_only) continue;
     s.actor_target = r.getArray<Scalar>(actor_size);
     s.critic = r.getArray<Scalar>(critic_size);
     s.critic_target = r.getArray<Scalar>(critic_size);
@@ -252,6 +267,10 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     DdpgMember& m = ensemble.member(i);
     StagedMember& s = members[static_cast<size_t>(i)];
     assign(m.actor().params(), s.actor);
+    if (info.actors_only) {
+      assign(m.actorTarget().params(), s.actor);
+      continue;
+    }
     assign(m.actorTarget().params(), s.actor_target);
     assign(m.critic().params(), s.critic);
     assign(m.criticTarget().params(), s.critic_target);

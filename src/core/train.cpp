@@ -11,6 +11,7 @@ namespace bamddpg {
 
 void TrainConfig::validate() const {
   if (episodes < 0) throw std::invalid_argument("train: episodes must be >= 0");
+  if (first_episode < 0) throw std::invalid_argument("train: first_episode must be >= 0");
   if (warmup_transitions < 1) throw std::invalid_argument("train: warmup_transitions must be >= 1");
   if (noise.empty()) throw std::invalid_argument("train: noise needs at least one OU parameter set");
   if (!(noise_decay > 0.0 && noise_decay <= 1.0)) throw std::invalid_argument("train: noise_decay must be in (0, 1]");
@@ -75,9 +76,9 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
     r.action = Vector::Zero(ensemble.actionSize());
   }
   long total_steps = 0;
-  double noise_scale = 1.0;
+  double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
 
-  for (int episode = 0; episode < config.episodes; ++episode) {
+  for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
     // A fresh Ornstein-Uhlenbeck process for this episode, one per environment.
     std::vector<OuNoise> noise(static_cast<size_t>(n_env), OuNoise(noiseFor(config, ensemble.actionSize(), noise_scale)));
     // #Env == 1: the members take turns; #Env > 1: member k is bound to environment k.
@@ -121,36 +122,39 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
   }
 }
 
-std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed) {
+PolicyScore evaluatePolicy(Ensemble& ensemble, Environment& environment, int policy, int episodes, uint64_t seed) {
   if (episodes < 1) throw std::invalid_argument("evaluate: episodes must be >= 1");
-  const int policies = ensemble.size() + 1;
-  std::vector<PolicyScore> scores(static_cast<size_t>(policies));
+  if (policy < 0 || policy > ensemble.size()) throw std::invalid_argument("evaluate: no policy " + std::to_string(policy));
+  const bool aggregate = policy == ensemble.size();
   Vector state(ensemble.stateSize()), next(ensemble.stateSize()), action(ensemble.actionSize());
-  for (int p = 0; p < policies; ++p) {
-    const bool aggregate = p == ensemble.size();
-    PolicyScore& score = scores[static_cast<size_t>(p)];
-    score.name = aggregate ? "aggregated" : "subpolicy " + std::to_string(p + 1);
-    score.episodes = episodes;
-    long steps = 0;
-    for (int e = 0; e < episodes; ++e) {
-      environment.reset(deriveSeed(seed, static_cast<uint64_t>(e)), state.data());
-      for (bool done = false; !done;) {
-        if (aggregate) {
-          ensemble.aggregateAct(state.data(), action.data());
-        } else {
-          ensemble.act(p, state.data(), action.data());
-        }
-        const StepResult result = environment.step(action.data(), next.data());
-        score.total_reward += result.reward;
-        ++steps;
-        std::swap(state, next);
-        done = result.done();
-        if (result.success) ++score.successes;
+  PolicyScore score;
+  score.name = aggregate ? "aggregated" : "subpolicy " + std::to_string(policy + 1);
+  score.episodes = episodes;
+  long steps = 0;
+  for (int e = 0; e < episodes; ++e) {
+    environment.reset(deriveSeed(seed, static_cast<uint64_t>(e)), state.data());
+    for (bool done = false; !done;) {
+      if (aggregate) {
+        ensemble.aggregateAct(state.data(), action.data());
+      } else {
+        ensemble.act(policy, state.data(), action.data());
       }
+      const StepResult result = environment.step(action.data(), next.data());
+      score.total_reward += result.reward;
+      ++steps;
+      std::swap(state, next);
+      done = result.done();
+      if (result.success) ++score.successes;
     }
-    score.average_reward = score.total_reward / episodes;
-    score.average_steps = static_cast<double>(steps) / episodes;
   }
+  score.average_reward = score.total_reward / episodes;
+  score.average_steps = static_cast<double>(steps) / episodes;
+  return score;
+}
+
+std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed) {
+  std::vector<PolicyScore> scores;
+  for (int p = 0; p <= ensemble.size(); ++p) scores.push_back(evaluatePolicy(ensemble, environment, p, episodes, seed));
   return scores;
 }
 

@@ -2,10 +2,10 @@
 // arm simulator in env0/, without noise, prints the Table 1 comparison and writes it as JSON.
 #include <fstream>
 
-#include "bamddpg/checkpoint.h"
 #include "bamddpg/envs/arm_task.h"
 #include "bamddpg/train.h"
 #include "param_reader.h"
+#include "policy_loader.h"
 #include "ros_arm_environment.h"
 
 int main(int argc, char** argv) {
@@ -19,13 +19,8 @@ int main(int argc, char** argv) {
     const double timeout = params.positive("step_timeout");
     const std::string output = params.get<std::string>("output_dir");
 
-    const CheckpointInfo info = inspectCheckpoint(checkpoint);
-    if (info.state_size != ArmTask::kStateSize || info.action_size != ArmTask::kActionSize) {
-      throw CheckpointError(checkpoint + " was trained for state " + std::to_string(info.state_size) + " / action " +
-                            std::to_string(info.action_size) + "; the arm has 7 / 2");
-    }
-    Ensemble ensemble(ensembleConfigFor(info));
-    loadCheckpoint(checkpoint, ensemble);
+    const std::unique_ptr<Ensemble> policy = nodes::loadPolicy(checkpoint, ArmTask::kStateSize, ArmTask::kActionSize, "the arm");
+    Ensemble& ensemble = *policy;
     nodes::RosArmEnvironment env(nh, "env0", 0, timeout, false);
     ros::AsyncSpinner spinner(1);
     spinner.start();

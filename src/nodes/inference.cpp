@@ -4,9 +4,9 @@
 
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/ArmCommand.h"
-#include "bamddpg/checkpoint.h"
 #include "bamddpg/envs/arm_task.h"
 #include "param_reader.h"
+#include "policy_loader.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -14,23 +14,14 @@ namespace nodes {
 InferenceNode::InferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const ParamReader params(private_nh);
   const std::string path = params.get<std::string>("checkpoint");
-  const CheckpointInfo info = inspectCheckpoint(path);
-  if (info.state_size != ArmTask::kStateSize || info.action_size != ArmTask::kActionSize) {
-    throw CheckpointError("checkpoint " + path + " was trained for state " + std::to_string(info.state_size) +
-                          " / action " + std::to_string(info.action_size) + ", but the arm has state " +
-                          std::to_string(ArmTask::kStateSize) + " / action " + std::to_string(ArmTask::kActionSize));
-  }
-  EnsembleConfig config = ensembleConfigFor(info);
-  config.threads = 1;
-  ensemble_ = std::make_unique<Ensemble>(config);
-  loadCheckpoint(path, *ensemble_);
-  mean_ = Vector::Zero(info.action_size);
-  spread_ = Vector::Zero(info.action_size);
+  ensemble_ = loadPolicy(path, ArmTask::kStateSize, ArmTask::kActionSize, "the arm");
+  mean_ = Vector::Zero(ensemble_->actionSize());
+  spread_ = Vector::Zero(ensemble_->actionSize());
   command_pub_ = nh.advertise<ArmCommand>("command", 10);
   spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
   observation_sub_ = nh.subscribe("observation", 10, &InferenceNode::onObservation, this,
                                   ros::TransportHints().tcpNoDelay());
-  ROS_INFO("inference: %d members from %s", info.members, path.c_str());
+  ROS_INFO("inference: %d members from %s", ensemble_->size(), path.c_str());
 }
 
 void InferenceNode::onObservation(const ArmObservation::ConstPtr& observation) {

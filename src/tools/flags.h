@@ -87,9 +87,12 @@ template <typename Run>
 int runTool(const char* name, int argc, char** argv, Run&& run, const char* usage = "") {
   try {
     return run(argc, argv);
-  } catch (const std::exception& e) {
+  } catch (const std::invalid_argument& e) {  // a bad command line or setting: show how to call
     std::cerr << name << ": error: " << e.what() << "\n" << usage;
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 1;
   }
 }
 

@@ -1,6 +1,7 @@
 // bamddpg_torcs_experiment: trains BAMDDPG on the real TORCS in one process (members take turns,
-// one race per episode), then runs every subpolicy and the aggregate for one lap or 5000 steps on
-// Aalborg, CG1 and CG2 and prints the Table 4 / Table 6 comparison.
+// one race per episode), checks the aggregate on a lap of the training track every few episodes,
+// and at the end runs every subpolicy and the aggregate for one lap or the step limit on Aalborg,
+// CG1 and CG2: the Table 4 / Table 6 comparison.
 #include <sys/stat.h>
 
 #include <chrono>
@@ -10,8 +11,7 @@
 #include <memory>
 
 #include "bamddpg/checkpoint.h"
-#include "bamddpg/envs/torcs_environment.h"
-#include "bamddpg/train.h"
+#include "bamddpg/torcs_experiment.h"
 #include "flags.h"
 
 using namespace bamddpg;
@@ -29,7 +29,7 @@ class TimedEnvironment : public Environment {
   void reset(uint64_t seed, Scalar* state) override {
     const auto start = Clock::now();
     inner_.reset(seed, state);
-    seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
+    reset_seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
   }
   StepResult step(const Scalar* action, Scalar* next) override {
     const auto start = Clock::now();
@@ -37,98 +37,157 @@ class TimedEnvironment : public Environment {
     seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
     return r;
   }
-  double seconds() const { return seconds_; }
+  double seconds() const { return seconds_ + reset_seconds_; }
+  double resetSeconds() const { return reset_seconds_; }
 
  private:
   Environment& inner_;
   double seconds_ = 0.0;
+  double reset_seconds_ = 0.0;
 };
 
 const char* kUsage =
-    "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 100]\n"
-    "         [--track road/aalborg] [--port 3001] [--seed 1] [--out DIR] [--no-eval]\n";
+    "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 300]\n"
+    "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
+    "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
+    "         [--action-repeat 4] [--reward-scale 0.0025] [--threads 0]\n"
+    "         [--out DIR] [--no-eval]\n"
+    "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
+    "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
+    "  --stop-on-lap     stop training once the aggregate completes that lap\n";
+
+std::string tableRow(const std::string& track, const PolicyScore& s) {
+  char row[256];
+  std::snprintf(row, sizeof(row), "| %s | %s | %.0f | %.1f | %s |\n", track.c_str(), s.name.c_str(), s.average_steps,
+                s.total_reward, s.successes > 0 ? "yes" : "no");
+  return row;
+}
+
+std::string jsonEntry(const std::string& track, const PolicyScore& s) {
+  char entry[256];
+  std::snprintf(entry, sizeof(entry), "{\"track\": \"%s\", \"policy\": \"%s\", \"steps\": %.0f, \"total_reward\": %.2f, "
+                "\"lap_completed\": %s}", track.c_str(), s.name.c_str(), s.average_steps, s.total_reward,
+                s.successes > 0 ? "true" : "false");
+  return entry;
+}
 
 int run(int argc, char** argv) {
-  tools::Flags flags(argc, argv, {"help", "no-eval"});
+  tools::Flags flags(argc, argv, {"help", "no-eval", "stop-on-lap"});
   if (flags.flag("help")) {
     std::cout << kUsage;
     return 0;
   }
-  TorcsEnvironmentConfig env;
-  env.race_script = flags.text("race-script", "");
-  env.driver_dir = flags.text("driver-dir", "");
-  env.track = flags.text("track", env.track);
-  env.port = flags.number("port", env.port);
-  env.laps = 1;
-  env.episode.max_steps = 5000;
-
-  EnsembleConfig ensemble_config;
-  ensemble_config.members = flags.number("members", 3);
-  ensemble_config.seed = flags.number<uint64_t>("seed", 1);
-  DdpgConfig& m = ensemble_config.member;
-  m.state_size = kTorcsStateSize;
-  m.action_size = kTorcsActionSize;
-  m.actor_hidden = {300, 600};
-  m.critic_hidden = {300, 600};
-  m.actor_optimizer.learning_rate = 1e-4;
-  m.critic_optimizer.learning_rate = 1e-3;
-  m.gamma = 0.99;
-  m.tau = 0.001;
-  m.batch_size = 64;
-  ReplayConfig replay_config;
-  replay_config.capacity = 100000;
-  TrainConfig train;
-  train.episodes = flags.number("episodes", 100);
-  train.seed = ensemble_config.seed;
-  train.warmup_transitions = 1000;
-  // Steering explores around straight ahead; throttle around 0.8; brake mostly released.
-  train.noise = {OuParams{0.6, 0.0, 0.3, 1.0}, OuParams{1.0, 0.6, 0.1, 1.0}, OuParams{1.0, -0.9, 0.05, 1.0}};
-  train.noise_decay = 0.99;
-  train.min_noise_scale = 0.1;
-  const std::string out = flags.text("out", "out/torcs_seed" + std::to_string(ensemble_config.seed));
+  TorcsExperimentConfig c = defaultTorcsExperiment();
+  TorcsEnvironmentConfig& env = c.environment;
+  env.race.race_script = flags.text("race-script", "");
+  env.race.driver_dir = flags.text("driver-dir", "");
+  env.race.track = flags.text("track", env.race.track);
+  env.race.port = flags.number("port", env.race.port);
+  env.task.action_repeat = flags.number("action-repeat", env.task.action_repeat);
+  env.task.reward_scale = flags.number("reward-scale", env.task.reward_scale);
+  c.ensemble.members = flags.number("members", c.ensemble.members);
+  c.ensemble.seed = flags.number<uint64_t>("seed", 1);
+  c.ensemble.threads = flags.number("threads", c.ensemble.threads);
+  c.ensemble.member.actor_hidden = flags.sizes("hidden", c.ensemble.member.actor_hidden);
+  c.ensemble.member.critic_hidden = c.ensemble.member.actor_hidden;
+  c.ensemble.member.actor_optimizer.learning_rate =
+      flags.number("actor-lr", c.ensemble.member.actor_optimizer.learning_rate);
+  c.ensemble.member.critic_optimizer.learning_rate =
+      flags.number("critic-lr", c.ensemble.member.critic_optimizer.learning_rate);
+  c.ensemble.member.tau = flags.number("tau", c.ensemble.member.tau);
+  c.train.episodes = flags.number("episodes", c.train.episodes);
+  c.train.seed = c.ensemble.seed;
+  const double minutes = flags.number("minutes", 0.0);
+  const int check_every = flags.number("check-every", 9);
+  const bool stop_on_lap = flags.flag("stop-on-lap");
+  const std::string out = flags.text("out", "out/torcs_seed" + std::to_string(c.ensemble.seed));
   const bool evaluate = !flags.flag("no-eval");
   flags.rejectUnknown();
+  if (check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
+  if (!(minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
 
+  // The lap check races on its own port, so the training race can stay as it is meanwhile.
+  TorcsEnvironmentConfig check = evaluationRace(env, env.race.track);
+  check.race.port = env.race.port + 10;
   auto torcs = std::make_unique<TorcsEnvironment>(env);
+  auto check_env = std::make_unique<TorcsEnvironment>(check);
   TimedEnvironment timed(*torcs);
-  Ensemble ensemble(ensemble_config);
-  CentralReplay replay(replay_config, kTorcsStateSize, kTorcsActionSize, ensemble_config.members,
-                       deriveSeed(ensemble_config.seed, 77));
+  Ensemble ensemble(c.ensemble);
+  CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members,
+                       deriveSeed(c.ensemble.seed, 77));
   ::mkdir(out.c_str(), 0755);
   std::ofstream curve(out + "/learning_curve.csv");
-  if (!curve) throw std::runtime_error("cannot write into --out " + out);
-  curve << "episode,member,steps,return,lap,ending,wall_time\n";
+  std::ofstream checks(out + "/lap_checks.csv");
+  if (!curve || !checks) throw std::runtime_error("cannot write into --out " + out);
+  curve << "episode,member,steps,return,laps,ending,wall_time\n";
+  checks << "episode,steps,total_reward,lap_completed,wall_time\n";
+
   const auto start = Clock::now();
-  trainBamddpg(ensemble, replay, {&timed}, train, [&](const EpisodeRecord& r) {
-    curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << torcs->laps() << ","
-          << torcsEpisodeEndName(torcs->lastEnd()) << "," << r.wall_seconds << std::endl;
-    std::printf("episode %d/%d  member %d  steps %5d  return %9.1f  %s  %.0f steps/s  simulator %.0f%% of the time\n",
-                r.episode + 1, train.episodes, r.member + 1, r.steps, r.total_reward, torcsEpisodeEndName(torcs->lastEnd()),
-                r.total_steps / std::max(r.wall_seconds, 1e-9), 100.0 * timed.seconds() / std::max(r.wall_seconds, 1e-9));
-    std::fflush(stdout);
-  });
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  torcs.reset();  // ends its race: the evaluation races use the same port
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  double first_lap_s = -1.0;
+  long total_steps = 0;
+  int episode = 0;
+  // Trains in chunks of check_every episodes: the lap check and the stop conditions sit between.
+  while (episode < c.train.episodes && (minutes == 0.0 || elapsed() < minutes * 60.0)) {
+    TrainConfig chunk = c.train;
+    chunk.first_episode = episode;
+    chunk.episodes = std::min(check_every > 0 ? check_every : c.train.episodes, c.train.episodes - episode);
+    trainBamddpg(ensemble, replay, {&timed}, chunk, [&](const EpisodeRecord& r) {
+      total_steps += r.steps;
+      curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << torcs->laps() << ","
+            << torcsEpisodeEndName(torcs->lastEnd()) << "," << elapsed() << std::endl;
+      std::printf("episode %d/%d  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
+                  "simulator %.0f%% (race starts %.0f%%)\n",
+                  r.episode + 1, c.train.episodes, r.member + 1, r.steps, r.total_reward, torcs->laps(),
+                  torcsEpisodeEndName(torcs->lastEnd()), total_steps / std::max(elapsed(), 1e-9),
+                  100.0 * timed.seconds() / std::max(elapsed(), 1e-9),
+                  100.0 * timed.resetSeconds() / std::max(elapsed(), 1e-9));
+      std::fflush(stdout);
+    });
+    episode += chunk.episodes;
+    if (check_every == 0) continue;
+    const PolicyScore lap = evaluatePolicy(ensemble, *check_env, ensemble.size(), 1, 1);
+    const bool lapped = lap.successes > 0;
+    checks << episode << "," << lap.average_steps << "," << lap.total_reward << "," << (lapped ? 1 : 0) << ","
+           << elapsed() << std::endl;
+    std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)\n", episode,
+                lapped ? "COMPLETED the lap" : "did not complete the lap", lap.average_steps, lap.total_reward,
+                elapsed());
+    saveCheckpoint(out + "/ensemble.ckpt", ensemble);
+    if (lapped && first_lap_s < 0.0) {
+      first_lap_s = elapsed();
+      saveActors(out + "/first_lap_actors.ckpt", ensemble);
+      std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", episode,
+                  first_lap_s, first_lap_s / 60.0);
+    }
+    if (lapped && stop_on_lap) break;
+  }
+  const double wall = elapsed();
+  torcs.reset();  // ends its race
+  check_env.reset();
   saveCheckpoint(out + "/ensemble.ckpt", ensemble);
-  std::printf("trained %d episodes in %.1f s; %.1f s (%.0f%%) inside the simulator\n", train.episodes, wall,
-              timed.seconds(), 100.0 * timed.seconds() / std::max(wall, 1e-9));
+  saveActors(out + "/actors.ckpt", ensemble);
+  std::printf("trained %d episodes, %ld steps in %.1f s; %.1f s (%.0f%%) inside the simulator, of which %.1f s starting "
+              "races\n", episode, total_steps, wall, timed.seconds(), 100.0 * timed.seconds() / std::max(wall, 1e-9),
+              timed.resetSeconds());
+  if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
   if (!evaluate) return 0;
 
   std::string table = "| track | policy | steps | total reward | lap completed |\n| --- | --- | ---: | ---: | --- |\n";
+  std::string json = "{\"results\": [";
+  bool first = true;
   for (const char* track : {"road/aalborg", "road/g-track-1", "road/g-track-2"}) {
-    TorcsEnvironmentConfig eval = env;
-    eval.track = track;
-    eval.episode.end_on_lap = true;
-    TorcsEnvironment eval_env(eval);
+    TorcsEnvironment eval_env(evaluationRace(env, track));
     for (const PolicyScore& s : evaluatePolicies(ensemble, eval_env, 1, 1)) {
-      char row[256];
-      std::snprintf(row, sizeof(row), "| %s | %s | %.0f | %.1f | %s |\n", track, s.name.c_str(), s.average_steps,
-                    s.total_reward, s.successes > 0 ? "yes" : "no");
-      table += row;
+      table += tableRow(track, s);
+      json += (first ? "" : ", ") + jsonEntry(track, s);
+      first = false;
     }
   }
+  json += "]}\n";
   std::ofstream(out + "/table4.md") << table;
-  std::cout << "\nTables 4 and 6 (one lap or 5000 steps, no noise):\n" << table;
+  std::ofstream(out + "/table4.json") << json;
+  std::cout << "\nTables 4 and 6 (one lap or " << env.task.episode.max_steps << " steps, no noise):\n" << table;
   return 0;
 }
 

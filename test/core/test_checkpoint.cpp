@@ -123,6 +123,29 @@ TEST_F(CheckpointTest, InspectReportsShapesAndBuildsAMatchingEnsemble) {
   EXPECT_EQ(rebuilt.member(1).actor().params(), trained_.member(1).actor().params());
 }
 
+TEST_F(CheckpointTest, ActorsOnlyFilesAreSmallAndActLikeTheEnsemble) {
+  const std::string actors = path_ + ".actors";
+  saveActors(actors, trained_);
+  const CheckpointInfo info = inspectCheckpoint(actors);
+  EXPECT_TRUE(info.actors_only);
+  EXPECT_FALSE(info.has_replay);
+  EXPECT_LT(readBytes(actors).size(), readBytes(path_).size() / 4);
+  Ensemble loaded(ensembleConfigFor(info));
+  const Vector untouched_critic = loaded.member(0).critic().params();
+  loadCheckpoint(actors, loaded);
+  EXPECT_EQ(loaded.member(0).critic().params(), untouched_critic);
+  const float state[3] = {0.3f, -0.2f, 0.9f};
+  float expected[2], got[2];
+  trained_.aggregateAct(state, expected);
+  loaded.aggregateAct(state, got);
+  EXPECT_EQ(expected[0], got[0]);
+  EXPECT_EQ(expected[1], got[1]);
+  EXPECT_EQ(loaded.member(1).actorTarget().params(), trained_.member(1).actor().params());
+  CentralReplay replay(replayConfig(), 3, 2, 2, 1);
+  EXPECT_THROW(loadCheckpoint(actors, loaded, &replay), CheckpointError);  // no buffer in it
+  std::remove(actors.c_str());
+}
+
 TEST_F(CheckpointTest, RejectsTruncatedFilesAtEveryLength) {
   const std::vector<uint8_t> bytes = readBytes(path_);
   for (size_t length : {size_t(0), size_t(5), size_t(12), bytes.size() / 3, bytes.size() / 2, bytes.size() - 4,

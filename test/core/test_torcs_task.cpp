@@ -155,3 +155,58 @@ TEST(TorcsEpisode, MeasuresProgressFromTheFirstStepBehindTheLine) {
     ASSERT_EQ(judge.judge(s), TorcsEpisodeEnd::kRunning) << k;
   }
 }
+
+TEST(TorcsTask, HoldsActionsForTheRepeatAndSumsTheScaledReward) {
+  TorcsTaskConfig config;
+  config.action_repeat = 3;
+  config.reward_scale = 0.01;
+  config.episode.max_steps = 2;  // control steps: 6 ticks
+  TorcsTask task(config);
+  Scalar state[kTorcsStateSize];
+  ScrSensors s = straight(100);
+  task.begin(s, state);
+  EXPECT_FLOAT_EQ(state[21], 100.0f / 300.0f);
+  const float action[3] = {0.0f, 1.0f, -1.0f};
+  EXPECT_EQ(task.command(action).gear, 3);  // 100 km/h
+  for (int tick = 0; tick < 2; ++tick) {
+    s.dist_raced += 0.5;
+    EXPECT_FALSE(task.tick(s)) << tick;
+  }
+  s.dist_raced += 0.5;
+  s.speed_x = 120.0;
+  EXPECT_TRUE(task.tick(s));
+  StepResult r = task.finishStep(state);
+  EXPECT_NEAR(r.reward, 0.01 * (100 + 100 + 120), 1e-5);
+  EXPECT_FALSE(r.done());
+  EXPECT_FLOAT_EQ(state[21], 120.0f / 300.0f);
+  // The second step reaches the limit of 2 control steps on its third tick.
+  for (int tick = 0; tick < 2; ++tick) EXPECT_FALSE(task.tick(s));
+  EXPECT_TRUE(task.tick(s));
+  r = task.finishStep(state);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.terminal);
+  EXPECT_EQ(task.end(), TorcsEpisodeEnd::kStepLimit);
+}
+
+TEST(TorcsTask, AnEndInsideTheRepeatEndsTheStepThere) {
+  TorcsTaskConfig config;
+  config.action_repeat = 5;
+  TorcsTask task(config);
+  Scalar state[kTorcsStateSize];
+  ScrSensors s = straight(50);
+  task.begin(s, state);
+  EXPECT_FALSE(task.tick(s));
+  s.track_pos = -1.2;
+  EXPECT_TRUE(task.tick(s));
+  const StepResult r = task.finishStep(state);
+  EXPECT_TRUE(r.terminal);
+  EXPECT_EQ(task.end(), TorcsEpisodeEnd::kOffTrack);
+  // A race that stops delivering packets cuts the step: truncated, not terminal.
+  task.begin(straight(50), state);
+  task.cut();
+  EXPECT_TRUE(task.finishStep(state).truncated);
+  const float bad[3] = {0.0f, NAN, 0.0f};
+  EXPECT_THROW(task.command(bad), std::invalid_argument);
+  config.action_repeat = 0;
+  EXPECT_THROW(TorcsTask{config}, std::invalid_argument);
+}

@@ -123,10 +123,10 @@ TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
 
 TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
   TorcsEnvironmentConfig config;
-  config.race_script = BAMDDPG_TORCS_RACE;
-  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  config.port = 3114;
-  config.work_dir = "/tmp/bamddpg_torcs_test_env";
+  config.race.race_script = BAMDDPG_TORCS_RACE;
+  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.race.port = 3114;
+  config.race.work_dir = "/tmp/bamddpg_torcs_test_env";
   float first[kTorcsStateSize], again[kTorcsStateSize], next[kTorcsStateSize];
   {
     TorcsEnvironment env(config);
@@ -146,6 +146,20 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
     // A new episode is a new race from the grid: the same first observation.
     env.reset(1, again);
     for (int i = 0; i < kTorcsStateSize; ++i) EXPECT_NEAR(again[i], first[i], 1e-4) << i;
+  }
+  {
+    // Held actions: one step is action_repeat ticks of 0.02 s, its reward their scaled sum.
+    config.task.action_repeat = 3;
+    config.task.reward_scale = 0.5;
+    TorcsEnvironment env(config);
+    env.reset(0, first);
+    const float full_throttle[3] = {0.0f, 1.0f, -1.0f};
+    for (int steps = 0; steps < 100; ++steps) env.step(full_throttle, next);
+    const double before = env.sensors().cur_lap_time;
+    const StepResult r = env.step(full_throttle, next);
+    EXPECT_NEAR(env.sensors().cur_lap_time - before, 0.06, 1e-6);
+    EXPECT_GT(r.reward, 0.0);
+    EXPECT_LT(r.reward, 3 * 0.5 * env.sensors().speed_x * 1.05);
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";

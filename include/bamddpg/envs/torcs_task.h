@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "bamddpg/envs/environment.h"
 #include "bamddpg/envs/scr_protocol.h"
 #include "bamddpg/types.h"
 
@@ -53,8 +54,8 @@ struct TorcsEpisodeConfig {
   void validate() const;
 };
 
-// Judges each step's sensors. Off track and running backwards are terminal (the car failed);
-// the step limit is a truncation; a completed lap is a success.
+// Judges each step's sensors. Off track, running backwards and no progress are terminal (the car
+// failed); the step limit is a truncation; a completed lap is a success.
 class TorcsEpisodeJudge {
  public:
   explicit TorcsEpisodeJudge(const TorcsEpisodeConfig& config);
@@ -70,6 +71,52 @@ class TorcsEpisodeJudge {
   int laps_ = 0;
   double last_lap_time_ = 0.0;
   std::vector<double> raced_;  // distRaced of the last no_progress_steps steps (ring)
+};
+
+struct TorcsTaskConfig {
+  TorcsRewardConfig reward;
+  TorcsEpisodeConfig episode;  // its limits count control steps, not ticks
+  // Simulator ticks (0.02 s each) one action is held for: the control period is 0.02 * action_repeat
+  // s. Fewer, longer steps mean fewer updates per simulated second, which is what makes training
+  // affordable in wall time.
+  int action_repeat = 1;
+  // The step reward is the sum of eq. 14 over the step's ticks times this. Learning wants rewards
+  // of order 1 (eq. 14 is about the speed in km/h per tick); evaluation reports eq. 14 unscaled.
+  double reward_scale = 1.0;
+  void validate() const;
+};
+
+// Turns the simulator's ticks into the learning task's steps, whoever carries the packets (the
+// in-process SCR client or the ROS bridge): holds each action for action_repeat ticks, sums the
+// reward and judges every tick.
+class TorcsTask {
+ public:
+  explicit TorcsTask(const TorcsTaskConfig& config);
+  const TorcsTaskConfig& config() const { return config_; }
+  // A new episode from its first sensor packet.
+  void begin(const ScrSensors& first, Scalar* state);
+  // The command for the next tick while `action` is held (gears follow the latest speed).
+  // Throws std::invalid_argument when the action is not finite.
+  ScrCommand command(const Scalar* action) const;
+  // Takes the next tick's sensors; true when the step is over (held long enough, or the end).
+  bool tick(const ScrSensors& sensors);
+  // The race stopped delivering packets (ended, or the simulator died): the step is cut there.
+  void cut();
+  // The finished step's result, and the state it led to.
+  StepResult finishStep(Scalar* next_state);
+
+  const ScrSensors& sensors() const { return sensors_; }
+  TorcsEpisodeEnd end() const { return end_; }
+  int laps() const { return judge_.laps(); }
+
+ private:
+  TorcsTaskConfig config_;
+  TorcsEpisodeJudge judge_;
+  ScrSensors sensors_;
+  TorcsEpisodeEnd end_ = TorcsEpisodeEnd::kRunning;
+  int ticks_ = 0;
+  double reward_ = 0.0;
+  StepResult result_;
 };
 
 // Gear for a speed (km/h), the usual thresholds 50/80/110/140/170: 1..6.

@@ -1,114 +1,71 @@
 #include "bamddpg/envs/torcs_environment.h"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <stdexcept>
-#include <thread>
-#include <vector>
+#include <string>
 
 namespace bamddpg {
 
 void TorcsEnvironmentConfig::validate() const {
-  if (race_script.empty() || !std::ifstream(race_script)) {
-    throw std::invalid_argument("torcs environment: race_script '" + race_script + "' does not exist");
-  }
-  if (driver_dir.empty() || !std::ifstream(driver_dir + "/bamddpg_scr.so")) {
-    throw std::invalid_argument("torcs environment: no bamddpg_scr.so in driver_dir '" + driver_dir + "'");
-  }
-  if (laps < 1) throw std::invalid_argument("torcs environment: laps must be >= 1");
-  if (port < 1 || port > 65535) throw std::invalid_argument("torcs environment: port is not a UDP port");
+  race.validate();
+  task.validate();
   if (!(step_timeout_s > 0.0)) throw std::invalid_argument("torcs environment: step_timeout_s must be > 0");
-  reward.validate();
-  episode.validate();
 }
 
 TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
-    : config_((config.validate(), config)), judge_(config.episode) {
+    : config_((config.validate(), config)), race_(config.race), task_(config.task) {
   ScrClientConfig client;
-  client.server_port = config_.port;
-  client.identify_resend_s = 0.2;
+  client.server_port = config_.race.port;
+  client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
   client_ = std::make_unique<ScrClient>(client);
 }
 
-TorcsEnvironment::~TorcsEnvironment() { endRace(); }
-
-void TorcsEnvironment::endRace() {
-  if (race_ <= 0) return;
-  // SIGTERM lets the launcher kill its torcs-bin (SIGINT may be ignored in a background job);
-  // SIGKILL if it does not end in time.
-  ::kill(race_, SIGTERM);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  int status = 0;
-  while (::waitpid(race_, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(race_, SIGKILL);
-      ::waitpid(race_, &status, 0);
-      break;
+void TorcsEnvironment::reset(uint64_t, Scalar* state) {
+  // A race that fails to start (TORCS crashed while loading, say) is tried again before giving up:
+  // one bad start must not end a long training run.
+  constexpr int kAttempts = 3;
+  std::string failure;
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    failure = startRace();
+    if (failure.empty()) {
+      task_.begin(packet_, state);
+      return;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    race_.stop();
+    if (attempt < kAttempts) std::fprintf(stderr, "%s; starting the race again\n", failure.c_str());
   }
-  race_ = -1;
+  throw std::runtime_error(failure + " (" + std::to_string(kAttempts) + " attempts)");
 }
 
-void TorcsEnvironment::reset(uint64_t, Scalar* state) {
-  endRace();
-  std::vector<std::string> args = {"bash", config_.race_script, "--driver-dir", config_.driver_dir, "--track",
-                                   config_.track, "--laps", std::to_string(config_.laps), "--port",
-                                   std::to_string(config_.port)};
-  if (config_.sync) args.push_back("--sync");
-  if (!config_.work_dir.empty()) {
-    args.push_back("--work");
-    args.push_back(config_.work_dir);
+std::string TorcsEnvironment::startRace() {
+  const std::string port = std::to_string(config_.race.port);
+  race_.start();
+  if (!client_->identify(60.0)) return "torcs environment: TORCS did not identify on port " + port;
+  if (client_->receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {
+    return "torcs environment: no first sensor packet from TORCS on port " + port;
   }
-  race_ = ::fork();
-  if (race_ < 0) throw std::runtime_error("torcs environment: cannot start the race launcher");
-  if (race_ == 0) {
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execvp(argv[0], argv.data());
-    ::_exit(127);
+  // A new race begins on the grid, before the start signal. A race already under way answered in
+  // its place: another simulator holds the port (one left over by a killed process?).
+  if (packet_.cur_lap_time > 0.0) {
+    return "torcs environment: a race already under way answered on port " + port + " (another torcs-bin holds it)";
   }
-  if (!client_->identify(60.0)) {
-    endRace();
-    throw std::runtime_error("torcs environment: TORCS did not identify on port " + std::to_string(config_.port));
-  }
-  if (client_->receive(config_.step_timeout_s, sensors_) != ScrClientEvent::kSensors) {
-    endRace();
-    throw std::runtime_error("torcs environment: no first sensor packet from TORCS");
-  }
-  judge_.reset();
-  end_ = TorcsEpisodeEnd::kRunning;
-  torcsObservation(sensors_, state);
+  return "";
 }
 
 StepResult TorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
-  for (int i = 0; i < kTorcsActionSize; ++i) {
-    if (!std::isfinite(action[i])) throw std::invalid_argument("torcs environment: action is not finite");
+  for (bool step_over = false; !step_over;) {
+    client_->send(task_.command(action));
+    const ScrClientEvent event = client_->receive(config_.step_timeout_s, packet_);
+    if (event != ScrClientEvent::kSensors) {
+      // The race ended (all laps run, the car eliminated) or TORCS stopped answering: the episode
+      // is cut there; a dead simulator makes the next reset start a new one.
+      if (event == ScrClientEvent::kTimeout) race_.stop();
+      task_.cut();
+      break;
+    }
+    step_over = task_.tick(packet_);
   }
-  client_->send(torcsCommand(action, sensors_.speed_x));
-  StepResult result;
-  const ScrClientEvent event = client_->receive(config_.step_timeout_s, sensors_);
-  if (event != ScrClientEvent::kSensors) {
-    // The race ended (all laps run, the car eliminated) or TORCS stopped answering: the episode is
-    // cut there; a dead simulator makes the next reset start a new one.
-    if (event == ScrClientEvent::kTimeout) endRace();
-    result.truncated = true;
-    torcsObservation(sensors_, next_state);
-    return result;
-  }
-  result.reward = static_cast<Scalar>(torcsReward(sensors_, config_.reward));
-  end_ = judge_.judge(sensors_);
-  result.terminal = end_ == TorcsEpisodeEnd::kOffTrack || end_ == TorcsEpisodeEnd::kBackwards;
-  result.success = end_ == TorcsEpisodeEnd::kLapComplete;
-  result.truncated = end_ == TorcsEpisodeEnd::kNoProgress || end_ == TorcsEpisodeEnd::kStepLimit || result.success;
-  torcsObservation(sensors_, next_state);
-  return result;
+  return task_.finishStep(next_state);
 }
 
 }  // namespace bamddpg

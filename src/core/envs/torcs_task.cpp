@@ -95,6 +95,73 @@ TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
   return TorcsEpisodeEnd::kRunning;
 }
 
+void TorcsTaskConfig::validate() const {
+  reward.validate();
+  episode.validate();
+  if (action_repeat < 1) throw std::invalid_argument("torcs task: action_repeat must be >= 1");
+  if (!(reward_scale > 0.0) || !std::isfinite(reward_scale)) {
+    throw std::invalid_argument("torcs task: reward_scale must be a finite number > 0");
+  }
+}
+
+namespace {
+
+// The judge sees every tick; the configured limits are in control steps.
+TorcsEpisodeConfig perTick(TorcsEpisodeConfig episode, int action_repeat) {
+  episode.max_steps *= action_repeat;
+  episode.no_progress_steps *= action_repeat;
+  return episode;
+}
+
+}  // namespace
+
+TorcsTask::TorcsTask(const TorcsTaskConfig& config)
+    : config_((config.validate(), config)), judge_(perTick(config.episode, config.action_repeat)) {}
+
+void TorcsTask::begin(const ScrSensors& first, Scalar* state) {
+  judge_.reset();
+  sensors_ = first;
+  end_ = TorcsEpisodeEnd::kRunning;
+  ticks_ = 0;
+  reward_ = 0.0;
+  result_ = StepResult{};
+  torcsObservation(sensors_, state);
+}
+
+ScrCommand TorcsTask::command(const Scalar* action) const {
+  for (int i = 0; i < kTorcsActionSize; ++i) {
+    if (!std::isfinite(action[i])) throw std::invalid_argument("torcs task: action is not finite");
+  }
+  return torcsCommand(action, sensors_.speed_x);
+}
+
+bool TorcsTask::tick(const ScrSensors& sensors) {
+  sensors_ = sensors;
+  reward_ += torcsReward(sensors_, config_.reward);
+  ++ticks_;
+  end_ = judge_.judge(sensors_);
+  // A car that stopped making progress failed like one that left the track: no value beyond. As a
+  // mere truncation, the critic's guess for standing still (never paid, only bootstrapped) could
+  // grow until standing still looked best; that is how members learnt to park on the grid.
+  result_.terminal = end_ == TorcsEpisodeEnd::kOffTrack || end_ == TorcsEpisodeEnd::kBackwards ||
+                     end_ == TorcsEpisodeEnd::kNoProgress;
+  result_.success = end_ == TorcsEpisodeEnd::kLapComplete;
+  result_.truncated = end_ == TorcsEpisodeEnd::kStepLimit || result_.success;
+  return result_.done() || ticks_ >= config_.action_repeat;
+}
+
+void TorcsTask::cut() { result_.truncated = true; }
+
+StepResult TorcsTask::finishStep(Scalar* next_state) {
+  StepResult result = result_;
+  result.reward = static_cast<Scalar>(reward_ * config_.reward_scale);
+  ticks_ = 0;
+  reward_ = 0.0;
+  result_ = StepResult{};
+  torcsObservation(sensors_, next_state);
+  return result;
+}
+
 int automaticGear(double speed_kmh) {
   static constexpr double kUp[] = {50, 80, 110, 140, 170};
   int gear = 1;

@@ -1,0 +1,19 @@
+# torcs_bridge_node: one car over the SCR protocol (shared/spec/scr-protocol.md).
+server_address: 127.0.0.1   # numeric IPv4 of the SCR server (TORCS with our bamddpg_scr robot or any other)
+port: 3001                  # 3001 + car index
+client_id: SCR
+# Directions of the 19 track-edge sensors, degrees (the reference client's defaults).
+track_angles: [-90, -75, -60, -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45, 60, 75, 90]
+identify_resend: 0.05       # s between identification attempts (a new race listens within ~0.1 s)
+identify_timeout: 60.0      # s before a missing server is reported (the bridge keeps trying)
+sync: true                  # true: wait for the command of every packet (training); false: answer window
+answer_window: 0.01         # s after a packet within which its command is sent (sync: false)
+command_timeout: 20.0       # s (sync: true) before the car goes on with the last command
+publish_clock: false        # /clock from the simulated time (0.02 s per packet), for /use_sim_time
+frame_id: car
+# The bridge can start the races itself: one headless TORCS per race, a new one when it ends.
+launch_races: true
+race_script: ""             # set by the launch files: $(find bamddpg)/scripts/torcs_race.sh
+driver_dir: ""              # directory of bamddpg_scr.so; empty: the one built beside this node
+track: road/aalborg
+laps: 1

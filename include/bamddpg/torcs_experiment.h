@@ -1,0 +1,27 @@
+// Training BAMDDPG on the real TORCS: the settings shared by the in-process tool and the ROS
+// trainer, so both learn the same way.
+#pragma once
+
+#include "bamddpg/envs/torcs_environment.h"
+#include "bamddpg/train.h"
+
+namespace bamddpg {
+
+struct TorcsExperimentConfig {
+  EnsembleConfig ensemble;
+  ReplayConfig replay;
+  TrainConfig train;
+  // Training races (track, laps, action repeat, reward scale, episode limits); the evaluation
+  // races derive from it with evaluationRaces().
+  TorcsEnvironmentConfig environment;
+};
+
+// The settings this package uses for TORCS (the README lists them and how they were chosen).
+// race_script and driver_dir are left empty: they depend on the installation.
+TorcsExperimentConfig defaultTorcsExperiment();
+
+// The evaluation race for `track` from the training one: one lap, the lap ends the episode, and
+// the reward is eq. 14 unscaled (Tables 4 and 6 report it).
+TorcsEnvironmentConfig evaluationRace(const TorcsEnvironmentConfig& training, const std::string& track);
+
+}  // namespace bamddpg

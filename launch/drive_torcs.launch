@@ -1,0 +1,26 @@
+<!-- Drives a TORCS car with a trained ensemble: a headless race, torcs_bridge_node and
+     torcs_inference_node publishing the aggregated command (mean of the members' actions).
+     roslaunch bamddpg drive_torcs.launch checkpoint:=FILE track:=road/aalborg laps:=1 record:=false -->
+<launch>
+  <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt"/>
+  <arg name="track" default="road/aalborg"/>
+  <arg name="laps" default="1"/>
+  <arg name="port" default="3001"/>
+  <arg name="record" default="false"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs"/>
+  <arg name="use_sim_time" default="true"/>
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+
+  <include file="$(find bamddpg)/launch/torcs_env.launch">
+    <arg name="track" value="$(arg track)"/>
+    <arg name="laps" value="$(arg laps)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="publish_clock" value="$(arg use_sim_time)"/>
+  </include>
+  <node pkg="bamddpg" type="torcs_inference_node" name="driver" ns="env0" output="screen" required="true">
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <param name="checkpoint" value="$(arg checkpoint)"/>
+  </node>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
+        args="-O $(arg out)/drive.bag /env0/car_state /env0/car_command /env0/spread /diagnostics /clock"/>
+</launch>

@@ -1,0 +1,24 @@
+<!-- One TORCS environment in namespace `ns`: torcs_bridge_node, which starts a headless TORCS race
+     on `port` (3001 + index) and bridges its car to car_state / car_command. Also the launch file
+     for a remote worker machine: see torcs_worker.launch. -->
+<launch>
+  <arg name="ns" default="env0"/>
+  <arg name="port" default="3001"/>
+  <arg name="track" default="road/aalborg"/>
+  <arg name="laps" default="1"/>
+  <arg name="sync" default="true"/>
+  <arg name="publish_clock" default="false"/>
+  <arg name="driver_dir" default=""/>  <!-- empty: the bamddpg_scr.so built beside the nodes -->
+  <group ns="$(arg ns)">
+    <node pkg="bamddpg" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="true">
+      <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
+      <param name="port" value="$(arg port)"/>
+      <param name="track" value="$(arg track)"/>
+      <param name="laps" value="$(arg laps)"/>
+      <param name="sync" value="$(arg sync)"/>
+      <param name="publish_clock" value="$(arg publish_clock)"/>
+      <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
+      <param name="driver_dir" value="$(arg driver_dir)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,48 @@
+#include "bamddpg/torcs_experiment.h"
+
+namespace bamddpg {
+
+TorcsExperimentConfig defaultTorcsExperiment() {
+  TorcsExperimentConfig c;
+  c.ensemble.members = 3;
+  DdpgConfig& m = c.ensemble.member;
+  m.state_size = kTorcsStateSize;
+  m.action_size = kTorcsActionSize;
+  m.actor_hidden = {128, 128};
+  m.critic_hidden = {128, 128};
+  m.actor_output = Activation::kTanh;
+  m.actor_optimizer.learning_rate = 1e-4;
+  m.critic_optimizer.learning_rate = 1e-3;
+  m.gamma = 0.99;
+  m.tau = 0.005;
+  m.batch_size = 64;
+  c.replay.capacity = 100000;
+  c.replay.subsample_ratio = 0.5;
+  c.train.episodes = 300;
+  c.train.warmup_transitions = 1000;
+  // Per action (steer, throttle, brake in the actor's [-1, 1]): steering explores around straight
+  // ahead, throttle around 0.8, the brake mostly released; a car that brakes as often as it
+  // accelerates never moves, and learns nothing.
+  c.train.noise = {OuParams{0.6, 0.0, 0.3, 1.0}, OuParams{1.0, 0.6, 0.1, 1.0}, OuParams{1.0, -0.9, 0.05, 1.0}};
+  c.train.noise_decay = 0.99;
+  c.train.min_noise_scale = 0.1;
+  TorcsEnvironmentConfig& e = c.environment;
+  e.race.track = "road/aalborg";
+  e.race.laps = 10;  // the step limit ends a training episode, not the race
+  e.task.action_repeat = 4;
+  e.task.reward_scale = 0.0025;  // about 1 per step at 100 km/h along the axis
+  e.task.episode.max_steps = 5000;
+  e.task.episode.no_progress_steps = 100;
+  return c;
+}
+
+TorcsEnvironmentConfig evaluationRace(const TorcsEnvironmentConfig& training, const std::string& track) {
+  TorcsEnvironmentConfig e = training;
+  e.race.track = track;
+  e.race.laps = 1;
+  e.task.reward_scale = 1.0;
+  e.task.episode.end_on_lap = true;
+  return e;
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,23 @@
+#include "policy_loader.h"
+
+#include "bamddpg/checkpoint.h"
+
+namespace bamddpg {
+namespace nodes {
+
+std::unique_ptr<Ensemble> loadPolicy(const std::string& path, int state_size, int action_size, const std::string& task) {
+  const CheckpointInfo info = inspectCheckpoint(path);
+  if (info.state_size != state_size || info.action_size != action_size) {
+    throw CheckpointError("checkpoint " + path + " was trained for state " + std::to_string(info.state_size) +
+                          " / action " + std::to_string(info.action_size) + ", but " + task + " has state " +
+                          std::to_string(state_size) + " / action " + std::to_string(action_size));
+  }
+  EnsembleConfig config = ensembleConfigFor(info);
+  config.threads = 1;
+  auto ensemble = std::make_unique<Ensemble>(config);
+  loadCheckpoint(path, *ensemble);
+  return ensemble;
+}
+
+}  // namespace nodes
+}  // namespace bamddpg

@@ -1,0 +1,307 @@
+#include "torcs_bridge.h"
+
+#include <rosgraph_msgs/Clock.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "bamddpg/envs/torcs_task.h"
+#include "car_state_conversions.h"
+#include "param_reader.h"
+
+namespace bamddpg {
+namespace nodes {
+
+namespace {
+
+constexpr double kTickSeconds = 0.02;  // TORCS calls its robots every 20 ms of simulated time
+
+// The robot module is built next to the nodes (devel/lib/bamddpg/torcs_driver), wherever that is.
+std::string besideThisExecutable(const std::string& name) {
+  char path[4096];
+  const ssize_t length = ::readlink("/proc/self/exe", path, sizeof(path) - 1);
+  if (length <= 0) return name;
+  std::string self(path, static_cast<size_t>(length));
+  return self.substr(0, self.rfind('/') + 1) + name;
+}
+
+}  // namespace
+
+TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(nh), updater_(nh, private_nh) {
+  const ParamReader params(private_nh);
+  client_config_.server_address = params.get<std::string>("server_address");
+  client_config_.server_port =
+      params.get<int>("port", [](const int& v) { return v >= 1 && v <= 65535; }, "a UDP port (1..65535)");
+  client_config_.id = params.get<std::string>("client_id", [](const std::string& v) { return !v.empty(); }, "non-empty");
+  const auto angles = params.get<std::vector<double>>(
+      "track_angles", [](const std::vector<double>& v) { return v.size() == kScrTrackSensors; },
+      "a list of 19 angles in degrees");
+  std::copy(angles.begin(), angles.end(), client_config_.track_angles.begin());
+  client_config_.identify_resend_s = params.positive("identify_resend");
+  try {
+    client_config_.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ParamError(e.what());
+  }
+  sync_ = params.get<bool>("sync");
+  window_s_ = params.positive("answer_window");
+  command_timeout_s_ = params.positive("command_timeout");
+  identify_timeout_s_ = params.positive("identify_timeout");
+  publish_clock_ = params.get<bool>("publish_clock");
+  frame_id_ = params.get<std::string>("frame_id");
+  launch_races_ = params.get<bool>("launch_races");
+  if (launch_races_) {
+    race_config_.race_script = params.get<std::string>("race_script");
+    race_config_.driver_dir = params.get<std::string>("driver_dir");
+    if (race_config_.driver_dir.empty()) race_config_.driver_dir = besideThisExecutable("torcs_driver");
+    race_config_.track = params.get<std::string>("track");
+    race_config_.laps = params.positiveInt("laps");
+    race_config_.port = client_config_.server_port;
+    race_config_.sync = sync_;
+    try {
+      launcher_ = std::make_unique<TorcsRace>(race_config_);
+    } catch (const std::invalid_argument& e) {
+      throw ParamError(e.what());
+    }
+  }
+  client_ = std::make_unique<ScrClient>(client_config_);
+
+  state_pub_ = nh_.advertise<CarState>("car_state", 10);
+  if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
+  restart_srv_ = nh_.advertiseService("restart_race", &TorcsBridge::onRestart, this);
+  updater_.setHardwareIDf("scr:%s:%d", client_config_.server_address.c_str(), client_config_.server_port);
+  updater_.add("SCR link", this, &TorcsBridge::diagnose);
+  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+  ROS_INFO("torcs_bridge: SCR server %s:%d, %s%s", client_config_.server_address.c_str(), client_config_.server_port,
+           sync_ ? "synchronous" : "answer window", launch_races_ ? (", racing on " + race_config_.track).c_str() : "");
+}
+
+TorcsBridge::~TorcsBridge() = default;
+
+void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!std::isfinite(command->steer) || !std::isfinite(command->throttle) || !std::isfinite(command->brake)) {
+      ++counters_.invalid_commands;
+      ROS_ERROR_THROTTLE(1.0, "torcs_bridge: refused %lu car_commands with NaN or infinite fields",
+                         static_cast<unsigned long>(counters_.invalid_commands));
+      return;
+    }
+    if (command->race != race_number_) {
+      ++counters_.stale_commands;
+      return;
+    }
+    newest_ = *command;
+    have_command_ = true;
+  }
+  changed_.notify_all();
+}
+
+bool TorcsBridge::onRestart(RestartRace::Request& request, RestartRace::Response& response) {
+  if (!request.track.empty() && !launch_races_) {
+    response.success = false;
+    response.message = "this bridge does not launch races, so it cannot change the track";
+    return true;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  const uint32_t before = race_number_;
+  restart_requested_ = true;
+  restart_track_ = request.track;
+  changed_.notify_all();
+  const bool started = changed_.wait_for(lock, std::chrono::duration<double>(identify_timeout_s_ + 15.0), [&] {
+    return !ros::ok() || (race_number_ > before && identified_ && !restart_requested_);
+  });
+  response.success = started && ros::ok();
+  response.race = race_number_;
+  response.message = response.success ? "race " + std::to_string(race_number_) + " identified" : "no new race identified";
+  return true;
+}
+
+void TorcsBridge::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const BridgeCounters& c = counters_;
+  const double silent_s = (ros::WallTime::now() - last_packet_).toSec();
+  if (!identified_) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "not identified with the SCR server");
+  } else if (silent_s > 2.0) {
+    status.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "no packet for %.1f s", silent_s);
+  } else if (c.link.bad_packets + c.link.foreign_packets + c.late_commands > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "driving; bad, foreign or late packets seen");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "driving");
+  }
+  status.add("race", race_number_);
+  status.add("sensor packets", c.link.sensor_packets);
+  status.add("commands sent", c.commands_sent);
+  status.add("late commands", c.late_commands);
+  status.add("stale commands", c.stale_commands);
+  status.add("invalid commands", c.invalid_commands);
+  status.add("bad packets", c.link.bad_packets);
+  status.add("foreign packets", c.link.foreign_packets);
+  status.add("receive timeouts", c.link.timeouts);
+  status.add("identifications", c.link.identifications);
+  status.add("server restarts", c.link.restarts);
+  status.add("server shutdowns", c.link.shutdowns);
+  status.add("races started", c.races_started);
+  status.add("simulator deaths", c.simulator_deaths);
+}
+
+void TorcsBridge::snapshotCounters() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  counters_.link = client_->counters();
+}
+
+bool TorcsBridge::connect() {
+  std::string track;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    identified_ = false;
+    track = restart_track_;
+  }
+  if (launch_races_) {
+    if (!track.empty() && track != race_config_.track) {
+      race_config_.track = track;
+      launcher_ = std::make_unique<TorcsRace>(race_config_);  // the old one stops its race on the way out
+    }
+    launcher_->start();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counters_.races_started;
+  }
+  // Identify in short rounds, to notice a shutdown and a race that died while starting.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(identify_timeout_s_);
+  while (ros::ok()) {
+    if (client_->identify(0.5)) break;
+    snapshotCounters();
+    if (launch_races_ && !launcher_->running()) {
+      ROS_ERROR("torcs_bridge: the TORCS race ended before it identified; starting another");
+      launcher_->start();
+    }
+    if (ros::WallTime::now() > deadline) {
+      ROS_ERROR_THROTTLE(30.0, "torcs_bridge: no SCR server identified on %s:%d for %.0f s; still trying",
+                         client_config_.server_address.c_str(), client_config_.server_port, identify_timeout_s_);
+    }
+  }
+  if (!ros::ok()) return false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++race_number_;
+    identified_ = true;
+    restart_requested_ = false;
+    have_command_ = false;
+    last_packet_ = ros::WallTime::now();
+    counters_.link = client_->counters();
+  }
+  changed_.notify_all();
+  ROS_INFO("torcs_bridge: race %u identified", race_number_);
+  return true;
+}
+
+void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
+  CarState state;
+  const ros::Time stamp = ros::Time().fromSec(static_cast<double>(ticks_) * kTickSeconds);
+  state.header.stamp = stamp;
+  state.header.frame_id = frame_id_;
+  state.race = race_number_;
+  state.step = step;
+  toMessage(sensors, state);
+  if (publish_clock_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    clock_pub_.publish(clock);
+  }
+  state_pub_.publish(state);
+}
+
+TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t step) {
+  const auto arrived = std::chrono::steady_clock::now();
+  const auto deadline = arrived + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(sync_ ? command_timeout_s_ : window_s_));
+  std::unique_lock<std::mutex> lock(mutex_);
+  // Only the command answering this very packet is taken: an older one would steer by a state
+  // the car has left.
+  const bool got = changed_.wait_until(lock, deadline, [&] {
+    return restart_requested_ || !ros::ok() || (have_command_ && newest_.step == step);
+  });
+  if (restart_requested_ || !ros::ok()) return Answered::kInterrupted;
+  if (!got) {
+    ++counters_.late_commands;
+    if (!sync_) return Answered::kLate;  // the server drives on with the previous command
+    // A synchronous server waits for us; after command_timeout the car goes on with the last
+    // command, so an absent driver does not freeze the simulation.
+    lock.unlock();
+    ROS_WARN_THROTTLE(5.0, "torcs_bridge: no car_command for step %u within %.1f s; repeating the last one", step,
+                      command_timeout_s_);
+    client_->send(last_command_);
+    return Answered::kLate;
+  }
+  last_command_ = ScrCommand{};
+  last_command_.steer = std::clamp(newest_.steer, -1.0, 1.0);
+  last_command_.accel = std::clamp(newest_.throttle, 0.0, 1.0);
+  last_command_.brake = std::clamp(newest_.brake, 0.0, 1.0);
+  last_command_.gear = automaticGear(sensors.speed_x);
+  ++counters_.commands_sent;
+  lock.unlock();
+  client_->send(last_command_);
+  return Answered::kSent;
+}
+
+void TorcsBridge::drive() {
+  ScrSensors sensors;
+  for (uint32_t step = 0; ros::ok();) {
+    const ScrClientEvent event = client_->receive(0.5, sensors);
+    snapshotCounters();
+    if (event == ScrClientEvent::kRestart || event == ScrClientEvent::kShutdown) {
+      ROS_INFO("torcs_bridge: race %u %s by the server", race_number_, event == ScrClientEvent::kRestart ? "restarted" : "shut down");
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (restart_requested_) return;
+    }
+    if (event == ScrClientEvent::kTimeout) {
+      if (launch_races_ && !launcher_->running()) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++counters_.simulator_deaths;
+        ROS_WARN("torcs_bridge: the TORCS race of race %u ended; starting another", race_number_);
+        return;
+      }
+      continue;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_packet_ = ros::WallTime::now();
+    }
+    publishState(sensors, step);
+    ++ticks_;
+    if (answer(sensors, step) == Answered::kInterrupted) return;
+    ++step;
+  }
+}
+
+int TorcsBridge::run() {
+  ros::AsyncSpinner spinner(2);  // commands and the restart service arrive while the link waits
+  spinner.start();
+  while (ros::ok()) {
+    bool restart_asked;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      restart_asked = restart_requested_;
+    }
+    // Without our own races a restart is the server's job: ask it (meta = 1), then identify again.
+    if (restart_asked && !launch_races_ && race_number_ > 0) {
+      ScrCommand restart;
+      restart.meta = true;
+      client_->send(restart);
+    }
+    if (!connect()) break;
+    drive();
+  }
+  if (launcher_) launcher_->stop();
+  return 0;
+}
+
+}  // namespace nodes
+}  // namespace bamddpg

@@ -1,0 +1,97 @@
+// torcs_bridge_node: one TORCS car over the SCR protocol, as ROS topics. Every sensor packet is
+// published as a CarState; the car_command answering that packet (same race and step) is sent
+// back within the answer window, with automatic gears. Optionally the bridge starts the races
+// itself (TorcsRace: a headless TORCS per race) and starts a new one when a race ends or on the
+// restart_race service, so one node is one complete environment.
+#pragma once
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "bamddpg/CarCommand.h"
+#include "bamddpg/CarState.h"
+#include "bamddpg/RestartRace.h"
+#include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/torcs_race.h"
+
+namespace bamddpg {
+namespace nodes {
+
+struct BridgeCounters {
+  ScrClientCounters link;
+  uint64_t commands_sent = 0;
+  uint64_t late_commands = 0;   // packets whose command did not come within the window
+  uint64_t stale_commands = 0;  // commands for another race than the one driven
+  uint64_t invalid_commands = 0;  // NaN or infinite fields: refused
+  uint64_t races_started = 0;
+  uint64_t simulator_deaths = 0;  // a launched race that ended while driven
+};
+
+class TorcsBridge {
+ public:
+  // Throws ParamError for a missing or invalid parameter (config/torcs_bridge.yaml).
+  TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+  ~TorcsBridge();
+  // Drives the link until ROS shuts down; returns the exit code.
+  int run();
+
+ private:
+  enum class Answered { kSent, kLate, kInterrupted };
+
+  void onCommand(const CarCommand::ConstPtr& command);
+  bool onRestart(RestartRace::Request& request, RestartRace::Response& response);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  // Starts a race when the bridge launches them; then identifies. False on shutdown.
+  bool connect();
+  // One race: packets in, commands out, until the race ends or a restart is asked for.
+  void drive();
+  Answered answer(const ScrSensors& sensors, uint32_t step);
+  void publishState(const ScrSensors& sensors, uint32_t step);
+  void snapshotCounters();
+
+  // Parameters.
+  std::string frame_id_;
+  bool sync_ = true;
+  double window_s_ = 0.01;           // async: answer within this after the packet
+  double command_timeout_s_ = 20.0;  // sync: wait this long for a command, then drive on
+  double identify_timeout_s_ = 60.0;
+  bool publish_clock_ = false;
+  bool launch_races_ = false;
+  TorcsRaceConfig race_config_;
+  ScrClientConfig client_config_;
+
+  std::unique_ptr<ScrClient> client_;
+  std::unique_ptr<TorcsRace> launcher_;
+  ros::NodeHandle nh_;
+  ros::Publisher state_pub_, clock_pub_;
+  ros::Subscriber command_sub_;
+  ros::ServiceServer restart_srv_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diagnostics_timer_;
+
+  // The newest command and the restart request, shared with the callbacks.
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  CarCommand newest_;
+  bool have_command_ = false;
+  bool restart_requested_ = false;
+  std::string restart_track_;
+  uint32_t race_number_ = 0;  // the race being driven (1, 2, ...), 0 before the first
+  bool identified_ = false;
+  BridgeCounters counters_;   // link counters copied in by the link thread; the rest counted here
+  ros::WallTime last_packet_;
+
+  // Link-thread state.
+  uint64_t ticks_ = 0;  // since the bridge started: the simulated clock
+  ScrCommand last_command_;
+};
+
+}  // namespace nodes
+}  // namespace bamddpg

@@ -1,0 +1,58 @@
+#include "torcs_inference.h"
+
+#include "bamddpg/ActionSpread.h"
+#include "bamddpg/CarCommand.h"
+#include "bamddpg/envs/torcs_task.h"
+#include "car_state_conversions.h"
+#include "param_reader.h"
+#include "policy_loader.h"
+
+namespace bamddpg {
+namespace nodes {
+
+TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  const ParamReader params(private_nh);
+  const std::string path = params.get<std::string>("checkpoint");
+  action_repeat_ = params.positiveInt("action_repeat");
+  ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
+  state_ = Vector::Zero(kTorcsStateSize);
+  mean_ = Vector::Zero(kTorcsActionSize);
+  spread_ = Vector::Zero(kTorcsActionSize);
+  command_pub_ = nh.advertise<CarCommand>("car_command", 10);
+  spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
+  state_sub_ = nh.subscribe("car_state", 10, &TorcsInferenceNode::onState, this, ros::TransportHints().tcpNoDelay());
+  ROS_INFO("torcs_inference: %d members from %s, a new action every %d packets", ensemble_->size(), path.c_str(),
+           action_repeat_);
+}
+
+void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
+  // A new race, or the end of the held period: act on this packet's sensors.
+  if (state->race != race_ || held_for_ >= action_repeat_) {
+    race_ = state->race;
+    held_for_ = 0;
+    torcsObservation(fromMessage(*state), state_.data());
+    ensemble_->aggregateAct(state_.data(), mean_.data(), spread_.data());
+    if (spread_pub_.getNumSubscribers() > 0) {
+      ActionSpread spread;
+      spread.header = state->header;
+      spread.mean.assign(mean_.data(), mean_.data() + mean_.size());
+      spread.std.assign(spread_.data(), spread_.data() + spread_.size());
+      const Matrix& members = ensemble_->memberActions();
+      spread.members.assign(members.data(), members.data() + members.size());
+      spread_pub_.publish(spread);
+    }
+  }
+  ++held_for_;
+  const ScrCommand c = torcsCommand(mean_.data(), 0.0);
+  CarCommand command;
+  command.header.stamp = state->header.stamp;
+  command.race = state->race;
+  command.step = state->step;
+  command.steer = c.steer;
+  command.throttle = c.accel;
+  command.brake = c.brake;
+  command_pub_.publish(command);
+}
+
+}  // namespace nodes
+}  // namespace bamddpg

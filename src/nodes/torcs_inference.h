@@ -1,0 +1,35 @@
+// torcs_inference_node: a trained ensemble driving a TORCS car through torcs_bridge_node. Every
+// car_state is answered with a car_command for the same race and step: the aggregated action
+// (mean of the members'), recomputed every action_repeat packets and held in between, the control
+// period the policy was trained with.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <memory>
+
+#include "bamddpg/CarState.h"
+#include "bamddpg/ensemble.h"
+
+namespace bamddpg {
+namespace nodes {
+
+class TorcsInferenceNode {
+ public:
+  // Throws CheckpointError / ParamError when the checkpoint is missing, damaged or does not fit.
+  TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+
+ private:
+  void onState(const CarState::ConstPtr& state);
+
+  std::unique_ptr<Ensemble> ensemble_;
+  int action_repeat_ = 1;
+  ros::Publisher command_pub_, spread_pub_;
+  ros::Subscriber state_sub_;
+  Vector state_, mean_, spread_;
+  uint32_t race_ = 0;
+  int held_for_ = 0;  // packets the current action has answered
+};
+
+}  // namespace nodes
+}  // namespace bamddpg
