@@ -92,6 +92,8 @@ add_library(bamddpg_nodes
   src/nodes/ros_arm_environment.cpp
   src/nodes/torcs_bridge.cpp
   src/nodes/torcs_inference.cpp
+  src/nodes/torcs_learning_params.cpp
+  src/nodes/ros_torcs_environment.cpp
   src/nodes/trainer.cpp
 )
 target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})

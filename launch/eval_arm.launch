@@ -7,6 +7,7 @@
   <arg name="out" default=""/>
   <include file="$(find bamddpg)/launch/arm_env.launch"><arg name="publish_clock" value="false"/></include>
   <node pkg="bamddpg" type="evaluator_node" name="evaluator" output="screen" required="true">
+    <param name="task" value="arm"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="eval_episodes" value="$(arg episodes)"/>
     <param name="eval_seed" value="$(arg seed)"/>

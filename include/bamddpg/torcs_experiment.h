@@ -2,6 +2,9 @@
 // trainer, so both learn the same way.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/train.h"
 
@@ -23,5 +26,20 @@ TorcsExperimentConfig defaultTorcsExperiment();
 // The evaluation race for `track` from the training one: one lap, the lap ends the episode, and
 // the reward is eq. 14 unscaled (Tables 4 and 6 report it).
 TorcsEnvironmentConfig evaluationRace(const TorcsEnvironmentConfig& training, const std::string& track);
+// The same for the task alone (the ROS trainer's races are the bridge's business).
+TorcsTaskConfig evaluationTask(const TorcsTaskConfig& training);
+
+// The paper's training track and its two generalisation tracks (CG1, CG2).
+std::vector<std::string> paperTracks();
+
+// One policy's lap on one track: a row of Tables 4 and 6.
+struct LapResult {
+  std::string track;
+  PolicyScore score;  // one episode: steps, eq. 14 total, successes = lap completed
+};
+
+// Tables 4 / 6 as Markdown (track, policy, steps, total reward, lap completed) and as JSON.
+std::string lapTableMarkdown(const std::vector<LapResult>& results);
+std::string lapTableJson(const std::vector<LapResult>& results);
 
 }  // namespace bamddpg

@@ -1,5 +1,8 @@
 #include "bamddpg/torcs_experiment.h"
 
+#include <iomanip>
+#include <sstream>
+
 namespace bamddpg {
 
 TorcsExperimentConfig defaultTorcsExperiment() {
@@ -36,13 +39,46 @@ TorcsExperimentConfig defaultTorcsExperiment() {
   return c;
 }
 
+TorcsTaskConfig evaluationTask(const TorcsTaskConfig& training) {
+  TorcsTaskConfig t = training;
+  t.reward_scale = 1.0;
+  t.episode.end_on_lap = true;
+  return t;
+}
+
 TorcsEnvironmentConfig evaluationRace(const TorcsEnvironmentConfig& training, const std::string& track) {
   TorcsEnvironmentConfig e = training;
   e.race.track = track;
   e.race.laps = 1;
-  e.task.reward_scale = 1.0;
-  e.task.episode.end_on_lap = true;
+  e.task = evaluationTask(training.task);
   return e;
+}
+
+std::vector<std::string> paperTracks() { return {"road/aalborg", "road/g-track-1", "road/g-track-2"}; }
+
+std::string lapTableMarkdown(const std::vector<LapResult>& results) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1);
+  out << "| track | policy | steps | total reward | lap completed |\n| --- | --- | ---: | ---: | --- |\n";
+  for (const LapResult& r : results) {
+    out << "| " << r.track << " | " << r.score.name << " | " << std::setprecision(0) << r.score.average_steps
+        << std::setprecision(1) << " | " << r.score.total_reward << " | " << (r.score.successes > 0 ? "yes" : "no")
+        << " |\n";
+  }
+  return out.str();
+}
+
+std::string lapTableJson(const std::vector<LapResult>& results) {
+  std::ostringstream out;
+  out << std::setprecision(10) << "{\"laps\": [";
+  for (size_t i = 0; i < results.size(); ++i) {
+    const LapResult& r = results[i];
+    out << (i ? ", " : "") << "{\"track\": \"" << r.track << "\", \"policy\": \"" << r.score.name
+        << "\", \"steps\": " << r.score.average_steps << ", \"total_reward\": " << r.score.total_reward
+        << ", \"lap_completed\": " << (r.score.successes > 0 ? "true" : "false") << "}";
+  }
+  out << "]}\n";
+  return out.str();
 }
 
 }  // namespace bamddpg

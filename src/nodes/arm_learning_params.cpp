@@ -1,5 +1,10 @@
 #include "arm_learning_params.h"
 
+#include <fstream>
+
+#include "ros_arm_environment.h"
+#include "trainer.h"
+
 namespace bamddpg {
 namespace nodes {
 
@@ -36,6 +41,30 @@ ArmExperimentConfig readArmExperiment(const ParamReader& params) {
                      ") must be at least batch_size (" + std::to_string(m.batch_size) + ")");
   }
   return c;
+}
+
+TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {
+  const ArmExperimentConfig c = readArmExperiment(params);
+  const double dt = params.positive("env_dt");
+  TrainerSetup setup;
+  setup.ensemble = c.ensemble;
+  setup.replay = c.replay;
+  setup.train = c.train;
+  for (int k = 0; k < envs.count; ++k) {
+    setup.environments.push_back(std::make_unique<RosArmEnvironment>(nh, "env" + std::to_string(k), k,
+                                                                     envs.step_timeout_s, envs.publish_transitions, dt));
+  }
+  if (c.eval_episodes > 0) {
+    RosEnvironment* first = setup.environments.front().get();
+    setup.evaluate = [first, c](Ensemble& ensemble, const std::string& output_dir) {
+      const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, *first, c.eval_episodes, c.eval_seed);
+      const std::string table = scoresMarkdown(scores);
+      std::ofstream(output_dir + "/table1.md") << table;
+      std::ofstream(output_dir + "/table1.json") << scoresJson(scores);
+      return "Table 1 over " + std::to_string(c.eval_episodes) + " episodes:\n" + table;
+    };
+  }
+  return setup;
 }
 
 }  // namespace nodes

@@ -9,8 +9,8 @@ namespace bamddpg {
 namespace nodes {
 
 RosArmEnvironment::RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns, int index, double timeout_s,
-                                     bool publish_transitions)
-    : index_(index), timeout_(timeout_s), publish_transitions_(publish_transitions), nh_(nh, ns) {
+                                     bool publish_transitions, double dt)
+    : index_(index), timeout_(timeout_s), publish_transitions_(publish_transitions), dt_(dt), nh_(nh, ns) {
   command_pub_ = nh_.advertise<ArmCommand>("command", 10);
   if (publish_transitions_) transition_pub_ = nh_.advertise<Transition>("transition", 100);
   observation_sub_ = nh_.subscribe("observation", 10, &RosArmEnvironment::onObservation, this,
@@ -73,7 +73,7 @@ void RosArmEnvironment::reset(uint64_t episode_seed, Scalar* state) {
 }
 
 StepResult RosArmEnvironment::step(const Scalar* action, Scalar* next_state) {
-  if (between_steps_) between_steps_();
+  betweenSteps();
   command_.header.stamp = last_.header.stamp;
   command_.step = last_.step;
   command_.action.assign(action, action + 2);

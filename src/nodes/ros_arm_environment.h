@@ -5,41 +5,31 @@
 #include <ros/ros.h>
 
 #include <condition_variable>
-#include <functional>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
-#include "bamddpg/envs/environment.h"
+#include "ros_environment.h"
 
 namespace bamddpg {
 namespace nodes {
 
-// Thrown out of reset() and step() when ROS shuts down, so the caller can save and exit.
-class Interrupted : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-class RosArmEnvironment : public Environment {
+class RosArmEnvironment : public RosEnvironment {
  public:
   // `ns` is the environment's namespace (env0, env1, ...). Callbacks must be served by another
   // thread (an AsyncSpinner) while reset() and step() wait.
   RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns, int index, double timeout_s,
-                    bool publish_transitions);
+                    bool publish_transitions, double dt);
 
   int stateSize() const override { return 7; }
   int actionSize() const override { return 2; }
   void reset(uint64_t episode_seed, Scalar* state) override;
   StepResult step(const Scalar* action, Scalar* next_state) override;
 
-  // Called at the start of every step, from the training thread (checkpoint requests).
-  void setBetweenSteps(std::function<void()> hook) { between_steps_ = std::move(hook); }
-  uint32_t commandSubscribers() const { return command_pub_.getNumSubscribers(); }
-  // Simulated time of the latest observation.
-  ros::Time stamp() const { return last_.header.stamp; }
+  uint32_t commandSubscribers() const override { return command_pub_.getNumSubscribers(); }
+  ros::Time stamp() const override { return last_.header.stamp; }
+  double stepSeconds() const override { return dt_; }
 
  private:
   void onObservation(const ArmObservation::ConstPtr& observation);
@@ -49,7 +39,7 @@ class RosArmEnvironment : public Environment {
   int index_;
   ros::WallDuration timeout_;
   bool publish_transitions_;
-  std::function<void()> between_steps_;
+  double dt_;
   ros::NodeHandle nh_;
   ros::Publisher command_pub_, transition_pub_;
   ros::Subscriber observation_sub_;

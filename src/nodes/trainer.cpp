@@ -4,7 +4,6 @@
 
 #include <cstdio>
 
-#include "arm_learning_params.h"
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/checkpoint.h"
 
@@ -13,27 +12,26 @@ namespace nodes {
 
 TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const ParamReader params(private_nh);
-  config_ = readArmExperiment(params);
-  const int envs = params.positiveInt("envs");
-  if (envs > 1 && envs != config_.ensemble.members) {
-    throw ParamError("parameter envs (" + std::to_string(envs) + ") must be 1 or equal to members (" +
-                     std::to_string(config_.ensemble.members) + "): several environments bind one member each");
+  const std::string task =
+      params.get<std::string>("task", [](const std::string& v) { return v == "arm" || v == "torcs"; }, "arm or torcs");
+  EnvironmentParams envs;
+  envs.count = params.positiveInt("envs");
+  envs.step_timeout_s = params.positive("step_timeout");
+  envs.publish_transitions = params.get<bool>("publish_transitions");
+  setup_ = task == "arm" ? armTrainerSetup(params, nh, envs) : torcsTrainerSetup(params, nh, envs);
+  const int members = setup_.ensemble.members;
+  if (envs.count > 1 && envs.count != members) {
+    throw ParamError("parameter envs (" + std::to_string(envs.count) + ") must be 1 or equal to members (" +
+                     std::to_string(members) + "): several environments bind one member each");
   }
   output_dir_ = params.get<std::string>("output_dir", [](const std::string& v) { return !v.empty(); }, "a directory");
   checkpoint_every_ = params.nonNegativeInt("checkpoint_every");
-  const double timeout = params.positive("step_timeout");
-  const bool publish_transitions = params.get<bool>("publish_transitions");
-  dt_ = params.positive("env_dt");
   wait_for_recorder_ = params.get<bool>("wait_for_recorder");
 
-  ensemble_ = std::make_unique<Ensemble>(config_.ensemble);
-  replay_ = std::make_unique<CentralReplay>(config_.replay, ArmTask::kStateSize, ArmTask::kActionSize,
-                                            config_.ensemble.members, deriveSeed(config_.ensemble.seed, 77));
-  for (int k = 0; k < envs; ++k) {
-    environments_.push_back(
-        std::make_unique<RosArmEnvironment>(nh, "env" + std::to_string(k), k, timeout, publish_transitions));
-    environments_.back()->setBetweenSteps([this] { serveSaveRequest(); });
-  }
+  ensemble_ = std::make_unique<Ensemble>(setup_.ensemble);
+  replay_ = std::make_unique<CentralReplay>(setup_.replay, ensemble_->stateSize(), ensemble_->actionSize(), members,
+                                            deriveSeed(setup_.ensemble.seed, 77));
+  for (auto& env : setup_.environments) env->setBetweenSteps([this] { serveSaveRequest(); });
   if (::mkdir(output_dir_.c_str(), 0755) != 0 && errno != EEXIST) {
     throw ParamError("parameter output_dir: cannot create " + output_dir_);
   }
@@ -43,8 +41,8 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
-  ROS_INFO("trainer: %d members, %d environment(s), %d episodes, m/n %.2f, output %s", config_.ensemble.members, envs,
-           config_.train.episodes, config_.replay.subsample_ratio, output_dir_.c_str());
+  ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s", task.c_str(), members,
+           envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str());
 }
 
 void TrainerNode::save(const std::string& why) {
@@ -91,7 +89,8 @@ bool TrainerNode::onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
 
 void TrainerNode::onEpisode(const EpisodeRecord& r) {
   EpisodeSummary summary;
-  summary.header.stamp = environments_[static_cast<size_t>(r.environment)]->stamp();
+  const RosEnvironment& env = *setup_.environments[static_cast<size_t>(r.environment)];
+  summary.header.stamp = env.stamp();
   summary.env = static_cast<uint32_t>(r.environment);
   summary.member = static_cast<uint32_t>(r.member);
   summary.episode = static_cast<uint32_t>(r.episode);
@@ -99,16 +98,16 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   summary.total_reward = r.total_reward;
   summary.success = r.success;
   summary.wall_time = r.wall_seconds;
-  summary.sim_time = r.steps * dt_;
+  summary.sim_time = r.steps * env.stepSeconds();
   episode_pub_.publish(summary);
   curve_ << r.episode << "," << r.environment << "," << r.member << "," << r.steps << "," << r.total_reward << ","
          << r.success << "," << r.wall_seconds << "\n";
 
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
-  const double eta = r.wall_seconds / done * (config_.train.episodes - done);
+  const double eta = r.wall_seconds / done * (setup_.train.episodes - done);
   ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, ETA %.0f s", done,
-                    config_.train.episodes, r.environment, r.member + 1, r.total_reward, r.success ? " (success)" : "",
+                    setup_.train.episodes, r.environment, r.member + 1, r.total_reward, r.success ? " (success)" : "",
                     rate, eta);
   if (checkpoint_every_ > 0 && done % checkpoint_every_ == 0 && r.environment == 0) {
     save("every " + std::to_string(checkpoint_every_) + " episodes");
@@ -122,7 +121,7 @@ void TrainerNode::waitForRecorder() {
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
   auto ready = [this] {
     if (episode_pub_.getNumSubscribers() == 0) return false;
-    for (const auto& env : environments_) {
+    for (const auto& env : setup_.environments) {
       if (env->commandSubscribers() < 2) return false;
     }
     return true;
@@ -136,13 +135,13 @@ int TrainerNode::run() {
   spinner.start();
   if (wait_for_recorder_) waitForRecorder();
   std::vector<Environment*> envs;
-  for (auto& e : environments_) envs.push_back(e.get());
+  for (auto& e : setup_.environments) envs.push_back(e.get());
   {
     std::lock_guard<std::mutex> lock(save_mutex_);
     training_ = true;
   }
   try {
-    trainBamddpg(*ensemble_, *replay_, envs, config_.train, [this](const EpisodeRecord& r) { onEpisode(r); });
+    trainBamddpg(*ensemble_, *replay_, envs, setup_.train, [this](const EpisodeRecord& r) { onEpisode(r); });
   } catch (const Interrupted&) {
     ROS_WARN("trainer: interrupted; saving what was learned");
     save("shutdown");
@@ -158,15 +157,10 @@ int TrainerNode::run() {
   }
   curve_.flush();
   save("training finished");
-  if (config_.eval_episodes > 0) {
+  if (setup_.evaluate) {
     try {
-      const std::vector<PolicyScore> scores =
-          evaluatePolicies(*ensemble_, *environments_.front(), config_.eval_episodes, config_.eval_seed);
-      const std::string table = scoresMarkdown(scores);
-      std::ofstream(output_dir_ + "/table1.md") << table;
-      std::ofstream(output_dir_ + "/table1.json") << scoresJson(scores);
-      ROS_INFO("trainer: Table 1 over %d evaluation episodes (same episodes for every policy, no noise):\n%s",
-               config_.eval_episodes, table.c_str());
+      const std::string table = setup_.evaluate(*ensemble_, output_dir_);
+      ROS_INFO("trainer: evaluation (the same episodes for every policy, no noise):\n%s", table.c_str());
     } catch (const Interrupted&) {
       ROS_WARN("trainer: evaluation interrupted");
     }

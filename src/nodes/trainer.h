@@ -1,23 +1,48 @@
-// trainer_node: the ensemble and the replay buffer, trained over ROS on one or more arm_sim_nodes
-// (namespaces env0, env1, ...), with Algorithm 1's two modes: one environment, members take turns;
-// several, member k bound to env k.
+// trainer_node: the ensemble and the replay buffer, trained over ROS on one or more environments
+// served by other nodes (namespaces env0, env1, ...: arm_sim_node for the arm, torcs_bridge_node
+// for TORCS), with Algorithm 1's two modes: one environment, members take turns; several, member
+// k bound to env k.
 #pragma once
 
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
-#include <atomic>
 #include <condition_variable>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
-#include "bamddpg/arm_experiment.h"
-#include "ros_arm_environment.h"
+#include "bamddpg/train.h"
+#include "param_reader.h"
+#include "ros_environment.h"
 
 namespace bamddpg {
 namespace nodes {
+
+// What a task hands the trainer: its learning settings, its environments, and its evaluation.
+struct TrainerSetup {
+  EnsembleConfig ensemble;
+  ReplayConfig replay;
+  TrainConfig train;
+  std::vector<std::unique_ptr<RosEnvironment>> environments;
+  // After training: evaluates, writes its tables into the output directory and returns the
+  // Markdown to print. Empty: no evaluation.
+  std::function<std::string(Ensemble&, const std::string& output_dir)> evaluate;
+};
+
+// The environments' common settings, read by the trainer for every task.
+struct EnvironmentParams {
+  int count = 1;
+  double step_timeout_s = 5.0;
+  bool publish_transitions = false;
+};
+
+// The task-specific parts (arm_learning_params.cpp, torcs_learning_params.cpp).
+TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs);
+TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs);
 
 class TrainerNode {
  public:
@@ -33,18 +58,15 @@ class TrainerNode {
   void save(const std::string& why);
   void waitForRecorder();
 
-  ArmExperimentConfig config_;
+  TrainerSetup setup_;
   std::string output_dir_;
   int checkpoint_every_ = 0;
   std::unique_ptr<Ensemble> ensemble_;
   std::unique_ptr<CentralReplay> replay_;
-  std::vector<std::unique_ptr<RosArmEnvironment>> environments_;
 
   ros::Publisher episode_pub_;
   ros::ServiceServer save_srv_;
   std::ofstream curve_;
-  ros::WallTime started_;
-  double dt_ = 0.1;
   bool wait_for_recorder_ = false;
 
   // The save service asks; the training thread saves between two steps.

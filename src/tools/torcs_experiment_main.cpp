@@ -56,21 +56,6 @@ const char* kUsage =
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
     "  --stop-on-lap     stop training once the aggregate completes that lap\n";
 
-std::string tableRow(const std::string& track, const PolicyScore& s) {
-  char row[256];
-  std::snprintf(row, sizeof(row), "| %s | %s | %.0f | %.1f | %s |\n", track.c_str(), s.name.c_str(), s.average_steps,
-                s.total_reward, s.successes > 0 ? "yes" : "no");
-  return row;
-}
-
-std::string jsonEntry(const std::string& track, const PolicyScore& s) {
-  char entry[256];
-  std::snprintf(entry, sizeof(entry), "{\"track\": \"%s\", \"policy\": \"%s\", \"steps\": %.0f, \"total_reward\": %.2f, "
-                "\"lap_completed\": %s}", track.c_str(), s.name.c_str(), s.average_steps, s.total_reward,
-                s.successes > 0 ? "true" : "false");
-  return entry;
-}
-
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help", "no-eval", "stop-on-lap"});
   if (flags.flag("help")) {
@@ -173,20 +158,14 @@ int run(int argc, char** argv) {
   if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
   if (!evaluate) return 0;
 
-  std::string table = "| track | policy | steps | total reward | lap completed |\n| --- | --- | ---: | ---: | --- |\n";
-  std::string json = "{\"results\": [";
-  bool first = true;
-  for (const char* track : {"road/aalborg", "road/g-track-1", "road/g-track-2"}) {
+  std::vector<LapResult> laps;
+  for (const std::string& track : paperTracks()) {
     TorcsEnvironment eval_env(evaluationRace(env, track));
-    for (const PolicyScore& s : evaluatePolicies(ensemble, eval_env, 1, 1)) {
-      table += tableRow(track, s);
-      json += (first ? "" : ", ") + jsonEntry(track, s);
-      first = false;
-    }
+    for (const PolicyScore& s : evaluatePolicies(ensemble, eval_env, 1, 1)) laps.push_back({track, s});
   }
-  json += "]}\n";
+  const std::string table = lapTableMarkdown(laps);
   std::ofstream(out + "/table4.md") << table;
-  std::ofstream(out + "/table4.json") << json;
+  std::ofstream(out + "/table4.json") << lapTableJson(laps);
   std::cout << "\nTables 4 and 6 (one lap or " << env.task.episode.max_steps << " steps, no noise):\n" << table;
   return 0;
 }

@@ -1,0 +1,44 @@
+# trainer_node / evaluator_node on TORCS (with config/torcs_policy.yaml). Equal to
+# defaultTorcsExperiment() in src/core/torcs_experiment.cpp, which bamddpg_torcs_experiment uses
+# (a rostest checks they agree). The README says how these were chosen.
+task: torcs              # the environments: torcs_bridge_node per namespace
+members: 3
+envs: 1                  # 1: members take turns per episode; N = members: member k drives env k
+episodes: 300
+seed: 1
+threads: 0               # 0: one per core, at most one per member
+actor_hidden: [128, 128]
+critic_hidden: [128, 128]
+actor_learning_rate: 1.0e-4
+critic_learning_rate: 1.0e-3
+gamma: 0.99
+tau: 0.005
+batch_size: 64
+replay_capacity: 100000
+subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
+warmup_transitions: 1000
+# Ornstein-Uhlenbeck per action, fresh each episode, in the actor's [-1, 1]: steering around
+# straight ahead, throttle around 0.8, the brake mostly released.
+noise_steer_theta: 0.6
+noise_steer_mu: 0.0
+noise_steer_sigma: 0.3
+noise_throttle_theta: 1.0
+noise_throttle_mu: 0.6
+noise_throttle_sigma: 0.1
+noise_brake_theta: 1.0
+noise_brake_mu: -0.9
+noise_brake_sigma: 0.05
+noise_decay: 0.99        # sigma x this after every episode ...
+min_noise_scale: 0.1     # ... down to this fraction of its start value
+# The task (eq. 14 and the episode's end); action_repeat is in torcs_policy.yaml.
+reward_scale: 0.0025     # learning reward = eq. 14 summed over a step's ticks x this
+reward_alpha: 120.0
+reward_beta: 180.0
+max_steps: 5000          # control steps per episode
+no_progress_steps: 100   # end when the car covered less than min_progress m in this many steps
+min_progress: 2.0
+eval_tracks: [road/aalborg, road/g-track-1, road/g-track-2]  # after training: one lap each ([]: skip)
+checkpoint_every: 50     # episodes (0: only at the end)
+step_timeout: 30.0       # s to wait for a packet before giving up
+publish_transitions: false
+wait_for_recorder: false # true: start only once rosbag record subscribed (train_torcs.launch record:=true)

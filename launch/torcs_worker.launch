@@ -1,0 +1,19 @@
+<!-- A TORCS environment for a trainer on another machine (one ROS master for all):
+       trainer machine:  export ROS_IP=<its address>; roscore &
+                         roslaunch bamddpg train_torcs.launch remote_envs:=true envs:=3 members:=3
+       each worker k:    export ROS_MASTER_URI=http://<trainer machine>:11311 ROS_IP=<worker address>
+                         roslaunch bamddpg torcs_worker.launch index:=k
+     The worker runs its own headless TORCS and bridge in namespace env<k>; only ROS topics cross
+     the network (the SCR link stays on the worker's loopback). Worker 0 publishes /clock. -->
+<launch>
+  <arg name="index" default="0"/>
+  <arg name="track" default="road/aalborg"/>
+  <arg name="laps" default="10"/>
+  <include file="$(find bamddpg)/launch/torcs_env.launch">
+    <arg name="ns" value="env$(arg index)"/>
+    <arg name="port" value="$(eval 3001 + int(arg('index')))"/>
+    <arg name="track" value="$(arg track)"/>
+    <arg name="laps" value="$(arg laps)"/>
+    <arg name="publish_clock" value="$(eval int(arg('index')) == 0)"/>
+  </include>
+</launch>

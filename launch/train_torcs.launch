@@ -1,0 +1,50 @@
+<!-- Trains BAMDDPG on TORCS over ROS: one headless TORCS per environment, each behind a
+     torcs_bridge_node, and trainer_node; then the Tables 4 / 6 laps on Aalborg, CG1 and CG2.
+     roslaunch bamddpg train_torcs.launch track:=road/aalborg members:=3 episodes:=300 envs:=1
+     envs:=1: the members take turns; envs:=members (up to 3): member k drives env k, on port port+k.
+     remote_envs:=true starts no environment here: run torcs_worker.launch on other machines. -->
+<launch>
+  <arg name="track" default="road/aalborg"/>
+  <arg name="members" default="3"/>
+  <arg name="episodes" default="300"/>
+  <arg name="envs" default="1"/>
+  <arg name="seed" default="1"/>
+  <arg name="record" default="false"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs"/>
+  <arg name="evaluate" default="true"/>
+  <arg name="use_sim_time" default="true"/>
+  <arg name="remote_envs" default="false"/>
+  <arg name="port" default="3001"/>  <!-- env k races on port + k -->
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <group unless="$(arg remote_envs)">
+    <!-- Training races run ten laps: the step limit ends an episode, not the race. -->
+    <include file="$(find bamddpg)/launch/torcs_env.launch">
+      <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/><arg name="track" value="$(arg track)"/>
+      <arg name="laps" value="10"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
+    </include>
+    <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 1)">
+      <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/><arg name="track" value="$(arg track)"/>
+      <arg name="laps" value="10"/>
+    </include>
+    <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 2)">
+      <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/><arg name="track" value="$(arg track)"/>
+      <arg name="laps" value="10"/>
+    </include>
+  </group>
+
+  <node pkg="bamddpg" type="trainer_node" name="trainer" output="screen" required="true">
+    <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <param name="members" value="$(arg members)"/>
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="envs" value="$(arg envs)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="output_dir" value="$(arg out)"/>
+    <param name="wait_for_recorder" value="$(arg record)"/>
+    <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
+        args="-O $(arg out)/torcs.bag -e '/env[0-9]+/(car_state|car_command)|/trainer/episode|/diagnostics|/clock'"/>
+</launch>

@@ -1,0 +1,41 @@
+// What the trainer needs from an environment served by other nodes, beyond the core's interface.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <functional>
+#include <stdexcept>
+
+#include "bamddpg/envs/environment.h"
+
+namespace bamddpg {
+namespace nodes {
+
+// Thrown out of reset() and step() when ROS shuts down, so the caller can save and exit.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class RosEnvironment : public Environment {
+ public:
+  // Called at the start of every step, from the training thread (checkpoint requests).
+  void setBetweenSteps(std::function<void()> hook) { between_steps_ = std::move(hook); }
+  // Subscribers of the command topic: the environment's node, and a recorder when there is one.
+  virtual uint32_t commandSubscribers() const = 0;
+  // Simulated time of the latest observation.
+  virtual ros::Time stamp() const = 0;
+  // Simulated seconds per step, for the episode summaries.
+  virtual double stepSeconds() const = 0;
+
+ protected:
+  void betweenSteps() {
+    if (between_steps_) between_steps_();
+  }
+
+ private:
+  std::function<void()> between_steps_;
+};
+
+}  // namespace nodes
+}  // namespace bamddpg

@@ -1,0 +1,90 @@
+#include "ros_torcs_environment.h"
+
+#include "bamddpg/RestartRace.h"
+#include "car_state_conversions.h"
+
+namespace bamddpg {
+namespace nodes {
+
+RosTorcsEnvironment::RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task,
+                                         double timeout_s, double restart_timeout_s)
+    : task_(task), timeout_(timeout_s), restart_timeout_s_(restart_timeout_s), nh_(nh, ns) {
+  command_pub_ = nh_.advertise<CarCommand>("car_command", 10);
+  state_sub_ = nh_.subscribe("car_state", 10, &RosTorcsEnvironment::onState, this, ros::TransportHints().tcpNoDelay());
+  restart_client_ = nh_.serviceClient<RestartRace>("restart_race");
+}
+
+void RosTorcsEnvironment::onState(const CarState::ConstPtr& state) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    newest_ = state;
+  }
+  arrived_.notify_all();
+}
+
+bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  // Packets of earlier races are late arrivals and ignored; a later race means this one is over.
+  const auto settled = [&] {
+    return !ros::ok() || (newest_ && (newest_->race > race || (newest_->race == race && newest_->step >= step)));
+  };
+  // Wake up every 100 ms to notice a shutdown and to resend: a command published before the
+  // connection is up is lost, and the bridge takes only the one for its packet, so resending is safe.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(timeout_.toNSec());
+  while (!arrived_.wait_for(lock, std::chrono::milliseconds(100), settled)) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      throw std::runtime_error(nh_.resolveName("car_state") + ": no packet for race " + std::to_string(race) +
+                               " step " + std::to_string(step) + " within " + std::to_string(timeout_.toSec()) +
+                               " s (is torcs_bridge_node running, in sync mode?)");
+    }
+    if (resend != nullptr) command_pub_.publish(*resend);
+  }
+  if (!ros::ok()) throw Interrupted("ROS is shutting down");
+  if (newest_->race != race || newest_->step != step) return false;
+  state = *newest_;
+  return true;
+}
+
+void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
+  if (!ros::ok()) throw Interrupted("ROS is shutting down");
+  if (!restart_client_.waitForExistence(ros::Duration(restart_timeout_s_))) {
+    if (!ros::ok()) throw Interrupted("ROS is shutting down");
+    throw std::runtime_error(restart_client_.getService() + " is not available (is torcs_bridge_node running?)");
+  }
+  RestartRace restart;
+  restart.request.track = track_;
+  if (!restart_client_.call(restart) || !restart.response.success) {
+    if (!ros::ok()) throw Interrupted("ROS is shutting down");
+    throw std::runtime_error(restart_client_.getService() + " failed: " + restart.response.message);
+  }
+  if (!waitFor(restart.response.race, 0, nullptr, last_)) {
+    throw std::runtime_error(nh_.resolveName("car_state") + ": race " + std::to_string(restart.response.race) +
+                             " ended before its first packet");
+  }
+  task_.begin(fromMessage(last_), state);
+}
+
+StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
+  betweenSteps();
+  for (bool step_over = false; !step_over;) {
+    const ScrCommand c = task_.command(action);
+    command_.header.stamp = last_.header.stamp;
+    command_.race = last_.race;
+    command_.step = last_.step;
+    command_.steer = c.steer;
+    command_.throttle = c.accel;
+    command_.brake = c.brake;
+    command_pub_.publish(command_);
+    CarState next;
+    if (!waitFor(last_.race, last_.step + 1, &command_, next)) {
+      task_.cut();  // the race ended under the car (all laps run, or the simulator died)
+      break;
+    }
+    last_ = next;
+    step_over = task_.tick(fromMessage(last_));
+  }
+  return task_.finishStep(next_state);
+}
+
+}  // namespace nodes
+}  // namespace bamddpg

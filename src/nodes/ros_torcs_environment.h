@@ -1,0 +1,65 @@
+// A TORCS car behind a torcs_bridge_node, seen through the core's Environment interface: reset()
+// asks the bridge for a new race, step() answers its packets with the held action for
+// action_repeat ticks. Observation, reward and episode end are the core's TorcsTask, so training
+// over ROS and in-process learn the same task.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <condition_variable>
+#include <mutex>
+#include <string>
+
+#include "bamddpg/CarCommand.h"
+#include "bamddpg/CarState.h"
+#include "bamddpg/envs/torcs_task.h"
+#include "ros_environment.h"
+
+namespace bamddpg {
+namespace nodes {
+
+class RosTorcsEnvironment : public RosEnvironment {
+ public:
+  // `ns` is the bridge's namespace (env0, env1, ...). Callbacks must be served by another thread
+  // (an AsyncSpinner) while reset() and step() wait.
+  RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task, double timeout_s,
+                      double restart_timeout_s);
+
+  int stateSize() const override { return kTorcsStateSize; }
+  int actionSize() const override { return kTorcsActionSize; }
+  void reset(uint64_t episode_seed, Scalar* state) override;
+  StepResult step(const Scalar* action, Scalar* next_state) override;
+
+  uint32_t commandSubscribers() const override { return command_pub_.getNumSubscribers(); }
+  ros::Time stamp() const override { return last_.header.stamp; }
+  double stepSeconds() const override { return 0.02 * task_.config().action_repeat; }
+
+  // The track of the next races (empty: the bridge's); needs a bridge that launches its races.
+  void setTrack(const std::string& track) { track_ = track; }
+  TorcsEpisodeEnd lastEnd() const { return task_.end(); }
+  int laps() const { return task_.laps(); }
+
+ private:
+  void onState(const CarState::ConstPtr& state);
+  // The packet (race, step), publishing `resend` again while it is missing; false when the race
+  // ended first (the bridge moved on to another race).
+  bool waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state);
+
+  TorcsTask task_;
+  ros::WallDuration timeout_;
+  double restart_timeout_s_;
+  std::string track_;
+  ros::NodeHandle nh_;
+  ros::Publisher command_pub_;
+  ros::Subscriber state_sub_;
+  ros::ServiceClient restart_client_;
+
+  std::mutex mutex_;
+  std::condition_variable arrived_;
+  CarState::ConstPtr newest_;
+  CarState last_;
+  CarCommand command_;
+};
+
+}  // namespace nodes
+}  // namespace bamddpg

@@ -1,0 +1,112 @@
+#include "torcs_learning_params.h"
+
+#include <fstream>
+
+#include "ros_torcs_environment.h"
+#include "trainer.h"
+
+namespace bamddpg {
+namespace nodes {
+
+namespace {
+
+bool inUnitInterval(const double& v) { return v > 0.0 && v <= 1.0; }
+bool nonNegative(const double& v) { return v >= 0.0; }
+
+OuParams readNoise(const ParamReader& params, const std::string& action) {
+  OuParams p;
+  p.theta = params.get<double>("noise_" + action + "_theta", nonNegative, ">= 0");
+  p.mu = params.inRange("noise_" + action + "_mu", -1.0, 1.0);
+  p.sigma = params.get<double>("noise_" + action + "_sigma", nonNegative, ">= 0");
+  p.dt = 1.0;
+  return p;
+}
+
+}  // namespace
+
+TorcsTaskConfig readTorcsTask(const ParamReader& params) {
+  TorcsTaskConfig t = defaultTorcsExperiment().environment.task;
+  t.action_repeat = params.positiveInt("action_repeat");
+  t.reward_scale = params.positive("reward_scale");
+  t.reward.alpha = params.positive("reward_alpha");
+  t.reward.beta = params.get<double>("reward_beta", nonNegative, ">= 0");
+  t.episode.max_steps = params.positiveInt("max_steps");
+  t.episode.no_progress_steps = params.positiveInt("no_progress_steps");
+  t.episode.min_progress = params.get<double>("min_progress", nonNegative, ">= 0");
+  return t;
+}
+
+TorcsExperimentConfig readTorcsExperiment(const ParamReader& params) {
+  TorcsExperimentConfig c = defaultTorcsExperiment();
+  c.ensemble.members = params.positiveInt("members");
+  c.ensemble.threads = params.nonNegativeInt("threads");
+  c.ensemble.seed = static_cast<uint64_t>(params.nonNegativeInt("seed"));
+  DdpgConfig& m = c.ensemble.member;
+  m.actor_hidden = params.layerSizes("actor_hidden");
+  m.critic_hidden = params.layerSizes("critic_hidden");
+  m.actor_optimizer.learning_rate = params.positive("actor_learning_rate");
+  m.critic_optimizer.learning_rate = params.positive("critic_learning_rate");
+  m.gamma = params.inRange("gamma", 0.0, 1.0);
+  m.tau = params.get<double>("tau", inUnitInterval, "in (0, 1]");
+  m.batch_size = params.positiveInt("batch_size");
+  c.replay.capacity = params.positiveInt("replay_capacity");
+  c.replay.subsample_ratio = params.get<double>("subsample_ratio", inUnitInterval, "in (0, 1] (m/n)");
+  c.train.episodes = params.nonNegativeInt("episodes");
+  c.train.seed = c.ensemble.seed;
+  c.train.warmup_transitions = params.positiveInt("warmup_transitions");
+  c.train.noise = {readNoise(params, "steer"), readNoise(params, "throttle"), readNoise(params, "brake")};
+  c.train.noise_decay = params.get<double>("noise_decay", inUnitInterval, "in (0, 1]");
+  c.train.min_noise_scale = params.inRange("min_noise_scale", 0.0, 1.0);
+  c.environment.task = readTorcsTask(params);
+  if (c.replay.capacity < m.batch_size) {
+    throw ParamError("parameter replay_capacity (" + std::to_string(c.replay.capacity) +
+                     ") must be at least batch_size (" + std::to_string(m.batch_size) + ")");
+  }
+  return c;
+}
+
+std::string evaluateTorcsLaps(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
+                              const std::vector<std::string>& tracks, double step_timeout_s,
+                              const std::string& output_dir) {
+  RosTorcsEnvironment env(nh, "env0", evaluationTask(task), step_timeout_s, 60.0);
+  std::vector<LapResult> laps;
+  for (const std::string& track : tracks) {
+    env.setTrack(track);
+    for (const PolicyScore& s : evaluatePolicies(ensemble, env, 1, 1)) {
+      laps.push_back({track, s});
+      ROS_INFO("evaluation: %s, %s: %.0f steps, eq. 14 total %.1f, lap %s", track.c_str(), s.name.c_str(),
+               s.average_steps, s.total_reward, s.successes > 0 ? "completed" : "not completed");
+    }
+  }
+  const std::string table = lapTableMarkdown(laps);
+  if (!output_dir.empty()) {
+    std::ofstream(output_dir + "/table4.md") << table;
+    std::ofstream(output_dir + "/table4.json") << lapTableJson(laps);
+  }
+  return table;
+}
+
+TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {
+  if (envs.publish_transitions) throw ParamError("parameter publish_transitions: not available for TORCS");
+  const TorcsExperimentConfig c = readTorcsExperiment(params);
+  const auto tracks = params.get<std::vector<std::string>>("eval_tracks");
+  TrainerSetup setup;
+  setup.ensemble = c.ensemble;
+  setup.replay = c.replay;
+  setup.train = c.train;
+  for (int k = 0; k < envs.count; ++k) {
+    setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k), c.environment.task,
+                                                                       envs.step_timeout_s, 60.0));
+  }
+  if (!tracks.empty()) {
+    const TorcsTaskConfig task = c.environment.task;
+    const double timeout = envs.step_timeout_s;
+    setup.evaluate = [nh, task, tracks, timeout](Ensemble& ensemble, const std::string& output_dir) mutable {
+      return "Tables 4 and 6 (one lap):\n" + evaluateTorcsLaps(ensemble, nh, task, tracks, timeout, output_dir);
+    };
+  }
+  return setup;
+}
+
+}  // namespace nodes
+}  // namespace bamddpg
