@@ -107,12 +107,11 @@ bool TorcsBridge::onRestart(RestartRace::Request& request, RestartRace::Response
     return true;
   }
   std::unique_lock<std::mutex> lock(mutex_);
-  const uint32_t before = race_number_;
-  restart_requested_ = true;
+  const uint64_t mine = ++restart_requests_;
   restart_track_ = request.track;
   changed_.notify_all();
   const bool started = changed_.wait_for(lock, std::chrono::duration<double>(identify_timeout_s_ + 15.0), [&] {
-    return !ros::ok() || (race_number_ > before && identified_ && !restart_requested_);
+    return !ros::ok() || (restarts_served_ >= mine && identified_);
   });
   response.success = started && ros::ok();
   response.race = race_number_;
@@ -156,10 +155,12 @@ void TorcsBridge::snapshotCounters() {
 
 bool TorcsBridge::connect() {
   std::string track;
+  uint64_t serving;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     identified_ = false;
     track = restart_track_;
+    serving = restart_requests_;
   }
   if (launch_races_) {
     if (!track.empty() && track != race_config_.track) {
@@ -189,7 +190,7 @@ bool TorcsBridge::connect() {
     std::lock_guard<std::mutex> lock(mutex_);
     ++race_number_;
     identified_ = true;
-    restart_requested_ = false;
+    restarts_served_ = serving;
     have_command_ = false;
     last_packet_ = ros::WallTime::now();
     counters_.link = client_->counters();
@@ -200,19 +201,18 @@ bool TorcsBridge::connect() {
 }
 
 void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
-  CarState state;
   const ros::Time stamp = ros::Time().fromSec(static_cast<double>(ticks_) * kTickSeconds);
-  state.header.stamp = stamp;
-  state.header.frame_id = frame_id_;
-  state.race = race_number_;
-  state.step = step;
-  toMessage(sensors, state);
+  state_.header.stamp = stamp;
+  state_.header.frame_id = frame_id_;
+  state_.race = race_number_;
+  state_.step = step;
+  toMessage(sensors, state_);
   if (publish_clock_) {
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
     clock_pub_.publish(clock);
   }
-  state_pub_.publish(state);
+  state_pub_.publish(state_);
 }
 
 TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t step) {
@@ -222,10 +222,16 @@ TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t st
   std::unique_lock<std::mutex> lock(mutex_);
   // Only the command answering this very packet is taken: an older one would steer by a state
   // the car has left.
-  const bool got = changed_.wait_until(lock, deadline, [&] {
-    return restart_requested_ || !ros::ok() || (have_command_ && newest_.step == step);
-  });
-  if (restart_requested_ || !ros::ok()) return Answered::kInterrupted;
+  const auto answered = [&] { return restartPending() || !ros::ok() || (have_command_ && newest_.step == step); };
+  bool got = false;
+  while (!got && std::chrono::steady_clock::now() < deadline) {
+    got = changed_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100)),
+                              answered);
+    // A state published before its subscriber's connection was up is lost: publish it again
+    // (every 100 ms while waiting in sync mode; subscribers tell repeats by race and step).
+    if (!got && sync_) state_pub_.publish(state_);
+  }
+  if (restartPending() || !ros::ok()) return Answered::kInterrupted;
   if (!got) {
     ++counters_.late_commands;
     if (!sync_) return Answered::kLate;  // the server drives on with the previous command
@@ -259,7 +265,7 @@ void TorcsBridge::drive() {
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (restart_requested_) return;
+      if (restartPending()) return;
     }
     if (event == ScrClientEvent::kTimeout) {
       if (launch_races_ && !launcher_->running()) {
@@ -288,7 +294,7 @@ int TorcsBridge::run() {
     bool restart_asked;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      restart_asked = restart_requested_;
+      restart_asked = restartPending();
     }
     // Without our own races a restart is the server's job: ask it (meta = 1), then identify again.
     if (restart_asked && !launch_races_ && race_number_ > 0) {

@@ -54,6 +54,7 @@ class TorcsBridge {
   void drive();
   Answered answer(const ScrSensors& sensors, uint32_t step);
   void publishState(const ScrSensors& sensors, uint32_t step);
+  CarState state_;  // the packet being answered, published again while its command is missing
   void snapshotCounters();
 
   // Parameters.
@@ -81,7 +82,11 @@ class TorcsBridge {
   std::condition_variable changed_;
   CarCommand newest_;
   bool have_command_ = false;
-  bool restart_requested_ = false;
+  // Restart requests are numbered: a race identified while a request was made after its start
+  // does not serve that request (the requester wants a race begun after it asked).
+  uint64_t restart_requests_ = 0;
+  uint64_t restarts_served_ = 0;
+  bool restartPending() const { return restart_requests_ > restarts_served_; }
   std::string restart_track_;
   uint32_t race_number_ = 0;  // the race being driven (1, 2, ...), 0 before the first
   bool identified_ = false;

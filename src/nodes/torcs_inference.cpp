@@ -26,8 +26,10 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
 }
 
 void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
+  // The bridge publishes a packet again while its command is missing: answer it again, as before.
+  const bool repeat = state->race == race_ && state->step == step_ && answered_;
   // A new race, or the end of the held period: act on this packet's sensors.
-  if (state->race != race_ || held_for_ >= action_repeat_) {
+  if (!repeat && (state->race != race_ || held_for_ >= action_repeat_)) {
     race_ = state->race;
     held_for_ = 0;
     torcsObservation(fromMessage(*state), state_.data());
@@ -42,7 +44,9 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
       spread_pub_.publish(spread);
     }
   }
-  ++held_for_;
+  if (!repeat) ++held_for_;
+  step_ = state->step;
+  answered_ = true;
   const ScrCommand c = torcsCommand(mean_.data(), 0.0);
   CarCommand command;
   command.header.stamp = state->header.stamp;

@@ -28,6 +28,8 @@ class TorcsInferenceNode {
   ros::Subscriber state_sub_;
   Vector state_, mean_, spread_;
   uint32_t race_ = 0;
+  uint32_t step_ = 0;
+  bool answered_ = false;
   int held_for_ = 0;  // packets the current action has answered
 };
 

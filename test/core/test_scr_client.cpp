@@ -1,57 +1,18 @@
 // The SCR client against a misbehaving server of our own on the loopback interface: garbage,
 // truncated, oversized and foreign packets are counted and skipped, silence is a time-out, and
 // restart and shutdown arrive as events.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <future>
 #include <string>
 
+#include "../common/udp_peer.h"
 #include "bamddpg/envs/scr_client.h"
 
 using namespace bamddpg;
+using bamddpg_test::UdpPeer;
 
 namespace {
-
-class UdpPeer {
- public:
-  UdpPeer() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in local{};
-    local.sin_family = AF_INET;
-    local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local));
-    timeval tv{2, 0};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  }
-  ~UdpPeer() { ::close(fd_); }
-  int port() const {
-    sockaddr_in local{};
-    socklen_t size = sizeof(local);
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &size);
-    return ntohs(local.sin_port);
-  }
-  // Receives one datagram and remembers its sender as the one to answer.
-  std::string receive() {
-    char buffer[8192];
-    socklen_t size = sizeof(client_);
-    const ssize_t n = ::recvfrom(fd_, buffer, sizeof(buffer), 0, reinterpret_cast<sockaddr*>(&client_), &size);
-    return n < 0 ? std::string() : std::string(buffer, static_cast<size_t>(n));
-  }
-  void sendTo(int port, const std::string& text) {
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to.sin_port = htons(static_cast<uint16_t>(port));
-    ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof(to));
-  }
-
- private:
-  int fd_;
-  sockaddr_in client_{};
-};
 
 std::string sensorPacket(double speed) {
   ScrSensors s;

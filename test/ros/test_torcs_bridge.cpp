@@ -1,0 +1,199 @@
+// torcs_bridge_node against a misbehaving SCR server of our own: identification, every packet
+// published as a CarState in SI units, the command for that very packet sent back with automatic
+// gears, garbage / truncated / oversized / foreign packets skipped and counted, stale and NaN
+// commands refused, a silent driver, restart through the service, the server's shutdown, and all
+// of it in the diagnostics.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <future>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "../common/udp_peer.h"
+#include "bamddpg/CarCommand.h"
+#include "bamddpg/CarState.h"
+#include "bamddpg/RestartRace.h"
+#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs_task.h"
+#include "test_helpers.h"
+
+using bamddpg_test::UdpPeer;
+using bamddpg_test::waitUntil;
+
+namespace {
+
+std::string sensorPacket(double speed_kmh, double cur_lap_time) {
+  bamddpg::ScrSensors s;
+  s.speed_x = speed_kmh;
+  s.cur_lap_time = cur_lap_time;
+  s.track.fill(50.0);
+  s.track_pos = 0.25;
+  return bamddpg::formatScrSensors(s);
+}
+
+class BridgeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(server_.bound()) << "port 3191 is taken";
+    state_sub_ = nh_.subscribe("/bridge_test/car_state", 100, &BridgeTest::onState, this);
+    diagnostics_sub_ = nh_.subscribe("/diagnostics", 10, &BridgeTest::onDiagnostics, this);
+    command_pub_ = nh_.advertise<bamddpg::CarCommand>("/bridge_test/car_command", 10);
+    spinner_.start();
+    ASSERT_TRUE(waitUntil([&] { return command_pub_.getNumSubscribers() > 0 && state_sub_.getNumPublishers() > 0; }, 20.0));
+  }
+
+  void onState(const bamddpg::CarState::ConstPtr& state) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    states_.push_back(*state);
+  }
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& status : array->status) {
+      if (status.name.find("SCR link") == std::string::npos) continue;
+      for (const auto& kv : status.values) diagnostics_[kv.key] = std::stod(kv.value);
+    }
+  }
+  // The first state for (race, step) once it arrived.
+  bool stateFor(uint32_t race, uint32_t step, bamddpg::CarState& out) {
+    return waitUntil([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& s : states_) {
+        if (s.race == race && s.step == step) {
+          out = s;
+          return true;
+        }
+      }
+      return false;
+    }, 5.0);
+  }
+  void command(uint32_t race, uint32_t step, double steer, double throttle, double brake) {
+    bamddpg::CarCommand c;
+    c.race = race;
+    c.step = step;
+    c.steer = steer;
+    c.throttle = throttle;
+    c.brake = brake;
+    command_pub_.publish(c);
+  }
+  // The next datagram from the bridge that is not an identification request.
+  std::string nextCommand() {
+    for (int i = 0; i < 50; ++i) {
+      const std::string packet = server_.receive();
+      if (packet.rfind("SCR(init", 0) != 0) return packet;
+    }
+    return "";
+  }
+  double diagnostic(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = diagnostics_.find(key);
+    return it == diagnostics_.end() ? -1.0 : it->second;
+  }
+
+  ros::NodeHandle nh_;
+  UdpPeer server_{3191};
+  UdpPeer stranger_;
+  ros::Subscriber state_sub_, diagnostics_sub_;
+  ros::Publisher command_pub_;
+  ros::AsyncSpinner spinner_{2};
+  std::mutex mutex_;
+  std::vector<bamddpg::CarState> states_;
+  std::map<std::string, double> diagnostics_;
+};
+
+TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
+  // Identification with the configured angles; the server answers the second init only.
+  std::string init = server_.receive();
+  ASSERT_EQ(init.rfind("SCR(init -90 -75 -60", 0), 0u) << init;
+  init = server_.receive();
+  ASSERT_EQ(init.rfind("SCR(init", 0), 0u) << init;
+  server_.answer("***identified***");
+  const int bridge_port = server_.senderPort();
+
+  // A packet becomes a CarState (km/h -> m/s); the command for it goes back with the gear.
+  server_.answer(sensorPacket(72.0, 1.0));
+  bamddpg::CarState state;
+  ASSERT_TRUE(stateFor(1, 0, state));
+  EXPECT_NEAR(state.speed_x, 20.0, 1e-9);
+  EXPECT_DOUBLE_EQ(state.track_pos, 0.25);
+  EXPECT_DOUBLE_EQ(state.track[9], 50.0);
+  command(1, 0, 0.25, 0.5, 0.0);
+  std::string reply = nextCommand();
+  bamddpg::ScrCommand sent = bamddpg::parseScrCommand(reply.data(), reply.size());
+  EXPECT_DOUBLE_EQ(sent.steer, 0.25);
+  EXPECT_DOUBLE_EQ(sent.accel, 0.5);
+  EXPECT_EQ(sent.gear, bamddpg::automaticGear(72.0));
+
+  // Garbage, a truncated and an oversized packet, and a well-formed one from a stranger: skipped.
+  server_.answer("this is not a packet");
+  server_.answer(sensorPacket(10, 1.02).substr(0, 80));
+  server_.answer(std::string(5000, '('));
+  stranger_.sendTo(bridge_port, sensorPacket(999, 1.02));
+  server_.answer(sensorPacket(36.0, 1.02));
+  ASSERT_TRUE(stateFor(1, 1, state));
+  EXPECT_NEAR(state.speed_x, 10.0, 1e-9) << "only the server's well-formed packet counts";
+  // A command for another race and a NaN one are refused; the one for this packet is sent.
+  command(7, 1, -1.0, 1.0, 1.0);
+  command(1, 1, std::nan(""), 1.0, 0.0);
+  ros::WallDuration(0.1).sleep();
+  command(1, 1, -0.5, 0.0, 0.75);
+  reply = nextCommand();
+  sent = bamddpg::parseScrCommand(reply.data(), reply.size());
+  EXPECT_DOUBLE_EQ(sent.steer, -0.5);
+  EXPECT_DOUBLE_EQ(sent.brake, 0.75);
+
+  // A silent driver: after command_timeout (0.5 s) the car goes on with the last command.
+  const ros::WallTime asked = ros::WallTime::now();
+  server_.answer(sensorPacket(36.0, 1.04));
+  reply = nextCommand();
+  EXPECT_GE((ros::WallTime::now() - asked).toSec(), 0.45);
+  sent = bamddpg::parseScrCommand(reply.data(), reply.size());
+  EXPECT_DOUBLE_EQ(sent.steer, -0.5);
+
+  // Restart through the service: the bridge asks the server (meta 1), then identifies again.
+  ros::ServiceClient restart = nh_.serviceClient<bamddpg::RestartRace>("/bridge_test/restart_race");
+  ASSERT_TRUE(restart.waitForExistence(ros::Duration(5.0)));
+  auto restarted = std::async(std::launch::async, [&] {
+    bamddpg::RestartRace srv;
+    return restart.call(srv) && srv.response.success ? srv.response.race : 0u;
+  });
+  reply = nextCommand();
+  EXPECT_TRUE(bamddpg::parseScrCommand(reply.data(), reply.size()).meta) << reply;
+  init = server_.receive();
+  ASSERT_EQ(init.rfind("SCR(init", 0), 0u) << init;
+  server_.answer("***identified***");
+  EXPECT_EQ(restarted.get(), 2u);
+  server_.answer(sensorPacket(0.0, -0.5));
+  ASSERT_TRUE(stateFor(2, 0, state)) << "a new race counts its steps from 0";
+  command(2, 0, 0.0, 1.0, 0.0);
+  reply = nextCommand();
+  sent = bamddpg::parseScrCommand(reply.data(), reply.size());
+  EXPECT_DOUBLE_EQ(sent.accel, 1.0);
+  EXPECT_EQ(sent.gear, 1);
+
+  // The server shuts the race down: the bridge identifies again and waits for the next one.
+  server_.answer("***shutdown***");
+  init = server_.receive();
+  EXPECT_EQ(init.rfind("SCR(init", 0), 0u) << init;
+
+  ASSERT_TRUE(waitUntil([&] { return diagnostic("server shutdowns") >= 1.0; }, 5.0));
+  EXPECT_EQ(diagnostic("bad packets"), 3.0);
+  EXPECT_EQ(diagnostic("foreign packets"), 1.0);
+  EXPECT_EQ(diagnostic("stale commands"), 1.0);
+  EXPECT_EQ(diagnostic("invalid commands"), 1.0);
+  EXPECT_EQ(diagnostic("late commands"), 1.0);
+  EXPECT_EQ(diagnostic("sensor packets"), 4.0);
+  EXPECT_EQ(diagnostic("commands sent"), 3.0);
+  EXPECT_EQ(diagnostic("identifications"), 2.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_torcs_bridge");
+  return RUN_ALL_TESTS();
+}
