@@ -182,7 +182,8 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_torcs_robot bamddpg_core gtest_main)
     target_compile_definitions(test_torcs_robot PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
-      BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
+      BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
+      BAMDDPG_SHIPPED_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/aalborg_actors.ckpt")
     add_dependencies(test_torcs_robot bamddpg_scr)
   endif()
 

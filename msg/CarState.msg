@@ -1,6 +1,6 @@
 # One SCR sensor packet of one TORCS car, in REP 103 units (m, s, rad, m/s). torcs_bridge_node
 # converts the protocol's km/h; everything else is as the simulator computes it.
-std_msgs/Header header      # stamp: simulated time (0.02 s per tick); frame_id: the car
+std_msgs/Header header      # stamp: simulated time, running on across races; frame_id: the car
 uint32 race                 # races since the bridge started; a restart begins a new one
 uint32 step                 # packets since this race's identification; the command for it carries it
 float64 angle               # rad, track direction minus car heading
@@ -26,3 +26,4 @@ bool has_pose               # the server sent the pose extension
 float64 x                   # m, the car in the track's frame
 float64 y                   # m
 float64 yaw                 # rad
+float64 sim_time            # s of simulated time since the race began (-1: the server does not say)

@@ -1,45 +1,51 @@
 #!/usr/bin/env bash
-# The main job: installs, builds, trains BAMDDPG on the 2D arm for several seeds and prints the
-# paper's Table 1 comparison (every subpolicy and the aggregate on the same evaluation episodes).
-#   --episodes N (default 500)  --members N (3)  --seeds N (3)  --eval-episodes N (100)  --out DIR (out/)
+# The main job, driving: installs, builds, then
+#   1. evaluates the shipped policy (policies/aalborg_actors.ckpt) over ROS: every subpolicy and
+#      the aggregate drive one lap of Aalborg, CG1 and CG2 in the real TORCS (Tables 4 and 6);
+#   2. trains a fresh ensemble on a track for a wall-time budget, showing every episode and a lap
+#      check of the aggregate every few episodes, and evaluates it the same way.
+#   --minutes M (default 15)  --track T (road/aalborg)  --seed N (2)  --members N (3)  --out DIR (out/)
+#   --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-episodes=500 members=3 seeds=3 eval_episodes=100 out="$repo_root/out"
+minutes=15 track=road/aalborg seed=2 members=3 out="$repo_root/out" shipped=1 training=1
 while [ $# -gt 0 ]; do
   case "$1" in
-    --episodes) episodes=$2; shift 2 ;;
+    --minutes) minutes=$2; shift 2 ;;
+    --track) track=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
     --members) members=$2; shift 2 ;;
-    --seeds) seeds=$2; shift 2 ;;
-    --eval-episodes) eval_episodes=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --skip-shipped) shipped=0; shift ;;
+    --skip-training) training=0; shift ;;
     *) echo "main.sh: unknown option $1 (see the header of this script)" >&2; exit 2 ;;
   esac
 done
 
 bash "$here/install_deps.sh"
-bash "$here/build.sh" bamddpg_arm_experiment
-tool="$workspace/devel/lib/bamddpg/bamddpg_arm_experiment"
+bash "$here/build.sh"
+set +u
+source "$workspace/devel/setup.bash"
+set -u
+lib="$workspace/devel/lib/bamddpg"
 mkdir -p "$out"
-for seed in $(seq 1 "$seeds"); do
-  "$tool" --members "$members" --episodes "$episodes" --eval-episodes "$eval_episodes" --seed "$seed" \
-    --out "$out/arm_seed$seed"
-done
 
-echo
-echo "Table 1 over $seeds seeds ($eval_episodes evaluation episodes each):"
-/usr/bin/python3 - "$out" "$seeds" <<'PY'
-import json, sys
-out, seeds = sys.argv[1], int(sys.argv[2])
-rows = {}
-for seed in range(1, seeds + 1):
-    for p in json.load(open(f"{out}/arm_seed{seed}/table1.json"))["policies"]:
-        rows.setdefault(p["name"], []).append(p)
-print("| policy | " + " | ".join(f"seed {s} total (successes)" for s in range(1, seeds + 1)) + " | mean average reward |")
-print("| --- |" + " ---: |" * (seeds + 1))
-for name, ps in rows.items():
-    cells = " | ".join(f"{p['total_reward']:.2f} ({p['successes']})" for p in ps)
-    mean = sum(p["average_reward"] for p in ps) / len(ps)
-    print(f"| {name} | {cells} | {mean:.2f} |")
-PY
+if [ "$shipped" = 1 ]; then
+  echo "== 1. The shipped policy, one lap of each track (roslaunch bamddpg eval_torcs.launch)"
+  mkdir -p "$out/shipped"
+  roslaunch bamddpg eval_torcs.launch checkpoint:="$repo_root/policies/aalborg_actors.ckpt" out:="$out/shipped" \
+    port:=3081 > "$out/shipped/eval.log" 2>&1 || { tail -n 30 "$out/shipped/eval.log" >&2; exit 1; }
+  cat "$out/shipped/table4.md"
+fi
+
+if [ "$training" = 1 ]; then
+  echo
+  echo "== 2. A fresh ensemble: $members members, seed $seed, $minutes minutes on $track"
+  "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
+    --members "$members" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 --port 3001 \
+    --out "$out/torcs_seed$seed"
+  echo "Checkpoints in $out/torcs_seed$seed: ensemble.ckpt (everything), actors.ckpt (for driving:"
+  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$out/torcs_seed$seed/actors.ckpt)"
+fi

@@ -29,6 +29,7 @@ void toMessage(const ScrSensors& s, CarState& m) {
   m.x = s.x;
   m.y = s.y;
   m.yaw = s.yaw;
+  m.sim_time = s.has_sim_time ? s.sim_time : -1.0;
 }
 
 ScrSensors fromMessage(const CarState& m) {
@@ -56,6 +57,8 @@ ScrSensors fromMessage(const CarState& m) {
   s.x = m.x;
   s.y = m.y;
   s.yaw = m.yaw;
+  s.has_sim_time = m.sim_time >= 0.0;
+  s.sim_time = s.has_sim_time ? m.sim_time : 0.0;
   return s;
 }
 

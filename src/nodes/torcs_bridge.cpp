@@ -201,7 +201,12 @@ bool TorcsBridge::connect() {
 }
 
 void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
-  const ros::Time stamp = ros::Time().fromSec(static_cast<double>(ticks_) * kTickSeconds);
+  // The simulated clock runs on across races: each race's time is added to where the last ended.
+  // Servers without our simTime extension are taken to call every 0.02 s.
+  const double race_time = sensors.has_sim_time ? sensors.sim_time : static_cast<double>(step) * kTickSeconds;
+  if (step == 0) clock_base_ = last_stamp_s_ + kTickSeconds;
+  last_stamp_s_ = clock_base_ + race_time;
+  const ros::Time stamp = ros::Time().fromSec(last_stamp_s_);
   state_.header.stamp = stamp;
   state_.header.frame_id = frame_id_;
   state_.race = race_number_;
@@ -281,7 +286,6 @@ void TorcsBridge::drive() {
       last_packet_ = ros::WallTime::now();
     }
     publishState(sensors, step);
-    ++ticks_;
     if (answer(sensors, step) == Answered::kInterrupted) return;
     ++step;
   }

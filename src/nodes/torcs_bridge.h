@@ -94,7 +94,8 @@ class TorcsBridge {
   ros::WallTime last_packet_;
 
   // Link-thread state.
-  uint64_t ticks_ = 0;  // since the bridge started: the simulated clock
+  double clock_base_ = 0.0;    // s of simulated time before the current race
+  double last_stamp_s_ = 0.0;  // the latest CarState's stamp
   ScrCommand last_command_;
 };
 

@@ -110,6 +110,9 @@ int run(int argc, char** argv) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   double first_lap_s = -1.0;
+  // The lap check is the validation: the ensemble that lapped fastest is the one evaluated at the
+  // end (training goes on and may forget; the last ensemble is saved too).
+  double best_lap_steps = -1.0;
   long total_steps = 0;
   int episode = 0;
   // Trains in chunks of check_every episodes: the lap check and the stop conditions sit between.
@@ -145,6 +148,10 @@ int run(int argc, char** argv) {
       std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", episode,
                   first_lap_s, first_lap_s / 60.0);
     }
+    if (lapped && (best_lap_steps < 0.0 || lap.average_steps < best_lap_steps)) {
+      best_lap_steps = lap.average_steps;
+      saveActors(out + "/best_actors.ckpt", ensemble);
+    }
     if (lapped && stop_on_lap) break;
   }
   const double wall = elapsed();
@@ -158,10 +165,20 @@ int run(int argc, char** argv) {
   if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
   if (!evaluate) return 0;
 
+  Ensemble* evaluated = &ensemble;
+  std::unique_ptr<Ensemble> best;
+  if (best_lap_steps >= 0.0) {
+    best = std::make_unique<Ensemble>(ensembleConfigFor(inspectCheckpoint(out + "/best_actors.ckpt")));
+    loadCheckpoint(out + "/best_actors.ckpt", *best);
+    evaluated = best.get();
+    std::printf("evaluating best_actors.ckpt (the fastest lap check, %.0f steps)\n", best_lap_steps);
+  } else {
+    std::printf("no lap check completed a lap: evaluating the last ensemble\n");
+  }
   std::vector<LapResult> laps;
   for (const std::string& track : paperTracks()) {
     TorcsEnvironment eval_env(evaluationRace(env, track));
-    for (const PolicyScore& s : evaluatePolicies(ensemble, eval_env, 1, 1)) laps.push_back({track, s});
+    for (const PolicyScore& s : evaluatePolicies(*evaluated, eval_env, 1, 1)) laps.push_back({track, s});
   }
   const std::string table = lapTableMarkdown(laps);
   std::ofstream(out + "/table4.md") << table;

@@ -105,6 +105,8 @@ void computeSensors(const tCarElt* const_car, const tSituation* situation,
   s.x = x;
   s.y = y;
   s.yaw = yaw;
+  s.has_sim_time = true;
+  s.sim_time = situation->currentTime;
 }
 
 }  // namespace torcs_robot

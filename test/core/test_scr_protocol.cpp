@@ -62,6 +62,18 @@ TEST(ScrProtocol, SensorsRoundTripWithEveryField) {
   EXPECT_EQ(out.track_pos, in.track_pos);
   EXPECT_EQ(out.z, in.z);
   EXPECT_FALSE(out.has_pose);
+  EXPECT_FALSE(out.has_sim_time);
+  // The extensions travel when present.
+  ScrSensors extended = in;
+  extended.has_pose = true;
+  extended.yaw = -0.75;
+  extended.has_sim_time = true;
+  extended.sim_time = 12.346;
+  ASSERT_EQ(parse(formatScrSensors(extended), out), ScrServerMessage::kSensors);
+  EXPECT_TRUE(out.has_pose);
+  EXPECT_EQ(out.yaw, -0.75);
+  EXPECT_TRUE(out.has_sim_time);
+  EXPECT_DOUBLE_EQ(out.sim_time, 12.346);
 }
 
 TEST(ScrProtocol, ParsesByKeyInAnyOrderAndSkipsUnknownKeys) {

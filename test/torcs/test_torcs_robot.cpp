@@ -9,6 +9,8 @@
 #include "bamddpg/envs/scr_client.h"
 #include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/checkpoint.h"
+#include "bamddpg/torcs_experiment.h"
 
 using namespace bamddpg;
 
@@ -155,12 +157,38 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
     env.reset(0, first);
     const float full_throttle[3] = {0.0f, 1.0f, -1.0f};
     for (int steps = 0; steps < 100; ++steps) env.step(full_throttle, next);
-    const double before = env.sensors().cur_lap_time;
+    ASSERT_TRUE(env.sensors().has_sim_time);
+    const double before = env.sensors().sim_time;
     const StepResult r = env.step(full_throttle, next);
-    EXPECT_NEAR(env.sensors().cur_lap_time - before, 0.06, 1e-6);
+    // Three robot calls: 0.02 s apart nominally, 0.022 s when TORCS's 2 ms physics steps round up.
+    EXPECT_GE(env.sensors().sim_time - before, 0.06 - 1e-6);
+    EXPECT_LE(env.sensors().sim_time - before, 0.066 + 1e-6);
     EXPECT_GT(r.reward, 0.0);
     EXPECT_LT(r.reward, 3 * 0.5 * env.sensors().speed_x * 1.05);
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";
+}
+
+// The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in the
+// README) drives the real TORCS: its aggregate completes a lap of Aalborg, and of CG1 and CG2,
+// which it never trained on. Races in sync mode are deterministic, so this cannot flake.
+TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
+  const CheckpointInfo info = inspectCheckpoint(BAMDDPG_SHIPPED_POLICY);
+  EXPECT_TRUE(info.actors_only);
+  EXPECT_EQ(info.members, 3);
+  Ensemble policy(ensembleConfigFor(info));
+  loadCheckpoint(BAMDDPG_SHIPPED_POLICY, policy);
+  TorcsEnvironmentConfig training = defaultTorcsExperiment().environment;
+  training.race.race_script = BAMDDPG_TORCS_RACE;
+  training.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  training.race.port = 3115;
+  for (const std::string& track : paperTracks()) {
+    TorcsEnvironment env(evaluationRace(training, track));
+    const PolicyScore lap = evaluatePolicy(policy, env, policy.size(), 1, 1);
+    EXPECT_EQ(lap.successes, 1) << track << ": " << lap.average_steps << " steps, " << torcsEpisodeEndName(env.lastEnd());
+    EXPECT_GT(lap.total_reward, 100000.0) << track;
+  }
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("shipped"));
 }

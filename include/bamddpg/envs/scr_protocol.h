@@ -37,6 +37,10 @@ struct ScrSensors {
   // Optional extension: the car's pose in the track's frame (m, m, rad), for tf and odometry.
   bool has_pose = false;
   double x = 0, y = 0, yaw = 0;
+  // Optional extension: the simulator's clock since the race began (s). Robots are called every
+  // 0.02 s nominally, but TORCS's 2 ms physics steps make some intervals 0.022 s.
+  bool has_sim_time = false;
+  double sim_time = 0;
 };
 
 struct ScrCommand {

@@ -164,6 +164,10 @@ ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSe
     s.y = need(g, "y", 1)[0];
     s.yaw = need(g, "yaw", 1)[0];
   }
+  if (g.count("simTime")) {
+    s.has_sim_time = true;
+    s.sim_time = need(g, "simTime", 1)[0];
+  }
   sensors = s;
   return ScrServerMessage::kSensors;
 }
@@ -235,6 +239,7 @@ std::string formatScrSensors(const ScrSensors& s) {
     appendGroup(out, "y", s.y);
     appendGroup(out, "yaw", s.yaw);
   }
+  if (s.has_sim_time) appendGroup(out, "simTime", s.sim_time);
   return out;
 }
 
