@@ -26,4 +26,5 @@ bool has_pose               # the server sent the pose extension
 float64 x                   # m, the car in the track's frame
 float64 y                   # m
 float64 yaw                 # rad
-float64 sim_time            # s of simulated time since the race began (-1: the server does not say)
+bool has_sim_time           # the server sent the simTime extension
+float64 sim_time            # s, the simulator's race clock (negative on the grid before the start)

@@ -29,7 +29,8 @@ void toMessage(const ScrSensors& s, CarState& m) {
   m.x = s.x;
   m.y = s.y;
   m.yaw = s.yaw;
-  m.sim_time = s.has_sim_time ? s.sim_time : -1.0;
+  m.has_sim_time = s.has_sim_time;
+  m.sim_time = s.sim_time;
 }
 
 ScrSensors fromMessage(const CarState& m) {
@@ -57,8 +58,8 @@ ScrSensors fromMessage(const CarState& m) {
   s.x = m.x;
   s.y = m.y;
   s.yaw = m.yaw;
-  s.has_sim_time = m.sim_time >= 0.0;
-  s.sim_time = s.has_sim_time ? m.sim_time : 0.0;
+  s.has_sim_time = m.has_sim_time;
+  s.sim_time = m.sim_time;
   return s;
 }
 

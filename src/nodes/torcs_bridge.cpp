@@ -203,9 +203,13 @@ bool TorcsBridge::connect() {
 void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
   // The simulated clock runs on across races: each race's time is added to where the last ended.
   // Servers without our simTime extension are taken to call every 0.02 s.
+  // TORCS's clock starts negative (the grid before the start signal): count from the first packet.
   const double race_time = sensors.has_sim_time ? sensors.sim_time : static_cast<double>(step) * kTickSeconds;
-  if (step == 0) clock_base_ = last_stamp_s_ + kTickSeconds;
-  last_stamp_s_ = clock_base_ + race_time;
+  if (step == 0) {
+    clock_base_ = last_stamp_s_ + kTickSeconds;
+    race_origin_ = race_time;
+  }
+  last_stamp_s_ = clock_base_ + (race_time - race_origin_);
   const ros::Time stamp = ros::Time().fromSec(last_stamp_s_);
   state_.header.stamp = stamp;
   state_.header.frame_id = frame_id_;

@@ -96,6 +96,7 @@ class TorcsBridge {
   // Link-thread state.
   double clock_base_ = 0.0;    // s of simulated time before the current race
   double last_stamp_s_ = 0.0;  // the latest CarState's stamp
+  double race_origin_ = 0.0;   // the current race's clock at its first packet
   ScrCommand last_command_;
 };
 
