@@ -29,6 +29,23 @@ std::string besideThisExecutable(const std::string& name) {
 
 }  // namespace
 
+void LatencyWindow::add(double seconds) {
+  if (samples_.size() < kSize) {
+    samples_.push_back(seconds);
+  } else {
+    samples_[next_] = seconds;
+    next_ = (next_ + 1) % kSize;
+  }
+}
+
+double LatencyWindow::quantileUs(double q) const {
+  if (samples_.empty()) return 0.0;
+  std::vector<double> sorted = samples_;
+  const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(q * static_cast<double>(sorted.size())));
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+  return sorted[k] * 1e6;
+}
+
 TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(nh), updater_(nh, private_nh) {
   const ParamReader params(private_nh);
   client_config_.server_address = params.get<std::string>("server_address");
@@ -133,6 +150,14 @@ void TorcsBridge::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
     status.summary(diagnostic_msgs::DiagnosticStatus::OK, "driving");
   }
   status.add("race", race_number_);
+  const ros::WallTime now = ros::WallTime::now();
+  const double period = last_report_.isZero() ? 0.0 : (now - last_report_).toSec();
+  status.addf("packets per second", "%.0f",
+              period > 0.0 ? static_cast<double>(c.link.sensor_packets - packets_at_last_report_) / period : 0.0);
+  packets_at_last_report_ = c.link.sensor_packets;
+  last_report_ = now;
+  status.addf("packet to command p50 (us)", "%.0f", latency_.quantileUs(0.5));
+  status.addf("packet to command p99 (us)", "%.0f", latency_.quantileUs(0.99));
   status.add("sensor packets", c.link.sensor_packets);
   status.add("commands sent", c.commands_sent);
   status.add("late commands", c.late_commands);
@@ -224,8 +249,8 @@ void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
   state_pub_.publish(state_);
 }
 
-TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t step) {
-  const auto arrived = std::chrono::steady_clock::now();
+TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t step,
+                                          std::chrono::steady_clock::time_point arrived) {
   const auto deadline = arrived + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                       std::chrono::duration<double>(sync_ ? command_timeout_s_ : window_s_));
   std::unique_lock<std::mutex> lock(mutex_);
@@ -260,6 +285,9 @@ TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t st
   ++counters_.commands_sent;
   lock.unlock();
   client_->send(last_command_);
+  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - arrived).count();
+  std::lock_guard<std::mutex> relock(mutex_);
+  latency_.add(latency);
   return Answered::kSent;
 }
 
@@ -267,6 +295,7 @@ void TorcsBridge::drive() {
   ScrSensors sensors;
   for (uint32_t step = 0; ros::ok();) {
     const ScrClientEvent event = client_->receive(0.5, sensors);
+    const auto arrived = std::chrono::steady_clock::now();
     snapshotCounters();
     if (event == ScrClientEvent::kRestart || event == ScrClientEvent::kShutdown) {
       ROS_INFO("torcs_bridge: race %u %s by the server", race_number_, event == ScrClientEvent::kRestart ? "restarted" : "shut down");
@@ -290,7 +319,7 @@ void TorcsBridge::drive() {
       last_packet_ = ros::WallTime::now();
     }
     publishState(sensors, step);
-    if (answer(sensors, step) == Answered::kInterrupted) return;
+    if (answer(sensors, step, arrived) == Answered::kInterrupted) return;
     ++step;
   }
 }

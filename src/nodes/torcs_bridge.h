@@ -14,6 +14,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
@@ -34,6 +35,20 @@ struct BridgeCounters {
   uint64_t simulator_deaths = 0;  // a launched race that ended while driven
 };
 
+// Packet-to-command latency of the last answered packets (the bridge's own figure of merit: it
+// covers publishing the state, the driver's computation and the command's way back).
+class LatencyWindow {
+ public:
+  void add(double seconds);
+  // The q-quantile (0..1) in microseconds; 0 when empty.
+  double quantileUs(double q) const;
+
+ private:
+  static constexpr size_t kSize = 2000;
+  std::vector<double> samples_;
+  size_t next_ = 0;
+};
+
 class TorcsBridge {
  public:
   // Throws ParamError for a missing or invalid parameter (config/torcs_bridge.yaml).
@@ -52,7 +67,8 @@ class TorcsBridge {
   bool connect();
   // One race: packets in, commands out, until the race ends or a restart is asked for.
   void drive();
-  Answered answer(const ScrSensors& sensors, uint32_t step);
+  // `arrived`: when the packet was received.
+  Answered answer(const ScrSensors& sensors, uint32_t step, std::chrono::steady_clock::time_point arrived);
   void publishState(const ScrSensors& sensors, uint32_t step);
   CarState state_;  // the packet being answered, published again while its command is missing
   void snapshotCounters();
@@ -92,6 +108,9 @@ class TorcsBridge {
   bool identified_ = false;
   BridgeCounters counters_;   // link counters copied in by the link thread; the rest counted here
   ros::WallTime last_packet_;
+  LatencyWindow latency_;
+  uint64_t packets_at_last_report_ = 0;
+  ros::WallTime last_report_;
 
   // Link-thread state.
   double clock_base_ = 0.0;    // s of simulated time before the current race

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "../../src/nodes/arm_learning_params.h"
+#include "../../src/nodes/torcs_learning_params.h"
 #include "bamddpg/checkpoint.h"
 #include "test_helpers.h"
 
@@ -83,6 +84,82 @@ TEST(InferenceParams, RejectsMissingDamagedOrMismatchedCheckpoints) {
   const std::string other = "/tmp/bamddpg_param_test_car.ckpt";
   bamddpg::saveCheckpoint(other, bamddpg::Ensemble(car));
   expectRejected("inference_node", "inference", {"_checkpoint:=" + other}, "trained for state 29 / action 3");
+}
+
+TEST(TorcsBridgeParams, RejectsWrongValuesAndAMissingRaceScript) {
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_port:=70000"}, "/port must be a UDP port");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_server_address:=localhost"}, "numeric IPv4");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_answer_window:=0.0"}, "/answer_window must be > 0");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {}, "track_angles must be a list of 19 angles", "",
+                 [](XmlRpc::XmlRpcValue& p) {
+                   XmlRpc::XmlRpcValue shorter;
+                   shorter.setSize(18);
+                   for (int i = 0; i < 18; ++i) shorter[i] = p["track_angles"][i];
+                   p["track_angles"] = shorter;
+                 });
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_launch_races:=true", "_race_script:=/nonexistent.sh"},
+                 "race_script '/nonexistent.sh' does not exist");
+}
+
+TEST(TorcsInferenceParams, RejectsABadRepeatAndAnArmCheckpoint) {
+  bamddpg::EnsembleConfig arm;
+  arm.members = 2;
+  arm.threads = 1;
+  arm.member.state_size = 7;
+  arm.member.action_size = 2;
+  arm.member.actor_hidden = {8};
+  arm.member.critic_hidden = {8};
+  const std::string path = "/tmp/bamddpg_param_test_arm.ckpt";
+  bamddpg::saveCheckpoint(path, bamddpg::Ensemble(arm));
+  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_action_repeat:=0"},
+                 "/action_repeat must be a positive integer");
+  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},
+                 "trained for state 7 / action 2, but the TORCS task has state 29 / action 3");
+}
+
+TEST(TorcsTrainerParams, RejectsWrongValues) {
+  expectRejected("trainer_node", "torcs_trainer", {"_task:=boat"}, "/task must be arm or torcs");
+  expectRejected("trainer_node", "torcs_trainer", {"_noise_brake_mu:=2.0"}, "noise_brake_mu must be in");
+  expectRejected("trainer_node", "torcs_trainer", {"_reward_scale:=0.0"}, "/reward_scale must be > 0");
+  expectRejected("trainer_node", "torcs_trainer", {"_publish_transitions:=true"}, "not available for TORCS");
+  expectRejected("trainer_node", "torcs_trainer", {"_max_steps:=0"}, "/max_steps must be a positive integer");
+}
+
+TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
+  const bamddpg::nodes::ParamReader params(ros::NodeHandle("/torcs_trainer_defaults"));
+  const bamddpg::TorcsExperimentConfig yaml = bamddpg::nodes::readTorcsExperiment(params);
+  const bamddpg::TorcsExperimentConfig code = bamddpg::defaultTorcsExperiment();
+  const bamddpg::DdpgConfig &y = yaml.ensemble.member, &c = code.ensemble.member;
+  EXPECT_EQ(yaml.ensemble.members, code.ensemble.members);
+  EXPECT_EQ(yaml.ensemble.seed, code.ensemble.seed);
+  EXPECT_EQ(y.actor_hidden, c.actor_hidden);
+  EXPECT_EQ(y.critic_hidden, c.critic_hidden);
+  EXPECT_EQ(y.actor_optimizer.learning_rate, c.actor_optimizer.learning_rate);
+  EXPECT_EQ(y.critic_optimizer.learning_rate, c.critic_optimizer.learning_rate);
+  EXPECT_EQ(y.gamma, c.gamma);
+  EXPECT_EQ(y.tau, c.tau);
+  EXPECT_EQ(y.batch_size, c.batch_size);
+  EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
+  EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
+  EXPECT_EQ(yaml.train.episodes, code.train.episodes);
+  EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
+  ASSERT_EQ(yaml.train.noise.size(), 3u);
+  for (size_t d = 0; d < 3; ++d) {
+    EXPECT_EQ(yaml.train.noise[d].theta, code.train.noise[d].theta) << d;
+    EXPECT_EQ(yaml.train.noise[d].mu, code.train.noise[d].mu) << d;
+    EXPECT_EQ(yaml.train.noise[d].sigma, code.train.noise[d].sigma) << d;
+    EXPECT_EQ(yaml.train.noise[d].dt, code.train.noise[d].dt) << d;
+  }
+  EXPECT_EQ(yaml.train.noise_decay, code.train.noise_decay);
+  EXPECT_EQ(yaml.train.min_noise_scale, code.train.min_noise_scale);
+  const bamddpg::TorcsTaskConfig &yt = yaml.environment.task, &ct = code.environment.task;
+  EXPECT_EQ(yt.action_repeat, ct.action_repeat);
+  EXPECT_EQ(yt.reward_scale, ct.reward_scale);
+  EXPECT_EQ(yt.reward.alpha, ct.reward.alpha);
+  EXPECT_EQ(yt.reward.beta, ct.reward.beta);
+  EXPECT_EQ(yt.episode.max_steps, ct.episode.max_steps);
+  EXPECT_EQ(yt.episode.no_progress_steps, ct.episode.no_progress_steps);
+  EXPECT_EQ(yt.episode.min_progress, ct.episode.min_progress);
 }
 
 TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
