@@ -105,6 +105,10 @@ foreach(node arm_sim trainer inference evaluator torcs_bridge torcs_inference)
   target_link_libraries(${node}_node bamddpg_nodes)
   install(TARGETS ${node}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+# The TORCS loop benchmark through ROS (launch/bench_torcs.launch).
+add_executable(torcs_loop_bench src/nodes/torcs_loop_bench_main.cpp)
+target_link_libraries(torcs_loop_bench bamddpg_nodes)
+install(TARGETS torcs_loop_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
 # ROS-free command-line tools (rosrun bamddpg <tool>).

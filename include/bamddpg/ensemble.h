@@ -55,6 +55,8 @@ class Ensemble {
   // Each member's statistics of its latest finished update (waits for the submitted ones).
   const std::vector<UpdateStats>& stats() const;
   int threads() const { return scheduler_->workers(); }
+  // Seconds the worker threads have spent updating members, summed over the threads.
+  double updateSeconds() const { return scheduler_->busySeconds(); }
 
  private:
   EnsembleConfig config_;

@@ -35,6 +35,8 @@ class UpdateScheduler {
   void waitMember(int member);
   void waitAll();
   int workers() const { return static_cast<int>(threads_.size()); }
+  // Wall time the workers have spent in updates, summed over workers (finished updates).
+  double busySeconds();
 
  private:
   struct Queue {
@@ -51,6 +53,7 @@ class UpdateScheduler {
   std::vector<Queue> queues_;
   int next_member_ = 0;  // where workers start looking, so members are served in turn
   bool stopping_ = false;
+  double busy_seconds_ = 0.0;
   std::mutex mutex_;
   std::condition_variable work_, progress_;
   std::vector<std::thread> threads_;

@@ -1,5 +1,6 @@
 #include "bamddpg/update_scheduler.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -63,6 +64,11 @@ void UpdateScheduler::waitAll() {
   for (Queue& q : queues_) rethrow(q);
 }
 
+double UpdateScheduler::busySeconds() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return busy_seconds_;
+}
+
 void UpdateScheduler::workerLoop(int worker) {
   const int members = static_cast<int>(queues_.size());
   std::unique_lock<std::mutex> lock(mutex_);
@@ -87,12 +93,15 @@ void UpdateScheduler::workerLoop(int worker) {
     const int slot = q.head;
     lock.unlock();
     std::exception_ptr error;
+    const auto started = std::chrono::steady_clock::now();
     try {
       learn_(chosen, slot, worker);
     } catch (...) {
       error = std::current_exception();
     }
+    const auto finished = std::chrono::steady_clock::now();
     lock.lock();
+    busy_seconds_ += std::chrono::duration<double>(finished - started).count();
     q.running = false;
     q.head = (q.head + 1) % depth_;
     --q.queued;

@@ -48,7 +48,8 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 void TrainerNode::save(const std::string& why) {
   const std::string path = output_dir_ + "/ensemble.ckpt";
   saveCheckpoint(path, *ensemble_);
-  ROS_INFO("trainer: saved %s (%s)", path.c_str(), why.c_str());
+  saveActors(output_dir_ + "/actors.ckpt", *ensemble_);  // what driving needs, a tenth of the size
+  ROS_INFO("trainer: saved %s and actors.ckpt (%s)", path.c_str(), why.c_str());
 }
 
 void TrainerNode::serveSaveRequest() {

@@ -54,7 +54,8 @@ const char* kUsage =
     "         [--out DIR] [--no-eval]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
-    "  --stop-on-lap     stop training once the aggregate completes that lap\n";
+    "  --stop-on-lap     stop training once the aggregate completes that lap\n"
+    "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10\n";
 
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help", "no-eval", "stop-on-lap"});
@@ -68,6 +69,7 @@ int run(int argc, char** argv) {
   env.race.driver_dir = flags.text("driver-dir", "");
   env.race.track = flags.text("track", env.race.track);
   env.race.port = flags.number("port", env.race.port);
+  env.spare_port = env.race.port + 1;  // the next episode's race loads there (ports P, P+1, P+10)
   env.task.action_repeat = flags.number("action-repeat", env.task.action_repeat);
   env.task.reward_scale = flags.number("reward-scale", env.task.reward_scale);
   c.ensemble.members = flags.number("members", c.ensemble.members);
@@ -94,6 +96,7 @@ int run(int argc, char** argv) {
   // The lap check races on its own port, so the training race can stay as it is meanwhile.
   TorcsEnvironmentConfig check = evaluationRace(env, env.race.track);
   check.race.port = env.race.port + 10;
+  check.spare_port = 0;
   auto torcs = std::make_unique<TorcsEnvironment>(env);
   auto check_env = std::make_unique<TorcsEnvironment>(check);
   TimedEnvironment timed(*torcs);
@@ -162,6 +165,10 @@ int run(int argc, char** argv) {
   std::printf("trained %d episodes, %ld steps in %.1f s; %.1f s (%.0f%%) inside the simulator, of which %.1f s starting "
               "races\n", episode, total_steps, wall, timed.seconds(), 100.0 * timed.seconds() / std::max(wall, 1e-9),
               timed.resetSeconds());
+  // The updates run on the worker threads while this thread steps the simulator: the share of
+  // the workers' time spent updating says how much of the machine went to learning.
+  std::printf("member updates kept the %d worker threads busy %.0f%% of the wall time\n", ensemble.threads(),
+              100.0 * ensemble.updateSeconds() / std::max(wall * ensemble.threads(), 1e-9));
   if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
   if (!evaluate) return 0;
 

@@ -17,6 +17,10 @@ struct TorcsEnvironmentConfig {
   TorcsRaceConfig race;
   TorcsTaskConfig task;
   double step_timeout_s = 10.0;  // a simulator silent this long is taken for dead
+  // A second port for a spare race: while an episode runs, the next episode's TORCS starts and
+  // loads there, so a reset only identifies with it (starting TORCS costs more than most
+  // training episodes). 0: no spare, each reset starts its race.
+  int spare_port = 0;
   void validate() const;
 };
 
@@ -33,16 +37,20 @@ class TorcsEnvironment : public Environment {
 
   const ScrSensors& sensors() const { return task_.sensors(); }
   TorcsEpisodeEnd lastEnd() const { return task_.end(); }
-  const ScrClientCounters& counters() const { return client_->counters(); }
+  const ScrClientCounters& counters() const { return clients_[active_]->counters(); }
   int laps() const { return task_.laps(); }
 
  private:
-  // Starts a race and takes its first packet; the reason on failure, empty on success.
-  std::string startRace();
+  // Identifies with the active race (started beforehand) and takes its first packet; the reason
+  // on failure, empty on success.
+  std::string joinRace();
 
   TorcsEnvironmentConfig config_;
-  TorcsRace race_;
-  std::unique_ptr<ScrClient> client_;
+  // Race and client 0 on the configured port, 1 on the spare port; they take turns.
+  std::unique_ptr<TorcsRace> races_[2];
+  std::unique_ptr<ScrClient> clients_[2];
+  int active_ = 0;
+  bool spare_started_ = false;
   TorcsTask task_;
   ScrSensors packet_;
 };

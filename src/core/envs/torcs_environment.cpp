@@ -10,38 +10,58 @@ void TorcsEnvironmentConfig::validate() const {
   race.validate();
   task.validate();
   if (!(step_timeout_s > 0.0)) throw std::invalid_argument("torcs environment: step_timeout_s must be > 0");
+  if (spare_port != 0 && (spare_port < 1 || spare_port > 65535 || spare_port == race.port)) {
+    throw std::invalid_argument("torcs environment: spare_port must be 0 or a UDP port other than the race's");
+  }
 }
 
 TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
-    : config_((config.validate(), config)), race_(config.race), task_(config.task) {
-  ScrClientConfig client;
-  client.server_port = config_.race.port;
-  client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
-  client_ = std::make_unique<ScrClient>(client);
+    : config_((config.validate(), config)), task_(config.task) {
+  const int slots = config_.spare_port != 0 ? 2 : 1;
+  for (int k = 0; k < slots; ++k) {
+    TorcsRaceConfig race = config_.race;
+    if (k == 1) race.port = config_.spare_port;
+    races_[k] = std::make_unique<TorcsRace>(race);
+    ScrClientConfig client;
+    client.server_port = race.port;
+    client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
+    clients_[k] = std::make_unique<ScrClient>(client);
+  }
 }
 
 void TorcsEnvironment::reset(uint64_t, Scalar* state) {
+  const bool spare = races_[1] != nullptr;
+  if (spare && spare_started_) {
+    // The spare race has been loading during the last episode: switch to it.
+    active_ = 1 - active_;
+  } else {
+    races_[active_]->start();
+  }
   // A race that fails to start (TORCS crashed while loading, say) is tried again before giving up:
   // one bad start must not end a long training run.
   constexpr int kAttempts = 3;
   std::string failure;
   for (int attempt = 1; attempt <= kAttempts; ++attempt) {
-    failure = startRace();
-    if (failure.empty()) {
-      task_.begin(packet_, state);
-      return;
-    }
-    race_.stop();
-    if (attempt < kAttempts) std::fprintf(stderr, "%s; starting the race again\n", failure.c_str());
+    failure = joinRace();
+    if (failure.empty()) break;
+    races_[active_]->stop();
+    if (attempt == kAttempts) throw std::runtime_error(failure + " (" + std::to_string(kAttempts) + " attempts)");
+    std::fprintf(stderr, "%s; starting the race again\n", failure.c_str());
+    races_[active_]->start();
   }
-  throw std::runtime_error(failure + " (" + std::to_string(kAttempts) + " attempts)");
+  // The race just left ends; the next episode's starts loading on its port meanwhile.
+  if (spare) {
+    races_[1 - active_]->start();
+    spare_started_ = true;
+  }
+  task_.begin(packet_, state);
 }
 
-std::string TorcsEnvironment::startRace() {
-  const std::string port = std::to_string(config_.race.port);
-  race_.start();
-  if (!client_->identify(60.0)) return "torcs environment: TORCS did not identify on port " + port;
-  if (client_->receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {
+std::string TorcsEnvironment::joinRace() {
+  ScrClient& client = *clients_[active_];
+  const std::string port = std::to_string(races_[active_]->config().port);
+  if (!client.identify(60.0)) return "torcs environment: TORCS did not identify on port " + port;
+  if (client.receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {
     return "torcs environment: no first sensor packet from TORCS on port " + port;
   }
   // A new race begins on the grid, before the start signal. A race already under way answered in
@@ -54,12 +74,13 @@ std::string TorcsEnvironment::startRace() {
 
 StepResult TorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
   for (bool step_over = false; !step_over;) {
-    client_->send(task_.command(action));
-    const ScrClientEvent event = client_->receive(config_.step_timeout_s, packet_);
+    ScrClient& client = *clients_[active_];
+    client.send(task_.command(action));
+    const ScrClientEvent event = client.receive(config_.step_timeout_s, packet_);
     if (event != ScrClientEvent::kSensors) {
       // The race ended (all laps run, the car eliminated) or TORCS stopped answering: the episode
       // is cut there; a dead simulator makes the next reset start a new one.
-      if (event == ScrClientEvent::kTimeout) race_.stop();
+      if (event == ScrClientEvent::kTimeout) races_[active_]->stop();
       task_.cut();
       break;
     }
