@@ -88,12 +88,13 @@ add_library(bamddpg_nodes
   src/nodes/arm_sim.cpp
   src/nodes/car_state_conversions.cpp
   src/nodes/inference.cpp
+  src/nodes/learning_params.cpp
   src/nodes/policy_loader.cpp
   src/nodes/ros_arm_environment.cpp
+  src/nodes/ros_torcs_environment.cpp
   src/nodes/torcs_bridge.cpp
   src/nodes/torcs_inference.cpp
   src/nodes/torcs_learning_params.cpp
-  src/nodes/ros_torcs_environment.cpp
   src/nodes/trainer.cpp
 )
 target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})

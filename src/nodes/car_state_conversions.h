@@ -1,4 +1,4 @@
-// CarState <-> the core's ScrSensors. The message is in REP 103 units (m/s), the protocol and
+// CarState <-> the core's ScrSensors, and commands. The message is in REP 103 units (m/s), the protocol and
 // the core's task in the simulator's (km/h).
 #pragma once
 
@@ -13,6 +13,9 @@ constexpr double kKmhPerMs = 3.6;
 
 void toMessage(const ScrSensors& sensors, CarState& state);
 ScrSensors fromMessage(const CarState& state);
+// The car_command answering `answering` (same race and step) with steer, throttle and brake of
+// `command` (the bridge chooses the gear).
+CarCommand toCommand(const ScrCommand& command, const CarState& answering);
 
 }  // namespace nodes
 }  // namespace bamddpg

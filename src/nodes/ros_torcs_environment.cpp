@@ -67,13 +67,7 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
 StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
   betweenSteps();
   for (bool step_over = false; !step_over;) {
-    const ScrCommand c = task_.command(action);
-    command_.header.stamp = last_.header.stamp;
-    command_.race = last_.race;
-    command_.step = last_.step;
-    command_.steer = c.steer;
-    command_.throttle = c.accel;
-    command_.brake = c.brake;
+    command_ = toCommand(task_.command(action), last_);
     command_pub_.publish(command_);
     CarState next;
     if (!waitFor(last_.race, last_.step + 1, &command_, next)) {

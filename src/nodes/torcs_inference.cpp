@@ -47,14 +47,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const ScrCommand c = torcsCommand(mean_.data(), 0.0);
-  CarCommand command;
-  command.header.stamp = state->header.stamp;
-  command.race = state->race;
-  command.step = state->step;
-  command.steer = c.steer;
-  command.throttle = c.accel;
-  command.brake = c.brake;
+  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0), *state);
   command_pub_.publish(command);
 }
 

@@ -41,6 +41,20 @@ void expectRejected(const std::string& node, const std::string& config, const st
   EXPECT_NE(out.find(message), std::string::npos) << "expected '" << message << "' in:\n" << out;
 }
 
+// A small checkpoint for a task with these sizes, to offer a node made for another task.
+std::string tinyCheckpoint(const std::string& name, int state_size, int action_size) {
+  bamddpg::EnsembleConfig config;
+  config.members = 2;
+  config.threads = 1;
+  config.member.state_size = state_size;
+  config.member.action_size = action_size;
+  config.member.actor_hidden = {8};
+  config.member.critic_hidden = {8};
+  const std::string path = "/tmp/bamddpg_param_test_" + name + ".ckpt";
+  bamddpg::saveCheckpoint(path, bamddpg::Ensemble(config));
+  return path;
+}
+
 }  // namespace
 
 TEST(ArmSimParams, RejectsWrongValuesAndAMissingOrBrokenUrdf) {
@@ -74,15 +88,7 @@ TEST(InferenceParams, RejectsMissingDamagedOrMismatchedCheckpoints) {
   std::fclose(f);
   expectRejected("inference_node", "inference", {"_checkpoint:=" + broken}, "checksum mismatch");
 
-  bamddpg::EnsembleConfig car;
-  car.members = 2;
-  car.threads = 1;
-  car.member.state_size = 29;
-  car.member.action_size = 3;
-  car.member.actor_hidden = {8};
-  car.member.critic_hidden = {8};
-  const std::string other = "/tmp/bamddpg_param_test_car.ckpt";
-  bamddpg::saveCheckpoint(other, bamddpg::Ensemble(car));
+  const std::string other = tinyCheckpoint("car", 29, 3);
   expectRejected("inference_node", "inference", {"_checkpoint:=" + other}, "trained for state 29 / action 3");
 }
 
@@ -102,15 +108,7 @@ TEST(TorcsBridgeParams, RejectsWrongValuesAndAMissingRaceScript) {
 }
 
 TEST(TorcsInferenceParams, RejectsABadRepeatAndAnArmCheckpoint) {
-  bamddpg::EnsembleConfig arm;
-  arm.members = 2;
-  arm.threads = 1;
-  arm.member.state_size = 7;
-  arm.member.action_size = 2;
-  arm.member.actor_hidden = {8};
-  arm.member.critic_hidden = {8};
-  const std::string path = "/tmp/bamddpg_param_test_arm.ckpt";
-  bamddpg::saveCheckpoint(path, bamddpg::Ensemble(arm));
+  const std::string path = tinyCheckpoint("arm", 7, 2);
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_action_repeat:=0"},
                  "/action_repeat must be a positive integer");
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},

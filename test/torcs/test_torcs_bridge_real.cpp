@@ -28,13 +28,8 @@ class AxisDriver {
     diagnostics_ = nh.subscribe("/diagnostics", 10, &AxisDriver::onDiagnostics, this);
   }
   void onState(const bamddpg::CarState::ConstPtr& state) {
-    const bamddpg::ScrCommand c = bamddpg::followTrackAxis(bamddpg::nodes::fromMessage(*state), 120.0);
-    bamddpg::CarCommand command;
-    command.race = state->race;
-    command.step = state->step;
-    command.steer = c.steer;
-    command.throttle = c.accel;
-    command.brake = c.brake;
+    const bamddpg::CarCommand command =
+        bamddpg::nodes::toCommand(bamddpg::followTrackAxis(bamddpg::nodes::fromMessage(*state), 120.0), *state);
     pub_.publish(command);
     std::lock_guard<std::mutex> lock(mutex_);
     if (state->race != race_ || state->step == 0) first_lap_time_[state->race] = state->cur_lap_time;
