@@ -86,6 +86,9 @@ race=$work/race.xml
 # limit; on any exit of this script its child torcs-bin is killed first, then `timeout` itself.
 pid=
 cleanup() {
+  # Every step must run whatever the one before returned (errexit would stop at the first kill
+  # of a process already gone, leaving torcs-bin or the directory behind).
+  set +e
   if [ -n "$pid" ]; then
     pkill -9 -P "$pid" 2> /dev/null
     kill -9 "$pid" 2> /dev/null

@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "../common/child_process.h"
 #include "bamddpg/envs/scr_client.h"
 #include "bamddpg/envs/torcs_environment.h"
+#include "bamddpg/envs/torcs_race.h"
 #include "bamddpg/envs/torcs_task.h"
 #include "bamddpg/checkpoint.h"
 #include "bamddpg/torcs_experiment.h"
@@ -191,4 +193,39 @@ TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("shipped"));
+}
+
+// Stopping a race (SIGTERM to the launcher, as TorcsRace does) leaves neither a torcs-bin nor the
+// race's temporary directory behind, whichever of its processes is already gone.
+TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
+  const std::string tmp = "/tmp/bamddpg_torcs_test_tmpdir";
+  std::system(("rm -rf " + tmp + " && mkdir -p " + tmp).c_str());
+  const char* old_tmpdir = std::getenv("TMPDIR");
+  const std::string saved = old_tmpdir != nullptr ? old_tmpdir : "";
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  TorcsRaceConfig config;
+  config.race_script = BAMDDPG_TORCS_RACE;
+  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.port = 3116;
+  for (int round = 0; round < 3; ++round) {
+    TorcsRace race(config);
+    race.start();
+    ::usleep(1500000);  // torcs-bin is up, waiting for a client
+    EXPECT_TRUE(race.running()) << round;
+    race.stop();
+    EXPECT_FALSE(race.running());
+  }
+  if (saved.empty()) {
+    ::unsetenv("TMPDIR");
+  } else {
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  }
+  ::usleep(200000);
+  FILE* p = ::popen(("ls -A " + tmp + " | wc -l; ps -eo stat=,args= | grep -v '^Z' | grep -c '[t]orcs-bin -l " + tmp + "'").c_str(), "r");
+  int entries = -1, processes = -1;
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(std::fscanf(p, "%d %d", &entries, &processes), 2);
+  ::pclose(p);
+  EXPECT_EQ(entries, 0) << "temporary race directories left in " << tmp;
+  EXPECT_EQ(processes, 0) << "torcs-bin left running";
 }
