@@ -25,12 +25,13 @@ while [ $# -gt 0 ]; do
 done
 
 bash "$here/install_deps.sh"
-bash "$here/build.sh"
+mkdir -p "$out"
+echo "building (log: $out/build.log)"
+bash "$here/build.sh" > "$out/build.log" 2>&1 || { tail -n 40 "$out/build.log" >&2; exit 1; }
 set +u
 source "$workspace/devel/setup.bash"
 set -u
 lib="$workspace/devel/lib/bamddpg"
-mkdir -p "$out"
 
 if [ "$shipped" = 1 ]; then
   echo "== 1. The shipped policy, one lap of each track (roslaunch bamddpg eval_torcs.launch)"

@@ -127,9 +127,16 @@ int run(int argc, char** argv) {
       total_steps += r.steps;
       curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << torcs->laps() << ","
             << torcsEpisodeEndName(torcs->lastEnd()) << "," << elapsed() << std::endl;
-      std::printf("episode %d/%d  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
+      // With a time budget the episode count is only a ceiling: show the budget instead.
+      char progress[64];
+      if (minutes > 0.0) {
+        std::snprintf(progress, sizeof(progress), "episode %d  %.1f/%.0f min", r.episode + 1, elapsed() / 60.0, minutes);
+      } else {
+        std::snprintf(progress, sizeof(progress), "episode %d/%d", r.episode + 1, c.train.episodes);
+      }
+      std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
                   "simulator %.0f%% (race starts %.0f%%)\n",
-                  r.episode + 1, c.train.episodes, r.member + 1, r.steps, r.total_reward, torcs->laps(),
+                  progress, r.member + 1, r.steps, r.total_reward, torcs->laps(),
                   torcsEpisodeEndName(torcs->lastEnd()), total_steps / std::max(elapsed(), 1e-9),
                   100.0 * timed.seconds() / std::max(elapsed(), 1e-9),
                   100.0 * timed.resetSeconds() / std::max(elapsed(), 1e-9));
