@@ -100,6 +100,7 @@ add_library(bamddpg_nodes
 target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(bamddpg_nodes PUBLIC bamddpg_core ${catkin_LIBRARIES})
 add_dependencies(bamddpg_nodes ${PROJECT_NAME}_generate_messages_cpp)
+install(TARGETS bamddpg_nodes LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
 foreach(node arm_sim trainer inference evaluator torcs_bridge torcs_inference)
   add_executable(${node}_node src/nodes/${node}_main.cpp)
@@ -122,7 +123,7 @@ add_executable(bamddpg_bench src/tools/bench_main.cpp)
 target_link_libraries(bamddpg_bench bamddpg_core)
 
 install(TARGETS bamddpg_arm_experiment bamddpg_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY urdf config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY urdf config launch rviz policies DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 add_executable(bamddpg_scr_drive src/tools/scr_drive_main.cpp)
 target_link_libraries(bamddpg_scr_drive bamddpg_core)
@@ -150,13 +151,16 @@ if(BAMDDPG_TORCS_HEADERS AND EXISTS "${BAMDDPG_TORCS_HEADERS}/robot.h" AND EXIST
   # TORCS loads drivers/<name>/<name>.so and calls the function <name>: no "lib" prefix.
   set_target_properties(bamddpg_scr PROPERTIES PREFIX "" OUTPUT_NAME bamddpg_scr
     LIBRARY_OUTPUT_DIRECTORY "${BAMDDPG_TORCS_DRIVER_DIR}" LINK_FLAGS "-Wl,--no-undefined")
-  install(TARGETS bamddpg_scr LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}/torcs_driver)
+  # Beside the nodes, where torcs_bridge_node looks for it (lib/bamddpg/torcs_driver).
+  install(TARGETS bamddpg_scr LIBRARY DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}/torcs_driver)
   set(BAMDDPG_HAVE_TORCS_ROBOT TRUE)
   message(STATUS "bamddpg: building the TORCS robot module into ${BAMDDPG_TORCS_DRIVER_DIR}")
 else()
   message(STATUS "bamddpg: TORCS robot headers not found (BAMDDPG_TORCS_HEADERS): robot module skipped")
 endif()
+# rosrun bamddpg torcs_race.sh; the launch files find it at $(find bamddpg)/scripts/ in both spaces.
 install(PROGRAMS scripts/torcs_race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/torcs_race.sh DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 
 # ---------------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
