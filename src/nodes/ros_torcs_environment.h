@@ -36,8 +36,6 @@ class RosTorcsEnvironment : public RosEnvironment {
 
   // The track of the next races (empty: the bridge's); needs a bridge that launches its races.
   void setTrack(const std::string& track) { track_ = track; }
-  TorcsEpisodeEnd lastEnd() const { return task_.end(); }
-  int laps() const { return task_.laps(); }
 
  private:
   void onState(const CarState::ConstPtr& state);

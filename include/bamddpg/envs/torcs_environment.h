@@ -37,7 +37,6 @@ class TorcsEnvironment : public Environment {
 
   const ScrSensors& sensors() const { return task_.sensors(); }
   TorcsEpisodeEnd lastEnd() const { return task_.end(); }
-  const ScrClientCounters& counters() const { return clients_[active_]->counters(); }
   int laps() const { return task_.laps(); }
 
  private:
