@@ -74,6 +74,32 @@ TEST(Train, OneEnvironmentAlternatesMembersAndFillsTheSharedBuffer) {
   for (int i = 0; i < 3; ++i) EXPECT_EQ(ensemble.member(i).updates(), 56);
 }
 
+TEST(Train, ARunInChunksNumbersEpisodesTakesTurnsAndResetsAsOneRunWould) {
+  Ensemble whole_ensemble(tinyEnsemble(3)), chunked_ensemble(tinyEnsemble(3));
+  CentralReplay whole_replay(ReplayConfig{}, 2, 1, 3, 1), chunked_replay(ReplayConfig{}, 2, 1, 3, 1);
+  CountingTask whole_task(4), chunked_task(4);
+  TrainConfig config;
+  config.episodes = 5;
+  config.warmup_transitions = 5;
+  std::vector<EpisodeRecord> whole, chunked;
+  trainBamddpg(whole_ensemble, whole_replay, {&whole_task}, config, [&](const EpisodeRecord& r) { whole.push_back(r); });
+  for (int first : {0, 2}) {
+    TrainConfig chunk = config;
+    chunk.first_episode = first;
+    chunk.episodes = first == 0 ? 2 : 3;
+    trainBamddpg(chunked_ensemble, chunked_replay, {&chunked_task}, chunk,
+                 [&](const EpisodeRecord& r) { chunked.push_back(r); });
+  }
+  ASSERT_EQ(chunked.size(), whole.size());
+  for (size_t e = 0; e < whole.size(); ++e) {
+    EXPECT_EQ(chunked[e].episode, whole[e].episode);
+    EXPECT_EQ(chunked[e].member, whole[e].member);
+  }
+  EXPECT_EQ(chunked_task.seeds, whole_task.seeds) << "episode k resets with episode k's seed";
+  config.first_episode = -1;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+}
+
 TEST(Train, SeveralEnvironmentsBindOneMemberEach) {
   Ensemble ensemble(tinyEnsemble(2));
   CentralReplay replay(ReplayConfig{}, 2, 1, 2, 1);
