@@ -2,6 +2,7 @@
 // trainer, so both learn the same way.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,15 @@ struct LapResult {
   PolicyScore score;  // one episode: steps, eq. 14 total, successes = lap completed
 };
 
+// Every subpolicy and the aggregate drive one episode (a lap, or the step limit) on each track,
+// in the environment `race_on(track)` returns for that track (valid until its next call).
+std::vector<LapResult> evaluateLaps(Ensemble& ensemble, const std::vector<std::string>& tracks,
+                                    const std::function<Environment&(const std::string&)>& race_on);
+
 // Tables 4 / 6 as Markdown (track, policy, steps, total reward, lap completed) and as JSON.
 std::string lapTableMarkdown(const std::vector<LapResult>& results);
 std::string lapTableJson(const std::vector<LapResult>& results);
+// Writes both into `dir` (table4.md, table4.json) when it is not empty; returns the Markdown.
+std::string writeLapTables(const std::vector<LapResult>& results, const std::string& dir);
 
 }  // namespace bamddpg

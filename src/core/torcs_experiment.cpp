@@ -1,5 +1,6 @@
 #include "bamddpg/torcs_experiment.h"
 
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -55,6 +56,25 @@ TorcsEnvironmentConfig evaluationRace(const TorcsEnvironmentConfig& training, co
 }
 
 std::vector<std::string> paperTracks() { return {"road/aalborg", "road/g-track-1", "road/g-track-2"}; }
+
+std::vector<LapResult> evaluateLaps(Ensemble& ensemble, const std::vector<std::string>& tracks,
+                                    const std::function<Environment&(const std::string&)>& race_on) {
+  std::vector<LapResult> results;
+  for (const std::string& track : tracks) {
+    Environment& race = race_on(track);
+    for (const PolicyScore& s : evaluatePolicies(ensemble, race, 1, 1)) results.push_back({track, s});
+  }
+  return results;
+}
+
+std::string writeLapTables(const std::vector<LapResult>& results, const std::string& dir) {
+  const std::string table = lapTableMarkdown(results);
+  if (!dir.empty()) {
+    std::ofstream(dir + "/table4.md") << table;
+    std::ofstream(dir + "/table4.json") << lapTableJson(results);
+  }
+  return table;
+}
 
 std::string lapTableMarkdown(const std::vector<LapResult>& results) {
   std::ostringstream out;

@@ -1,7 +1,5 @@
 #include "torcs_learning_params.h"
 
-#include <fstream>
-
 #include "learning_params.h"
 #include "ros_torcs_environment.h"
 #include "trainer.h"
@@ -48,21 +46,15 @@ std::string evaluateTorcsLaps(Ensemble& ensemble, ros::NodeHandle& nh, const Tor
                               const std::vector<std::string>& tracks, double step_timeout_s,
                               const std::string& output_dir) {
   RosTorcsEnvironment env(nh, "env0", evaluationTask(task), step_timeout_s, 60.0);
-  std::vector<LapResult> laps;
-  for (const std::string& track : tracks) {
+  const std::vector<LapResult> laps = evaluateLaps(ensemble, tracks, [&env](const std::string& track) -> Environment& {
     env.setTrack(track);
-    for (const PolicyScore& s : evaluatePolicies(ensemble, env, 1, 1)) {
-      laps.push_back({track, s});
-      ROS_INFO("evaluation: %s, %s: %.0f steps, eq. 14 total %.1f, lap %s", track.c_str(), s.name.c_str(),
-               s.average_steps, s.total_reward, s.successes > 0 ? "completed" : "not completed");
-    }
+    return env;
+  });
+  for (const LapResult& r : laps) {
+    ROS_INFO("evaluation: %s, %s: %.0f steps, eq. 14 total %.1f, lap %s", r.track.c_str(), r.score.name.c_str(),
+             r.score.average_steps, r.score.total_reward, r.score.successes > 0 ? "completed" : "not completed");
   }
-  const std::string table = lapTableMarkdown(laps);
-  if (!output_dir.empty()) {
-    std::ofstream(output_dir + "/table4.md") << table;
-    std::ofstream(output_dir + "/table4.json") << lapTableJson(laps);
-  }
-  return table;
+  return writeLapTables(laps, output_dir);
 }
 
 TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {

@@ -189,14 +189,15 @@ int run(int argc, char** argv) {
   } else {
     std::printf("no lap check completed a lap: evaluating the last ensemble\n");
   }
-  std::vector<LapResult> laps;
-  for (const std::string& track : paperTracks()) {
-    TorcsEnvironment eval_env(evaluationRace(env, track));
-    for (const PolicyScore& s : evaluatePolicies(*evaluated, eval_env, 1, 1)) laps.push_back({track, s});
-  }
-  const std::string table = lapTableMarkdown(laps);
-  std::ofstream(out + "/table4.md") << table;
-  std::ofstream(out + "/table4.json") << lapTableJson(laps);
+  std::unique_ptr<TorcsEnvironment> race;
+  const std::string table =
+      writeLapTables(evaluateLaps(*evaluated, paperTracks(),
+                                  [&](const std::string& track) -> Environment& {
+                                    race.reset();  // its ports are the next one's
+                                    race = std::make_unique<TorcsEnvironment>(evaluationRace(env, track));
+                                    return *race;
+                                  }),
+                     out);
   std::cout << "\nTables 4 and 6 (one lap or " << env.task.episode.max_steps << " steps, no noise):\n" << table;
   return 0;
 }

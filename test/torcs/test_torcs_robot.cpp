@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "../common/child_process.h"
 #include "bamddpg/envs/scr_client.h"
@@ -199,7 +200,8 @@ TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
 // race's temporary directory behind, whichever of its processes is already gone.
 TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
   const std::string tmp = "/tmp/bamddpg_torcs_test_tmpdir";
-  std::system(("rm -rf " + tmp + " && mkdir -p " + tmp).c_str());
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
   const char* old_tmpdir = std::getenv("TMPDIR");
   const std::string saved = old_tmpdir != nullptr ? old_tmpdir : "";
   ::setenv("TMPDIR", tmp.c_str(), 1);
@@ -221,11 +223,6 @@ TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
     ::setenv("TMPDIR", saved.c_str(), 1);
   }
   ::usleep(200000);
-  FILE* p = ::popen(("ls -A " + tmp + " | wc -l; ps -eo stat=,args= | grep -v '^Z' | grep -c '[t]orcs-bin -l " + tmp + "'").c_str(), "r");
-  int entries = -1, processes = -1;
-  ASSERT_NE(p, nullptr);
-  EXPECT_EQ(std::fscanf(p, "%d %d", &entries, &processes), 2);
-  ::pclose(p);
-  EXPECT_EQ(entries, 0) << "temporary race directories left in " << tmp;
-  EXPECT_EQ(processes, 0) << "torcs-bin left running";
+  EXPECT_TRUE(std::filesystem::is_empty(tmp)) << "temporary race directories left in " << tmp;
+  EXPECT_TRUE(noTorcsLeft("tmpdir"));  // its races ran in /tmp/bamddpg_torcs_test_tmpdir/...
 }
