@@ -17,3 +17,4 @@ race_script: ""             # set by the launch files: $(find bamddpg)/scripts/t
 driver_dir: ""              # directory of bamddpg_scr.so; empty: the one built beside this node
 track: road/aalborg
 laps: 1
+spare_port: 0               # launch_races: the next race loads on this port meanwhile (0: none; the launch files set port + 100)

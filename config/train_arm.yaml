@@ -13,6 +13,7 @@ critic_learning_rate: 1.0e-3
 gamma: 0.95
 tau: 0.01
 batch_size: 64
+actor_preactivation_penalty: 0.0  # x mean |z|^2 in the actor's loss, z before tanh (keeps it from saturating)
 replay_capacity: 50000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000

@@ -1,5 +1,6 @@
 <!-- One TORCS environment in namespace `ns`: torcs_bridge_node, which starts a headless TORCS race
-     on `port` (3001 + index) and bridges its car to car_state / car_command. Also the launch file
+     on `port` (3001 + index), the next one loading on `port` + 100, and bridges its car to
+     car_state / car_command. Also the launch file
      for a remote worker machine: see torcs_worker.launch. -->
 <launch>
   <arg name="ns" default="env0"/>
@@ -9,6 +10,8 @@
   <arg name="sync" default="true"/>
   <arg name="publish_clock" default="false"/>
   <arg name="driver_dir" default=""/>  <!-- empty: the bamddpg_scr.so built beside the nodes -->
+  <!-- the next race loads on this port while one is driven (0: none) -->
+  <arg name="spare_port" default="$(eval int(arg('port')) + 100)"/>
   <group ns="$(arg ns)">
     <node pkg="bamddpg" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="true">
       <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
@@ -19,6 +22,7 @@
       <param name="publish_clock" value="$(arg publish_clock)"/>
       <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
       <param name="driver_dir" value="$(arg driver_dir)"/>
+      <param name="spare_port" value="$(arg spare_port)"/>
     </node>
   </group>
 </launch>

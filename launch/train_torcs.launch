@@ -15,20 +15,25 @@
   <arg name="use_sim_time" default="true"/>
   <arg name="remote_envs" default="false"/>
   <arg name="port" default="3001"/>  <!-- env k races on port + k -->
+  <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
+  <arg name="spare_races" default="true"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group unless="$(arg remote_envs)">
     <!-- Training races run ten laps: the step limit ends an episode, not the race. -->
     <include file="$(find bamddpg)/launch/torcs_env.launch">
-      <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/><arg name="track" value="$(arg track)"/>
+      <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 0 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
       <arg name="laps" value="10"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 1)">
-      <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/><arg name="track" value="$(arg track)"/>
+      <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 1 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
       <arg name="laps" value="10"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 2)">
-      <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/><arg name="track" value="$(arg track)"/>
+      <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 2 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
       <arg name="laps" value="10"/>
     </include>
   </group>

@@ -29,6 +29,9 @@ class Adam {
   // p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps). `grads` may be rescaled in place
   // by clipping.
   void step(VectorT& params, VectorT& grads);
+  // The same step, then target += tau * (params - target) on each chunk while it is in cache
+  // (DDPG's soft target update, eq. 6), saving a second pass over the parameters.
+  void step(VectorT& params, VectorT& grads, VectorT& target, T tau);
 
   const AdamConfig& config() const { return config_; }
   long steps() const { return steps_; }
@@ -39,6 +42,8 @@ class Adam {
   void setSteps(long steps) { steps_ = steps; }
 
  private:
+  void stepWithTarget(VectorT& params, VectorT& grads, VectorT* target, T tau);
+
   AdamConfig config_;
   VectorT m_;
   VectorT v_;

@@ -29,6 +29,9 @@ struct DdpgConfig {
   int batch_size = 64;
   // A terminal transition's target is r alone (no bootstrap from s'); time-limit ends are not terminal.
   bool terminal_masking = true;
+  // Weight of mean |z|^2 in the actor's loss, z its output pre-activations: keeps a tanh actor
+  // from saturating (0: the plain DDPG actor loss -Q).
+  double actor_preactivation_penalty = 0.0;
 
   MlpShape actorShape() const;
   MlpShape criticShape() const;
@@ -103,7 +106,6 @@ class DdpgMember {
   void unpackMinibatch(const Matrix& records, LearnScratch& x);
   void criticStep(UpdateStats& stats, LearnScratch& x);
   void actorStep(LearnScratch& x);
-  void softUpdate(const Net& source, Net& target) const;
 
   DdpgConfig config_;
   Rng rng_;

@@ -49,7 +49,9 @@ class Ensemble {
   // run on the workers while the caller goes on (the replay buffer may change meanwhile). Results
   // are identical to updating every member at once, in order, whatever the number of threads.
   // An update's error (a diverged loss) is rethrown by the next call that waits for that member.
-  void updateAll(const CentralReplay& replay);
+  // Workers take the updates in the order submitted: `first` goes first (then first + 1, ...
+  // wrapping around), so the member that will be waited for soonest is updated soonest.
+  void updateAll(const CentralReplay& replay, int first = 0);
   // Waits for every submitted update; rethrows the first error.
   void synchronize() const;
   // Each member's statistics of its latest finished update (waits for the submitted ones).
@@ -57,8 +59,12 @@ class Ensemble {
   int threads() const { return scheduler_->workers(); }
   // Seconds the worker threads have spent updating members, summed over the threads.
   double updateSeconds() const { return scheduler_->busySeconds(); }
+  // Wall seconds during which at least one update was running.
+  double learningSeconds() const { return scheduler_->learningSeconds(); }
 
  private:
+  void checkMember(int member) const;
+
   EnsembleConfig config_;
   std::vector<std::unique_ptr<DdpgMember>> members_;
   std::vector<UpdateStats> stats_;

@@ -49,6 +49,7 @@ class Mlp {
     int batch = 0;
     std::vector<MatrixT> activations;  // [0] is the input, written by the caller; [l] after layer l
     std::vector<MatrixT> deltas;       // dLoss/dPreactivation of layer l (index l-1)
+    MatrixT output_preactivation;      // the last layer's before its activation
     MatrixT& input() { return activations.front(); }
     const MatrixT& output() const { return activations.back(); }
   };
@@ -80,7 +81,11 @@ class Mlp {
   // Writes the parameter gradients into `grads` (overwritten, not accumulated) when it is not
   // null, and dLoss/dInput into `input_grad` when that is not null; skipping either skips its
   // matrix products (the actor step needs only the critic's input gradient).
-  void backward(const MatrixT& output_grad, Workspace& ws, VectorT* grads, MatrixT* input_grad) const;
+  // `preactivation_penalty` p adds p * sum(z^2) / batch to the loss, z the last layer's
+  // pre-activation: unlike the loss through a saturating output (tanh), it still pulls an output
+  // stuck at its bound back.
+  void backward(const MatrixT& output_grad, Workspace& ws, VectorT* grads, MatrixT* input_grad,
+                T preactivation_penalty = T(0)) const;
 
  private:
   MlpShape shape_;

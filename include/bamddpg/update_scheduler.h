@@ -2,14 +2,16 @@
 //
 // Each member owns a short queue of staged minibatches. The caller stages member i's next batch
 // (drawn from the replay buffer on the caller's thread, so the draw does not depend on timing) and
-// submits it; a worker takes any member that has a batch queued and is not already being updated,
-// so one member's updates stay in order while different members overlap freely, also across
-// steps. With 5 members on 2 threads no thread waits at the end of a step for the one that got
-// 3 members, and the environment can step while the updates of the members not acting run.
+// submits it; a worker takes, among the members that have a batch queued and are not already being
+// updated, the one submitted longest ago, so one member's updates stay in order while different
+// members overlap freely, also across steps, and the caller decides who goes first. With 5
+// members on 2 threads no thread waits at the end of a step for the one that got 3 members, and
+// the environment can step while the updates of the members not acting run.
 // Waiting for a member (before it acts or is read) makes the results identical to running every
 // update at once, in order, whatever the number of threads.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -37,12 +39,15 @@ class UpdateScheduler {
   int workers() const { return static_cast<int>(threads_.size()); }
   // Wall time the workers have spent in updates, summed over workers (finished updates).
   double busySeconds();
+  // Wall time during which at least one worker was in an update.
+  double learningSeconds();
 
  private:
   struct Queue {
     int head = 0;      // slot of the oldest queued batch
     int queued = 0;    // batches waiting or running
     bool running = false;
+    std::vector<long> tickets;  // submission number of the batch in each slot
     std::exception_ptr error;
   };
   void workerLoop(int worker);
@@ -51,9 +56,12 @@ class UpdateScheduler {
   std::function<void(int, int, int)> learn_;
   int depth_;
   std::vector<Queue> queues_;
-  int next_member_ = 0;  // where workers start looking, so members are served in turn
+  long next_ticket_ = 0;
   bool stopping_ = false;
   double busy_seconds_ = 0.0;
+  int running_ = 0;  // updates in progress
+  std::chrono::steady_clock::time_point learning_since_;  // when running_ last rose from 0
+  double learning_seconds_ = 0.0;
   std::mutex mutex_;
   std::condition_variable work_, progress_;
   std::vector<std::thread> threads_;

@@ -25,6 +25,17 @@ Adam<T>::Adam(Index size, const AdamConfig& config)
 
 template <typename T>
 void Adam<T>::step(VectorT& params, VectorT& grads) {
+  stepWithTarget(params, grads, nullptr, T(0));
+}
+
+template <typename T>
+void Adam<T>::step(VectorT& params, VectorT& grads, VectorT& target, T tau) {
+  if (target.size() != params.size()) throw std::invalid_argument("adam: target and parameters differ in size");
+  stepWithTarget(params, grads, &target, tau);
+}
+
+template <typename T>
+void Adam<T>::stepWithTarget(VectorT& params, VectorT& grads, VectorT* target, T tau) {
   if (config_.max_grad_norm > 0.0) {
     const T norm = grads.norm();
     if (norm > static_cast<T>(config_.max_grad_norm)) grads *= static_cast<T>(config_.max_grad_norm) / norm;
@@ -37,8 +48,8 @@ void Adam<T>::step(VectorT& params, VectorT& grads) {
   const T step_size = static_cast<T>(config_.learning_rate / correction1);
   const T inv_sqrt_correction2 = static_cast<T>(1.0 / std::sqrt(correction2));
   const T eps = static_cast<T>(config_.epsilon);
-  // Three vectorised statements per chunk, chunks small enough that m, v, g and p stay in L1
-  // between the statements: one pass over memory instead of three.
+  // A few vectorised statements per chunk, chunks small enough that m, v, g, p (and the target)
+  // stay in L1 between the statements: one pass over memory instead of one per statement.
   constexpr Index kChunk = 512;
   for (Index start = 0; start < params.size(); start += kChunk) {
     const Index n = std::min(kChunk, params.size() - start);
@@ -47,7 +58,12 @@ void Adam<T>::step(VectorT& params, VectorT& grads) {
     auto v = v_.segment(start, n).array();
     m = b1 * m + (T(1) - b1) * g;
     v = b2 * v + (T(1) - b2) * g.square();
-    params.segment(start, n).array() -= step_size * m / (v.sqrt() * inv_sqrt_correction2 + eps);
+    auto p = params.segment(start, n).array();
+    p -= step_size * m / (v.sqrt() * inv_sqrt_correction2 + eps);
+    if (target != nullptr) {
+      auto t = target->segment(start, n).array();
+      t += tau * (p - t);
+    }
   }
 }
 

@@ -31,6 +31,9 @@ void DdpgConfig::validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) fail("gamma " + std::to_string(gamma) + " is outside [0, 1]");
   if (!(tau > 0.0 && tau <= 1.0)) fail("tau " + std::to_string(tau) + " is outside (0, 1]");
   if (batch_size < 1) fail("batch_size " + std::to_string(batch_size) + " is below 1");
+  if (!(actor_preactivation_penalty >= 0.0 && std::isfinite(actor_preactivation_penalty))) {
+    fail("actor_preactivation_penalty " + std::to_string(actor_preactivation_penalty) + " is not a finite value >= 0");
+  }
   actorShape().validate("ddpg: actor");
   criticShape().validate("ddpg: critic");
   actor_optimizer.validate("ddpg: actor_optimizer");
@@ -118,7 +121,8 @@ void DdpgMember::criticStep(UpdateStats& stats, LearnScratch& x) {
   }
   x.q_grad *= Scalar(2) / batch;  // d mean((Q - y)^2) / dQ
   critic_.backward(x.q_grad, x.critic, &x.critic_grads, nullptr);
-  critic_optimizer_.step(critic_.params(), x.critic_grads);
+  // The critic target's soft update (eq. 6) rides along: the actor step below does not read it.
+  critic_optimizer_.step(critic_.params(), x.critic_grads, critic_target_.params(), static_cast<Scalar>(config_.tau));
 }
 
 void DdpgMember::actorStep(LearnScratch& x) {
@@ -133,13 +137,9 @@ void DdpgMember::actorStep(LearnScratch& x) {
   x.q_grad.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
   critic_.backward(x.q_grad, x.critic, nullptr, &x.critic_input_grad);
   x.action_grad = x.critic_input_grad.bottomRows(a);
-  actor_.backward(x.action_grad, x.actor, &x.actor_grads, nullptr);
-  actor_optimizer_.step(actor_.params(), x.actor_grads);
-}
-
-void DdpgMember::softUpdate(const Net& source, Net& target) const {
-  const Scalar tau = static_cast<Scalar>(config_.tau);
-  target.params() += tau * (source.params() - target.params());
+  actor_.backward(x.action_grad, x.actor, &x.actor_grads, nullptr,
+                  static_cast<Scalar>(config_.actor_preactivation_penalty));
+  actor_optimizer_.step(actor_.params(), x.actor_grads, actor_target_.params(), static_cast<Scalar>(config_.tau));
 }
 
 DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
@@ -163,8 +163,6 @@ UpdateStats DdpgMember::learn(int slot, LearnScratch& scratch) {
   UpdateStats stats;
   criticStep(stats, scratch);
   actorStep(scratch);
-  softUpdate(actor_, actor_target_);
-  softUpdate(critic_, critic_target_);
   return stats;
 }
 

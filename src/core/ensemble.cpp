@@ -62,10 +62,14 @@ const std::vector<UpdateStats>& Ensemble::stats() const {
   return stats_;
 }
 
-void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
+void Ensemble::checkMember(int member_index) const {
   if (member_index < 0 || member_index >= size()) {
     throw std::out_of_range("ensemble: no member " + std::to_string(member_index) + " in " + std::to_string(size()));
   }
+}
+
+void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
+  checkMember(member_index);
   member(member_index).act(state, action);
 }
 
@@ -80,8 +84,10 @@ void Ensemble::aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread) {
   }
 }
 
-void Ensemble::updateAll(const CentralReplay& replay) {
-  for (int i = 0; i < size(); ++i) {
+void Ensemble::updateAll(const CentralReplay& replay, int first) {
+  checkMember(first);
+  for (int k = 0; k < size(); ++k) {
+    const int i = (first + k) % size();
     const int slot = scheduler_->acquireSlot(i);
     members_[static_cast<size_t>(i)]->stage(replay.buffer(), replay.sampler(), i, slot);
     scheduler_->submit(i);

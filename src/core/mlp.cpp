@@ -124,6 +124,7 @@ typename Mlp<T>::Workspace Mlp<T>::makeWorkspace(int batch) const {
   ws.batch = batch;
   for (int size : shape_.layer_sizes) ws.activations.push_back(MatrixT::Zero(size, batch));
   for (int l = 0; l < shape_.numLayers(); ++l) ws.deltas.push_back(MatrixT::Zero(shape_.layer_sizes[l + 1], batch));
+  ws.output_preactivation = MatrixT::Zero(shape_.layer_sizes.back(), batch);
   return ws;
 }
 
@@ -134,14 +135,19 @@ void Mlp<T>::forward(Workspace& ws) const {
     out.noalias() = weight(params_, l) * ws.activations[l];
     out.colwise() += bias(params_, l);
     const bool last = l + 1 == shape_.numLayers();
+    if (last) ws.output_preactivation = out;
     applyActivation(last ? shape_.output_activation : Activation::kRelu, out);
   }
 }
 
 template <typename T>
-void Mlp<T>::backward(const MatrixT& output_grad, Workspace& ws, VectorT* grads, MatrixT* input_grad) const {
+void Mlp<T>::backward(const MatrixT& output_grad, Workspace& ws, VectorT* grads, MatrixT* input_grad,
+                      T preactivation_penalty) const {
   const int layers = shape_.numLayers();
   activationGradient(shape_.output_activation, ws.activations[layers], output_grad, ws.deltas[layers - 1]);
+  if (preactivation_penalty != T(0)) {
+    ws.deltas[layers - 1] += (T(2) * preactivation_penalty / static_cast<T>(ws.batch)) * ws.output_preactivation;
+  }
   for (int l = layers - 1; l >= 0; --l) {
     const MatrixT& delta = ws.deltas[l];
     if (grads != nullptr) {

@@ -20,6 +20,8 @@ TorcsExperimentConfig defaultTorcsExperiment() {
   m.gamma = 0.99;
   m.tau = 0.005;
   m.batch_size = 64;
+  // Without it members drift into saturated actions (every tanh output at +-1) and never return.
+  m.actor_preactivation_penalty = 0.01;
   c.replay.capacity = 100000;
   c.replay.subsample_ratio = 0.5;
   c.train.episodes = 300;

@@ -115,8 +115,8 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
         }
         any_running = any_running || r.running;
       }
-      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6).
-      if (replay.size() >= config.warmup_transitions) ensemble.updateAll(replay);
+      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6), the next to act first.
+      if (replay.size() >= config.warmup_transitions) ensemble.updateAll(replay, rollouts.front().record.member);
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

@@ -10,6 +10,7 @@ UpdateScheduler::UpdateScheduler(int workers, int members, int depth, std::funct
     : learn_(std::move(learn)), depth_(depth), queues_(static_cast<size_t>(members)) {
   if (workers < 1) throw std::invalid_argument("update scheduler: " + std::to_string(workers) + " workers is below 1");
   if (depth < 1) throw std::invalid_argument("update scheduler: queue depth must be at least 1");
+  for (Queue& q : queues_) q.tickets.assign(static_cast<size_t>(depth), 0);
   for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { workerLoop(i); });
 }
 
@@ -38,7 +39,9 @@ int UpdateScheduler::acquireSlot(int member) {
 void UpdateScheduler::submit(int member) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    ++queues_[static_cast<size_t>(member)].queued;
+    Queue& q = queues_[static_cast<size_t>(member)];
+    q.tickets[static_cast<size_t>((q.head + q.queued) % depth_)] = next_ticket_++;
+    ++q.queued;
   }
   work_.notify_one();
 }
@@ -69,6 +72,13 @@ double UpdateScheduler::busySeconds() {
   return busy_seconds_;
 }
 
+double UpdateScheduler::learningSeconds() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  double seconds = learning_seconds_;
+  if (running_ > 0) seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - learning_since_).count();
+  return seconds;
+}
+
 void UpdateScheduler::workerLoop(int worker) {
   const int members = static_cast<int>(queues_.size());
   std::unique_lock<std::mutex> lock(mutex_);
@@ -76,24 +86,25 @@ void UpdateScheduler::workerLoop(int worker) {
     int chosen = -1;
     work_.wait(lock, [&] {
       if (stopping_) return true;
-      for (int k = 0; k < members; ++k) {
-        const int i = (next_member_ + k) % members;
+      long oldest = 0;
+      for (int i = 0; i < members; ++i) {
         const Queue& q = queues_[static_cast<size_t>(i)];
-        if (q.queued > 0 && !q.running) {
+        const long ticket = q.tickets[static_cast<size_t>(q.head)];
+        if (q.queued > 0 && !q.running && (chosen < 0 || ticket < oldest)) {
           chosen = i;
-          return true;
+          oldest = ticket;
         }
       }
-      return false;
+      return chosen >= 0;
     });
     if (chosen < 0) return;  // stopping
-    next_member_ = (chosen + 1) % members;
     Queue& q = queues_[static_cast<size_t>(chosen)];
     q.running = true;
     const int slot = q.head;
+    const auto started = std::chrono::steady_clock::now();
+    if (running_++ == 0) learning_since_ = started;
     lock.unlock();
     std::exception_ptr error;
-    const auto started = std::chrono::steady_clock::now();
     try {
       learn_(chosen, slot, worker);
     } catch (...) {
@@ -102,6 +113,7 @@ void UpdateScheduler::workerLoop(int worker) {
     const auto finished = std::chrono::steady_clock::now();
     lock.lock();
     busy_seconds_ += std::chrono::duration<double>(finished - started).count();
+    if (--running_ == 0) learning_seconds_ += std::chrono::duration<double>(finished - learning_since_).count();
     q.running = false;
     q.head = (q.head + 1) % depth_;
     --q.queued;

@@ -1,5 +1,7 @@
 #include "learning_params.h"
 
+#include <cmath>
+
 namespace bamddpg {
 namespace nodes {
 
@@ -19,6 +21,8 @@ void readLearning(const ParamReader& params, EnsembleConfig& ensemble, ReplayCon
   m.gamma = params.inRange("gamma", 0.0, 1.0);
   m.tau = params.get<double>("tau", inUnitInterval, "in (0, 1]");
   m.batch_size = params.positiveInt("batch_size");
+  m.actor_preactivation_penalty = params.get<double>(
+      "actor_preactivation_penalty", [](const double& v) { return v >= 0.0 && std::isfinite(v); }, ">= 0");
   replay.capacity = params.positiveInt("replay_capacity");
   replay.subsample_ratio = params.get<double>("subsample_ratio", inUnitInterval, "in (0, 1] (m/n)");
   train.episodes = params.nonNegativeInt("episodes");

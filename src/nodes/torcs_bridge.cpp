@@ -77,13 +77,19 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     race_config_.laps = params.positiveInt("laps");
     race_config_.port = client_config_.server_port;
     race_config_.sync = sync_;
+    // The next race loads there while this one is driven (0: each race starts when needed).
+    const int spare_port = params.nonNegativeInt("spare_port");
+    if (spare_port == race_config_.port || spare_port > 65535) {
+      throw ParamError("parameter " + private_nh.resolveName("spare_port") + " must be 0 or a UDP port other than port");
+    }
     try {
-      launcher_ = std::make_unique<TorcsRace>(race_config_);
+      races_ = std::make_unique<TorcsRaceRotation>(race_config_, spare_port, client_config_);
     } catch (const std::invalid_argument& e) {
       throw ParamError(e.what());
     }
+  } else {
+    client_ = std::make_unique<ScrClient>(client_config_);
   }
-  client_ = std::make_unique<ScrClient>(client_config_);
 
   state_pub_ = nh_.advertise<CarState>("car_state", 10);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -175,7 +181,7 @@ void TorcsBridge::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
 
 void TorcsBridge::snapshotCounters() {
   std::lock_guard<std::mutex> lock(mutex_);
-  counters_.link = client_->counters();
+  counters_.link = linkCounters();
 }
 
 bool TorcsBridge::connect() {
@@ -187,23 +193,20 @@ bool TorcsBridge::connect() {
     track = restart_track_;
     serving = restart_requests_;
   }
-  if (launch_races_) {
-    if (!track.empty() && track != race_config_.track) {
-      race_config_.track = track;
-      launcher_ = std::make_unique<TorcsRace>(race_config_);  // the old one stops its race on the way out
-    }
-    launcher_->start();
+  if (races_) {
+    if (!track.empty()) races_->setTrack(track);
+    races_->next();
     std::lock_guard<std::mutex> lock(mutex_);
     ++counters_.races_started;
   }
   // Identify in short rounds, to notice a shutdown and a race that died while starting.
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(identify_timeout_s_);
   while (ros::ok()) {
-    if (client_->identify(0.5)) break;
+    if (client().identify(0.5)) break;
     snapshotCounters();
-    if (launch_races_ && !launcher_->running()) {
+    if (races_ && !races_->race().running()) {
       ROS_ERROR("torcs_bridge: the TORCS race ended before it identified; starting another");
-      launcher_->start();
+      races_->restartActive();
     }
     if (ros::WallTime::now() > deadline) {
       ROS_ERROR_THROTTLE(30.0, "torcs_bridge: no SCR server identified on %s:%d for %.0f s; still trying",
@@ -218,10 +221,11 @@ bool TorcsBridge::connect() {
     restarts_served_ = serving;
     have_command_ = false;
     last_packet_ = ros::WallTime::now();
-    counters_.link = client_->counters();
+    counters_.link = linkCounters();
   }
   changed_.notify_all();
   ROS_INFO("torcs_bridge: race %u identified", race_number_);
+  if (races_) races_->startSpare();
   return true;
 }
 
@@ -274,7 +278,7 @@ TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t st
     lock.unlock();
     ROS_WARN_THROTTLE(5.0, "torcs_bridge: no car_command for step %u within %.1f s; repeating the last one", step,
                       command_timeout_s_);
-    client_->send(last_command_);
+    client().send(last_command_);
     return Answered::kLate;
   }
   last_command_ = ScrCommand{};
@@ -284,7 +288,7 @@ TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t st
   last_command_.gear = automaticGear(sensors.speed_x);
   ++counters_.commands_sent;
   lock.unlock();
-  client_->send(last_command_);
+  client().send(last_command_);
   const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - arrived).count();
   std::lock_guard<std::mutex> relock(mutex_);
   latency_.add(latency);
@@ -294,7 +298,7 @@ TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t st
 void TorcsBridge::drive() {
   ScrSensors sensors;
   for (uint32_t step = 0; ros::ok();) {
-    const ScrClientEvent event = client_->receive(0.5, sensors);
+    const ScrClientEvent event = client().receive(0.5, sensors);
     const auto arrived = std::chrono::steady_clock::now();
     snapshotCounters();
     if (event == ScrClientEvent::kRestart || event == ScrClientEvent::kShutdown) {
@@ -306,7 +310,7 @@ void TorcsBridge::drive() {
       if (restartPending()) return;
     }
     if (event == ScrClientEvent::kTimeout) {
-      if (launch_races_ && !launcher_->running()) {
+      if (races_ && !races_->race().running()) {
         std::lock_guard<std::mutex> lock(mutex_);
         ++counters_.simulator_deaths;
         ROS_WARN("torcs_bridge: the TORCS race of race %u ended; starting another", race_number_);
@@ -337,12 +341,12 @@ int TorcsBridge::run() {
     if (restart_asked && !launch_races_ && race_number_ > 0) {
       ScrCommand restart;
       restart.meta = true;
-      client_->send(restart);
+      client().send(restart);
     }
     if (!connect()) break;
     drive();
   }
-  if (launcher_) launcher_->stop();
+  if (races_) races_->stopAll();
   return 0;
 }
 

@@ -2,7 +2,8 @@
 // published as a CarState; the car_command answering that packet (same race and step) is sent
 // back within the answer window, with automatic gears. Optionally the bridge starts the races
 // itself (TorcsRace: a headless TORCS per race) and starts a new one when a race ends or on the
-// restart_race service, so one node is one complete environment.
+// restart_race service, so one node is one complete environment; with a spare port the next race
+// loads while this one is driven.
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -18,7 +19,7 @@
 #include "bamddpg/CarState.h"
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/scr_client.h"
-#include "bamddpg/envs/torcs_race.h"
+#include "bamddpg/envs/torcs_race_rotation.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -82,8 +83,12 @@ class TorcsBridge {
   TorcsRaceConfig race_config_;
   ScrClientConfig client_config_;
 
+  // The link: with launch_races the active race's client (a spare race may load meanwhile),
+  // else one client of the given server.
+  ScrClient& client() { return races_ ? races_->client() : *client_; }
+  ScrClientCounters linkCounters() const { return races_ ? races_->counters() : client_->counters(); }
   std::unique_ptr<ScrClient> client_;
-  std::unique_ptr<TorcsRace> launcher_;
+  std::unique_ptr<TorcsRaceRotation> races_;
   ros::NodeHandle nh_;
   ros::Publisher state_pub_, clock_pub_;
   ros::Subscriber command_sub_;

@@ -107,9 +107,11 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
   const double eta = r.wall_seconds / done * (setup_.train.episodes - done);
-  ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, ETA %.0f s", done,
-                    setup_.train.episodes, r.environment, r.member + 1, r.total_reward, r.success ? " (success)" : "",
-                    rate, eta);
+  // The share of the wall time with an update running: what is left went to the environments.
+  const double learning = 100.0 * ensemble_->learningSeconds() / std::max(r.wall_seconds, 1e-9);
+  ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
+                    "ETA %.0f s", done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
+                    r.success ? " (success)" : "", rate, learning, eta);
   if (checkpoint_every_ > 0 && done % checkpoint_every_ == 0 && r.environment == 0) {
     save("every " + std::to_string(checkpoint_every_) + " episodes");
   }

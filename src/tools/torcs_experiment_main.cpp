@@ -50,7 +50,7 @@ const char* kUsage =
     "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 300]\n"
     "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
     "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
-    "         [--action-repeat 4] [--reward-scale 0.0025] [--threads 0]\n"
+    "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
     "         [--out DIR] [--no-eval]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
@@ -82,6 +82,8 @@ int run(int argc, char** argv) {
   c.ensemble.member.critic_optimizer.learning_rate =
       flags.number("critic-lr", c.ensemble.member.critic_optimizer.learning_rate);
   c.ensemble.member.tau = flags.number("tau", c.ensemble.member.tau);
+  c.ensemble.member.actor_preactivation_penalty =
+      flags.number("preactivation-penalty", c.ensemble.member.actor_preactivation_penalty);
   c.train.episodes = flags.number("episodes", c.train.episodes);
   c.train.seed = c.ensemble.seed;
   const double minutes = flags.number("minutes", 0.0);
@@ -118,11 +120,13 @@ int run(int argc, char** argv) {
   double best_lap_steps = -1.0;
   long total_steps = 0;
   int episode = 0;
+  double training_s = 0.0;  // wall time in trainBamddpg, without the lap checks
   // Trains in chunks of check_every episodes: the lap check and the stop conditions sit between.
   while (episode < c.train.episodes && (minutes == 0.0 || elapsed() < minutes * 60.0)) {
     TrainConfig chunk = c.train;
     chunk.first_episode = episode;
     chunk.episodes = std::min(check_every > 0 ? check_every : c.train.episodes, c.train.episodes - episode);
+    const double chunk_start = elapsed();
     trainBamddpg(ensemble, replay, {&timed}, chunk, [&](const EpisodeRecord& r) {
       total_steps += r.steps;
       curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << torcs->laps() << ","
@@ -135,13 +139,16 @@ int run(int argc, char** argv) {
         std::snprintf(progress, sizeof(progress), "episode %d/%d", r.episode + 1, c.train.episodes);
       }
       std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
-                  "simulator %.0f%% (race starts %.0f%%)\n",
+                  "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
                   progress, r.member + 1, r.steps, r.total_reward, torcs->laps(),
                   torcsEpisodeEndName(torcs->lastEnd()), total_steps / std::max(elapsed(), 1e-9),
                   100.0 * timed.seconds() / std::max(elapsed(), 1e-9),
-                  100.0 * timed.resetSeconds() / std::max(elapsed(), 1e-9));
+                  100.0 * timed.resetSeconds() / std::max(elapsed(), 1e-9),
+                  100.0 * ensemble.learningSeconds() / std::max(elapsed(), 1e-9));
       std::fflush(stdout);
     });
+    ensemble.synchronize();
+    training_s += elapsed() - chunk_start;
     episode += chunk.episodes;
     if (check_every == 0) continue;
     const PolicyScore lap = evaluatePolicy(ensemble, *check_env, ensemble.size(), 1, 1);
@@ -176,6 +183,9 @@ int run(int argc, char** argv) {
   // the workers' time spent updating says how much of the machine went to learning.
   std::printf("member updates kept the %d worker threads busy %.0f%% of the wall time\n", ensemble.threads(),
               100.0 * ensemble.updateSeconds() / std::max(wall * ensemble.threads(), 1e-9));
+  // Learning, not waiting: the share of the training time (lap checks aside) when no update ran.
+  std::printf("time outside updates: %.1f%% of %.1f s of training (no update running)\n",
+              100.0 * (1.0 - ensemble.learningSeconds() / std::max(training_s, 1e-9)), training_s);
   if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
   if (!evaluate) return 0;
 

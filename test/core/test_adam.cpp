@@ -40,6 +40,25 @@ TEST(Adam, FloatAgreesWithDouble) {
   EXPECT_LT((p.cast<double>() - pd).cwiseAbs().maxCoeff(), 1e-5);
 }
 
+TEST(Adam, TheStepWithATargetIsTheStepThenTheSoftUpdate) {
+  AdamConfig config;
+  config.learning_rate = 1e-2;
+  Adam<float> fused(1500, config), plain(1500, config);  // more than two chunks, a partial last one
+  Eigen::VectorXf p = Eigen::VectorXf::Random(1500), target = Eigen::VectorXf::Random(1500);
+  Eigen::VectorXf p2 = p, target2 = target;
+  const float tau = 0.05f;
+  for (int step = 0; step < 3; ++step) {
+    Eigen::VectorXf g = Eigen::VectorXf::Random(1500), g2 = g;
+    fused.step(p, g, target, tau);
+    plain.step(p2, g2);
+    target2.array() += tau * (p2.array() - target2.array());
+  }
+  EXPECT_EQ(p, p2);
+  EXPECT_LT((target - target2).cwiseAbs().maxCoeff(), 1e-7f);
+  Eigen::VectorXf short_target(3), g = Eigen::VectorXf::Zero(1500);
+  EXPECT_THROW(fused.step(p, g, short_target, tau), std::invalid_argument);
+}
+
 TEST(Adam, ClipsTheGlobalGradientNorm) {
   AdamConfig config;
   config.max_grad_norm = 1.0;

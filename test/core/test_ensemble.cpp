@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <utility>
 
 #include "bamddpg/ensemble.h"
 
@@ -59,9 +61,10 @@ TEST(Ensemble, MembersAreInitialisedIndependently) {
   EXPECT_EQ(ensemble.member(0).critic().params(), ensemble.member(0).criticTarget().params());
 }
 
-TEST(Ensemble, UpdatesAreIdenticalWithOneOrTwoThreads) {
+TEST(Ensemble, UpdatesAreIdenticalWithOneOrTwoThreadsAndInAnyOrderOfSubmission) {
   Ensemble serial(smallConfig(3, 1));
   Ensemble parallel(smallConfig(3, 2));
+  Ensemble last_first(smallConfig(3, 2));
   ReplayConfig rc;
   rc.capacity = 500;
   CentralReplay replay(rc, 3, 2, 3, 5);
@@ -69,14 +72,17 @@ TEST(Ensemble, UpdatesAreIdenticalWithOneOrTwoThreads) {
   for (int step = 0; step < 20; ++step) {
     serial.updateAll(replay);
     parallel.updateAll(replay);
+    last_first.updateAll(replay, 2);
   }
   EXPECT_EQ(serial.threads(), 1);
   EXPECT_EQ(parallel.threads(), 2);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(serial.member(i).actor().params(), parallel.member(i).actor().params());
+    EXPECT_EQ(serial.member(i).actor().params(), last_first.member(i).actor().params());
     EXPECT_EQ(serial.member(i).criticTarget().params(), parallel.member(i).criticTarget().params());
     EXPECT_NE(serial.member(i).actor().params(), serial.member(i).actorTarget().params());
   }
+  EXPECT_THROW(parallel.updateAll(replay, 3), std::out_of_range);
 }
 
 TEST(Ensemble, OverlappingUpdatesEqualPlainSequentialOnesWhileTheBufferChanges) {
@@ -117,32 +123,64 @@ TEST(Ensemble, SoftUpdateMovesTargetsByTau) {
   EXPECT_LT((ensemble.member(0).criticTarget().params() - expected).cwiseAbs().maxCoeff(), 1e-6f);
 }
 
-TEST(Ddpg, LearnsTheBestActionOfAOneStepTask) {
-  // One-step episodes with reward -(a - target)^2: the critic must learn the parabola and the
-  // actor must climb it. A sign error anywhere in eq. 4-6 sends the action to the wrong bound.
+namespace {
+// One member trained on one-step episodes from state 1 with random actions in [-1, 1] and the
+// given reward of the action; returns the member after `updates` updates.
+template <typename Reward>
+std::unique_ptr<Ensemble> trainedOnOneStep(Reward reward, double penalty, int updates) {
   EnsembleConfig config = smallConfig(1, 1);
   config.member.state_size = 1;
   config.member.action_size = 1;
   config.member.batch_size = 32;
   config.member.actor_optimizer.learning_rate = 1e-3;
   config.member.tau = 0.05;
-  Ensemble ensemble(config);
+  config.member.actor_preactivation_penalty = penalty;
+  auto ensemble = std::make_unique<Ensemble>(config);
   ReplayConfig rc;
   rc.capacity = 2000;
   rc.subsample_ratio = 1.0;
   CentralReplay replay(rc, 1, 1, 1, 5);
   Rng rng(3);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  const float target = 0.4f;
   const float state[1] = {1.0f};
   for (int k = 0; k < 2000; ++k) {
     const float a[1] = {u(rng)};
-    replay.store(TransitionView{state, a, -(a[0] - target) * (a[0] - target), state, true});
+    replay.store(TransitionView{state, a, reward(a[0]), state, true});
   }
-  for (int step = 0; step < 3000; ++step) ensemble.updateAll(replay);
-  float action[1];
-  ensemble.act(0, state, action);
-  EXPECT_NEAR(action[0], target, 0.05f);
+  for (int step = 0; step < updates; ++step) ensemble->updateAll(replay);
+  ensemble->synchronize();
+  return ensemble;
+}
+
+// The actor's output and its pre-activation at state 1.
+std::pair<float, float> actionAndPreactivation(Ensemble& ensemble) {
+  const DdpgMember::Net& actor = ensemble.member(0).actor();
+  auto ws = actor.makeWorkspace(1);
+  ws.input()(0, 0) = 1.0f;
+  actor.forward(ws);
+  return {ws.output()(0, 0), ws.output_preactivation(0, 0)};
+}
+}  // namespace
+
+TEST(Ddpg, LearnsTheBestActionOfAOneStepTask) {
+  // Reward -(a - target)^2: the critic must learn the parabola and the actor must climb it. A
+  // sign error anywhere in eq. 4-6 sends the action to the wrong bound.
+  const float target = 0.4f;
+  auto ensemble = trainedOnOneStep([&](float a) { return -(a - target) * (a - target); }, 0.0, 3000);
+  EXPECT_NEAR(actionAndPreactivation(*ensemble).first, target, 0.05f);
+}
+
+TEST(Ddpg, ThePreactivationPenaltyKeepsATanhActorOutOfSaturation) {
+  // Reward = a: the best action is the bound +1, so a plain tanh actor is pushed into saturation.
+  auto identity = [](float a) { return a; };
+  const auto [plain_action, plain] = actionAndPreactivation(*trainedOnOneStep(identity, 0.0, 4000));
+  const auto [held_action, held] = actionAndPreactivation(*trainedOnOneStep(identity, 0.01, 4000));
+  // Plain DDPG drives z far out, where tanh' is ~0 and no gradient can bring it back; with the
+  // penalty z settles where tanh'(z) dQ/da = 2 p z (about 2.3 here), close to the bound still.
+  EXPECT_GT(plain, 5.0f);
+  EXPECT_GT(plain_action, 0.999f);
+  EXPECT_LT(held, 3.0f);
+  EXPECT_GT(held_action, 0.95f);
 }
 
 TEST(Ddpg, DivergenceIsReportedBeforeAnyWeightChanges) {
@@ -169,6 +207,11 @@ TEST(Ensemble, RejectsInvalidConfiguration) {
   EXPECT_THROW(Ensemble{config}, std::invalid_argument);
   config = smallConfig(2, 1);
   config.member.actor_hidden = {0};
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config = smallConfig(2, 1);
+  config.member.actor_preactivation_penalty = -0.1;
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config.member.actor_preactivation_penalty = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Ensemble{config}, std::invalid_argument);
   Ensemble ok(smallConfig(2, 1));
   float s[3] = {0, 0, 0}, a[2];

@@ -124,6 +124,35 @@ TEST_P(MlpGradient, FloatMatchesDoubleCentralDifferencesWithin1e3) {
   EXPECT_LT(worstRelativeError(layerGradients(net, grads, reference), numeric, 1e-4), 1e-3);
 }
 
+TEST_P(MlpGradient, PreactivationPenaltyMatchesCentralDifferences) {
+  Mlp<double> net(shapeWith(GetParam()));
+  net.params() = Eigen::VectorXd::Random(net.numParams()) * 2.0;  // large: outputs near saturation
+  auto ws = net.makeWorkspace(4);
+  ws.input() = Eigen::MatrixXd::Random(5, 4);
+  const Eigen::MatrixXd weights = Eigen::MatrixXd::Random(3, 4);
+  const double penalty = 0.3;
+  // The loss of the test plus penalty * sum(z^2) / batch.
+  auto penalised = [&] {
+    const double plain = loss(net, ws, weights);
+    return plain + penalty * ws.output_preactivation.squaredNorm() / 4.0;
+  };
+  penalised();
+  Eigen::VectorXd grads = Eigen::VectorXd::Zero(net.numParams());
+  net.backward(weights, ws, &grads, nullptr, penalty);
+  const double eps = 1e-6;
+  Eigen::VectorXd numeric = Eigen::VectorXd::Zero(net.numParams());
+  for (Index i = 0; i < net.numParams(); ++i) {
+    const double saved = net.params()[i];
+    net.params()[i] = saved + eps;
+    const double up = penalised();
+    net.params()[i] = saved - eps;
+    const double down = penalised();
+    net.params()[i] = saved;
+    numeric[i] = (up - down) / (2 * eps);
+  }
+  EXPECT_LT(worstRelativeError(grads, numeric, 1e-7), 1e-5);
+}
+
 INSTANTIATE_TEST_SUITE_P(Heads, MlpGradient,
                          ::testing::Values(Activation::kLinear, Activation::kTanh, Activation::kSigmoid,
                                            Activation::kRelu),

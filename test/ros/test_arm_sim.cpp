@@ -166,8 +166,10 @@ TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
   EXPECT_NEAR(obs.state[3], (fx - goal.transform.translation.x) / 2.0, 1e-5);
   EXPECT_NEAR(obs.state[4], (fy - goal.transform.translation.y) / 2.0, 1e-5);
   EXPECT_NEAR(obs.state[1], (ex - goal.transform.translation.x) / 2.0, 1e-5);
+  EXPECT_NEAR(obs.state[2], (ey - goal.transform.translation.y) / 2.0, 1e-5);
   const auto elbow = buffer.lookupTransform("base_link", "link2", obs.header.stamp);
   EXPECT_NEAR(elbow.transform.translation.x, ex, 1e-6);
+  EXPECT_NEAR(elbow.transform.translation.y, ey, 1e-6);
 }
 
 TEST_F(ArmSimTest, ClockAdvancesByDtPerStep) {
@@ -184,7 +186,9 @@ TEST_F(ArmSimTest, ClockAdvancesByDtPerStep) {
   for (const ros::Time& t : rec_.clocks) {
     if (t < start.header.stamp) continue;
     if (distinct.empty() || t != distinct.back()) {
-      if (!distinct.empty()) EXPECT_NEAR((t - distinct.back()).toSec(), 0.1, 1e-6);
+      if (!distinct.empty()) {
+        EXPECT_NEAR((t - distinct.back()).toSec(), 0.1, 1e-6);
+      }
       distinct.push_back(t);
     }
   }

@@ -72,6 +72,8 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_replay_capacity:=10"}, "replay_capacity (10) must be at least batch_size");
   expectRejected("trainer_node", "trainer", {"_subsample_ratio:=1.5"}, "subsample_ratio must be in (0, 1]");
   expectRejected("trainer_node", "trainer", {"_tau:=0.0"}, "tau must be in (0, 1]");
+  expectRejected("trainer_node", "trainer", {"_actor_preactivation_penalty:=-1.0"},
+                 "actor_preactivation_penalty must be >= 0");
   expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 or equal to members (3)");
   expectRejected("trainer_node", "trainer", {}, "actor_hidden must be a non-empty list", "",
                  [](XmlRpc::XmlRpcValue& p) { p["actor_hidden"][1] = 0; });
@@ -105,6 +107,10 @@ TEST(TorcsBridgeParams, RejectsWrongValuesAndAMissingRaceScript) {
                  });
   expectRejected("torcs_bridge_node", "torcs_bridge", {"_launch_races:=true", "_race_script:=/nonexistent.sh"},
                  "race_script '/nonexistent.sh' does not exist");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_launch_races:=true", "_spare_port:=3199"},
+                 "/spare_port must be 0 or a UDP port other than port");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_launch_races:=true", "_spare_port:=-1"},
+                 "/spare_port must be an integer >= 0");
 }
 
 TEST(TorcsInferenceParams, RejectsABadRepeatAndAnArmCheckpoint) {
@@ -137,6 +143,7 @@ TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
   EXPECT_EQ(y.gamma, c.gamma);
   EXPECT_EQ(y.tau, c.tau);
   EXPECT_EQ(y.batch_size, c.batch_size);
+  EXPECT_EQ(y.actor_preactivation_penalty, c.actor_preactivation_penalty);
   EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
   EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
   EXPECT_EQ(yaml.train.episodes, code.train.episodes);
@@ -173,6 +180,7 @@ TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
   EXPECT_EQ(yaml.ensemble.member.gamma, code.ensemble.member.gamma);
   EXPECT_EQ(yaml.ensemble.member.tau, code.ensemble.member.tau);
   EXPECT_EQ(yaml.ensemble.member.batch_size, code.ensemble.member.batch_size);
+  EXPECT_EQ(yaml.ensemble.member.actor_preactivation_penalty, code.ensemble.member.actor_preactivation_penalty);
   EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
   EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
   EXPECT_EQ(yaml.train.episodes, code.train.episodes);

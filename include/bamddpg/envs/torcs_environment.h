@@ -8,7 +8,7 @@
 
 #include "bamddpg/envs/environment.h"
 #include "bamddpg/envs/scr_client.h"
-#include "bamddpg/envs/torcs_race.h"
+#include "bamddpg/envs/torcs_race_rotation.h"
 #include "bamddpg/envs/torcs_task.h"
 
 namespace bamddpg {
@@ -45,11 +45,7 @@ class TorcsEnvironment : public Environment {
   std::string joinRace();
 
   TorcsEnvironmentConfig config_;
-  // Race and client 0 on the configured port, 1 on the spare port; they take turns.
-  std::unique_ptr<TorcsRace> races_[2];
-  std::unique_ptr<ScrClient> clients_[2];
-  int active_ = 0;
-  bool spare_started_ = false;
+  TorcsRaceRotation races_;
   TorcsTask task_;
   ScrSensors packet_;
 };

@@ -15,28 +15,19 @@ void TorcsEnvironmentConfig::validate() const {
   }
 }
 
-TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
-    : config_((config.validate(), config)), task_(config.task) {
-  const int slots = config_.spare_port != 0 ? 2 : 1;
-  for (int k = 0; k < slots; ++k) {
-    TorcsRaceConfig race = config_.race;
-    if (k == 1) race.port = config_.spare_port;
-    races_[k] = std::make_unique<TorcsRace>(race);
-    ScrClientConfig client;
-    client.server_port = race.port;
-    client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
-    clients_[k] = std::make_unique<ScrClient>(client);
-  }
+namespace {
+ScrClientConfig quickClient() {
+  ScrClientConfig client;
+  client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
+  return client;
 }
+}  // namespace
+
+TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
+    : config_((config.validate(), config)), races_(config_.race, config_.spare_port, quickClient()), task_(config.task) {}
 
 void TorcsEnvironment::reset(uint64_t, Scalar* state) {
-  const bool spare = races_[1] != nullptr;
-  if (spare && spare_started_) {
-    // The spare race has been loading during the last episode: switch to it.
-    active_ = 1 - active_;
-  } else {
-    races_[active_]->start();
-  }
+  races_.next();
   // A race that fails to start (TORCS crashed while loading, say) is tried again before giving up:
   // one bad start must not end a long training run.
   constexpr int kAttempts = 3;
@@ -44,22 +35,18 @@ void TorcsEnvironment::reset(uint64_t, Scalar* state) {
   for (int attempt = 1; attempt <= kAttempts; ++attempt) {
     failure = joinRace();
     if (failure.empty()) break;
-    races_[active_]->stop();
+    races_.race().stop();
     if (attempt == kAttempts) throw std::runtime_error(failure + " (" + std::to_string(kAttempts) + " attempts)");
     std::fprintf(stderr, "%s; starting the race again\n", failure.c_str());
-    races_[active_]->start();
+    races_.restartActive();
   }
-  // The race just left ends; the next episode's starts loading on its port meanwhile.
-  if (spare) {
-    races_[1 - active_]->start();
-    spare_started_ = true;
-  }
+  races_.startSpare();
   task_.begin(packet_, state);
 }
 
 std::string TorcsEnvironment::joinRace() {
-  ScrClient& client = *clients_[active_];
-  const std::string port = std::to_string(races_[active_]->config().port);
+  ScrClient& client = races_.client();
+  const std::string port = std::to_string(races_.config().port);
   if (!client.identify(60.0)) return "torcs environment: TORCS did not identify on port " + port;
   if (client.receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {
     return "torcs environment: no first sensor packet from TORCS on port " + port;
@@ -74,13 +61,13 @@ std::string TorcsEnvironment::joinRace() {
 
 StepResult TorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
   for (bool step_over = false; !step_over;) {
-    ScrClient& client = *clients_[active_];
+    ScrClient& client = races_.client();
     client.send(task_.command(action));
     const ScrClientEvent event = client.receive(config_.step_timeout_s, packet_);
     if (event != ScrClientEvent::kSensors) {
       // The race ended (all laps run, the car eliminated) or TORCS stopped answering: the episode
       // is cut there; a dead simulator makes the next reset start a new one.
-      if (event == ScrClientEvent::kTimeout) races_[active_]->stop();
+      if (event == ScrClientEvent::kTimeout) races_.race().stop();
       task_.cut();
       break;
     }
