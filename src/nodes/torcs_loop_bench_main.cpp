@@ -1,7 +1,7 @@
 // torcs_loop_bench: times the TORCS loop through ROS (launch/bench_torcs.launch). It counts the
 // bridge's car_state packets for ~seconds, optionally answering each with a constant command
-// (~answer: true; otherwise another node drives), and prints key: value lines: packets per second
-// and the bridge's packet-to-command latency p50 / p99 from its diagnostics.
+// (~answer: true; otherwise another node drives or learns), and prints key: value lines: packets
+// per second and the bridge's packet-to-command latency p50 / p99 from its diagnostics.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 
@@ -25,9 +25,14 @@ int main(int argc, char** argv) {
     std::mutex mutex;
     std::map<std::string, std::string> diagnostics;
     ros::Publisher command_pub = nh.advertise<bamddpg::CarCommand>("car_command", 10);
+    uint32_t last_race = 0, last_step = 0;  // one subscription's callbacks never overlap in roscpp
     ros::Subscriber state_sub = nh.subscribe<bamddpg::CarState>(
         "car_state", 10,
         [&](const bamddpg::CarState::ConstPtr& state) {
+          // The bridge publishes a state again while its command is missing: count packets once.
+          if (packets > 0 && state->race == last_race && state->step == last_step) return;
+          last_race = state->race;
+          last_step = state->step;
           ++packets;
           if (!answer) return;
           bamddpg::CarCommand command;
