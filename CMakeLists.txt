@@ -179,6 +179,7 @@ if(CATKIN_ENABLE_TESTING)
     test_scr_protocol
     test_scr_client
     test_torcs_task
+    test_torcs_race_rotation
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)

@@ -1,0 +1,96 @@
+// TorcsRaceRotation with a stand-in launcher: a script that logs its port and track, then waits
+// like a race would. No TORCS needed: what is tested is which slot starts which race, and when.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bamddpg/envs/torcs_race_rotation.h"
+
+using namespace bamddpg;
+
+namespace {
+
+class RotationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("bamddpg_rotation_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    std::ofstream(dir_ / "bamddpg_scr.so").put('\n');
+    std::ofstream script(dir_ / "race.sh");
+    // Arguments: --driver-dir D --track T --laps L --port P [--sync]
+    script << "echo \"$8 $4\" >> '" << (dir_ / "starts").string() << "'\nexec sleep 30\n";
+    script.close();
+    race_.race_script = (dir_ / "race.sh").string();
+    race_.driver_dir = dir_.string();
+    race_.port = 5301;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // The races started so far, "port track" each, once `count` have been logged (or after 5 s).
+  std::vector<std::string> starts(size_t count) const {
+    std::vector<std::string> lines;
+    for (int tries = 0; tries < 500; ++tries) {
+      lines.clear();
+      std::ifstream log(dir_ / "starts");
+      for (std::string line; std::getline(log, line);) lines.push_back(line);
+      if (lines.size() >= count) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return lines;
+  }
+
+  std::filesystem::path dir_;
+  TorcsRaceConfig race_;
+};
+
+}  // namespace
+
+TEST_F(RotationTest, TheSpareLoadsTheNextRaceAndTheSlotsTakeTurns) {
+  TorcsRaceRotation races(race_, 5302, ScrClientConfig{});
+  ASSERT_TRUE(races.hasSpare());
+  races.next();  // nothing loaded yet: the first race starts on the first slot
+  EXPECT_EQ(races.config().port, 5301);
+  ASSERT_EQ(starts(1).size(), 1u);
+  races.startSpare();
+  EXPECT_EQ(starts(2), (std::vector<std::string>{"5301 road/aalborg", "5302 road/aalborg"}));
+  races.next();  // the spare becomes the race: no start
+  EXPECT_EQ(races.config().port, 5302);
+  EXPECT_TRUE(races.race().running());
+  races.startSpare();  // the race left behind ends, the one after loads on its port
+  EXPECT_EQ(starts(3).back(), "5301 road/aalborg");
+  races.next();
+  EXPECT_EQ(races.config().port, 5301);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(starts(0).size(), 3u) << "switching to a loaded spare starts nothing";
+
+  // Another track: the spare loaded for the old one is dropped, the next race starts now.
+  races.setTrack("road/g-track-1");
+  races.next();
+  EXPECT_EQ(starts(4).back(), "5301 road/g-track-1");
+  races.restartActive();
+  EXPECT_EQ(starts(5).back(), "5301 road/g-track-1");
+  races.stopAll();
+  EXPECT_FALSE(races.race().running());
+}
+
+TEST_F(RotationTest, WithoutASpareEveryRaceStartsWhenItIsNeeded) {
+  TorcsRaceRotation races(race_, 0, ScrClientConfig{});
+  EXPECT_FALSE(races.hasSpare());
+  races.next();
+  races.startSpare();  // no spare slot: nothing happens
+  ASSERT_EQ(starts(1).size(), 1u);  // (a race stopped before its launcher ran would log nothing)
+  races.next();
+  EXPECT_EQ(starts(2), (std::vector<std::string>{"5301 road/aalborg", "5301 road/aalborg"}));
+  EXPECT_EQ(races.config().port, 5301);
+}
+
+TEST_F(RotationTest, RefusesASparePortEqualToTheRaces) {
+  EXPECT_THROW(TorcsRaceRotation(race_, 5301, ScrClientConfig{}), std::invalid_argument);
+  EXPECT_THROW(TorcsRaceRotation(race_, 70000, ScrClientConfig{}), std::invalid_argument);
+}
