@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/envs/torcs_race_rotation.h"
 
 using namespace bamddpg;
@@ -93,4 +94,23 @@ TEST_F(RotationTest, WithoutASpareEveryRaceStartsWhenItIsNeeded) {
 TEST_F(RotationTest, RefusesASparePortEqualToTheRaces) {
   EXPECT_THROW(TorcsRaceRotation(race_, 5301, ScrClientConfig{}), std::invalid_argument);
   EXPECT_THROW(TorcsRaceRotation(race_, 70000, ScrClientConfig{}), std::invalid_argument);
+}
+
+TEST_F(RotationTest, AnEnvironmentWhoseRacesDieAtStartGivesUpAfterThreeQuickAttempts) {
+  std::ofstream(dir_ / "race.sh") << "echo \"$8 $4\" >> '" << (dir_ / "starts").string() << "'\nexit 1\n";
+  TorcsEnvironmentConfig config;
+  config.race = race_;
+  config.spare_port = 5302;
+  TorcsEnvironment env(config);
+  float state[kTorcsStateSize];
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    env.reset(0, state);
+    FAIL() << "reset succeeded without a simulator";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ended before it identified (3 attempts)"), std::string::npos) << e.what();
+  }
+  // Each attempt notices the dead race within a round of identification (0.5 s), not after 60 s.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
+  EXPECT_EQ(starts(3).size(), 3u);
 }

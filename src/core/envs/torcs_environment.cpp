@@ -1,5 +1,6 @@
 #include "bamddpg/envs/torcs_environment.h"
 
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -47,7 +48,13 @@ void TorcsEnvironment::reset(uint64_t, Scalar* state) {
 std::string TorcsEnvironment::joinRace() {
   ScrClient& client = races_.client();
   const std::string port = std::to_string(races_.config().port);
-  if (!client.identify(60.0)) return "torcs environment: TORCS did not identify on port " + port;
+  // Identify in short rounds, so that a race that died while loading is noticed at once.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool identified = false;
+  while (!(identified = client.identify(0.5)) && std::chrono::steady_clock::now() < deadline) {
+    if (!races_.race().running()) return "torcs environment: the race on port " + port + " ended before it identified";
+  }
+  if (!identified) return "torcs environment: TORCS did not identify on port " + port + " within 60 s";
   if (client.receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {
     return "torcs environment: no first sensor packet from TORCS on port " + port;
   }
