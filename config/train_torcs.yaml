@@ -18,6 +18,7 @@ actor_preactivation_penalty: 0.01 # x mean |z|^2 in the actor's loss, z before t
 replay_capacity: 100000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000
+updates_per_step: 1      # updates of every member per environment step (Algorithm 1: 1)
 # Ornstein-Uhlenbeck per action, fresh each episode, in the actor's [-1, 1]: steering around
 # straight ahead, throttle around 0.8, the brake mostly released.
 noise_steer_theta: 0.6

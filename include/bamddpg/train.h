@@ -19,6 +19,8 @@ struct TrainConfig {
   int first_episode = 0;
   // Transitions stored before the first update (the buffer must hold a few minibatches first).
   Index warmup_transitions = 1000;
+  // Updates of every member per environment step (Algorithm 1: 1).
+  int updates_per_step = 1;
   // OU process per action dimension; one value is repeated for every dimension.
   std::vector<OuParams> noise{OuParams{}};
   // The noise scale sigma is multiplied by this after every episode (1 keeps it constant),

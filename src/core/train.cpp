@@ -13,6 +13,7 @@ void TrainConfig::validate() const {
   if (episodes < 0) throw std::invalid_argument("train: episodes must be >= 0");
   if (first_episode < 0) throw std::invalid_argument("train: first_episode must be >= 0");
   if (warmup_transitions < 1) throw std::invalid_argument("train: warmup_transitions must be >= 1");
+  if (updates_per_step < 1) throw std::invalid_argument("train: updates_per_step must be >= 1");
   if (noise.empty()) throw std::invalid_argument("train: noise needs at least one OU parameter set");
   if (!(noise_decay > 0.0 && noise_decay <= 1.0)) throw std::invalid_argument("train: noise_decay must be in (0, 1]");
   if (!(min_noise_scale >= 0.0 && min_noise_scale <= 1.0)) {
@@ -116,7 +117,9 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
         any_running = any_running || r.running;
       }
       // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6), the next to act first.
-      if (replay.size() >= config.warmup_transitions) ensemble.updateAll(replay, rollouts.front().record.member);
+      if (replay.size() >= config.warmup_transitions) {
+        for (int u = 0; u < config.updates_per_step; ++u) ensemble.updateAll(replay, rollouts.front().record.member);
+      }
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

@@ -28,6 +28,7 @@ void readLearning(const ParamReader& params, EnsembleConfig& ensemble, ReplayCon
   train.episodes = params.nonNegativeInt("episodes");
   train.seed = ensemble.seed;
   train.warmup_transitions = params.positiveInt("warmup_transitions");
+  train.updates_per_step = params.positiveInt("updates_per_step");
   train.noise_decay = params.get<double>("noise_decay", inUnitInterval, "in (0, 1]");
   train.min_noise_scale = params.inRange("min_noise_scale", 0.0, 1.0);
   if (replay.capacity < m.batch_size) {

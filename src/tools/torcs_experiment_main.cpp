@@ -51,6 +51,7 @@ const char* kUsage =
     "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
     "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
+    "         [--updates-per-step 1]\n"
     "         [--out DIR] [--no-eval]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
@@ -86,6 +87,7 @@ int run(int argc, char** argv) {
       flags.number("preactivation-penalty", c.ensemble.member.actor_preactivation_penalty);
   c.train.episodes = flags.number("episodes", c.train.episodes);
   c.train.seed = c.ensemble.seed;
+  c.train.updates_per_step = flags.number("updates-per-step", c.train.updates_per_step);
   const double minutes = flags.number("minutes", 0.0);
   const int check_every = flags.number("check-every", 9);
   const bool stop_on_lap = flags.flag("stop-on-lap");

@@ -72,6 +72,14 @@ TEST(Train, OneEnvironmentAlternatesMembersAndFillsTheSharedBuffer) {
   EXPECT_EQ(replay.size(), 60);
   // Updates start once 5 transitions are stored: 56 updates for every member.
   for (int i = 0; i < 3; ++i) EXPECT_EQ(ensemble.member(i).updates(), 56);
+
+  // Two updates per step: twice as many, from the same steps.
+  config.updates_per_step = 2;
+  config.first_episode = 6;
+  trainBamddpg(ensemble, replay, {&task}, config);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(ensemble.member(i).updates(), 56 + 2 * 60);
+  config.updates_per_step = 0;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 
 TEST(Train, ARunInChunksNumbersEpisodesTakesTurnsAndResetsAsOneRunWould) {

@@ -72,6 +72,7 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_replay_capacity:=10"}, "replay_capacity (10) must be at least batch_size");
   expectRejected("trainer_node", "trainer", {"_subsample_ratio:=1.5"}, "subsample_ratio must be in (0, 1]");
   expectRejected("trainer_node", "trainer", {"_tau:=0.0"}, "tau must be in (0, 1]");
+  expectRejected("trainer_node", "trainer", {"_updates_per_step:=0"}, "/updates_per_step must be a positive integer");
   expectRejected("trainer_node", "trainer", {"_actor_preactivation_penalty:=-1.0"},
                  "actor_preactivation_penalty must be >= 0");
   expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 or equal to members (3)");
@@ -148,6 +149,7 @@ TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
   EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
   EXPECT_EQ(yaml.train.episodes, code.train.episodes);
   EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
+  EXPECT_EQ(yaml.train.updates_per_step, code.train.updates_per_step);
   ASSERT_EQ(yaml.train.noise.size(), 3u);
   for (size_t d = 0; d < 3; ++d) {
     EXPECT_EQ(yaml.train.noise[d].theta, code.train.noise[d].theta) << d;
@@ -185,6 +187,7 @@ TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
   EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
   EXPECT_EQ(yaml.train.episodes, code.train.episodes);
   EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
+  EXPECT_EQ(yaml.train.updates_per_step, code.train.updates_per_step);
   EXPECT_EQ(yaml.train.noise.front().theta, code.train.noise.front().theta);
   EXPECT_EQ(yaml.train.noise.front().sigma, code.train.noise.front().sigma);
   EXPECT_EQ(yaml.train.noise.front().dt, code.train.noise.front().dt);
