@@ -130,13 +130,14 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "torcs_trainer", {"_max_steps:=0"}, "/max_steps must be a positive integer");
 }
 
-TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
-  const bamddpg::nodes::ParamReader params(ros::NodeHandle("/torcs_trainer_defaults"));
-  const bamddpg::TorcsExperimentConfig yaml = bamddpg::nodes::readTorcsExperiment(params);
-  const bamddpg::TorcsExperimentConfig code = bamddpg::defaultTorcsExperiment();
-  const bamddpg::DdpgConfig &y = yaml.ensemble.member, &c = code.ensemble.member;
-  EXPECT_EQ(yaml.ensemble.members, code.ensemble.members);
-  EXPECT_EQ(yaml.ensemble.seed, code.ensemble.seed);
+namespace {
+// The settings readLearning() reads for both tasks, from the YAML against the in-process defaults.
+void expectSameLearning(const bamddpg::EnsembleConfig& ye, const bamddpg::ReplayConfig& yr,
+                        const bamddpg::TrainConfig& yt, const bamddpg::EnsembleConfig& ce,
+                        const bamddpg::ReplayConfig& cr, const bamddpg::TrainConfig& ct) {
+  const bamddpg::DdpgConfig &y = ye.member, &c = ce.member;
+  EXPECT_EQ(ye.members, ce.members);
+  EXPECT_EQ(ye.seed, ce.seed);
   EXPECT_EQ(y.actor_hidden, c.actor_hidden);
   EXPECT_EQ(y.critic_hidden, c.critic_hidden);
   EXPECT_EQ(y.actor_optimizer.learning_rate, c.actor_optimizer.learning_rate);
@@ -145,11 +146,21 @@ TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
   EXPECT_EQ(y.tau, c.tau);
   EXPECT_EQ(y.batch_size, c.batch_size);
   EXPECT_EQ(y.actor_preactivation_penalty, c.actor_preactivation_penalty);
-  EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
-  EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
-  EXPECT_EQ(yaml.train.episodes, code.train.episodes);
-  EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
-  EXPECT_EQ(yaml.train.updates_per_step, code.train.updates_per_step);
+  EXPECT_EQ(yr.capacity, cr.capacity);
+  EXPECT_EQ(yr.subsample_ratio, cr.subsample_ratio);
+  EXPECT_EQ(yt.episodes, ct.episodes);
+  EXPECT_EQ(yt.warmup_transitions, ct.warmup_transitions);
+  EXPECT_EQ(yt.updates_per_step, ct.updates_per_step);
+  EXPECT_EQ(yt.noise_decay, ct.noise_decay);
+  EXPECT_EQ(yt.min_noise_scale, ct.min_noise_scale);
+}
+}  // namespace
+
+TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
+  const bamddpg::nodes::ParamReader params(ros::NodeHandle("/torcs_trainer_defaults"));
+  const bamddpg::TorcsExperimentConfig yaml = bamddpg::nodes::readTorcsExperiment(params);
+  const bamddpg::TorcsExperimentConfig code = bamddpg::defaultTorcsExperiment();
+  expectSameLearning(yaml.ensemble, yaml.replay, yaml.train, code.ensemble, code.replay, code.train);
   ASSERT_EQ(yaml.train.noise.size(), 3u);
   for (size_t d = 0; d < 3; ++d) {
     EXPECT_EQ(yaml.train.noise[d].theta, code.train.noise[d].theta) << d;
@@ -157,8 +168,6 @@ TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
     EXPECT_EQ(yaml.train.noise[d].sigma, code.train.noise[d].sigma) << d;
     EXPECT_EQ(yaml.train.noise[d].dt, code.train.noise[d].dt) << d;
   }
-  EXPECT_EQ(yaml.train.noise_decay, code.train.noise_decay);
-  EXPECT_EQ(yaml.train.min_noise_scale, code.train.min_noise_scale);
   const bamddpg::TorcsTaskConfig &yt = yaml.environment.task, &ct = code.environment.task;
   EXPECT_EQ(yt.action_repeat, ct.action_repeat);
   EXPECT_EQ(yt.reward_scale, ct.reward_scale);
@@ -173,26 +182,10 @@ TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
   const bamddpg::nodes::ParamReader params(ros::NodeHandle("/trainer_defaults"));
   const bamddpg::ArmExperimentConfig yaml = bamddpg::nodes::readArmExperiment(params);
   const bamddpg::ArmExperimentConfig code = bamddpg::defaultArmExperiment();
-  EXPECT_EQ(yaml.ensemble.members, code.ensemble.members);
-  EXPECT_EQ(yaml.ensemble.seed, code.ensemble.seed);
-  EXPECT_EQ(yaml.ensemble.member.actor_hidden, code.ensemble.member.actor_hidden);
-  EXPECT_EQ(yaml.ensemble.member.critic_hidden, code.ensemble.member.critic_hidden);
-  EXPECT_EQ(yaml.ensemble.member.actor_optimizer.learning_rate, code.ensemble.member.actor_optimizer.learning_rate);
-  EXPECT_EQ(yaml.ensemble.member.critic_optimizer.learning_rate, code.ensemble.member.critic_optimizer.learning_rate);
-  EXPECT_EQ(yaml.ensemble.member.gamma, code.ensemble.member.gamma);
-  EXPECT_EQ(yaml.ensemble.member.tau, code.ensemble.member.tau);
-  EXPECT_EQ(yaml.ensemble.member.batch_size, code.ensemble.member.batch_size);
-  EXPECT_EQ(yaml.ensemble.member.actor_preactivation_penalty, code.ensemble.member.actor_preactivation_penalty);
-  EXPECT_EQ(yaml.replay.capacity, code.replay.capacity);
-  EXPECT_EQ(yaml.replay.subsample_ratio, code.replay.subsample_ratio);
-  EXPECT_EQ(yaml.train.episodes, code.train.episodes);
-  EXPECT_EQ(yaml.train.warmup_transitions, code.train.warmup_transitions);
-  EXPECT_EQ(yaml.train.updates_per_step, code.train.updates_per_step);
+  expectSameLearning(yaml.ensemble, yaml.replay, yaml.train, code.ensemble, code.replay, code.train);
   EXPECT_EQ(yaml.train.noise.front().theta, code.train.noise.front().theta);
   EXPECT_EQ(yaml.train.noise.front().sigma, code.train.noise.front().sigma);
   EXPECT_EQ(yaml.train.noise.front().dt, code.train.noise.front().dt);
-  EXPECT_EQ(yaml.train.noise_decay, code.train.noise_decay);
-  EXPECT_EQ(yaml.train.min_noise_scale, code.train.min_noise_scale);
   EXPECT_EQ(yaml.eval_seed, code.eval_seed);
 }
 
