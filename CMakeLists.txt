@@ -69,6 +69,7 @@ add_library(bamddpg_core
   src/core/replay_buffer.cpp
   src/core/torcs_experiment.cpp
   src/core/train.cpp
+  src/core/parallel_for.cpp
   src/core/update_scheduler.cpp
 )
 target_include_directories(bamddpg_core PUBLIC include)
@@ -172,6 +173,7 @@ if(CATKIN_ENABLE_TESTING)
     test_bootstrap
     test_ou_noise
     test_ensemble
+    test_parallel_for
     test_checkpoint
     test_arm_task
     test_train

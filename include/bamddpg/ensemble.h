@@ -7,6 +7,7 @@
 
 #include "bamddpg/central_replay.h"
 #include "bamddpg/ddpg_member.h"
+#include "bamddpg/parallel_for.h"
 #include "bamddpg/update_scheduler.h"
 
 namespace bamddpg {
@@ -16,10 +17,21 @@ struct EnsembleConfig {
   DdpgConfig member;
   // Worker threads that update the members; 0 = one per core, at most one per member.
   int threads = 0;
+  // Threads that compute the members' actions of one aggregated action, the caller included.
+  // 0 = automatic: one per core (at most one per member) when the actors' weights together
+  // exceed kSharedActBytes, else the caller alone. Results do not depend on it.
+  int act_threads = 0;
   uint64_t seed = 1;
   // Throws std::invalid_argument naming the field (members = 0, a bad member setting...).
   void validate() const;
 };
+
+// Above this many bytes of actor weights an aggregated action is bound by the bandwidth from L3
+// or DRAM to one core (the weights outgrow its L2), and a second core adds bandwidth. Below it a
+// helper costs more (its wake-up, members' weights moving between cores' caches) than it saves:
+// measured here, 3 actors of 29-128-128-3 took 2.2 us alone and 4.2 us shared with a helper,
+// 10 of 29-300-600-3 88 us alone and 73 us shared (p50).
+constexpr size_t kSharedActBytes = size_t{4} << 20;
 
 // Derives independent, reproducible seeds for the parts of a run from one seed (splitmix64).
 uint64_t deriveSeed(uint64_t seed, uint64_t stream);
@@ -39,7 +51,8 @@ class Ensemble {
   // Subpolicy i: mu_i(s), after member i's submitted updates.
   void act(int member, const Scalar* state, Scalar* action);
   // The final policy mu(s) = mean of mu_i(s), and optionally the members' spread (population
-  // standard deviation per action dimension).
+  // standard deviation per action dimension). The members act on `act_threads` threads; the
+  // helper threads start with the first call.
   void aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread = nullptr);
   // Every member's action from the last aggregateAct(), one column per member.
   const Matrix& memberActions() const { return member_actions_; }
@@ -57,6 +70,8 @@ class Ensemble {
   // Each member's statistics of its latest finished update (waits for the submitted ones).
   const std::vector<UpdateStats>& stats() const;
   int threads() const { return scheduler_->workers(); }
+  // Threads that compute an aggregated action's members (EnsembleConfig::act_threads resolved).
+  int actThreads() const;
   // Seconds the worker threads have spent updating members, summed over the threads.
   double updateSeconds() const { return scheduler_->busySeconds(); }
   // Wall seconds during which at least one update was running.
@@ -70,6 +85,7 @@ class Ensemble {
   std::vector<UpdateStats> stats_;
   std::vector<DdpgMember::LearnScratch> scratch_;  // one per worker thread
   Matrix member_actions_;  // action x members, for aggregation
+  std::unique_ptr<ParallelFor> act_team_;
   std::unique_ptr<UpdateScheduler> scheduler_;  // last: its workers use the members
 };
 

@@ -10,6 +10,9 @@ namespace bamddpg {
 void EnsembleConfig::validate() const {
   if (members < 1) throw std::invalid_argument("ensemble: members = " + std::to_string(members) + " (need at least 1)");
   if (threads < 0) throw std::invalid_argument("ensemble: threads = " + std::to_string(threads) + " is negative");
+  if (act_threads < 0) {
+    throw std::invalid_argument("ensemble: act_threads = " + std::to_string(act_threads) + " is negative");
+  }
   member.validate();
 }
 
@@ -21,11 +24,10 @@ uint64_t deriveSeed(uint64_t seed, uint64_t stream) {
 }
 
 namespace {
-int threadCount(const EnsembleConfig& config) {
-  config.validate();
-  int threads = config.threads;
-  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::min(threads, config.members);
+// `requested` threads, or one per core when 0; never more than one per member.
+int threadCount(int requested, int members) {
+  const int threads = requested == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : requested;
+  return std::min(threads, members);
 }
 }  // namespace
 
@@ -33,7 +35,8 @@ Ensemble::Ensemble(const EnsembleConfig& config)
     : config_(config),
       stats_(static_cast<size_t>(std::max(config.members, 0))),
       member_actions_(Matrix::Zero(std::max(config.member.action_size, 1), std::max(config.members, 1))) {
-  const int workers = threadCount(config);
+  config_.validate();
+  const int workers = threadCount(config_.threads, config_.members);
   for (int i = 0; i < config_.members; ++i) {
     members_.push_back(std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
   }
@@ -73,8 +76,16 @@ void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
   member(member_index).act(state, action);
 }
 
+int Ensemble::actThreads() const {
+  if (config_.act_threads > 0) return std::min(config_.act_threads, size());
+  const size_t bytes = static_cast<size_t>(members_.front()->actor().numParams()) * sizeof(Scalar) * members_.size();
+  return bytes > kSharedActBytes ? threadCount(0, size()) : 1;
+}
+
 void Ensemble::aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread) {
-  for (int i = 0; i < size(); ++i) member(i).act(state, member_actions_.col(i).data());
+  synchronize();
+  if (!act_team_) act_team_ = std::make_unique<ParallelFor>(actThreads() - 1);
+  act_team_->run(size(), [&](int i) { members_[static_cast<size_t>(i)]->act(state, member_actions_.col(i).data()); });
   Eigen::Map<Vector> mean_out(mean, actionSize());
   mean_out = member_actions_.rowwise().mean();
   if (spread != nullptr) {

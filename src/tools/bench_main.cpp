@@ -137,9 +137,12 @@ double sampleNanoseconds(Index capacity, int batch, double duration) {
   return seconds(Clock::now() - start) / rounds * 1e9;
 }
 
-// Latency of the aggregated action for one state: p50 and p99 in microseconds.
-std::pair<double, double> aggregateLatency(int members, int samples) {
-  Ensemble ensemble(benchEnsemble(members, 1, 64));
+// Latency of the aggregated action for one state, its members acting on `threads` threads: p50
+// and p99 in microseconds.
+std::pair<double, double> aggregateLatency(int members, int threads, int samples) {
+  EnsembleConfig config = benchEnsemble(members, 1, 64);
+  config.act_threads = threads;
+  Ensemble ensemble(config);
   Rng rng(2);
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<float> state(kState), mean(kAction), spread(kAction);
@@ -200,9 +203,14 @@ int run(int argc, char** argv) {
   std::printf("sample_ns_1e6: %.0f\n", large);
   std::printf("sample_cost_ratio_1e6_vs_1e4: %.3f\n", large / small);
 
-  const auto latency = aggregateLatency(10, 5000);
+  const auto latency = aggregateLatency(10, threads, 5000);
   std::printf("aggregate_act_us_p50: %.1f\n", latency.first);
   std::printf("aggregate_act_us_p99: %.1f\n", latency.second);
+  if (threads > 1) {
+    const auto alone = aggregateLatency(10, 1, 5000);
+    std::printf("aggregate_act_1thread_us_p50: %.1f\n", alone.first);
+    std::printf("aggregate_act_1thread_us_p99: %.1f\n", alone.second);
+  }
   return 0;
 }
 

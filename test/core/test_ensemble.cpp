@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <memory>
+#include <thread>
 #include <utility>
 
 #include "bamddpg/ensemble.h"
@@ -51,6 +53,43 @@ TEST(Ensemble, AggregateIsTheMeanAndSpreadTheStdOfTheMembersActions) {
     EXPECT_NEAR(spread[d], std::sqrt(var), 1e-6);
   }
   EXPECT_GT(spread[0], 1e-3f) << "independently initialised members should disagree";
+}
+
+TEST(Ensemble, AggregateIsIdenticalOnOneOrSeveralActThreads) {
+  EnsembleConfig config = smallConfig(7, 1);
+  config.act_threads = 1;
+  Ensemble alone(config);
+  config.act_threads = 3;
+  Ensemble shared(config);
+  for (int i = 0; i < 7; ++i) {
+    alone.member(i).actor().params() *= 5.0f;
+    shared.member(i).actor().params() *= 5.0f;
+  }
+  Rng rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int k = 0; k < 200; ++k) {
+    const float state[3] = {u(rng), u(rng), u(rng)};
+    float mean_alone[2], spread_alone[2], mean_shared[2], spread_shared[2];
+    alone.aggregateAct(state, mean_alone, spread_alone);
+    shared.aggregateAct(state, mean_shared, spread_shared);
+    ASSERT_EQ(alone.memberActions(), shared.memberActions()) << "state " << k;
+    for (int d = 0; d < 2; ++d) {
+      ASSERT_EQ(mean_alone[d], mean_shared[d]);
+      ASSERT_EQ(spread_alone[d], spread_shared[d]);
+    }
+  }
+}
+
+TEST(Ensemble, AggregateSharesItsMembersOnlyWhenTheirWeightsOutgrowOneCoresCache) {
+  EXPECT_EQ(Ensemble(smallConfig(4, 1)).actThreads(), 1);
+  EnsembleConfig large = smallConfig(10, 1);
+  large.member.actor_hidden = {300, 600};  // 10 x 0.76 MB of actor weights
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_EQ(Ensemble(large).actThreads(), std::min(cores, 10));
+  large.act_threads = 1;
+  EXPECT_EQ(Ensemble(large).actThreads(), 1);
+  large.act_threads = 50;
+  EXPECT_EQ(Ensemble(large).actThreads(), 10) << "at most one thread per member";
 }
 
 TEST(Ensemble, MembersAreInitialisedIndependently) {
@@ -201,6 +240,9 @@ TEST(Ensemble, RejectsInvalidConfiguration) {
   EXPECT_THROW(Ensemble{config}, std::invalid_argument);
   config = smallConfig(2, 1);
   config.member.state_size = 0;
+  EXPECT_THROW(Ensemble{config}, std::invalid_argument);
+  config = smallConfig(2, 1);
+  config.act_threads = -1;
   EXPECT_THROW(Ensemble{config}, std::invalid_argument);
   config = smallConfig(2, 1);
   config.member.tau = 0.0;
