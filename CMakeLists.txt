@@ -215,5 +215,12 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_torcs_bridge_real bamddpg_nodes)
     target_include_directories(test_torcs_bridge_real PRIVATE src/nodes)
     add_dependencies(test_torcs_bridge_real torcs_bridge_node bamddpg_scr)
+    add_rostest_gtest(test_torcs_training_real test/torcs/torcs_training_real.test
+                      test/torcs/test_torcs_training_real.cpp)
+    target_link_libraries(test_torcs_training_real bamddpg_nodes)
+    target_compile_definitions(test_torcs_training_real PRIVATE
+      BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
+      BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
+    add_dependencies(test_torcs_training_real torcs_bridge_node trainer_node bamddpg_scr)
   endif()
 endif()

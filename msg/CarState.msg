@@ -1,4 +1,4 @@
-# One SCR sensor packet of one TORCS car, in REP 103 units (m, s, rad, m/s). torcs_bridge_node
+# One SCR sensor packet of one TORCS car, in REP 103 units (m, s, rad, m/s). The SCR parser
 # converts the protocol's km/h; everything else is as the simulator computes it.
 std_msgs/Header header      # stamp: simulated time, running on across races; frame_id: the car
 uint32 race                 # races since the bridge started; a restart begins a new one

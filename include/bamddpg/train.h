@@ -50,7 +50,9 @@ using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
 int actingMember(int episode, int environment, int members, int environments);
 
 // Runs Algorithm 1. With several environments there must be one per member. `on_episode` is
-// called after every finished episode of every environment. The ensemble and the replay keep
+// called after every finished episode of every environment, once the updates of its last step
+// have been submitted: the ensemble it sees after episode k is the one a run of k episodes ends
+// with (waiting for a member, as reading it does, finishes them). The ensemble and the replay keep
 // their state, so a run can continue where another stopped.
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
                   const TrainConfig& config, const EpisodeCallback& on_episode = {});

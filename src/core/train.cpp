@@ -67,7 +67,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
   }
 
   const auto start = std::chrono::steady_clock::now();
-  Rng noise_rng(deriveSeed(config.seed, 1000));
+  const uint64_t noise_seed = deriveSeed(config.seed, 1000);
   std::vector<Rollout> rollouts(static_cast<size_t>(n_env));
   for (int k = 0; k < n_env; ++k) {
     Rollout& r = rollouts[static_cast<size_t>(k)];
@@ -77,10 +77,13 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
     r.action = Vector::Zero(ensemble.actionSize());
   }
   long total_steps = 0;
+  std::vector<int> finished;  // environments whose episode ended in this step
   double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
 
   for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
-    // A fresh Ornstein-Uhlenbeck process for this episode, one per environment.
+    // A fresh Ornstein-Uhlenbeck process for this episode, one per environment, drawing from the
+    // episode's own stream: a run in chunks (first_episode) explores exactly as one run does.
+    Rng noise_rng(deriveSeed(noise_seed, static_cast<uint64_t>(episode)));
     std::vector<OuNoise> noise(static_cast<size_t>(n_env), OuNoise(noiseFor(config, ensemble.actionSize(), noise_scale)));
     // #Env == 1: the members take turns; #Env > 1: member k is bound to environment k.
     for (int k = 0; k < n_env; ++k) {
@@ -112,7 +115,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
           r.record.success = result.success;
           r.record.total_steps = total_steps;
           r.record.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          if (on_episode) on_episode(r.record);
+          finished.push_back(k);
         }
         any_running = any_running || r.running;
       }
@@ -120,6 +123,12 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       if (replay.size() >= config.warmup_transitions) {
         for (int u = 0; u < config.updates_per_step; ++u) ensemble.updateAll(replay, rollouts.front().record.member);
       }
+      // After the step's updates: a checkpoint the callback saves after episode k then holds what
+      // a run of k episodes ends with.
+      for (int k : finished) {
+        if (on_episode) on_episode(rollouts[static_cast<size_t>(k)].record);
+      }
+      finished.clear();
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

@@ -20,9 +20,9 @@ struct Assign {
   }
 };
 
-// The one list of the fields that carry over unchanged; speeds convert, so they are apart.
+// The one list of the fields: the core's sensors are in the message's units already.
 template <typename Sensors, typename State, typename Copy>
-void sameFields(Sensors& s, State& m, Copy copy) {
+void eachField(Sensors& s, State& m, Copy copy) {
   copy(s.angle, m.angle);
   copy(s.cur_lap_time, m.cur_lap_time);
   copy(s.damage, m.damage);
@@ -34,6 +34,9 @@ void sameFields(Sensors& s, State& m, Copy copy) {
   copy(s.opponents, m.opponents);
   copy(s.race_pos, m.race_pos);
   copy(s.rpm, m.rpm);
+  copy(s.speed_x, m.speed_x);
+  copy(s.speed_y, m.speed_y);
+  copy(s.speed_z, m.speed_z);
   copy(s.track, m.track);
   copy(s.track_pos, m.track_pos);
   copy(s.wheel_spin_vel, m.wheel_spin_vel);
@@ -50,18 +53,12 @@ void sameFields(Sensors& s, State& m, Copy copy) {
 }  // namespace
 
 void toMessage(const ScrSensors& s, CarState& m) {
-  sameFields(s, m, [](const auto& from, auto& to) { Assign()(from, to); });
-  m.speed_x = s.speed_x / kKmhPerMs;
-  m.speed_y = s.speed_y / kKmhPerMs;
-  m.speed_z = s.speed_z / kKmhPerMs;
+  eachField(s, m, [](const auto& from, auto& to) { Assign()(from, to); });
 }
 
 ScrSensors fromMessage(const CarState& m) {
   ScrSensors s;
-  sameFields(s, m, [](auto& to, const auto& from) { Assign()(from, to); });
-  s.speed_x = m.speed_x * kKmhPerMs;
-  s.speed_y = m.speed_y * kKmhPerMs;
-  s.speed_z = m.speed_z * kKmhPerMs;
+  eachField(s, m, [](auto& to, const auto& from) { Assign()(from, to); });
   return s;
 }
 

@@ -1,5 +1,5 @@
-// CarState <-> the core's ScrSensors, and commands. The message is in REP 103 units (m/s), the protocol and
-// the core's task in the simulator's (km/h).
+// CarState <-> the core's ScrSensors, and commands. Both hold REP 103 units (the SCR parser turns
+// the protocol's km/h into m/s), so a state crosses the message unchanged, bit for bit.
 #pragma once
 
 #include "bamddpg/CarCommand.h"
@@ -8,8 +8,6 @@
 
 namespace bamddpg {
 namespace nodes {
-
-constexpr double kKmhPerMs = 3.6;
 
 void toMessage(const ScrSensors& sensors, CarState& state);
 ScrSensors fromMessage(const CarState& state);

@@ -69,9 +69,9 @@ void computeSensors(const tCarElt* const_car, const tSituation* situation,
   s.last_lap_time = car->_lastLapTime;
   s.race_pos = car->_pos;
   s.rpm = car->_enginerpm * 30.0 / M_PI;  // rad/s to revolutions per minute
-  s.speed_x = car->_speed_x * 3.6;        // m/s to km/h, along the car's axes
-  s.speed_y = car->_speed_y * 3.6;
-  s.speed_z = car->_speed_z * 3.6;
+  s.speed_x = car->_speed_x;  // m/s along the car's axes; the packet carries km/h
+  s.speed_y = car->_speed_y;
+  s.speed_z = car->_speed_z;
   s.track_pos = pos.toMiddle / (seg->width / 2.0);
   for (int i = 0; i < 4; ++i) s.wheel_spin_vel[static_cast<size_t>(i)] = car->_wheelSpinVel(i);
   s.z = car->_pos_Z - RtTrackHeightL(&pos);

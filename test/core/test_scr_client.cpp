@@ -46,7 +46,7 @@ TEST(ScrClient, SurvivesAMisbehavingServerAndCountsEverything) {
   stranger.sendTo(client.localPort(), sensorPacket(999));  // right format, wrong sender
   server.sendTo(client.localPort(), sensorPacket(42));
   ASSERT_EQ(client.receive(1.0, sensors), ScrClientEvent::kSensors);
-  EXPECT_EQ(sensors.speed_x, 42);
+  EXPECT_DOUBLE_EQ(sensors.speed_x, 42);
   EXPECT_EQ(client.counters().bad_packets, 3u);
   EXPECT_EQ(client.counters().foreign_packets, 1u);
 
@@ -65,7 +65,7 @@ TEST(ScrClient, SurvivesAMisbehavingServerAndCountsEverything) {
   // Silence is a time-out, not a hang.
   EXPECT_EQ(client.receive(0.05, sensors), ScrClientEvent::kTimeout);
   EXPECT_EQ(client.counters().timeouts, 1u);
-  EXPECT_EQ(sensors.speed_x, 42) << "nothing new arrived: the sensors stay as they were";
+  EXPECT_DOUBLE_EQ(sensors.speed_x, 42) << "nothing new arrived: the sensors stay as they were";
 
   server.sendTo(client.localPort(), "***restart***");
   EXPECT_EQ(client.receive(1.0, sensors), ScrClientEvent::kRestart);

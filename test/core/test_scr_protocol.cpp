@@ -61,6 +61,11 @@ TEST(ScrProtocol, SensorsRoundTripWithEveryField) {
   EXPECT_EQ(out.focus, in.focus);
   EXPECT_EQ(out.track_pos, in.track_pos);
   EXPECT_EQ(out.z, in.z);
+  // Speeds cross the wire in km/h ("%.9g" of 101.25 * 3.6) and come back in m/s.
+  EXPECT_NE(formatScrSensors(in).find("(speedX 364.5)"), std::string::npos) << formatScrSensors(in);
+  EXPECT_DOUBLE_EQ(out.speed_x, in.speed_x);
+  EXPECT_DOUBLE_EQ(out.speed_y, in.speed_y);
+  EXPECT_DOUBLE_EQ(out.speed_z, in.speed_z);
   EXPECT_FALSE(out.has_pose);
   EXPECT_FALSE(out.has_sim_time);
   // The extensions travel when present.
@@ -85,7 +90,7 @@ TEST(ScrProtocol, ParsesByKeyInAnyOrderAndSkipsUnknownKeys) {
       "(distFromStart 5)(damage 0)(curLapTime 1.5)(angle -0.2)(someNewSensor 7 8)(x 10)(y -20)(yaw 1.5)";
   ScrSensors s;
   ASSERT_EQ(parse(reordered, s), ScrServerMessage::kSensors);
-  EXPECT_EQ(s.speed_x, 55);
+  EXPECT_DOUBLE_EQ(s.speed_x, 55 / kKmhPerMs) << "the wire's km/h in m/s";
   EXPECT_EQ(s.track[18], 19);
   EXPECT_EQ(s.race_pos, 2);
   EXPECT_TRUE(s.has_pose);

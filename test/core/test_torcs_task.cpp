@@ -7,9 +7,9 @@
 using namespace bamddpg;
 
 namespace {
-ScrSensors straight(double speed) {
+ScrSensors straight(double speed_kmh) {
   ScrSensors s;
-  s.speed_x = speed;
+  s.speed_x = speed_kmh / kKmhPerMs;
   s.track.fill(100.0);
   s.cur_lap_time = 1.0;
   return s;
@@ -57,7 +57,7 @@ TEST(TorcsObservation, ScalesThe29Values) {
   s.angle = M_PI / 2;
   s.track[0] = 200;
   s.track_pos = -0.25;
-  s.speed_y = 30;
+  s.speed_y = 30 / kKmhPerMs;
   s.wheel_spin_vel = {50, 50, 100, 100};
   s.rpm = 5000;
   float state[kTorcsStateSize];
@@ -131,12 +131,15 @@ TEST(TorcsEpisode, CountsLapsAndEndsOnOneWhenEvaluating) {
 }
 
 TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
+  // Speeds in m/s, thresholds in km/h.
   EXPECT_EQ(automaticGear(0), 1);
-  EXPECT_EQ(automaticGear(60), 2);
-  EXPECT_EQ(automaticGear(115), 4);
-  EXPECT_EQ(automaticGear(175), 6);
+  EXPECT_EQ(automaticGear(60 / kKmhPerMs), 2);
+  EXPECT_EQ(automaticGear(115 / kKmhPerMs), 4);
+  EXPECT_EQ(automaticGear(175 / kKmhPerMs), 6);
+  EXPECT_EQ(automaticGear(48 / kKmhPerMs), 1);
+  EXPECT_EQ(automaticGear(52 / kKmhPerMs), 2);
   const float action[3] = {0.5f, 1.0f, -1.0f};
-  const ScrCommand c = torcsCommand(action, 90);
+  const ScrCommand c = torcsCommand(action, 90 / kKmhPerMs);
   EXPECT_DOUBLE_EQ(c.steer, 0.5);
   EXPECT_DOUBLE_EQ(c.accel, 1.0);
   EXPECT_DOUBLE_EQ(c.brake, 0.0);
@@ -173,7 +176,7 @@ TEST(TorcsTask, HoldsActionsForTheRepeatAndSumsTheScaledReward) {
     EXPECT_FALSE(task.tick(s)) << tick;
   }
   s.dist_raced += 0.5;
-  s.speed_x = 120.0;
+  s.speed_x = 120.0 / kKmhPerMs;
   EXPECT_TRUE(task.tick(s));
   StepResult r = task.finishStep(state);
   EXPECT_NEAR(r.reward, 0.01 * (100 + 100 + 120), 1e-5);

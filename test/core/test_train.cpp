@@ -82,7 +82,7 @@ TEST(Train, OneEnvironmentAlternatesMembersAndFillsTheSharedBuffer) {
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 
-TEST(Train, ARunInChunksNumbersEpisodesTakesTurnsAndResetsAsOneRunWould) {
+TEST(Train, ARunInChunksLearnsExactlyAsOneRun) {
   Ensemble whole_ensemble(tinyEnsemble(3)), chunked_ensemble(tinyEnsemble(3));
   CentralReplay whole_replay(ReplayConfig{}, 2, 1, 3, 1), chunked_replay(ReplayConfig{}, 2, 1, 3, 1);
   CountingTask whole_task(4), chunked_task(4);
@@ -104,6 +104,11 @@ TEST(Train, ARunInChunksNumbersEpisodesTakesTurnsAndResetsAsOneRunWould) {
     EXPECT_EQ(chunked[e].member, whole[e].member);
   }
   EXPECT_EQ(chunked_task.seeds, whole_task.seeds) << "episode k resets with episode k's seed";
+  // The same noise, transitions and updates: the same weights.
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(chunked_ensemble.member(i).actor().params(), whole_ensemble.member(i).actor().params()) << i;
+    EXPECT_EQ(chunked_ensemble.member(i).critic().params(), whole_ensemble.member(i).critic().params()) << i;
+  }
   config.first_episode = -1;
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }

@@ -28,7 +28,7 @@ namespace {
 
 std::string sensorPacket(double speed_kmh, double cur_lap_time) {
   bamddpg::ScrSensors s;
-  s.speed_x = speed_kmh;
+  s.speed_x = speed_kmh / bamddpg::kKmhPerMs;
   s.cur_lap_time = cur_lap_time;
   s.track.fill(50.0);
   s.track_pos = 0.25;
@@ -125,7 +125,8 @@ TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
   bamddpg::ScrCommand sent = bamddpg::parseScrCommand(reply.data(), reply.size());
   EXPECT_DOUBLE_EQ(sent.steer, 0.25);
   EXPECT_DOUBLE_EQ(sent.accel, 0.5);
-  EXPECT_EQ(sent.gear, bamddpg::automaticGear(72.0));
+  EXPECT_EQ(sent.gear, bamddpg::automaticGear(20.0));
+  EXPECT_EQ(sent.gear, 2) << "72 km/h";
 
   // Garbage, a truncated and an oversized packet, and a well-formed one from a stranger: skipped.
   server_.answer("this is not a packet");

@@ -65,7 +65,7 @@ TEST(TorcsRobot, IdentifiesDrivesALapAndShutsDown) {
   while ((event = client.receive(20.0, s)) == ScrClientEvent::kSensors) {
     ++steps;
     judge.judge(s);
-    top_speed = std::max(top_speed, s.speed_x);
+    top_speed = std::max(top_speed, s.speed_x * kKmhPerMs);
     if (std::abs(s.track_pos) < 1.0) {
       ++on_track;
       for (double edge : s.track) ASSERT_TRUE(edge >= 0.0 && edge <= 200.0) << edge;
@@ -146,7 +146,7 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
       total += r.reward;
       EXPECT_NEAR(r.reward, torcsReward(env.sensors(), TorcsRewardConfig{}), 1e-3);
     }
-    EXPECT_GT(env.sensors().speed_x, 30.0) << "full throttle for " << steps << " steps";
+    EXPECT_GT(env.sensors().speed_x * kKmhPerMs, 30.0) << "km/h after full throttle for " << steps << " steps";
     EXPECT_GT(total, 0.0);
     // A new episode is a new race from the grid: the same first observation.
     env.reset(1, again);
@@ -167,7 +167,7 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
     EXPECT_GE(env.sensors().sim_time - before, 0.06 - 1e-6);
     EXPECT_LE(env.sensors().sim_time - before, 0.066 + 1e-6);
     EXPECT_GT(r.reward, 0.0);
-    EXPECT_LT(r.reward, 3 * 0.5 * env.sensors().speed_x * 1.05);
+    EXPECT_LT(r.reward, 3 * 0.5 * env.sensors().speed_x * kKmhPerMs * 1.05);  // eq. 14 is in km/h
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";

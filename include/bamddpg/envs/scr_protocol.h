@@ -13,6 +13,10 @@ namespace bamddpg {
 constexpr int kScrTrackSensors = 19;
 constexpr int kScrOpponentSectors = 36;
 constexpr int kScrFocusSensors = 5;
+// The protocol's speeds are in km/h; ScrSensors holds them in m/s (REP 103), converted once where
+// a packet is parsed or formatted, so that the core, the ROS messages and the logs share one unit
+// and a CarState carries exactly the values the in-process environment sees.
+constexpr double kKmhPerMs = 3.6;
 // Typical packets are under 1000 bytes; anything beyond this is refused as malformed.
 constexpr std::size_t kScrMaxPacketBytes = 4096;
 
@@ -28,7 +32,7 @@ struct ScrSensors {
   std::array<double, kScrOpponentSectors> opponents{};
   int race_pos = 1;
   double rpm = 0;
-  double speed_x = 0, speed_y = 0, speed_z = 0;  // km/h along the car's axes
+  double speed_x = 0, speed_y = 0, speed_z = 0;  // m/s along the car's axes (km/h on the wire)
   std::array<double, kScrTrackSensors> track{};  // m to the edge per init angle; -1 off track
   double track_pos = 0;                          // 0 on the axis, +-1 at the edges
   std::array<double, 4> wheel_spin_vel{};        // rad/s

@@ -15,7 +15,7 @@ namespace bamddpg {
 //   [0]      angle / pi
 //   [1..19]  track edges / 200 (m; -1/200 off track)
 //   [20]     trackPos
-//   [21..23] speedX, speedY, speedZ / 300 (km/h)
+//   [21..23] speedX, speedY, speedZ as a share of 300 km/h
 //   [24..27] wheelSpinVel / 100 (rad/s)
 //   [28]     rpm / 10000
 constexpr int kTorcsStateSize = 29;
@@ -34,7 +34,7 @@ struct TorcsRewardConfig {
   void validate() const;
 };
 
-// Eq. 14 with v = speedX, phi = angle, d1 = the edge straight ahead, d2 = trackPos:
+// Eq. 14 with v = speedX in km/h, phi = angle, d1 = the edge straight ahead, d2 = trackPos:
 //   r = f(v) * cos(phi) * (1 - |sin(phi)|) * (1 - |d2|) * (|d1| / 50 if |d1| <= 50, else 1)
 //   f(v) = v * (1 + beta - v) / alpha when |d1| <= 10 (a turn), else v.
 // As printed, eq. 15 reads v (1 - |v - beta|) / alpha, which has a minimum, not a maximum, near
@@ -119,11 +119,12 @@ class TorcsTask {
   StepResult result_;
 };
 
-// Gear for a speed (km/h), the usual thresholds 50/80/110/140/170: 1..6.
-int automaticGear(double speed_kmh);
+// Gear for a speed (m/s), the usual thresholds 50/80/110/140/170 km/h: 1..6.
+int automaticGear(double speed);
 
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
-ScrCommand torcsCommand(const Scalar* action, double speed_kmh);
+// `speed` (m/s) chooses the gear.
+ScrCommand torcsCommand(const Scalar* action, double speed);
 
 // A fixed hand-written driver for checks and timing: steers back to the track axis and along it,
 // and holds `target_kmh` with throttle and brake; gears automatic.

@@ -113,7 +113,7 @@ void forEachSensor(Sensors& s, Visit&& visit) {
   visit("opponents", s.opponents);
   visit("racePos", s.race_pos);
   visit("rpm", s.rpm);
-  visit("speedX", s.speed_x);
+  visit("speedX", s.speed_x);  // km/h here: see kmhToMs / msToKmh
   visit("speedY", s.speed_y);
   visit("speedZ", s.speed_z);
   visit("track", s.track);
@@ -145,6 +145,20 @@ struct GroupWriter {
   }
 };
 
+// The speeds between the wire's km/h and ScrSensors' m/s.
+void kmhToMs(ScrSensors& s) {
+  s.speed_x /= kKmhPerMs;
+  s.speed_y /= kKmhPerMs;
+  s.speed_z /= kKmhPerMs;
+}
+
+ScrSensors msToKmh(ScrSensors s) {
+  s.speed_x *= kKmhPerMs;
+  s.speed_y *= kKmhPerMs;
+  s.speed_z *= kKmhPerMs;
+  return s;
+}
+
 }  // namespace
 
 std::array<double, kScrTrackSensors> defaultScrTrackAngles() {
@@ -158,6 +172,7 @@ ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSe
   const Groups g = splitGroups(data, size);
   ScrSensors s;
   forEachSensor(s, GroupReader{g});
+  kmhToMs(s);
   if (g.count("x") && g.count("y") && g.count("yaw")) {
     s.has_pose = true;
     s.x = need(g, "x", 1)[0];
@@ -233,7 +248,8 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
 std::string formatScrSensors(const ScrSensors& s) {
   std::string out;
   out.reserve(1024);
-  forEachSensor(s, GroupWriter{out});
+  const ScrSensors wire = msToKmh(s);
+  forEachSensor(wire, GroupWriter{out});
   if (s.has_pose) {
     appendGroup(out, "x", s.x);
     appendGroup(out, "y", s.y);

@@ -6,14 +6,18 @@
 
 namespace bamddpg {
 
+namespace {
+constexpr double kSpeedScale = 300.0 / kKmhPerMs;  // m/s: speeds are observed as a share of 300 km/h
+}  // namespace
+
 void torcsObservation(const ScrSensors& s, Scalar* state) {
   int k = 0;
   state[k++] = static_cast<Scalar>(s.angle / M_PI);
   for (double edge : s.track) state[k++] = static_cast<Scalar>(edge / 200.0);
   state[k++] = static_cast<Scalar>(s.track_pos);
-  state[k++] = static_cast<Scalar>(s.speed_x / 300.0);
-  state[k++] = static_cast<Scalar>(s.speed_y / 300.0);
-  state[k++] = static_cast<Scalar>(s.speed_z / 300.0);
+  state[k++] = static_cast<Scalar>(s.speed_x / kSpeedScale);
+  state[k++] = static_cast<Scalar>(s.speed_y / kSpeedScale);
+  state[k++] = static_cast<Scalar>(s.speed_z / kSpeedScale);
   for (double w : s.wheel_spin_vel) state[k++] = static_cast<Scalar>(w / 100.0);
   state[k++] = static_cast<Scalar>(s.rpm / 10000.0);
 }
@@ -27,7 +31,7 @@ void TorcsRewardConfig::validate() const {
 }
 
 double torcsReward(const ScrSensors& s, const TorcsRewardConfig& c) {
-  const double v = s.speed_x;
+  const double v = s.speed_x * kKmhPerMs;  // eq. 14's alpha and beta are in km/h
   const double phi = s.angle;
   const double d1 = std::abs(s.track[static_cast<size_t>(c.ahead_sensor)]);
   const double d2 = s.track_pos;
@@ -162,19 +166,20 @@ StepResult TorcsTask::finishStep(Scalar* next_state) {
   return result;
 }
 
-int automaticGear(double speed_kmh) {
-  static constexpr double kUp[] = {50, 80, 110, 140, 170};
+int automaticGear(double speed) {
+  static constexpr double kUpKmh[] = {50, 80, 110, 140, 170};
+  const double speed_kmh = speed * kKmhPerMs;
   int gear = 1;
-  for (double threshold : kUp) gear += speed_kmh > threshold ? 1 : 0;
+  for (double threshold : kUpKmh) gear += speed_kmh > threshold ? 1 : 0;
   return gear;
 }
 
-ScrCommand torcsCommand(const Scalar* action, double speed_kmh) {
+ScrCommand torcsCommand(const Scalar* action, double speed) {
   ScrCommand c;
   c.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
   c.accel = std::clamp((static_cast<double>(action[1]) + 1.0) / 2.0, 0.0, 1.0);
   c.brake = std::clamp((static_cast<double>(action[2]) + 1.0) / 2.0, 0.0, 1.0);
-  c.gear = automaticGear(speed_kmh);
+  c.gear = automaticGear(speed);
   return c;
 }
 
@@ -182,7 +187,7 @@ ScrCommand followTrackAxis(const ScrSensors& s, double target_kmh) {
   constexpr double kFullLock = 0.366519;  // rad of steering at steer = 1
   ScrCommand c;
   c.steer = std::clamp((s.angle - 0.5 * s.track_pos) / kFullLock, -1.0, 1.0);
-  const double error = target_kmh - s.speed_x;
+  const double error = target_kmh - s.speed_x * kKmhPerMs;
   c.accel = std::clamp(error / 20.0, 0.0, 1.0);
   c.brake = std::clamp(-error / 20.0, 0.0, 1.0);
   c.gear = automaticGear(s.speed_x);

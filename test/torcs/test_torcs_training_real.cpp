@@ -1,0 +1,95 @@
+// Training over ROS (torcs_bridge_node + trainer_node) and in one process (TorcsEnvironment, as
+// bamddpg_torcs_experiment does) from the same settings and seed: the episodes, their returns and
+// the actors after them must be identical bit for bit. The car's state crosses the CarState
+// message in the core's own units, so nothing is converted on the way.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <vector>
+
+#include "../ros/test_helpers.h"
+#include "bamddpg/EpisodeSummary.h"
+#include "bamddpg/checkpoint.h"
+#include "bamddpg/torcs_experiment.h"
+
+using bamddpg_test::waitUntil;
+
+namespace {
+
+constexpr int kEpisodes = 25;  // the trainer's checkpoint_every in the .test
+const char* const kRosActors = "/tmp/bamddpg_torcs_training_real/actors.ckpt";
+const char* const kInProcessActors = "/tmp/bamddpg_torcs_training_real_in_process.ckpt";
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<bamddpg::EpisodeSummary> over_ros;
+  ros::Subscriber sub = nh.subscribe<bamddpg::EpisodeSummary>(
+      "/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        over_ros.push_back(*e);
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  std::remove(kRosActors);  // a file left by an earlier run must not pass for this one's
+
+  // The in-process run, meanwhile: the tool's settings, which config/train_torcs.yaml equals.
+  bamddpg::TorcsExperimentConfig c = bamddpg::defaultTorcsExperiment();
+  c.environment.race.race_script = BAMDDPG_TORCS_RACE;
+  c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  c.environment.race.port = 3196;
+  c.environment.spare_port = 3197;
+  c.ensemble.seed = 2;
+  c.train.seed = 2;
+  c.train.episodes = kEpisodes;
+  bamddpg::TorcsEnvironment torcs(c.environment);
+  bamddpg::Ensemble ensemble(c.ensemble);
+  bamddpg::CentralReplay replay(c.replay, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, c.ensemble.members,
+                                bamddpg::deriveSeed(c.ensemble.seed, 77));
+  std::vector<bamddpg::EpisodeRecord> in_process;
+  bamddpg::trainBamddpg(ensemble, replay, {&torcs}, c.train,
+                        [&](const bamddpg::EpisodeRecord& r) { in_process.push_back(r); });
+  bamddpg::saveActors(kInProcessActors, ensemble);
+  ASSERT_EQ(static_cast<int>(in_process.size()), kEpisodes);
+  long steps = 0;
+  for (const auto& r : in_process) steps += r.steps;
+  ASSERT_GT(steps, c.train.warmup_transitions + 500L) << "the members must have learnt for a while";
+
+  // The trainer saves after its 25th episode (checkpoint_every) and goes on training.
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return static_cast<int>(over_ros.size()) >= kEpisodes + 1 && std::ifstream(kRosActors).good();
+      },
+      240.0))
+      << "the ROS trainer did not reach episode " << kEpisodes;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (int k = 0; k < kEpisodes; ++k) {
+      const auto& ros_episode = over_ros[static_cast<size_t>(k)];
+      const auto& local = in_process[static_cast<size_t>(k)];
+      ASSERT_EQ(static_cast<int>(ros_episode.member), local.member) << "episode " << k;
+      ASSERT_EQ(static_cast<int>(ros_episode.steps), local.steps) << "episode " << k;
+      ASSERT_EQ(ros_episode.total_reward, local.total_reward) << "episode " << k;
+    }
+  }
+  const std::string ros_actors = readFile(kRosActors);
+  EXPECT_FALSE(ros_actors.empty());
+  EXPECT_TRUE(ros_actors == readFile(kInProcessActors)) << "the actors after " << kEpisodes << " episodes differ";
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_torcs_training_real");
+  return RUN_ALL_TESTS();
+}
