@@ -70,6 +70,7 @@ add_library(bamddpg_core
   src/core/torcs_experiment.cpp
   src/core/train.cpp
   src/core/parallel_for.cpp
+  src/core/text_file.cpp
   src/core/update_scheduler.cpp
 )
 target_include_directories(bamddpg_core PUBLIC include)
@@ -174,6 +175,7 @@ if(CATKIN_ENABLE_TESTING)
     test_ou_noise
     test_ensemble
     test_parallel_for
+    test_text_file
     test_checkpoint
     test_arm_task
     test_train

@@ -1,8 +1,9 @@
 #include "bamddpg/torcs_experiment.h"
 
-#include <fstream>
 #include <iomanip>
 #include <sstream>
+
+#include "bamddpg/text_file.h"
 
 namespace bamddpg {
 
@@ -72,8 +73,8 @@ std::vector<LapResult> evaluateLaps(Ensemble& ensemble, const std::vector<std::s
 std::string writeLapTables(const std::vector<LapResult>& results, const std::string& dir) {
   const std::string table = lapTableMarkdown(results);
   if (!dir.empty()) {
-    std::ofstream(dir + "/table4.md") << table;
-    std::ofstream(dir + "/table4.json") << lapTableJson(results);
+    writeTextFile(dir + "/table4.md", table);
+    writeTextFile(dir + "/table4.json", lapTableJson(results));
   }
   return table;
 }

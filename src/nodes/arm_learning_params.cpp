@@ -1,7 +1,7 @@
 #include "arm_learning_params.h"
 
-#include <fstream>
 
+#include "bamddpg/text_file.h"
 #include "learning_params.h"
 #include "ros_arm_environment.h"
 #include "trainer.h"
@@ -38,8 +38,8 @@ TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, con
     setup.evaluate = [first, c](Ensemble& ensemble, const std::string& output_dir) {
       const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, *first, c.eval_episodes, c.eval_seed);
       const std::string table = scoresMarkdown(scores);
-      std::ofstream(output_dir + "/table1.md") << table;
-      std::ofstream(output_dir + "/table1.json") << scoresJson(scores);
+      writeTextFile(output_dir + "/table1.md", table);
+      writeTextFile(output_dir + "/table1.json", scoresJson(scores));
       return "Table 1 over " + std::to_string(c.eval_episodes) + " episodes:\n" + table;
     };
   }

@@ -1,9 +1,9 @@
 // evaluator_node: runs a checkpoint's subpolicies and their aggregate without noise and prints
 // the paper's comparison. task arm: the same episodes of the arm simulator in env0/ (Table 1);
 // task torcs: one lap of each of eval_tracks through the bridge in env0/ (Tables 4 and 6).
-#include <fstream>
 
 #include "bamddpg/envs/arm_task.h"
+#include "bamddpg/text_file.h"
 #include "bamddpg/train.h"
 #include "param_reader.h"
 #include "policy_loader.h"
@@ -28,8 +28,8 @@ int evaluateArm(ros::NodeHandle& nh, const nodes::ParamReader& params, const std
   ROS_INFO("evaluator: %s, %d episodes (same goals and start angles for every policy, no noise):\n%s",
            checkpoint.c_str(), episodes, table.c_str());
   if (!output.empty()) {
-    std::ofstream(output + "/eval_table1.md") << table;
-    std::ofstream(output + "/eval_table1.json") << scoresJson(scores);
+    writeTextFile(output + "/eval_table1.md", table);
+    writeTextFile(output + "/eval_table1.json", scoresJson(scores));
   }
   return 0;
 }

@@ -11,6 +11,7 @@
 
 #include "bamddpg/arm_experiment.h"
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/text_file.h"
 #include "flags.h"
 
 using namespace bamddpg;
@@ -31,12 +32,6 @@ std::string formatDuration(double seconds) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%ldm%02lds", s / 60, s % 60);
   return buffer;
-}
-
-void writeFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 int run(int argc, char** argv) {
@@ -114,8 +109,8 @@ int run(int argc, char** argv) {
 
   const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, eval_task, c.eval_episodes, c.eval_seed);
   const std::string table = scoresMarkdown(scores);
-  writeFile(out_dir + "/table1.md", table);
-  writeFile(out_dir + "/table1.json", scoresJson(scores));
+  writeTextFile(out_dir + "/table1.md", table);
+  writeTextFile(out_dir + "/table1.json", scoresJson(scores));
   std::cout << "\nTable 1 (seed " << c.ensemble.seed << ", " << c.eval_episodes
             << " evaluation episodes, same goals and start angles for every policy, no noise):\n"
             << table << "written: " << out_dir << "/{learning_curve.csv,table1.md,table1.json,ensemble.ckpt}\n";

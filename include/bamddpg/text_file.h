@@ -1,0 +1,12 @@
+// Result files (tables, summaries): written whole, with their directory created, or a clear error.
+#pragma once
+
+#include <string>
+
+namespace bamddpg {
+
+// Writes `text` to `path`, creating the missing directories above it. Throws std::runtime_error
+// naming the path when it cannot (a table silently missing after a long run is a loss).
+void writeTextFile(const std::string& path, const std::string& text);
+
+}  // namespace bamddpg
