@@ -1,6 +1,5 @@
 #include "arm_learning_params.h"
 
-
 #include "bamddpg/text_file.h"
 #include "learning_params.h"
 #include "ros_arm_environment.h"

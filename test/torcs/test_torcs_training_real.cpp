@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <mutex>
