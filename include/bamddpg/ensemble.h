@@ -35,6 +35,9 @@ constexpr size_t kSharedActBytes = size_t{4} << 20;
 
 // Derives independent, reproducible seeds for the parts of a run from one seed (splitmix64).
 uint64_t deriveSeed(uint64_t seed, uint64_t stream);
+// The seed of a run's replay (its bootstrap subsamples) from the run's seed: one definition, so
+// that the tools, the trainer node and the tests build the same run from the same seed.
+inline uint64_t replaySeed(uint64_t run_seed) { return deriveSeed(run_seed, 77); }
 
 class Ensemble {
  public:

@@ -30,7 +30,7 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 
   ensemble_ = std::make_unique<Ensemble>(setup_.ensemble);
   replay_ = std::make_unique<CentralReplay>(setup_.replay, ensemble_->stateSize(), ensemble_->actionSize(), members,
-                                            deriveSeed(setup_.ensemble.seed, 77));
+                                            replaySeed(setup_.ensemble.seed));
   for (auto& env : setup_.environments) env->setBetweenSteps([this] { serveSaveRequest(); });
   if (::mkdir(output_dir_.c_str(), 0755) != 0 && errno != EEXIST) {
     throw ParamError("parameter output_dir: cannot create " + output_dir_);

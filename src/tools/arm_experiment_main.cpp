@@ -70,7 +70,7 @@ int run(int argc, char** argv) {
   ArmTask eval_task(geometry, c.task);
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ArmTask::kStateSize, ArmTask::kActionSize, c.ensemble.members,
-                       deriveSeed(c.ensemble.seed, 77));
+                       replaySeed(c.ensemble.seed));
   if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
   ::mkdir(out_dir.c_str(), 0755);
   std::ofstream curve(out_dir + "/learning_curve.csv");

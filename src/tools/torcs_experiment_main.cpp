@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
   TimedEnvironment timed(*torcs);
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members,
-                       deriveSeed(c.ensemble.seed, 77));
+                       replaySeed(c.ensemble.seed));
   ::mkdir(out.c_str(), 0755);
   std::ofstream curve(out + "/learning_curve.csv");
   std::ofstream checks(out + "/lap_checks.csv");

@@ -18,7 +18,7 @@ TEST(ArmLearning, AggregateOfThreeMembersSucceedsInAtLeast90Of100Episodes) {
   ArmTask train_task(geometry, c.task);
   ArmTask eval_task(geometry, c.task);
   Ensemble ensemble(c.ensemble);
-  CentralReplay replay(c.replay, ArmTask::kStateSize, ArmTask::kActionSize, 3, deriveSeed(1, 77));
+  CentralReplay replay(c.replay, ArmTask::kStateSize, ArmTask::kActionSize, 3, replaySeed(1));
 
   const std::vector<PolicyScore> untrained = evaluatePolicies(ensemble, eval_task, 100, c.eval_seed);
   trainBamddpg(ensemble, replay, {&train_task}, c.train);

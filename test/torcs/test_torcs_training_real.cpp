@@ -56,7 +56,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   bamddpg::TorcsEnvironment torcs(c.environment);
   bamddpg::Ensemble ensemble(c.ensemble);
   bamddpg::CentralReplay replay(c.replay, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, c.ensemble.members,
-                                bamddpg::deriveSeed(c.ensemble.seed, 77));
+                                bamddpg::replaySeed(c.ensemble.seed));
   std::vector<bamddpg::EpisodeRecord> in_process;
   bamddpg::trainBamddpg(ensemble, replay, {&torcs}, c.train,
                         [&](const bamddpg::EpisodeRecord& r) { in_process.push_back(r); });
