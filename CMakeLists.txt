@@ -180,6 +180,7 @@ if(CATKIN_ENABLE_TESTING)
     test_arm_task
     test_train
     test_ddpg_equations
+    test_td3
     test_arm_learning
     test_scr_protocol
     test_scr_client

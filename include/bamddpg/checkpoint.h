@@ -2,9 +2,10 @@
 // actors alone (what driving needs: a small file to ship with a trained policy).
 //
 // File layout (little-endian): magic "BAMDDPG\n", u32 format version, u32 flags, the network
-// shapes, then per member the actor, critic, both targets, both Adam states and the minibatch
-// generator (actors-only flag: the actor alone); with the replay flag the buffer's records, ring position, bootstrap subsamples and
-// their generator; last the zlib crc32 of everything before it. Written to a temporary file that
+// shapes, then per member the actor, critic, both targets, both Adam states, with the twin flag
+// the second critic, its target and Adam state, and the minibatch generator (actors-only flag:
+// the actor alone); with the replay flag the buffer's records, ring position, bootstrap subsamples
+// and their generator; last the zlib crc32 of everything before it. Written to a temporary file that
 // is renamed over the target, so a crash mid-write never leaves a half-written checkpoint.
 #pragma once
 
@@ -22,7 +23,8 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-constexpr uint32_t kCheckpointVersion = 1;
+// Version 2 added the twin critics; version 1 files (never twins) still load.
+constexpr uint32_t kCheckpointVersion = 2;
 
 struct CheckpointInfo {
   uint32_t version = 0;
@@ -33,6 +35,7 @@ struct CheckpointInfo {
   MlpShape critic;
   bool has_replay = false;
   bool actors_only = false;
+  bool twin_critics = false;
 };
 
 // Writes `ensemble` (and `replay` when not null) to `path`. Throws CheckpointError on I/O failure.

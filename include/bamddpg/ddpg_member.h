@@ -32,6 +32,17 @@ struct DdpgConfig {
   // Weight of mean |z|^2 in the actor's loss, z its output pre-activations: keeps a tanh actor
   // from saturating (0: the plain DDPG actor loss -Q).
   double actor_preactivation_penalty = 0.0;
+  // TD3's three additions to DDPG (Fujimoto et al. 2018), each off by default, against the
+  // critic's overestimation: an actor that climbs a critic's error (say, a brake the replay barely
+  // shows) drives worse than the critic believes, and the ensemble's mean hides it.
+  // Two critics; eq. 4's target takes the smaller of their target values (clipped double Q).
+  bool twin_critics = false;
+  // Target policy smoothing: mu'(s') + clip(N(0, target_noise), +-target_noise_clip), kept in the
+  // action bounds, so the target is a value of nearby actions rather than of one sharp peak.
+  double target_noise = 0.0;
+  double target_noise_clip = 0.5;
+  // The actor and its target take one step (eq. 5, 6) per policy_delay critic steps.
+  int policy_delay = 1;
 
   MlpShape actorShape() const;
   MlpShape criticShape() const;
@@ -62,7 +73,9 @@ class DdpgMember {
     Net::Workspace actor_target;   // mu'(s')
     Net::Workspace critic;         // Q([s; a]), then Q([s; mu(s)])
     Net::Workspace critic_target;  // Q'([s'; mu'(s')])
-    Vector actor_grads, critic_grads;
+    Net::Workspace twin;           // the second critic's Q2([s; a]) (twin_critics only)
+    Net::Workspace twin_target;    // Q2'([s'; mu'(s')])
+    Vector actor_grads, critic_grads, twin_grads;
     Matrix q_grad;             // 1 x batch
     Matrix critic_input_grad;  // (state + action) x batch
     Matrix action_grad;        // action x batch
@@ -73,11 +86,13 @@ class DdpgMember {
 
   // One critic step (eq. 4), one actor step (eq. 5) and the soft target updates (eq. 6) on a
   // minibatch drawn from this member's bootstrap subsample: stage() then learn() on one thread.
+  // With the TD3 settings: both critics step, the actor every policy_delay-th time.
   UpdateStats update(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index);
 
   // The two halves of update(), for updates that overlap with acting and with other members:
   // stage() draws the minibatch from the member's subsample and copies its records into staging
-  // slot `slot` (the replay buffer may change afterwards); learn() trains on that slot. Neither
+  // slot `slot` (the replay buffer may change afterwards), with the target policy noise, so that
+  // every random draw happens on the caller's thread; learn() trains on that slot. Neither
   // allocates. learn() throws std::runtime_error, before changing any weight, when the TD loss
   // is not finite.
   void stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot);
@@ -97,6 +112,14 @@ class DdpgMember {
   Adam<Scalar>& criticOptimizer() { return critic_optimizer_; }
   const Adam<Scalar>& actorOptimizer() const { return actor_optimizer_; }
   const Adam<Scalar>& criticOptimizer() const { return critic_optimizer_; }
+  // The second critic, its target and optimiser; only with twin_critics.
+  bool hasTwin() const { return twin_ != nullptr; }
+  Net& twinCritic() { return twin_->net; }
+  Net& twinCriticTarget() { return twin_->target; }
+  Adam<Scalar>& twinCriticOptimizer() { return twin_->optimizer; }
+  const Net& twinCritic() const { return twin_->net; }
+  const Net& twinCriticTarget() const { return twin_->target; }
+  const Adam<Scalar>& twinCriticOptimizer() const { return twin_->optimizer; }
   // The generator that draws this member's minibatches.
   Rng& rng() { return rng_; }
   const Rng& rng() const { return rng_; }
@@ -104,17 +127,24 @@ class DdpgMember {
 
  private:
   void unpackMinibatch(const Matrix& records, LearnScratch& x);
-  void criticStep(UpdateStats& stats, LearnScratch& x);
+  void criticStep(int slot, UpdateStats& stats, LearnScratch& x);
   void actorStep(LearnScratch& x);
+
+  struct Critic {
+    Net net, target;
+    Adam<Scalar> optimizer;
+  };
 
   DdpgConfig config_;
   Rng rng_;
   Net actor_, actor_target_, critic_, critic_target_;
   Adam<Scalar> actor_optimizer_, critic_optimizer_;
+  std::unique_ptr<Critic> twin_;
 
   Net::Workspace act_ws_;  // batch of one, for acting
   std::vector<Index> slots_;
   std::vector<Matrix> staged_;  // kStagingSlots minibatches of raw replay records, one per column
+  std::vector<Matrix> staged_noise_;  // their target policy noise, action x batch (target_noise > 0)
   std::unique_ptr<LearnScratch> own_scratch_;  // for update(), made on first use
 };
 

@@ -20,6 +20,7 @@ using binary_io::crcOf;
 constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
 constexpr uint32_t kFlagReplay = 1u;
 constexpr uint32_t kFlagActorsOnly = 2u;
+constexpr uint32_t kFlagTwinCritics = 4u;
 
 template <typename VectorT>
 void putVector(Writer& w, const VectorT& v) {
@@ -34,6 +35,8 @@ struct StagedAdam {
 struct StagedMember {
   std::vector<Scalar> actor, actor_target, critic, critic_target;
   StagedAdam actor_adam, critic_adam;
+  std::vector<Scalar> twin, twin_target;
+  StagedAdam twin_adam;
   Rng rng;
 };
 
@@ -84,14 +87,17 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   }
   CheckpointInfo info;
   info.version = r.get<uint32_t>();
-  if (info.version != kCheckpointVersion) {
-    r.fail("format version " + std::to_string(info.version) + ", this build reads version " +
+  if (info.version != 1 && info.version != kCheckpointVersion) {
+    r.fail("format version " + std::to_string(info.version) + ", this build reads versions 1 to " +
            std::to_string(kCheckpointVersion));
   }
   const auto flags = r.get<uint32_t>();
   info.has_replay = (flags & kFlagReplay) != 0;
   info.actors_only = (flags & kFlagActorsOnly) != 0;
+  info.twin_critics = (flags & kFlagTwinCritics) != 0;
+  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics)) r.fail("unknown flags " + std::to_string(flags));
   if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
+  if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
   info.members = r.get<int32_t>();
   info.state_size = r.get<int32_t>();
   info.action_size = r.get<int32_t>();
@@ -115,7 +121,9 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
   Writer w;
   for (char c : kMagic) w.put<char>(c);
   w.put<uint32_t>(kCheckpointVersion);
-  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u));
+  const bool twins = !actors_only && ensemble.config().member.twin_critics;
+  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
+                  (twins ? kFlagTwinCritics : 0u));
   w.put<int32_t>(ensemble.size());
   w.put<int32_t>(ensemble.stateSize());
   w.put<int32_t>(ensemble.actionSize());
@@ -130,6 +138,11 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     putVector(w, m.criticTarget().params());
     putAdam(w, m.actorOptimizer());
     putAdam(w, m.criticOptimizer());
+    if (twins) {
+      putVector(w, m.twinCritic().params());
+      putVector(w, m.twinCriticTarget().params());
+      putAdam(w, m.twinCriticOptimizer());
+    }
     w.putEngine(m.rng());
   }
   if (replay != nullptr) {
@@ -183,6 +196,7 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
   config.member.actor_hidden.assign(info.actor.layer_sizes.begin() + 1, info.actor.layer_sizes.end() - 1);
   config.member.critic_hidden.assign(info.critic.layer_sizes.begin() + 1, info.critic.layer_sizes.end() - 1);
   config.member.actor_output = info.actor.output_activation;
+  config.member.twin_critics = info.twin_critics;
   return config;
 }
 
@@ -206,6 +220,10 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
   if (info.critic != expected.criticShape()) {
     r.fail("critic is " + describe(info.critic) + ", the ensemble's is " + describe(expected.criticShape()));
   }
+  if (!info.actors_only && info.twin_critics != expected.twin_critics) {
+    r.fail(info.twin_critics ? "holds twin critics, the ensemble's members have one critic each"
+                             : "holds one critic per member, the ensemble's members have twin critics");
+  }
   if (replay != nullptr && !info.has_replay) r.fail("holds no replay buffer");
 
   std::vector<StagedMember> members(static_cast<size_t>(info.members));
@@ -221,6 +239,11 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     s.critic_target = r.getArray<Scalar>(critic_size);
     s.actor_adam = getAdam(r, actor_size);
     s.critic_adam = getAdam(r, critic_size);
+    if (info.twin_critics) {
+      s.twin = r.getArray<Scalar>(critic_size);
+      s.twin_target = r.getArray<Scalar>(critic_size);
+      s.twin_adam = getAdam(r, critic_size);
+    }
     s.rng = r.getEngine<Rng>();
   }
   StagedReplay staged_replay;
@@ -280,6 +303,13 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     assign(m.criticOptimizer().firstMoment(), s.critic_adam.m);
     assign(m.criticOptimizer().secondMoment(), s.critic_adam.v);
     m.criticOptimizer().setSteps(s.critic_adam.steps);
+    if (info.twin_critics) {
+      assign(m.twinCritic().params(), s.twin);
+      assign(m.twinCriticTarget().params(), s.twin_target);
+      assign(m.twinCriticOptimizer().firstMoment(), s.twin_adam.m);
+      assign(m.twinCriticOptimizer().secondMoment(), s.twin_adam.v);
+      m.twinCriticOptimizer().setSteps(s.twin_adam.steps);
+    }
     m.rng() = s.rng;
   }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 namespace bamddpg {
@@ -34,6 +35,13 @@ void DdpgConfig::validate() const {
   if (!(actor_preactivation_penalty >= 0.0 && std::isfinite(actor_preactivation_penalty))) {
     fail("actor_preactivation_penalty " + std::to_string(actor_preactivation_penalty) + " is not a finite value >= 0");
   }
+  if (!(target_noise >= 0.0 && std::isfinite(target_noise))) {
+    fail("target_noise " + std::to_string(target_noise) + " is not a finite value >= 0");
+  }
+  if (!(target_noise_clip >= 0.0 && std::isfinite(target_noise_clip))) {
+    fail("target_noise_clip " + std::to_string(target_noise_clip) + " is not a finite value >= 0");
+  }
+  if (policy_delay < 1) fail("policy_delay " + std::to_string(policy_delay) + " is below 1");
   actorShape().validate("ddpg: actor");
   criticShape().validate("ddpg: critic");
   actor_optimizer.validate("ddpg: actor_optimizer");
@@ -59,7 +67,16 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
       critic_optimizer_(critic_.numParams(), config_.critic_optimizer),
       act_ws_(actor_.makeWorkspace(1)),
       slots_(static_cast<size_t>(config_.batch_size)),
-      staged_(kStagingSlots, Matrix::Zero(2 * config_.state_size + config_.action_size + 2, config_.batch_size)) {}
+      staged_(kStagingSlots, Matrix::Zero(2 * config_.state_size + config_.action_size + 2, config_.batch_size)),
+      staged_noise_(kStagingSlots, Matrix::Zero(config_.action_size, config_.batch_size)) {
+  // Drawn after the first pair's weights, so that a member without a twin is initialised as before.
+  if (config_.twin_critics) {
+    Net twin = makeInitialised(config_.criticShape(), rng_);
+    Net target = twin;
+    twin_ = std::make_unique<Critic>(Critic{std::move(twin), std::move(target),
+                                            Adam<Scalar>(critic_.numParams(), config_.critic_optimizer)});
+  }
+}
 
 void DdpgMember::act(const Scalar* state, Scalar* action) {
   act_ws_.input() = Eigen::Map<const Matrix>(state, config_.state_size, 1);
@@ -86,6 +103,15 @@ void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampl
     const Scalar* record = replay.state(slots_[static_cast<size_t>(j)]);
     std::copy(record, record + replay.recordSize(), records.col(j).data());
   }
+  if (config_.target_noise > 0.0) {
+    std::normal_distribution<double> normal(0.0, config_.target_noise);
+    Matrix& noise = staged_noise_[static_cast<size_t>(slot)];
+    for (Index j = 0; j < noise.cols(); ++j) {
+      for (Index d = 0; d < noise.rows(); ++d) {
+        noise(d, j) = static_cast<Scalar>(std::clamp(normal(rng_), -config_.target_noise_clip, config_.target_noise_clip));
+      }
+    }
+  }
 }
 
 // Spreads the staged records [s | a | r | s' | terminal] over the networks' input buffers.
@@ -103,26 +129,49 @@ void DdpgMember::unpackMinibatch(const Matrix& records, LearnScratch& x) {
   }
 }
 
-void DdpgMember::criticStep(UpdateStats& stats, LearnScratch& x) {
+void DdpgMember::criticStep(int slot, UpdateStats& stats, LearnScratch& x) {
   const int a = config_.action_size;
   const Scalar batch = static_cast<Scalar>(config_.batch_size);
   actor_target_.forward(x.actor_target);
-  x.critic_target.input().bottomRows(a) = x.actor_target.output();
+  auto next_action = x.critic_target.input().bottomRows(a);
+  next_action = x.actor_target.output();
+  if (config_.target_noise > 0.0) {
+    next_action += staged_noise_[static_cast<size_t>(slot)];
+    if (config_.actor_output == Activation::kTanh) next_action = next_action.cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+  }
   critic_target_.forward(x.critic_target);
-  x.targets.array() += x.discounts.array() * x.critic_target.output().array();
+  if (twin_) {
+    x.twin_target.input() = x.critic_target.input();
+    twin_->target.forward(x.twin_target);
+    x.targets.array() += x.discounts.array() * x.critic_target.output().array().min(x.twin_target.output().array());
+  } else {
+    x.targets.array() += x.discounts.array() * x.critic_target.output().array();
+  }
 
   critic_.forward(x.critic);
   x.q_grad = x.critic.output() - x.targets;  // TD error
   stats.critic_loss = static_cast<double>(x.q_grad.squaredNorm()) / config_.batch_size;
   stats.mean_q = static_cast<double>(x.critic.output().mean());
-  if (!std::isfinite(stats.critic_loss)) {
-    throw std::runtime_error("ddpg: the critic's TD loss is " + std::to_string(stats.critic_loss) + " after " +
-                             std::to_string(updates()) + " updates (diverged: lower the learning rates)");
+  double twin_loss = 0.0;
+  if (twin_) {
+    x.twin.input() = x.critic.input();
+    twin_->net.forward(x.twin);
+    twin_loss = static_cast<double>((x.twin.output() - x.targets).squaredNorm()) / config_.batch_size;
+  }
+  // Both losses are checked before either critic changes.
+  if (!std::isfinite(stats.critic_loss) || !std::isfinite(twin_loss)) {
+    throw std::runtime_error("ddpg: the critic's TD loss is " + std::to_string(stats.critic_loss + twin_loss) +
+                             " after " + std::to_string(updates()) + " updates (diverged: lower the learning rates)");
   }
   x.q_grad *= Scalar(2) / batch;  // d mean((Q - y)^2) / dQ
   critic_.backward(x.q_grad, x.critic, &x.critic_grads, nullptr);
   // The critic target's soft update (eq. 6) rides along: the actor step below does not read it.
   critic_optimizer_.step(critic_.params(), x.critic_grads, critic_target_.params(), static_cast<Scalar>(config_.tau));
+  if (twin_) {
+    x.q_grad = (x.twin.output() - x.targets) * (Scalar(2) / batch);
+    twin_->net.backward(x.q_grad, x.twin, &x.twin_grads, nullptr);
+    twin_->optimizer.step(twin_->net.params(), x.twin_grads, twin_->target.params(), static_cast<Scalar>(config_.tau));
+  }
 }
 
 void DdpgMember::actorStep(LearnScratch& x) {
@@ -148,8 +197,11 @@ DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
                  actor_.makeWorkspace(b),
                  critic_.makeWorkspace(b),
                  critic_.makeWorkspace(b),
+                 twin_ ? critic_.makeWorkspace(b) : Net::Workspace{},
+                 twin_ ? critic_.makeWorkspace(b) : Net::Workspace{},
                  Vector::Zero(actor_.numParams()),
                  Vector::Zero(critic_.numParams()),
+                 Vector::Zero(twin_ ? critic_.numParams() : 0),
                  Matrix::Zero(1, b),
                  Matrix::Zero(config_.state_size + config_.action_size, b),
                  Matrix::Zero(config_.action_size, b),
@@ -161,8 +213,8 @@ DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
 UpdateStats DdpgMember::learn(int slot, LearnScratch& scratch) {
   unpackMinibatch(staged_[static_cast<size_t>(slot)], scratch);
   UpdateStats stats;
-  criticStep(stats, scratch);
-  actorStep(scratch);
+  criticStep(slot, stats, scratch);
+  if (updates() % config_.policy_delay == 0) actorStep(scratch);
   return stats;
 }
 

@@ -54,6 +54,9 @@ TorcsExperimentConfig defaultTorcsExperiment() {
 TorcsExperimentConfig paperTorcsExperiment() {
   TorcsExperimentConfig c = defaultTorcsExperiment();
   c.ensemble.member.actor_preactivation_penalty = 0.0;
+  c.ensemble.member.twin_critics = false;
+  c.ensemble.member.target_noise = 0.0;
+  c.ensemble.member.policy_delay = 1;
   c.environment.task.brake_mapping = BrakeMapping::kAffine;
   c.train.gate_keep_probability = 1.0;
   // Only leaving the track, running backwards and the step limit end an episode.

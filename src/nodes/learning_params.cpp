@@ -21,8 +21,12 @@ void readLearning(const ParamReader& params, EnsembleConfig& ensemble, ReplayCon
   m.gamma = params.inRange("gamma", 0.0, 1.0);
   m.tau = params.get<double>("tau", inUnitInterval, "in (0, 1]");
   m.batch_size = params.positiveInt("batch_size");
-  m.actor_preactivation_penalty = params.get<double>(
-      "actor_preactivation_penalty", [](const double& v) { return v >= 0.0 && std::isfinite(v); }, ">= 0");
+  auto finiteNonNegative = [](const double& v) { return v >= 0.0 && std::isfinite(v); };
+  m.actor_preactivation_penalty = params.get<double>("actor_preactivation_penalty", finiteNonNegative, ">= 0");
+  m.twin_critics = params.get<bool>("twin_critics");
+  m.target_noise = params.get<double>("target_noise", finiteNonNegative, ">= 0");
+  m.target_noise_clip = params.get<double>("target_noise_clip", finiteNonNegative, ">= 0");
+  m.policy_delay = params.positiveInt("policy_delay");
   replay.capacity = params.positiveInt("replay_capacity");
   replay.subsample_ratio = params.get<double>("subsample_ratio", inUnitInterval, "in (0, 1] (m/n)");
   train.episodes = params.nonNegativeInt("episodes");

@@ -56,7 +56,8 @@ const char* kUsage =
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
     "         [--updates-per-step 1] [--replay 100000] [--brake-keep 1] [--eval-steps 5000]\n"
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
-    "         [--no-progress-steps 25] [--min-progress 2]\n"
+    "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 0|1] [--target-noise 0]\n"
+    "         [--target-noise-clip 0.5] [--policy-delay 1]\n"
     "         [--out DIR] [--no-eval] [--paper]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
@@ -65,6 +66,8 @@ const char* kUsage =
     "  --brake-keep P    exploring, the actor's brake is applied in this share of steps (1: always)\n"
     "  --eval-steps N    the final evaluation drives N steps per policy and track (Tables 4-6)\n"
     "  --noise-mu, --noise-sigma  the OU process of steer, throttle and brake (actor's [-1, 1])\n"
+    "  --twin-critics, --target-noise, --policy-delay  TD3's clipped double Q, target policy\n"
+    "                    smoothing and delayed actor steps, per member\n"
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
     "The evaluation drives the best lap check's ensemble and the last one; result.json holds both.\n";
 
@@ -99,6 +102,10 @@ int run(int argc, char** argv) {
   c.ensemble.member.tau = flags.number("tau", c.ensemble.member.tau);
   c.ensemble.member.actor_preactivation_penalty =
       flags.number("preactivation-penalty", c.ensemble.member.actor_preactivation_penalty);
+  c.ensemble.member.twin_critics = flags.number("twin-critics", c.ensemble.member.twin_critics ? 1 : 0) != 0;
+  c.ensemble.member.target_noise = flags.number("target-noise", c.ensemble.member.target_noise);
+  c.ensemble.member.target_noise_clip = flags.number("target-noise-clip", c.ensemble.member.target_noise_clip);
+  c.ensemble.member.policy_delay = flags.number("policy-delay", c.ensemble.member.policy_delay);
   c.train.episodes = flags.number("episodes", c.train.episodes);
   c.train.seed = c.ensemble.seed;
   c.train.updates_per_step = flags.number("updates-per-step", c.train.updates_per_step);

@@ -201,3 +201,66 @@ TEST_F(CheckpointTest, RejectsOtherShapesAndMissingParts) {
 
   EXPECT_THROW(loadCheckpoint(path_ + ".missing", target), CheckpointError);
 }
+
+TEST_F(CheckpointTest, TwinCriticsRoundTripAndTrainOnIdentically) {
+  EnsembleConfig twins = config(5);
+  twins.member.twin_critics = true;
+  twins.member.target_noise = 0.2;
+  twins.member.policy_delay = 2;
+  Ensemble trained(twins);
+  for (int step = 0; step < 5; ++step) trained.updateAll(replay_);
+  saveCheckpoint(path_, trained, &replay_);
+  const CheckpointInfo info = inspectCheckpoint(path_);
+  EXPECT_TRUE(info.twin_critics);
+  EnsembleConfig rebuilt = ensembleConfigFor(info);
+  EXPECT_TRUE(rebuilt.member.twin_critics);
+  twins.seed = 99;
+  Ensemble loaded(twins);
+  CentralReplay loaded_replay(replayConfig(), 3, 2, 2, 1);
+  loadCheckpoint(path_, loaded, &loaded_replay);
+  expectSameMembers(trained, loaded);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(trained.member(i).twinCritic().params(), loaded.member(i).twinCritic().params());
+    EXPECT_EQ(trained.member(i).twinCriticTarget().params(), loaded.member(i).twinCriticTarget().params());
+    EXPECT_EQ(trained.member(i).twinCriticOptimizer().secondMoment(), loaded.member(i).twinCriticOptimizer().secondMoment());
+  }
+  fill(replay_, 3);
+  fill(loaded_replay, 3);
+  for (int step = 0; step < 3; ++step) {
+    trained.updateAll(replay_);
+    loaded.updateAll(loaded_replay);
+  }
+  expectSameMembers(trained, loaded);
+
+  // Into members with one critic each (and the other way round): refused, nothing changed.
+  Ensemble single(config(7));
+  const Vector before = single.member(0).critic().params();
+  try {
+    loadCheckpoint(path_, single);
+    ADD_FAILURE() << "twin critics were loaded into single-critic members";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds twin critics"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(single.member(0).critic().params(), before);
+  saveCheckpoint(path_, single);
+  EXPECT_THROW(loadCheckpoint(path_, loaded), CheckpointError);
+  // Actors alone carry no critic: they load into either kind.
+  saveActors(path_, trained);
+  loadCheckpoint(path_, single);
+  EXPECT_EQ(single.member(1).actor().params(), trained.member(1).actor().params());
+}
+
+TEST_F(CheckpointTest, VersionOneFilesStillLoad) {
+  // Version 2 only added the twin flag and its parts: a file without them, marked version 1, is
+  // what earlier builds wrote (the policies shipped before the twins are such files).
+  std::vector<uint8_t> bytes = readBytes(path_);
+  bytes[8] = 1;
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  writeBytes(path_, bytes);
+  EXPECT_EQ(inspectCheckpoint(path_).version, 1u);
+  Ensemble loaded(config(99));
+  CentralReplay loaded_replay(replayConfig(), 3, 2, 2, 1);
+  loadCheckpoint(path_, loaded, &loaded_replay);
+  expectSameMembers(trained_, loaded);
+}

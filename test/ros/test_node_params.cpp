@@ -130,6 +130,8 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "torcs_trainer", {"_max_steps:=0"}, "/max_steps must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_brake_keep_probability:=1.5"}, "brake_keep_probability must be in");
   expectRejected("trainer_node", "torcs_trainer", {"_brake_mapping:=linear"}, "must be affine or positive_part");
+  expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
+  expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");
 }
 
 namespace {
@@ -148,6 +150,10 @@ void expectSameLearning(const bamddpg::EnsembleConfig& ye, const bamddpg::Replay
   EXPECT_EQ(y.tau, c.tau);
   EXPECT_EQ(y.batch_size, c.batch_size);
   EXPECT_EQ(y.actor_preactivation_penalty, c.actor_preactivation_penalty);
+  EXPECT_EQ(y.twin_critics, c.twin_critics);
+  EXPECT_EQ(y.target_noise, c.target_noise);
+  EXPECT_EQ(y.target_noise_clip, c.target_noise_clip);
+  EXPECT_EQ(y.policy_delay, c.policy_delay);
   EXPECT_EQ(yr.capacity, cr.capacity);
   EXPECT_EQ(yr.subsample_ratio, cr.subsample_ratio);
   EXPECT_EQ(yt.episodes, ct.episodes);
