@@ -69,6 +69,7 @@ add_library(bamddpg_core
   src/core/replay_buffer.cpp
   src/core/torcs_experiment.cpp
   src/core/train.cpp
+  src/core/training_run.cpp
   src/core/parallel_for.cpp
   src/core/text_file.cpp
   src/core/update_scheduler.cpp
@@ -181,6 +182,7 @@ if(CATKIN_ENABLE_TESTING)
     test_train
     test_ddpg_equations
     test_td3
+    test_training_run
     test_arm_learning
     test_scr_protocol
     test_scr_client

@@ -4,9 +4,9 @@ budget, JOBS at a time (one worker thread each, on ports of their own), then a s
 
   scripts/seed_sweep.py --out out/sweep [--seeds 1-10] [--minutes 15] [--jobs 2] [-- EXTRA FLAGS]
 
-Resumable: a seed whose result.json exists is not run again, a seed that was interrupted is run
-again from the start (training is deterministic per seed), and running the same command again
-continues the sweep. The extra flags go to every run unchanged; a sweep directory refuses to go on
+Resumable: a seed whose result.json exists is not run again, a seed that was interrupted goes on
+from its last checkpoint (bamddpg_torcs_experiment --resume; training is deterministic per seed),
+and running the same command again continues the sweep. The extra flags go to every run unchanged; a sweep directory refuses to go on
 with other flags or another budget. Writes OUT/seed_N/ (the tool's output and its log) and
 OUT/summary.md, OUT/summary.json.
 """
@@ -234,15 +234,22 @@ def main():
                 slot = free_slots.pop(0)
                 seed = todo.pop(0)
                 seed_dir = os.path.join(args.out, "seed_%d" % seed)
-                shutil.rmtree(seed_dir, ignore_errors=True)  # an interrupted run starts again
-                os.makedirs(seed_dir)
-                command = [args.tool, "--race-script", os.path.join(REPO, "scripts/torcs_race.sh"),
-                           "--driver-dir", args.driver_dir, "--seed", str(seed), "--minutes", str(args.minutes),
-                           "--episodes", "1000000", "--threads", "1", "--port", str(args.base_port + 100 * slot),
-                           "--out", seed_dir] + extra
-                log = open(os.path.join(seed_dir, "log.txt"), "w")
+                port = str(args.base_port + 100 * slot)
+                if os.path.exists(os.path.join(seed_dir, "run.ckpt")):
+                    # An interrupted run goes on from its last checkpoint (its budget counts the
+                    # time before the interruption); on this slot's ports.
+                    command = [args.tool, "--resume", seed_dir, "--port", port]
+                    how = "resumed"
+                else:
+                    shutil.rmtree(seed_dir, ignore_errors=True)  # killed before its first checkpoint
+                    os.makedirs(seed_dir)
+                    command = [args.tool, "--race-script", os.path.join(REPO, "scripts/torcs_race.sh"),
+                               "--driver-dir", args.driver_dir, "--seed", str(seed), "--minutes", str(args.minutes),
+                               "--episodes", "1000000", "--threads", "1", "--port", port, "--out", seed_dir] + extra
+                    how = "started"
+                log = open(os.path.join(seed_dir, "log.txt"), "a")
                 running[slot] = (seed, subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT), time.time())
-                print("seed %d: started on port %d" % (seed, args.base_port + 100 * slot), flush=True)
+                print("seed %d: %s on port %s" % (seed, how, port), flush=True)
             time.sleep(1.0)
             for slot, (seed, process, started) in list(running.items()):
                 if process.poll() is None:

@@ -5,8 +5,9 @@
 // shapes, then per member the actor, critic, both targets, both Adam states, with the twin flag
 // the second critic, its target and Adam state, and the minibatch generator (actors-only flag:
 // the actor alone); with the replay flag the buffer's records, ring position, bootstrap subsamples
-// and their generator; last the zlib crc32 of everything before it. Written to a temporary file that
-// is renamed over the target, so a crash mid-write never leaves a half-written checkpoint.
+// and their generator; with the run-state flag a length-prefixed text; last the zlib crc32 of everything before it. Written to a temporary file that
+// is renamed over the target (and the directory synced), so a crash mid-write never leaves a
+// half-written checkpoint.
 #pragma once
 
 #include <stdexcept>
@@ -36,10 +37,14 @@ struct CheckpointInfo {
   bool has_replay = false;
   bool actors_only = false;
   bool twin_critics = false;
+  bool has_run_state = false;
 };
 
 // Writes `ensemble` (and `replay` when not null) to `path`. Throws CheckpointError on I/O failure.
-void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr);
+// `run_state` (when not null) is stored alongside: what a training run needs besides networks and
+// replay to go on (its episode, its best so far), in the same atomic write, so the two always agree.
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr,
+                    const std::string* run_state = nullptr);
 
 // Writes only the members' actors: enough to act and aggregate, not to go on training.
 void saveActors(const std::string& path, const Ensemble& ensemble);
@@ -54,6 +59,8 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info);
 // Throws CheckpointError naming the problem (missing, truncated, corrupted, other version, shapes
 // that differ from `ensemble`) and then leaves `ensemble` and `replay` exactly as they were.
 // An actors-only file sets each member's actor and actor target and leaves the rest as it was.
-void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay = nullptr);
+// `run_state`, when not null, receives the stored run state (the file must then hold one).
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay = nullptr,
+                    std::string* run_state = nullptr);
 
 }  // namespace bamddpg

@@ -1,5 +1,6 @@
 #include "bamddpg/checkpoint.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -21,6 +22,8 @@ constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
 constexpr uint32_t kFlagReplay = 1u;
 constexpr uint32_t kFlagActorsOnly = 2u;
 constexpr uint32_t kFlagTwinCritics = 4u;
+constexpr uint32_t kFlagRunState = 8u;
+constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
 
 template <typename VectorT>
 void putVector(Writer& w, const VectorT& v) {
@@ -95,7 +98,11 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   info.has_replay = (flags & kFlagReplay) != 0;
   info.actors_only = (flags & kFlagActorsOnly) != 0;
   info.twin_critics = (flags & kFlagTwinCritics) != 0;
-  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics)) r.fail("unknown flags " + std::to_string(flags));
+  info.has_run_state = (flags & kFlagRunState) != 0;
+  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState)) {
+    r.fail("unknown flags " + std::to_string(flags));
+  }
+  if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
   if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
   if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
   info.members = r.get<int32_t>();
@@ -117,13 +124,24 @@ std::string describe(const MlpShape& shape) {
 
 namespace {
 
-void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only) {
+// After a rename only a sync of the directory makes the new name survive a power cut.
+void syncDirectoryOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const std::string directory = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,
+                     const std::string* run_state) {
   Writer w;
   for (char c : kMagic) w.put<char>(c);
   w.put<uint32_t>(kCheckpointVersion);
   const bool twins = !actors_only && ensemble.config().member.twin_critics;
   w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
-                  (twins ? kFlagTwinCritics : 0u));
+                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u));
   w.put<int32_t>(ensemble.size());
   w.put<int32_t>(ensemble.stateSize());
   w.put<int32_t>(ensemble.actionSize());
@@ -159,6 +177,10 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     }
     w.putEngine(sampler.generator());
   }
+  if (run_state != nullptr) {
+    if (run_state->size() > kMaxRunStateBytes) throw CheckpointError("checkpoint " + path + ": run state too large");
+    w.putString(*run_state);
+  }
   const uint32_t crc = crcOf(w.bytes().data(), w.bytes().size());
   w.put<uint32_t>(crc);
 
@@ -172,15 +194,19 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     std::remove(temporary.c_str());
     throw CheckpointError("checkpoint " + path + ": write failed (disk full or no permission?)");
   }
+  syncDirectoryOf(path);
 }
 
 }  // namespace
 
-void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay) {
-  writeCheckpoint(path, ensemble, replay, false);
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay,
+                    const std::string* run_state) {
+  writeCheckpoint(path, ensemble, replay, false, run_state);
 }
 
-void saveActors(const std::string& path, const Ensemble& ensemble) { writeCheckpoint(path, ensemble, nullptr, true); }
+void saveActors(const std::string& path, const Ensemble& ensemble) {
+  writeCheckpoint(path, ensemble, nullptr, true, nullptr);
+}
 
 CheckpointInfo inspectCheckpoint(const std::string& path) {
   const std::vector<uint8_t> bytes = readFile(path);
@@ -200,7 +226,7 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
   return config;
 }
 
-void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay) {
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay, std::string* run_state) {
   const std::vector<uint8_t> bytes = readFile(path);
   Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
   const CheckpointInfo info = readHeader(r, bytes, path);
@@ -225,6 +251,7 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
                              : "holds one critic per member, the ensemble's members have twin critics");
   }
   if (replay != nullptr && !info.has_replay) r.fail("holds no replay buffer");
+  if (run_state != nullptr && !info.has_run_state) r.fail("holds no run state (not a training run's checkpoint)");
 
   std::vector<StagedMember> members(static_cast<size_t>(info.members));
   for (int i = 0; i < info.members; ++i) {
@@ -263,6 +290,11 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     }
     staged_replay.rng = r.getEngine<Rng>();
   }
+  std::string staged_run_state;
+  if (info.has_run_state) {
+    const std::vector<char> chars = r.getAnyArray<char>(kMaxRunStateBytes);
+    staged_run_state.assign(chars.begin(), chars.end());
+  }
 
   if (replay != nullptr) {
     // Validate the replay part against the caller's buffer on copies, so a failure changes nothing.
@@ -283,6 +315,7 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     replay->buffer() = std::move(buffer);
     replay->sampler() = std::move(sampler);
   }
+  if (run_state != nullptr) *run_state = std::move(staged_run_state);
   auto assign = [](Vector& target, const std::vector<Scalar>& values) {
     target = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
   };

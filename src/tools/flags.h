@@ -16,15 +16,18 @@ namespace tools {
 class Flags {
  public:
   // `switches` are flags without a value. Throws std::invalid_argument on a malformed command line.
-  Flags(int argc, char** argv, std::set<std::string> switches) : switches_(std::move(switches)) {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
+  Flags(int argc, char** argv, std::set<std::string> switches)
+      : Flags(std::vector<std::string>(argv + 1, argv + argc), std::move(switches)) {}
+  // The arguments after the program's name.
+  Flags(const std::vector<std::string>& args, std::set<std::string> switches) : switches_(std::move(switches)) {
+    for (size_t i = 0; i < args.size(); ++i) {
+      const std::string& arg = args[i];
       if (arg.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + arg + "'");
       const std::string name = arg.substr(2);
       if (switches_.count(name)) {
         values_[name] = "1";
-      } else if (i + 1 < argc) {
-        values_[name] = argv[++i];
+      } else if (i + 1 < args.size()) {
+        values_[name] = args[++i];
       } else {
         throw std::invalid_argument("--" + name + " needs a value");
       }

@@ -2,19 +2,19 @@
 // one race per episode), checks the aggregate on a lap of the training track every few episodes,
 // and at the end runs every subpolicy and the aggregate for one lap or the step limit on Aalborg,
 // CG1 and CG2: the Table 4 / Table 6 comparison.
-#include <sys/stat.h>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <iomanip>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "bamddpg/checkpoint.h"
 #include "bamddpg/text_file.h"
 #include "bamddpg/torcs_experiment.h"
+#include "bamddpg/training_run.h"
 #include "flags.h"
 
 using namespace bamddpg;
@@ -58,7 +58,8 @@ const char* kUsage =
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 0|1] [--target-noise 0]\n"
     "         [--target-noise-clip 0.5] [--policy-delay 1]\n"
-    "         [--out DIR] [--no-eval] [--paper]\n"
+    "         [--out DIR] [--force] [--no-eval] [--paper]\n"
+    "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
     "  --stop-on-lap     stop training once the aggregate completes that lap\n"
@@ -69,16 +70,29 @@ const char* kUsage =
     "  --twin-critics, --target-noise, --policy-delay  TD3's clipped double Q, target policy\n"
     "                    smoothing and delayed actor steps, per member\n"
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
+    "  --force           start over in an --out that holds a run (else refused)\n"
+    "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's flags\n"
     "The evaluation drives the best lap check's ensemble and the last one; result.json holds both.\n";
 
-int run(int argc, char** argv) {
-  tools::Flags flags(argc, argv, {"help", "no-eval", "stop-on-lap", "paper"});
-  if (flags.flag("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
+const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force"};
+
+// Everything a run is started with; a resumed run reads the same flags back from its directory.
+struct Settings {
+  TorcsExperimentConfig c;
+  int eval_steps = kPaperDrivingSteps;
+  double minutes = 0.0;
+  int check_every = 9;
+  bool stop_on_lap = false;
+  bool evaluate = true;
+  bool force = false;
+  std::string out;
+};
+
+Settings parseSettings(tools::Flags& flags) {
+  Settings s;
   // The other flags apply on top of either configuration.
-  TorcsExperimentConfig c = flags.flag("paper") ? paperTorcsExperiment() : defaultTorcsExperiment();
+  s.c = flags.flag("paper") ? paperTorcsExperiment() : defaultTorcsExperiment();
+  TorcsExperimentConfig& c = s.c;
   TorcsEnvironmentConfig& env = c.environment;
   env.race.race_script = flags.text("race-script", "");
   env.race.driver_dir = flags.text("driver-dir", "");
@@ -93,19 +107,17 @@ int run(int argc, char** argv) {
   c.ensemble.members = flags.number("members", c.ensemble.members);
   c.ensemble.seed = flags.number<uint64_t>("seed", 1);
   c.ensemble.threads = flags.number("threads", c.ensemble.threads);
-  c.ensemble.member.actor_hidden = flags.sizes("hidden", c.ensemble.member.actor_hidden);
-  c.ensemble.member.critic_hidden = c.ensemble.member.actor_hidden;
-  c.ensemble.member.actor_optimizer.learning_rate =
-      flags.number("actor-lr", c.ensemble.member.actor_optimizer.learning_rate);
-  c.ensemble.member.critic_optimizer.learning_rate =
-      flags.number("critic-lr", c.ensemble.member.critic_optimizer.learning_rate);
-  c.ensemble.member.tau = flags.number("tau", c.ensemble.member.tau);
-  c.ensemble.member.actor_preactivation_penalty =
-      flags.number("preactivation-penalty", c.ensemble.member.actor_preactivation_penalty);
-  c.ensemble.member.twin_critics = flags.number("twin-critics", c.ensemble.member.twin_critics ? 1 : 0) != 0;
-  c.ensemble.member.target_noise = flags.number("target-noise", c.ensemble.member.target_noise);
-  c.ensemble.member.target_noise_clip = flags.number("target-noise-clip", c.ensemble.member.target_noise_clip);
-  c.ensemble.member.policy_delay = flags.number("policy-delay", c.ensemble.member.policy_delay);
+  DdpgConfig& m = c.ensemble.member;
+  m.actor_hidden = flags.sizes("hidden", m.actor_hidden);
+  m.critic_hidden = m.actor_hidden;
+  m.actor_optimizer.learning_rate = flags.number("actor-lr", m.actor_optimizer.learning_rate);
+  m.critic_optimizer.learning_rate = flags.number("critic-lr", m.critic_optimizer.learning_rate);
+  m.tau = flags.number("tau", m.tau);
+  m.actor_preactivation_penalty = flags.number("preactivation-penalty", m.actor_preactivation_penalty);
+  m.twin_critics = flags.number("twin-critics", m.twin_critics ? 1 : 0) != 0;
+  m.target_noise = flags.number("target-noise", m.target_noise);
+  m.target_noise_clip = flags.number("target-noise-clip", m.target_noise_clip);
+  m.policy_delay = flags.number("policy-delay", m.policy_delay);
   c.train.episodes = flags.number("episodes", c.train.episodes);
   c.train.seed = c.ensemble.seed;
   c.train.updates_per_step = flags.number("updates-per-step", c.train.updates_per_step);
@@ -122,16 +134,77 @@ int run(int argc, char** argv) {
     c.train.noise[d].mu = noise_mu[d];
     c.train.noise[d].sigma = noise_sigma[d];
   }
-  const int eval_steps = flags.number("eval-steps", kPaperDrivingSteps);
-  const double minutes = flags.number("minutes", 0.0);
-  const int check_every = flags.number("check-every", 9);
-  const bool stop_on_lap = flags.flag("stop-on-lap");
-  const std::string out = flags.text("out", "out/torcs_seed" + std::to_string(c.ensemble.seed));
-  const bool evaluate = !flags.flag("no-eval");
+  s.eval_steps = flags.number("eval-steps", kPaperDrivingSteps);
+  s.minutes = flags.number("minutes", 0.0);
+  s.check_every = flags.number("check-every", 9);
+  s.stop_on_lap = flags.flag("stop-on-lap");
+  s.out = flags.text("out", "out/torcs_seed" + std::to_string(c.ensemble.seed));
+  s.evaluate = !flags.flag("no-eval");
+  s.force = flags.flag("force");
   flags.rejectUnknown();
-  if (check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
-  if (!(minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
-  if (eval_steps < 1) throw std::invalid_argument("--eval-steps must be >= 1");
+  if (s.check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
+  if (!(s.minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
+  if (s.eval_steps < 1) throw std::invalid_argument("--eval-steps must be >= 1");
+  return s;
+}
+
+constexpr const char* kCommandLine = "command_line.txt";  // in the run directory: the flags, one per line
+
+std::vector<std::string> readCommandLine(const std::string& directory) {
+  std::istringstream in(readTextFile(directory + "/" + kCommandLine));
+  std::vector<std::string> args;
+  for (std::string line; std::getline(in, line);) args.push_back(line);
+  return args;
+}
+
+// The Tables 4-6 drives of one ensemble, written to OUT/NAME/table4.{md,json}; returns the JSON.
+std::string driveTables(Ensemble& ensemble, const Settings& s, const std::string& name) {
+  std::unique_ptr<TorcsEnvironment> race;
+  const std::vector<DriveResult> drives = evaluateDrives(ensemble, paperTracks(), [&](const std::string& track) {
+    race.reset();  // its ports are the next one's
+    race = std::make_unique<TorcsEnvironment>(drivingRace(s.c.environment, track, s.eval_steps));
+    return TorcsCar{*race, race->task()};
+  });
+  std::cout << "\nTables 4-6, " << name << " (" << s.eval_steps << " steps, no noise):\n"
+            << writeDriveTables(drives, s.out + "/" + name);
+  return driveTableJson(drives);
+}
+
+std::string checkJson(const CheckRecord& c) {
+  std::ostringstream out;
+  out << std::setprecision(10) << "{\"episode\": " << c.episode << ", \"total_steps\": " << c.total_steps
+      << ", \"steps\": " << c.result.steps << ", \"total_reward\": " << c.result.total_reward
+      << ", \"lapped\": " << (c.result.passed ? "true" : "false") << ", \"wall_time\": " << c.wall_seconds << "}";
+  return out.str();
+}
+
+int run(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string resume;
+  std::string port;
+  {
+    tools::Flags first(args, kSwitches);
+    if (first.flag("help")) {
+      std::cout << kUsage;
+      return 0;
+    }
+    resume = first.text("resume", "");
+    port = first.text("port", "");
+  }
+  if (!resume.empty()) {
+    // The run goes on exactly as it started: same settings, same directory. Only the ports may
+    // move (another sweep slot); the races do not depend on them.
+    if (args.size() != (port.empty() ? 2u : 4u)) {
+      throw std::invalid_argument("--resume DIR takes no other flag than --port (the run keeps its own)");
+    }
+    args = readCommandLine(resume);
+    if (!port.empty()) args.insert(args.end(), {"--port", port});
+  }
+  tools::Flags flags(args, kSwitches);
+  Settings s = parseSettings(flags);
+  if (!resume.empty()) s.out = resume;
+  TorcsExperimentConfig& c = s.c;
+  const TorcsEnvironmentConfig& env = c.environment;
 
   // The lap check races on its own port, so the training race can stay as it is meanwhile.
   TorcsEnvironmentConfig check = lapCheckRace(env, env.race.track);
@@ -141,136 +214,117 @@ int run(int argc, char** argv) {
   auto check_env = std::make_unique<TorcsEnvironment>(check);
   TimedEnvironment timed(*torcs);
   Ensemble ensemble(c.ensemble);
-  CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members,
-                       replaySeed(c.ensemble.seed));
-  ::mkdir(out.c_str(), 0755);
-  std::ofstream curve(out + "/learning_curve.csv");
-  std::ofstream checks(out + "/lap_checks.csv");
-  if (!curve || !checks) throw std::runtime_error("cannot write into --out " + out);
-  curve << "episode,member,steps,return,laps,ending,wall_time\n";
-  checks << "episode,steps,total_reward,lap_completed,wall_time\n";
+  CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members, replaySeed(c.ensemble.seed));
 
-  const auto start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  double first_lap_s = -1.0;
-  int first_lap_episode = -1;
-  long first_lap_steps = -1;
-  std::ostringstream check_json;  // the lap checks, for result.json
-  // The lap check is the validation: the ensemble that lapped fastest is the one evaluated at the
-  // end (training goes on and may forget; the last ensemble is saved too).
-  double best_lap_steps = -1.0;
-  long total_steps = 0;
-  int episode = 0;
-  double training_s = 0.0;  // wall time in trainBamddpg, without the lap checks
-  // Trains in chunks of check_every episodes: the lap check and the stop conditions sit between.
-  while (episode < c.train.episodes && (minutes == 0.0 || elapsed() < minutes * 60.0)) {
-    TrainConfig chunk = c.train;
-    chunk.first_episode = episode;
-    chunk.episodes = std::min(check_every > 0 ? check_every : c.train.episodes, c.train.episodes - episode);
-    const double chunk_start = elapsed();
-    trainBamddpg(ensemble, replay, {&timed}, chunk, [&](const EpisodeRecord& r) {
-      total_steps += r.steps;
-      curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << torcs->laps() << ","
-            << torcsEpisodeEndName(torcs->lastEnd()) << "," << elapsed() << std::endl;
-      // With a time budget the episode count is only a ceiling: show the budget instead.
-      char progress[64];
-      if (minutes > 0.0) {
-        std::snprintf(progress, sizeof(progress), "episode %d  %.1f/%.0f min", r.episode + 1, elapsed() / 60.0, minutes);
-      } else {
-        std::snprintf(progress, sizeof(progress), "episode %d/%d", r.episode + 1, c.train.episodes);
-      }
-      std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
-                  "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
-                  progress, r.member + 1, r.steps, r.total_reward, torcs->laps(),
-                  torcsEpisodeEndName(torcs->lastEnd()), total_steps / std::max(elapsed(), 1e-9),
-                  100.0 * timed.seconds() / std::max(elapsed(), 1e-9),
-                  100.0 * timed.resetSeconds() / std::max(elapsed(), 1e-9),
-                  100.0 * ensemble.learningSeconds() / std::max(elapsed(), 1e-9));
-      std::fflush(stdout);
-    });
-    ensemble.synchronize();
-    training_s += elapsed() - chunk_start;
-    episode += chunk.episodes;
-    if (check_every == 0) continue;
-    const PolicyScore lap = evaluatePolicy(ensemble, *check_env, ensemble.size(), 1, 1);
-    const bool lapped = lap.successes > 0;
-    checks << episode << "," << lap.average_steps << "," << lap.total_reward << "," << (lapped ? 1 : 0) << ","
-           << elapsed() << std::endl;
-    check_json << (check_json.tellp() > 0 ? ",\n  " : "") << "{\"episode\": " << episode << ", \"total_steps\": "
-               << total_steps << ", \"steps\": " << lap.average_steps << ", \"total_reward\": " << lap.total_reward
-               << ", \"lapped\": " << (lapped ? "true" : "false") << ", \"wall_time\": " << elapsed() << "}";
-    std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)\n", episode,
-                lapped ? "COMPLETED the lap" : "did not complete the lap", lap.average_steps, lap.total_reward,
-                elapsed());
-    saveCheckpoint(out + "/ensemble.ckpt", ensemble);
-    if (lapped && first_lap_s < 0.0) {
-      first_lap_s = elapsed();
-      first_lap_episode = episode;
-      first_lap_steps = total_steps;
-      saveActors(out + "/first_lap_actors.ckpt", ensemble);
-      std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", episode,
-                  first_lap_s, first_lap_s / 60.0);
-    }
-    if (lapped && (best_lap_steps < 0.0 || lap.average_steps < best_lap_steps)) {
-      best_lap_steps = lap.average_steps;
-      saveActors(out + "/best_actors.ckpt", ensemble);
-    }
-    if (lapped && stop_on_lap) break;
+  TrainingRunConfig rc;
+  rc.directory = s.out;
+  rc.chunk_episodes = s.check_every;
+  rc.minutes = s.minutes;
+  rc.stop_on_pass = s.stop_on_lap;
+  rc.resume = !resume.empty();
+  rc.overwrite = s.force;
+  rc.checks_file = "lap_checks.csv";
+  // The lap check is the validation: the ensemble that lapped fastest is kept (training goes on
+  // and may forget; the last ensemble is saved too).
+  auto lap_check = [&](Ensemble& e) {
+    const PolicyScore lap = evaluatePolicy(e, *check_env, e.size(), 1, 1);
+    return Validation{lap.successes > 0, lap.average_steps, lap.total_reward};
+  };
+  TrainingRun::CurveColumns columns{",laps,ending", [&](const EpisodeRecord&) {
+                                      return "," + std::to_string(torcs->laps()) + "," +
+                                             torcsEpisodeEndName(torcs->lastEnd());
+                                    }};
+  TrainingRun training(ensemble, replay, {&timed}, c.train, rc, lap_check, columns);
+  if (training.resumed()) {
+    std::printf("resumed %s after %d episodes (%.1f s of training)\n", s.out.c_str(), training.state().episode,
+                training.state().wall_seconds);
+  } else {
+    std::string lines;  // the ports included: a resume without --port uses the same ones
+    for (const std::string& arg : args) lines += arg + "\n";
+    writeTextFile(s.out + "/" + kCommandLine, lines);
   }
-  const double wall = elapsed();
+
+  const int first_episode = training.state().episode;
+  const double first_wall = training.elapsed();
+  training.run(
+      [&](const EpisodeRecord& r) {
+        // With a time budget the episode count is only a ceiling: show the budget instead.
+        char progress[64];
+        if (s.minutes > 0.0) {
+          std::snprintf(progress, sizeof(progress), "episode %d  %.1f/%.0f min", r.episode + 1, r.wall_seconds / 60.0,
+                        s.minutes);
+        } else {
+          std::snprintf(progress, sizeof(progress), "episode %d/%d", r.episode + 1, c.train.episodes);
+        }
+        const double session = std::max(r.wall_seconds - first_wall, 1e-9);  // this process's share
+        std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
+                    "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
+                    progress, r.member + 1, r.steps, r.total_reward, torcs->laps(),
+                    torcsEpisodeEndName(torcs->lastEnd()), r.total_steps / std::max(r.wall_seconds, 1e-9),
+                    100.0 * timed.seconds() / session, 100.0 * timed.resetSeconds() / session,
+                    100.0 * ensemble.learningSeconds() / session);
+        std::fflush(stdout);
+      },
+      [&](const CheckRecord& k) {
+        std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)\n",
+                    k.episode, k.result.passed ? "COMPLETED the lap" : "did not complete the lap", k.result.steps,
+                    k.result.total_reward, k.wall_seconds);
+        if (training.state().first_pass + 1 == static_cast<int>(training.state().checks.size())) {
+          std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", k.episode,
+                      k.wall_seconds, k.wall_seconds / 60.0);
+        }
+      });
+  const RunState& state = training.state();
+  const double wall = training.elapsed();
+  const double session = std::max(wall - first_wall, 1e-9);
   torcs.reset();  // ends its race
   check_env.reset();
-  saveCheckpoint(out + "/ensemble.ckpt", ensemble);
-  saveActors(out + "/actors.ckpt", ensemble);
-  std::printf("trained %d episodes, %ld steps in %.1f s; %.1f s (%.0f%%) inside the simulator, of which %.1f s starting "
-              "races\n", episode, total_steps, wall, timed.seconds(), 100.0 * timed.seconds() / std::max(wall, 1e-9),
-              timed.resetSeconds());
+  saveActors(s.out + "/actors.ckpt", ensemble);
+  std::printf("trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
+              "%.1f s inside the simulator, of which %.1f s starting races\n", state.episode,
+              state.episode - first_episode, state.total_steps, wall, timed.seconds(),
+              100.0 * timed.seconds() / session, session, timed.resetSeconds());
   // The updates run on the worker threads while this thread steps the simulator: the share of
   // the workers' time spent updating says how much of the machine went to learning.
   std::printf("member updates kept the %d worker threads busy %.0f%% of the wall time\n", ensemble.threads(),
-              100.0 * ensemble.updateSeconds() / std::max(wall * ensemble.threads(), 1e-9));
-  // Learning, not waiting: the share of the training time (lap checks aside) when no update ran.
-  std::printf("time outside updates: %.1f%% of %.1f s of training (no update running)\n",
-              100.0 * (1.0 - ensemble.learningSeconds() / std::max(training_s, 1e-9)), training_s);
-  if (first_lap_s >= 0.0) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first_lap_s);
+              100.0 * ensemble.updateSeconds() / (session * ensemble.threads()));
+  // Learning, not waiting: the share of this process's time (lap checks included) with no update running.
+  std::printf("time outside updates: %.1f%% of %.1f s (lap checks included)\n",
+              100.0 * (1.0 - ensemble.learningSeconds() / session), session);
+  const CheckRecord* first = state.first_pass >= 0 ? &state.checks[static_cast<size_t>(state.first_pass)] : nullptr;
+  if (first) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first->wall_seconds);
   std::ostringstream result;
   result << std::setprecision(10) << "{\"seed\": " << c.ensemble.seed << ", \"members\": " << c.ensemble.members
-         << ", \"track\": \"" << env.race.track << "\", \"minutes\": " << minutes << ", \"episodes\": " << episode
-         << ", \"total_steps\": " << total_steps << ", \"wall_time\": " << wall << ",\n\"first_lap\": ";
-  if (first_lap_episode >= 0) {
-    result << "{\"episode\": " << first_lap_episode << ", \"total_steps\": " << first_lap_steps
-           << ", \"wall_time\": " << first_lap_s << "}";
+         << ", \"track\": \"" << env.race.track << "\", \"minutes\": " << s.minutes << ", \"episodes\": "
+         << state.episode << ", \"total_steps\": " << state.total_steps << ", \"wall_time\": " << wall
+         << ",\n\"first_lap\": ";
+  if (first) {
+    result << "{\"episode\": " << first->episode << ", \"total_steps\": " << first->total_steps
+           << ", \"wall_time\": " << first->wall_seconds << "}";
   } else {
     result << "null";
   }
-  result << ",\n\"lap_checks\": [" << check_json.str() << "]";
-  if (evaluate) {
+  result << ",\n\"lap_checks\": [";
+  for (size_t k = 0; k < state.checks.size(); ++k) result << (k ? ",\n  " : "") << checkJson(state.checks[k]);
+  result << "]";
+  if (s.evaluate) {
     // Tables 4-6 for the best lap check's ensemble (the one a run keeps) and the last one (does
     // training drift?).
-    std::unique_ptr<TorcsEnvironment> race;
-    auto drive_all = [&](Ensemble& evaluated, const std::string& name) {
-      const std::vector<DriveResult> drives = evaluateDrives(evaluated, paperTracks(), [&](const std::string& track) {
-        race.reset();  // its ports are the next one's
-        race = std::make_unique<TorcsEnvironment>(drivingRace(env, track, eval_steps));
-        return TorcsCar{*race, race->task()};
-      });
-      std::cout << "\nTables 4-6, " << name << " (" << eval_steps << " steps, no noise):\n"
-                << writeDriveTables(drives, out + "/" + name);
-      return driveTableJson(drives);
-    };
-    result << ",\n\"last\": " << drive_all(ensemble, "last");
-    if (best_lap_steps >= 0.0) {
-      Ensemble best(ensembleConfigFor(inspectCheckpoint(out + "/best_actors.ckpt")));
-      loadCheckpoint(out + "/best_actors.ckpt", best);
-      std::printf("\nbest: best_actors.ckpt, the fastest lap check (%.0f steps)\n", best_lap_steps);
-      result << ",\n\"best\": " << drive_all(best, "best");
+    result << ",\n\"last\": " << driveTables(ensemble, s, "last");
+    if (state.best >= 0) {
+      const std::string best_path = training.path(TrainingRun::kBestActors);
+      Ensemble best(ensembleConfigFor(inspectCheckpoint(best_path)));
+      loadCheckpoint(best_path, best);
+      std::printf("\nbest: %s, the fastest lap check (%.0f steps)\n", TrainingRun::kBestActors,
+                  state.checks[static_cast<size_t>(state.best)].result.steps);
+      result << ",\n\"best\": " << driveTables(best, s, "best");
     } else {
-      std::printf("no lap check completed a lap: no best_actors.ckpt\n");
+      std::printf("no lap check completed a lap: no %s\n", TrainingRun::kBestActors);
       result << ",\n\"best\": null";
     }
   }
   result << "}\n";
-  writeTextFile(out + "/result.json", result.str());
+  writeTextFile(s.out + "/result.json", result.str());
   return 0;
 }
 

@@ -1,0 +1,114 @@
+// A training run: Algorithm 1 in chunks of episodes, a validation of the aggregate after each
+// chunk, the best validated ensemble kept, a full checkpoint (networks, targets, optimisers,
+// random streams, replay with its bootstrap subsamples, and the run's own state) after each chunk,
+// and the learning curve, all in one run directory. A run killed at any moment and resumed from
+// that directory ends with exactly the actors of a run that was never interrupted: training is
+// deterministic, and the episodes after the last checkpoint are run again.
+#pragma once
+
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bamddpg/central_replay.h"
+#include "bamddpg/ensemble.h"
+#include "bamddpg/train.h"
+
+namespace bamddpg {
+
+struct TrainingRunConfig {
+  std::string directory;
+  // Episodes per chunk: after each, a validation and a checkpoint (0: one chunk, no validation).
+  int chunk_episodes = 9;
+  double minutes = 0.0;        // wall-time budget over all resumes (0: none)
+  bool stop_on_pass = false;   // stop after the first passed validation
+  bool resume = false;         // go on from the directory's checkpoint
+  // Without resume, a directory that already holds a run is refused unless this is set.
+  bool overwrite = false;
+  std::string checks_file = "checks.csv";  // the validations, one line each
+  void validate() const;
+};
+
+struct Validation {
+  bool passed = false;
+  double steps = 0.0;
+  double total_reward = 0.0;
+};
+// Validates the aggregate of the ensemble (without changing it). Of two passed validations the
+// one with fewer steps is better (the faster lap, the quicker reach).
+using Validator = std::function<Validation(Ensemble&)>;
+
+struct CheckRecord {
+  int episode = 0;
+  long total_steps = 0;
+  Validation result;
+  double wall_seconds = 0.0;
+};
+
+// What a checkpoint holds besides the ensemble and the replay.
+struct RunState {
+  int episode = 0;  // episodes done
+  long total_steps = 0;
+  double wall_seconds = 0.0;  // training time so far, over all resumes
+  int first_pass = -1;        // index into checks of the first passed validation
+  int best = -1;              // index into checks of the best one
+  std::vector<CheckRecord> checks;
+  std::string serialize() const;
+  // Throws std::invalid_argument on malformed text.
+  static RunState parse(const std::string& text);
+};
+
+class TrainingRun {
+ public:
+  // The run directory's files.
+  static constexpr const char* kCheckpoint = "run.ckpt";          // full, with replay and run state
+  static constexpr const char* kBestActors = "best_actors.ckpt";  // the best validation's actors
+  static constexpr const char* kFirstPassActors = "first_pass_actors.ckpt";
+  static constexpr const char* kCurve = "learning_curve.csv";
+
+  // Extra learning-curve columns of an episode (after episode,member,steps,return,success),
+  // e.g. the laps and ending of a TORCS episode; `header` names them, both comma-led.
+  struct CurveColumns {
+    std::string header;
+    std::function<std::string(const EpisodeRecord&)> values;
+  };
+
+  // With resume, loads the directory's checkpoint into `ensemble` and `replay` (throws
+  // CheckpointError when it is missing, truncated or made for other shapes) and cuts the CSV
+  // files back to the checkpoint's episode; otherwise creates the directory (refusing one that
+  // holds a run, unless overwrite).
+  TrainingRun(Ensemble& ensemble, CentralReplay& replay, std::vector<Environment*> environments, TrainConfig train,
+              TrainingRunConfig config, Validator validator = {}, CurveColumns columns = {});
+
+  // Trains until train.episodes are done, the budget is spent or (stop_on_pass) a validation
+  // passed; `on_episode` sees every episode, `on_check` every validation.
+  void run(const EpisodeCallback& on_episode = {}, const std::function<void(const CheckRecord&)>& on_check = {});
+
+  const RunState& state() const { return state_; }
+  bool resumed() const { return resumed_; }
+  std::string path(const char* file) const { return config_.directory + "/" + file; }
+  // The wall time of the run so far, with the resumed runs' time.
+  double elapsed() const;
+
+ private:
+  void openLogs();
+  void checkpoint();
+  void afterChunk(const std::function<void(const CheckRecord&)>& on_check);
+
+  Ensemble& ensemble_;
+  CentralReplay& replay_;
+  std::vector<Environment*> environments_;
+  TrainConfig train_;
+  TrainingRunConfig config_;
+  Validator validator_;
+  CurveColumns columns_;
+  RunState state_;
+  bool resumed_ = false;
+  double wall_offset_ = 0.0;
+  std::chrono::steady_clock::time_point start_;
+  std::ofstream curve_, checks_;
+};
+
+}  // namespace bamddpg

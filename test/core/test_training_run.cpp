@@ -1,0 +1,193 @@
+// The training run on the arm: killed between chunks and resumed, it ends with the actors of a run
+// that never stopped, bit for bit, and its learning curve holds every episode exactly once; the
+// best validation's actors are kept; a directory holding a run is never silently overwritten; a
+// damaged checkpoint is refused.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "bamddpg/arm_experiment.h"
+#include "bamddpg/checkpoint.h"
+#include "bamddpg/text_file.h"
+#include "bamddpg/training_run.h"
+
+using namespace bamddpg;
+
+namespace {
+
+ArmExperimentConfig smallArm() {
+  ArmExperimentConfig c = defaultArmExperiment();
+  c.ensemble.members = 2;
+  c.ensemble.threads = 1;
+  c.ensemble.member.actor_hidden = {16};
+  c.ensemble.member.critic_hidden = {16};
+  c.ensemble.member.twin_critics = true;  // the second critic must survive the checkpoint too
+  c.ensemble.member.target_noise = 0.1;
+  c.train.episodes = 12;
+  c.train.warmup_transitions = 64;
+  c.task.max_steps = 40;
+  c.replay.capacity = 2000;
+  return c;
+}
+
+const ArmGeometry& armGeometry() {
+  static const ArmGeometry geometry = armGeometryFromUrdfFile(BAMDDPG_TEST_ARM_URDF);
+  return geometry;
+}
+
+// One process's share of a run: builds everything from the settings (as a restarted process
+// does), runs until `stop_after` episodes are done (a "kill" at that chunk boundary), and
+// returns the actors' parameters.
+std::vector<Vector> trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}) {
+  ArmExperimentConfig c = smallArm();
+  Ensemble ensemble(c.ensemble);
+  CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, replaySeed(1));
+  ArmTask arm(armGeometry(), c.task);
+  ArmTask check_arm(armGeometry(), c.task);
+  TrainingRunConfig rc;
+  rc.directory = dir;
+  rc.chunk_episodes = 4;
+  rc.resume = resume;
+  rc.overwrite = !resume;
+  TrainConfig train = c.train;
+  train.episodes = stop_after;
+  auto validator = [&](Ensemble& e) {
+    const PolicyScore score = evaluatePolicy(e, check_arm, e.size(), 1, 3);
+    return Validation{score.successes > 0, score.average_steps, score.total_reward};
+  };
+  TrainingRun run(ensemble, replay, {&arm}, train, rc, scripted ? scripted : Validator(validator));
+  run.run();
+  std::vector<Vector> actors;
+  for (int i = 0; i < ensemble.size(); ++i) actors.push_back(ensemble.member(i).actor().params());
+  return actors;
+}
+
+std::string tempDir(const std::string& name) {
+  return ::testing::TempDir() + "bamddpg_run_" + name + "_" + std::to_string(::getpid());
+}
+
+std::vector<int> curveEpisodes(const std::string& dir) {
+  std::istringstream in(readTextFile(dir + "/" + TrainingRun::kCurve));
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<int> episodes;
+  while (std::getline(in, line)) episodes.push_back(std::stoi(line.substr(0, line.find(','))));
+  return episodes;
+}
+
+}  // namespace
+
+TEST(TrainingRun, AResumedRunEndsWithTheActorsOfAnUninterruptedOne) {
+  const std::string whole = tempDir("whole"), parts = tempDir("parts");
+  const std::vector<Vector> expected = trainFor(whole, false, 12);
+  trainFor(parts, false, 4);
+  trainFor(parts, true, 8);
+  const std::vector<Vector> resumed = trainFor(parts, true, 12);
+  ASSERT_EQ(resumed.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(resumed[i], expected[i]) << "member " << i;
+  // The curve holds each of the 12 episodes once, as the uninterrupted run's does.
+  std::vector<int> all(12);
+  for (int e = 0; e < 12; ++e) all[static_cast<size_t>(e)] = e;
+  EXPECT_EQ(curveEpisodes(parts), all);
+  EXPECT_EQ(curveEpisodes(whole), all);
+  // Three validations each, the same ones.
+  std::string text;
+  ArmExperimentConfig c = smallArm();
+  Ensemble probe(c.ensemble);
+  CentralReplay replay(c.replay, probe.stateSize(), probe.actionSize(), c.ensemble.members, 1);
+  loadCheckpoint(parts + "/" + TrainingRun::kCheckpoint, probe, &replay, &text);
+  const RunState state = RunState::parse(text);
+  EXPECT_EQ(state.episode, 12);
+  ASSERT_EQ(state.checks.size(), 3u);
+  EXPECT_EQ(state.checks[2].episode, 12);
+}
+
+TEST(TrainingRun, EpisodesAfterTheLastCheckpointAreRunAgainAndLoggedOnce) {
+  const std::string dir = tempDir("cut");
+  trainFor(dir, false, 8);
+  // What a kill in the middle of the third chunk leaves: two more episodes and a half line.
+  {
+    std::ofstream curve(dir + "/" + TrainingRun::kCurve, std::ios::app);
+    curve << "8,0,0,40,-3,0,80,1\n9,0,1,40,-2,0,80,1\n10,0,0,4";
+  }
+  trainFor(dir, true, 12);
+  std::vector<int> all(12);
+  for (int e = 0; e < 12; ++e) all[static_cast<size_t>(e)] = e;
+  EXPECT_EQ(curveEpisodes(dir), all);
+}
+
+TEST(TrainingRun, ADirectoryHoldingARunIsNotOverwrittenSilently) {
+  const std::string dir = tempDir("taken");
+  trainFor(dir, false, 4);
+  ArmExperimentConfig c = smallArm();
+  Ensemble ensemble(c.ensemble);
+  CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, 1);
+  ArmTask arm(armGeometry(), c.task);
+  TrainingRunConfig rc;
+  rc.directory = dir;
+  try {
+    TrainingRun run(ensemble, replay, {&arm}, c.train, rc);
+    FAIL() << "a run directory was taken over";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds a run already"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainingRun, AResumeFromADamagedOrMissingCheckpointIsRefusedAndStaleTemporariesGo) {
+  const std::string dir = tempDir("damaged");
+  trainFor(dir, false, 4);
+  const std::string path = dir + "/" + TrainingRun::kCheckpoint;
+  const std::string stale = path + ".tmp.99999";
+  writeTextFile(stale, "half a checkpoint");
+  const std::string bytes = readTextFile(path);
+  writeTextFile(path, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(trainFor(dir, true, 8), CheckpointError);
+  writeTextFile(path, bytes);
+  trainFor(dir, true, 8);
+  EXPECT_FALSE(std::ifstream(stale).good()) << "a killed writer's temporary file was left behind";
+  std::remove(path.c_str());
+  EXPECT_THROW(trainFor(dir, true, 12), CheckpointError);
+}
+
+TEST(TrainingRun, TheFirstAndTheBestPassedValidationsActorsAreKept) {
+  // Scripted validations: fails, passes in 60 steps, passes in 50 (the best), passes in 70.
+  const std::vector<Validation> script{{false, 40, -1}, {true, 60, 5}, {true, 50, 6}, {true, 70, 4}};
+  std::vector<std::vector<Vector>> seen;  // the actors at each validation
+  size_t next = 0;
+  auto scripted = [&](Ensemble& e) {
+    std::vector<Vector> actors;
+    for (int i = 0; i < e.size(); ++i) actors.push_back(e.member(i).actor().params());
+    seen.push_back(actors);
+    return script.at(next++);
+  };
+  const std::string dir = tempDir("best");
+  trainFor(dir, false, 16, scripted);
+  ASSERT_EQ(seen.size(), 4u);
+  ArmExperimentConfig c = smallArm();
+  for (const auto& [file, check] : {std::make_pair(TrainingRun::kBestActors, 2), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
+    Ensemble kept(c.ensemble);
+    loadCheckpoint(dir + "/" + file, kept);
+    for (int i = 0; i < kept.size(); ++i) EXPECT_EQ(kept.member(i).actor().params(), seen[check][static_cast<size_t>(i)]) << file;
+  }
+}
+
+TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
+  RunState s;
+  s.episode = 18;
+  s.total_steps = 4321;
+  s.wall_seconds = 12.345678901234567;
+  s.checks.push_back(CheckRecord{9, 2000, Validation{false, 130, -5.5}, 6.25});
+  s.checks.push_back(CheckRecord{18, 4321, Validation{true, 1402, 312345.125}, 12.0});
+  s.first_pass = 1;
+  s.best = 1;
+  const RunState t = RunState::parse(s.serialize());
+  EXPECT_EQ(t.serialize(), s.serialize());
+  EXPECT_EQ(t.wall_seconds, s.wall_seconds);
+  EXPECT_THROW(RunState::parse("episode 3\ntotal_steps"), std::invalid_argument);
+  EXPECT_THROW(RunState::parse(s.serialize() + "check 1 2"), std::invalid_argument);
+  s.best = 5;
+  EXPECT_THROW(RunState::parse(s.serialize()), std::invalid_argument);
+}
