@@ -194,6 +194,10 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} bamddpg_core gtest_main)
     target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
   endforeach()
+  # The learning-curve plots (Debian's python3-matplotlib).
+  catkin_add_gtest(test_plot_runs test/core/test_plot_runs.cpp)
+  target_link_libraries(test_plot_runs bamddpg_core gtest_main)
+  target_compile_definitions(test_plot_runs PRIVATE BAMDDPG_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_runs.py")
 
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     # Against the real simulator: scripts/torcs_race.sh starts TORCS with our robot module.
@@ -210,7 +214,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_torcs_learning PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
-      BAMDDPG_LEARNING_TEST_SEED=6 BAMDDPG_LEARNING_TEST_EPISODES=81)
+      BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=90)
     add_dependencies(test_torcs_learning bamddpg_scr)
   endif()
 

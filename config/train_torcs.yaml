@@ -18,10 +18,10 @@ actor_preactivation_penalty: 0.01 # x mean |z|^2 in the actor's loss, z before t
 # TD3's additions per member (README: what helped): two critics and the smaller target value,
 # N(0, target_noise) clipped to +-target_noise_clip on the target action, the actor stepping once
 # per policy_delay critic steps.
-twin_critics: false
-target_noise: 0.0
+twin_critics: true
+target_noise: 0.2
 target_noise_clip: 0.5
-policy_delay: 1
+policy_delay: 2
 replay_capacity: 100000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000

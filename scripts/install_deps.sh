@@ -20,6 +20,8 @@ packages=(
   torcs libplib-dev
   # tests
   libgtest-dev googletest
+  # learning-curve plots (scripts/plot_runs.py)
+  python3-matplotlib
 )
 
 missing=()

@@ -45,9 +45,24 @@ fi
 if [ "$training" = 1 ]; then
   echo
   echo "== 2. A fresh ensemble: $members members, seed $seed, $minutes minutes on $track"
-  "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
-    --members "$members" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 --port 3001 \
-    --out "$out/torcs_seed$seed"
-  echo "Checkpoints in $out/torcs_seed$seed: ensemble.ckpt (everything), actors.ckpt (for driving:"
-  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$out/torcs_seed$seed/actors.ckpt)"
+  # An interrupted run of this seed goes on from its last checkpoint; a finished one is kept and
+  # the new run gets the next free directory.
+  run="$out/torcs_seed$seed"
+  for n in 2 3 4 5 6 7 8 9; do
+    [ -e "$run/result.json" ] || break
+    run="$out/torcs_seed$seed.$n"
+  done
+  if [ -e "$run/run.ckpt" ] && [ ! -e "$run/result.json" ]; then
+    echo "resuming the interrupted run in $run"
+    "$lib/bamddpg_torcs_experiment" --resume "$run" --port 3001
+  else
+    "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
+      --members "$members" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 --port 3001 \
+      --out "$run" --force
+  fi
+  /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
+  echo "Learning curves: $run/learning_curves.png"
+  echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the fastest lap check),"
+  echo "  actors.ckpt (the last); to drive one:"
+  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$run/best_actors.ckpt"
 fi

@@ -24,6 +24,12 @@ TorcsExperimentConfig defaultTorcsExperiment() {
   m.batch_size = 64;
   // Without it members drift into saturated actions (every tanh output at +-1) and never return.
   m.actor_preactivation_penalty = 0.01;
+  // TD3's three additions per member. Measured on 10 seeds (README): the members' critics no
+  // longer reward what they overestimate, and every member learns to drive, not just one.
+  m.twin_critics = true;
+  m.target_noise = 0.2;
+  m.target_noise_clip = 0.5;
+  m.policy_delay = 2;
   c.replay.capacity = 100000;
   c.replay.subsample_ratio = 0.5;
   c.train.episodes = 300;

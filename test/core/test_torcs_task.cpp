@@ -254,6 +254,9 @@ TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingEl
   EXPECT_EQ(ours.environment.task.brake_mapping, BrakeMapping::kPositivePart);
   EXPECT_EQ(paper.environment.task.brake_mapping, BrakeMapping::kAffine);
   EXPECT_EQ(paper.train.gate_keep_probability, 1.0);
+  EXPECT_TRUE(ours.ensemble.member.twin_critics);
+  EXPECT_GT(ours.ensemble.member.target_noise, 0.0);
+  EXPECT_GT(ours.ensemble.member.policy_delay, 1);
   EXPECT_FALSE(paper.ensemble.member.twin_critics);
   EXPECT_EQ(paper.ensemble.member.target_noise, 0.0);
   EXPECT_EQ(paper.ensemble.member.policy_delay, 1);

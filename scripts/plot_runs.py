@@ -1,0 +1,167 @@
+#!/usr/bin/python3
+"""Learning curves of training runs as a PNG: the episode return against episodes and against
+wall time, as a moving average. One run: a line per member (each member's own episodes), their
+mean and +-1 std band. Several runs (or a seed sweep's directory, whose seed_N/ are the runs):
+the mean over the runs and a +-1 std band. Lap checks (lap_checks.csv) that lapped are marked.
+
+  scripts/plot_runs.py RUN_DIR [RUN_DIR ...] --out curves.png [--window 25]
+  scripts/plot_runs.py out/sweep_td3 --out sweep.png
+
+Reads RUN_DIR/learning_curve.csv (columns episode, member, return, wall_time at least).
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display needed
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_curve(run_dir):
+    path = os.path.join(run_dir, "learning_curve.csv")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError("%s has no episodes" % path)
+    for needed in ("episode", "member", "return", "wall_time"):
+        if needed not in rows[0]:
+            raise ValueError("%s has no column '%s'" % (path, needed))
+    episodes = []
+    for r in rows:
+        try:
+            episodes.append((int(r["episode"]), int(r["member"]), float(r["return"]), float(r["wall_time"])))
+        except (TypeError, ValueError):
+            continue  # a line cut off by a kill
+    return episodes
+
+
+def read_checks(run_dir):
+    path = os.path.join(run_dir, "lap_checks.csv")
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    lapped = "passed" if rows and "passed" in rows[0] else "lap_completed"
+    return [(int(r["episode"]), float(r["wall_time"])) for r in rows if r.get(lapped) == "1"]
+
+
+def moving_average(values, window):
+    out, total = [], 0.0
+    for i, v in enumerate(values):
+        total += v
+        if i >= window:
+            total -= values[i - window]
+        out.append(total / min(i + 1, window))
+    return out
+
+
+def mean_std(series):
+    """Mean and std over the series, index by index, as long as the shortest one."""
+    n = min(len(s) for s in series)
+    means, stds = [], []
+    for i in range(n):
+        column = [s[i] for s in series]
+        m = sum(column) / len(column)
+        means.append(m)
+        stds.append(math.sqrt(sum((c - m) ** 2 for c in column) / len(column)))
+    return means, stds
+
+
+def band(ax, x, means, stds, label, color):
+    ax.plot(x, means, color=color, label=label, linewidth=1.8)
+    ax.fill_between(x, [m - s for m, s in zip(means, stds)], [m + s for m, s in zip(means, stds)],
+                    color=color, alpha=0.2, linewidth=0)
+
+
+def expand(dirs):
+    runs = []
+    for d in dirs:
+        seeds = sorted((e for e in os.listdir(d) if e.startswith("seed_")), key=lambda e: int(e.split("_")[1]))
+        if seeds and not os.path.exists(os.path.join(d, "learning_curve.csv")):
+            runs.extend(os.path.join(d, s) for s in seeds if os.path.exists(os.path.join(d, s, "learning_curve.csv")))
+        else:
+            runs.append(d)
+    if not runs:
+        raise ValueError("no learning_curve.csv in %s" % ", ".join(dirs))
+    return runs
+
+
+def plot(run_dirs, out, window):
+    runs = expand(run_dirs)
+    fig, (by_episode, by_time) = plt.subplots(1, 2, figsize=(13, 4.8))
+    if len(runs) == 1:
+        episodes = read_curve(runs[0])
+        members = sorted({m for _, m, _, _ in episodes})
+        per_member = []
+        for m in members:
+            mine = [e for e in episodes if e[1] == m]
+            smooth = moving_average([e[2] for e in mine], window)
+            per_member.append(smooth)
+            by_episode.plot([e[0] for e in mine], smooth, linewidth=0.8, alpha=0.7, label="member %d" % (m + 1))
+            by_time.plot([e[3] / 60.0 for e in mine], smooth, linewidth=0.8, alpha=0.7)
+        means, stds = mean_std(per_member)
+        # The k-th episode of every member: episodes k*N .. k*N+N-1 when they take turns.
+        x_episode = [episodes[min(i * len(members), len(episodes) - 1)][0] for i in range(len(means))]
+        x_time = [episodes[min(i * len(members), len(episodes) - 1)][3] / 60.0 for i in range(len(means))]
+        band(by_episode, x_episode, means, stds, "mean +- std over members", "black")
+        band(by_time, x_time, means, stds, "mean +- std over members", "black")
+        title = "%s: %d episodes" % (runs[0], len(episodes))
+        checks = read_checks(runs[0])
+    else:
+        curves = [read_curve(r) for r in runs]
+        smooth = [moving_average([e[2] for e in c], window) for c in curves]
+        means, stds = mean_std(smooth)
+        band(by_episode, [curves[0][i][0] for i in range(len(means))], means, stds,
+             "mean +- std over %d runs" % len(runs), "tab:blue")
+        # Against wall time each run has its own clock: the mean at each run's minute marks.
+        minutes = int(min(c[-1][3] for c in curves) // 60)
+        at_minute = []
+        for c, s in zip(curves, smooth):
+            row, i = [], 0
+            for t in range(minutes + 1):
+                while i + 1 < len(c) and c[i + 1][3] <= 60.0 * t:
+                    i += 1
+                row.append(s[i])
+            at_minute.append(row)
+        tm, ts = mean_std(at_minute)
+        band(by_time, list(range(len(tm))), tm, ts, "mean +- std over %d runs" % len(runs), "tab:blue")
+        title = "%d runs: %s" % (len(runs), ", ".join(os.path.basename(r) for r in runs))
+        checks = [c for r in runs for c in read_checks(r)]
+    if checks:
+        low = by_episode.get_ylim()[0]
+        by_episode.scatter([c[0] for c in checks], [low] * len(checks), marker="|", color="tab:green", s=80,
+                           label="lap check lapped")
+        by_time.scatter([c[1] / 60.0 for c in checks], [low] * len(checks), marker="|", color="tab:green", s=80)
+    by_episode.set_xlabel("episode")
+    by_time.set_xlabel("wall time (min)")
+    for ax in (by_episode, by_time):
+        ax.set_ylabel("episode return (moving average of %d)" % window)
+        ax.grid(alpha=0.3)
+    by_episode.legend(loc="upper left", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("runs", nargs="+", help="run directories, or a seed sweep's directory")
+    parser.add_argument("--out", required=True, help="the PNG to write")
+    parser.add_argument("--window", type=int, default=25, help="episodes in the moving average")
+    args = parser.parse_args()
+    if args.window < 1:
+        sys.exit("plot_runs: --window must be >= 1")
+    try:
+        print(plot(args.runs, args.out, args.window))
+    except (OSError, ValueError) as e:
+        sys.exit("plot_runs: %s" % e)
+
+
+if __name__ == "__main__":
+    main()
