@@ -53,6 +53,19 @@ struct DdpgConfig {
 struct UpdateStats {
   double critic_loss = 0.0;  // mean squared TD error before the step
   double mean_q = 0.0;       // mean Q(s, a) of the minibatch before the step
+  bool actor_stepped = false;  // false on the critic-only steps of a policy delay
+  double actor_q = 0.0;        // the actor's objective: mean Q(s, mu(s)) before its step
+};
+
+// Sums of UpdateStats over updates, for per-episode means.
+struct UpdateTotals {
+  double critic_loss = 0.0, mean_q = 0.0, actor_q = 0.0;
+  long critic_steps = 0, actor_steps = 0;
+  void add(const UpdateStats& s);
+  void add(const UpdateTotals& t);
+  double meanCriticLoss() const { return critic_steps ? critic_loss / critic_steps : 0.0; }
+  double meanQ() const { return critic_steps ? mean_q / critic_steps : 0.0; }
+  double meanActorQ() const { return actor_steps ? actor_q / actor_steps : 0.0; }
 };
 
 class DdpgMember {
@@ -128,7 +141,7 @@ class DdpgMember {
  private:
   void unpackMinibatch(const Matrix& records, LearnScratch& x);
   void criticStep(int slot, UpdateStats& stats, LearnScratch& x);
-  void actorStep(LearnScratch& x);
+  void actorStep(UpdateStats& stats, LearnScratch& x);
 
   struct Critic {
     Net net, target;

@@ -72,6 +72,9 @@ class Ensemble {
   void synchronize() const;
   // Each member's statistics of its latest finished update (waits for the submitted ones).
   const std::vector<UpdateStats>& stats() const;
+  // The members' update statistics summed since the last call (waits for the submitted updates):
+  // a learning curve's per-episode critic loss, Q and actor objective.
+  UpdateTotals takeUpdateTotals();
   int threads() const { return scheduler_->workers(); }
   // Threads that compute an aggregated action's members (EnsembleConfig::act_threads resolved).
   int actThreads() const;
@@ -86,6 +89,7 @@ class Ensemble {
   EnsembleConfig config_;
   std::vector<std::unique_ptr<DdpgMember>> members_;
   std::vector<UpdateStats> stats_;
+  std::vector<UpdateTotals> totals_;  // per member, written by the worker updating it
   std::vector<DdpgMember::LearnScratch> scratch_;  // one per worker thread
   Matrix member_actions_;  // action x members, for aggregation
   std::unique_ptr<ParallelFor> act_team_;

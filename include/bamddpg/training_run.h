@@ -51,6 +51,7 @@ struct CheckRecord {
 struct RunState {
   int episode = 0;  // episodes done
   long total_steps = 0;
+  long updates = 0;           // member updates, summed over the members
   double wall_seconds = 0.0;  // training time so far, over all resumes
   int first_pass = -1;        // index into checks of the first passed validation
   int best = -1;              // index into checks of the best one

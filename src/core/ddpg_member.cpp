@@ -174,7 +174,25 @@ void DdpgMember::criticStep(int slot, UpdateStats& stats, LearnScratch& x) {
   }
 }
 
-void DdpgMember::actorStep(LearnScratch& x) {
+void UpdateTotals::add(const UpdateStats& s) {
+  critic_loss += s.critic_loss;
+  mean_q += s.mean_q;
+  ++critic_steps;
+  if (s.actor_stepped) {
+    actor_q += s.actor_q;
+    ++actor_steps;
+  }
+}
+
+void UpdateTotals::add(const UpdateTotals& t) {
+  critic_loss += t.critic_loss;
+  mean_q += t.mean_q;
+  actor_q += t.actor_q;
+  critic_steps += t.critic_steps;
+  actor_steps += t.actor_steps;
+}
+
+void DdpgMember::actorStep(UpdateStats& stats, LearnScratch& x) {
   const int s = config_.state_size;
   const int a = config_.action_size;
   // The states are already in the critic's input: reuse them for the actor, then put mu(s)
@@ -183,6 +201,8 @@ void DdpgMember::actorStep(LearnScratch& x) {
   actor_.forward(x.actor);
   x.critic.input().bottomRows(a) = x.actor.output();
   critic_.forward(x.critic);
+  stats.actor_stepped = true;
+  stats.actor_q = static_cast<double>(x.critic.output().mean());
   x.q_grad.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
   critic_.backward(x.q_grad, x.critic, nullptr, &x.critic_input_grad);
   x.action_grad = x.critic_input_grad.bottomRows(a);
@@ -214,7 +234,7 @@ UpdateStats DdpgMember::learn(int slot, LearnScratch& scratch) {
   unpackMinibatch(staged_[static_cast<size_t>(slot)], scratch);
   UpdateStats stats;
   criticStep(slot, stats, scratch);
-  if (updates() % config_.policy_delay == 0) actorStep(scratch);
+  if (updates() % config_.policy_delay == 0) actorStep(stats, scratch);
   return stats;
 }
 

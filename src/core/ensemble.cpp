@@ -34,6 +34,7 @@ int threadCount(int requested, int members) {
 Ensemble::Ensemble(const EnsembleConfig& config)
     : config_(config),
       stats_(static_cast<size_t>(std::max(config.members, 0))),
+      totals_(stats_.size()),
       member_actions_(Matrix::Zero(std::max(config.member.action_size, 1), std::max(config.members, 1))) {
   config_.validate();
   const int workers = threadCount(config_.threads, config_.members);
@@ -43,8 +44,9 @@ Ensemble::Ensemble(const EnsembleConfig& config)
   for (int w = 0; w < workers; ++w) scratch_.push_back(members_.front()->makeLearnScratch());
   scheduler_ = std::make_unique<UpdateScheduler>(
       workers, config_.members, DdpgMember::kStagingSlots, [this](int i, int slot, int worker) {
-        stats_[static_cast<size_t>(i)] =
-            members_[static_cast<size_t>(i)]->learn(slot, scratch_[static_cast<size_t>(worker)]);
+        const auto m = static_cast<size_t>(i);
+        stats_[m] = members_[m]->learn(slot, scratch_[static_cast<size_t>(worker)]);
+        totals_[m].add(stats_[m]);
       });
 }
 
@@ -63,6 +65,16 @@ void Ensemble::synchronize() const { scheduler_->waitAll(); }
 const std::vector<UpdateStats>& Ensemble::stats() const {
   synchronize();
   return stats_;
+}
+
+UpdateTotals Ensemble::takeUpdateTotals() {
+  synchronize();
+  UpdateTotals sum;
+  for (UpdateTotals& t : totals_) {
+    sum.add(t);
+    t = UpdateTotals{};
+  }
+  return sum;
 }
 
 void Ensemble::checkMember(int member_index) const {

@@ -104,6 +104,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       r.record.episode = episode;
       r.record.environment = k;
       r.record.member = actingMember(episode, k, ensemble.size(), n_env);
+      r.record.noise_scale = noise_scale;
       r.env->reset(deriveSeed(config.seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(k)), r.state.data());
       r.running = true;
     }

@@ -22,8 +22,8 @@ void TrainingRunConfig::validate() const {
 std::string RunState::serialize() const {
   std::ostringstream out;
   out << std::setprecision(17);
-  out << "episode " << episode << "\ntotal_steps " << total_steps << "\nwall_seconds " << wall_seconds
-      << "\nfirst_pass " << first_pass << "\nbest " << best << "\n";
+  out << "episode " << episode << "\ntotal_steps " << total_steps << "\nupdates " << updates
+      << "\nwall_seconds " << wall_seconds << "\nfirst_pass " << first_pass << "\nbest " << best << "\n";
   for (const CheckRecord& c : checks) {
     out << "check " << c.episode << " " << c.total_steps << " " << (c.result.passed ? 1 : 0) << " " << c.result.steps
         << " " << c.result.total_reward << " " << c.wall_seconds << "\n";
@@ -36,10 +36,11 @@ RunState RunState::parse(const std::string& text) {
   std::istringstream in(text);
   std::string key;
   auto fail = [](const std::string& what) { throw std::invalid_argument("run state: " + what); };
-  for (const char* expected : {"episode", "total_steps", "wall_seconds", "first_pass", "best"}) {
+  for (const char* expected : {"episode", "total_steps", "updates", "wall_seconds", "first_pass", "best"}) {
     if (!(in >> key) || key != expected) fail(std::string("expected '") + expected + "'");
     const bool read = key == "episode"       ? static_cast<bool>(in >> s.episode)
                       : key == "total_steps" ? static_cast<bool>(in >> s.total_steps)
+                      : key == "updates"     ? static_cast<bool>(in >> s.updates)
                       : key == "wall_seconds" ? static_cast<bool>(in >> s.wall_seconds)
                       : key == "first_pass"  ? static_cast<bool>(in >> s.first_pass)
                                              : static_cast<bool>(in >> s.best);
@@ -146,7 +147,8 @@ void TrainingRun::openLogs() {
   checks_.open(path(config_.checks_file.c_str()), std::ios::out | mode);
   if (!curve_ || !checks_) throw std::runtime_error("training run: cannot write into " + config_.directory);
   if (!resumed_) {
-    curve_ << "episode,env,member,steps,return,success" << columns_.header << ",total_steps,wall_time" << std::endl;
+    curve_ << "episode,env,member,steps,return,success" << columns_.header
+           << ",critic_loss,mean_q,actor_q,noise_scale,replay_size,updates,total_steps,wall_time" << std::endl;
     checks_ << "episode,total_steps,passed,steps,total_reward,wall_time" << std::endl;
   }
   curve_ << std::setprecision(10);
@@ -207,10 +209,14 @@ void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<voi
       EpisodeRecord record = r;
       record.total_steps = state_.total_steps;
       record.wall_seconds = elapsed();
+      // The members' updates during this episode (with several environments, since the last one ended).
+      const UpdateTotals learning = ensemble_.takeUpdateTotals();
+      state_.updates += learning.critic_steps;
       curve_ << record.episode << "," << record.environment << "," << record.member << "," << record.steps << ","
              << record.total_reward << "," << (record.success ? 1 : 0)
-             << (columns_.values ? columns_.values(record) : std::string()) << "," << record.total_steps << ","
-             << record.wall_seconds << std::endl;
+             << (columns_.values ? columns_.values(record) : std::string()) << "," << learning.meanCriticLoss() << ","
+             << learning.meanQ() << "," << learning.meanActorQ() << "," << record.noise_scale << "," << replay_.size()
+             << "," << state_.updates << "," << record.total_steps << "," << record.wall_seconds << std::endl;
       if (on_episode) on_episode(record);
     });
     ensemble_.synchronize();

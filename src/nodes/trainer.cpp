@@ -37,7 +37,8 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   }
   curve_.open(output_dir_ + "/learning_curve.csv");
   if (!curve_) throw ParamError("parameter output_dir: cannot write into " + output_dir_);
-  curve_ << "episode,env,member,steps,return,success,wall_time\n";
+  curve_ << "episode,env,member,steps,return,success,critic_loss,mean_q,actor_q,noise_scale,replay_size,updates,"
+            "wall_time\n";
 
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
@@ -100,9 +101,19 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   summary.success = r.success;
   summary.wall_time = r.wall_seconds;
   summary.sim_time = r.steps * env.stepSeconds();
+  const UpdateTotals updates = ensemble_->takeUpdateTotals();
+  updates_ += updates.critic_steps;
+  summary.critic_loss = updates.meanCriticLoss();
+  summary.mean_q = updates.meanQ();
+  summary.actor_q = updates.meanActorQ();
+  summary.noise_scale = r.noise_scale;
+  summary.replay_size = static_cast<uint64_t>(replay_->size());
+  summary.updates = static_cast<uint64_t>(updates_);
   episode_pub_.publish(summary);
   curve_ << r.episode << "," << r.environment << "," << r.member << "," << r.steps << "," << r.total_reward << ","
-         << r.success << "," << r.wall_seconds << "\n";
+         << r.success << "," << summary.critic_loss << "," << summary.mean_q << "," << summary.actor_q << ","
+         << summary.noise_scale << "," << summary.replay_size << "," << summary.updates << "," << r.wall_seconds
+         << "\n";
 
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);

@@ -67,6 +67,7 @@ class TrainerNode {
   ros::Publisher episode_pub_;
   ros::ServiceServer save_srv_;
   std::ofstream curve_;
+  long updates_ = 0;  // member updates so far, for the episode summaries
   bool wait_for_recorder_ = false;
 
   // The save service asks; the training thread saves between two steps.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -41,7 +42,13 @@ const ArmGeometry& armGeometry() {
 // One process's share of a run: builds everything from the settings (as a restarted process
 // does), runs until `stop_after` episodes are done (a "kill" at that chunk boundary), and
 // returns the actors' parameters.
-std::vector<Vector> trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}) {
+struct Trained {
+  std::vector<Vector> actors;
+  long member_updates = 0;  // critic steps, summed over the members
+  Index replay_size = 0;
+};
+
+Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}) {
   ArmExperimentConfig c = smallArm();
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, replaySeed(1));
@@ -60,13 +67,38 @@ std::vector<Vector> trainFor(const std::string& dir, bool resume, int stop_after
   };
   TrainingRun run(ensemble, replay, {&arm}, train, rc, scripted ? scripted : Validator(validator));
   run.run();
-  std::vector<Vector> actors;
-  for (int i = 0; i < ensemble.size(); ++i) actors.push_back(ensemble.member(i).actor().params());
-  return actors;
+  Trained out;
+  for (int i = 0; i < ensemble.size(); ++i) {
+    out.actors.push_back(ensemble.member(i).actor().params());
+    out.member_updates += ensemble.member(i).updates();
+  }
+  out.replay_size = replay.size();
+  return out;
 }
 
 std::string tempDir(const std::string& name) {
   return ::testing::TempDir() + "bamddpg_run_" + name + "_" + std::to_string(::getpid());
+}
+
+// The learning curve's column `name` of every episode.
+std::vector<double> curveColumn(const std::string& dir, const std::string& name) {
+  std::istringstream in(readTextFile(dir + "/" + TrainingRun::kCurve));
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream header(line);
+  int column = -1;
+  for (int k = 0; std::getline(header, cell, ','); ++k) {
+    if (cell == name) column = k;
+  }
+  EXPECT_GE(column, 0) << "no column " << name;
+  std::vector<double> values;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    for (int k = 0; std::getline(row, cell, ','); ++k) {
+      if (k == column) values.push_back(std::stod(cell));
+    }
+  }
+  return values;
 }
 
 std::vector<int> curveEpisodes(const std::string& dir) {
@@ -82,10 +114,10 @@ std::vector<int> curveEpisodes(const std::string& dir) {
 
 TEST(TrainingRun, AResumedRunEndsWithTheActorsOfAnUninterruptedOne) {
   const std::string whole = tempDir("whole"), parts = tempDir("parts");
-  const std::vector<Vector> expected = trainFor(whole, false, 12);
+  const std::vector<Vector> expected = trainFor(whole, false, 12).actors;
   trainFor(parts, false, 4);
   trainFor(parts, true, 8);
-  const std::vector<Vector> resumed = trainFor(parts, true, 12);
+  const std::vector<Vector> resumed = trainFor(parts, true, 12).actors;
   ASSERT_EQ(resumed.size(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(resumed[i], expected[i]) << "member " << i;
   // The curve holds each of the 12 episodes once, as the uninterrupted run's does.
@@ -103,6 +135,28 @@ TEST(TrainingRun, AResumedRunEndsWithTheActorsOfAnUninterruptedOne) {
   EXPECT_EQ(state.episode, 12);
   ASSERT_EQ(state.checks.size(), 3u);
   EXPECT_EQ(state.checks[2].episode, 12);
+}
+
+TEST(TrainingRun, TheCurveCarriesTheLearningMetricsOfEachEpisode) {
+  const std::string dir = tempDir("metrics");
+  trainFor(dir, false, 4);
+  const Trained trained = trainFor(dir, true, 12);
+  const std::vector<double> updates = curveColumn(dir, "updates");
+  const std::vector<double> replay = curveColumn(dir, "replay_size");
+  const std::vector<double> loss = curveColumn(dir, "critic_loss");
+  const std::vector<double> actor_q = curveColumn(dir, "actor_q");
+  const std::vector<double> noise = curveColumn(dir, "noise_scale");
+  ASSERT_EQ(updates.size(), 12u);
+  // Across the resume too, the last row counts every update and transition of the run.
+  EXPECT_EQ(static_cast<long>(updates.back()), trained.member_updates);
+  EXPECT_EQ(static_cast<Index>(replay.back()), trained.replay_size);
+  EXPECT_EQ(updates.front(), 0.0) << "the first episode is still in the warm-up";
+  EXPECT_EQ(loss.front(), 0.0);
+  EXPECT_GT(loss.back(), 0.0);
+  EXPECT_NE(actor_q.back(), 0.0);
+  EXPECT_DOUBLE_EQ(noise.front(), 1.0);
+  EXPECT_NEAR(noise.back(), std::pow(0.99, 11), 1e-9);  // the arm's decay per episode (10 digits)
+  for (size_t k = 1; k < updates.size(); ++k) EXPECT_GE(updates[k], updates[k - 1]);
 }
 
 TEST(TrainingRun, EpisodesAfterTheLastCheckpointAreRunAgainAndLoggedOnce) {

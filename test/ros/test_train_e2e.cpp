@@ -52,6 +52,13 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
     EXPECT_EQ(episodes[static_cast<size_t>(e)].member, static_cast<uint32_t>(e % 3)) << "members take turns";
     steps += episodes[static_cast<size_t>(e)].steps;
   }
+  // The learning metrics ride along: no update in the warm-up, then a growing count and a loss.
+  const bamddpg::EpisodeSummary& last_episode = episodes[static_cast<size_t>(kEpisodes - 1)];
+  EXPECT_EQ(episodes.front().updates, 0u);
+  EXPECT_GT(last_episode.updates, episodes[static_cast<size_t>(kEpisodes / 2)].updates);
+  EXPECT_GT(last_episode.critic_loss, 0.0);
+  EXPECT_GT(last_episode.replay_size, 0u);
+  EXPECT_LT(last_episode.noise_scale, 1.0);
   auto meanReturn = [&](int from, int to) {
     double sum = 0;
     for (int e = from; e < to; ++e) sum += episodes[static_cast<size_t>(e)].total_reward;
