@@ -194,6 +194,10 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} bamddpg_core gtest_main)
     target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
   endforeach()
+  # The robot module's settings: its one TORCS-free source, tested without TORCS.
+  catkin_add_gtest(test_scr_server_config test/core/test_scr_server_config.cpp src/torcs_robot/scr_server.cpp)
+  target_link_libraries(test_scr_server_config bamddpg_core gtest_main)
+  target_include_directories(test_scr_server_config PRIVATE src/torcs_robot)
   # The learning-curve plots (Debian's python3-matplotlib).
   catkin_add_gtest(test_plot_runs test/core/test_plot_runs.cpp)
   target_link_libraries(test_plot_runs bamddpg_core gtest_main)

@@ -20,8 +20,8 @@ packages=(
   torcs libplib-dev
   # tests
   libgtest-dev googletest
-  # learning-curve plots (scripts/plot_runs.py)
-  python3-matplotlib
+  # learning-curve plots (scripts/plot_runs.py); a German locale for the SCR locale test
+  python3-matplotlib locales
 )
 
 missing=()

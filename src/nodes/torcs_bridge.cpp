@@ -17,6 +17,7 @@ namespace nodes {
 namespace {
 
 constexpr double kTickSeconds = 0.02;  // TORCS calls its robots every 20 ms of simulated time
+constexpr double kMaxStampSeconds = 4.0e9;  // below ros::Time's 2^32 s
 
 // The robot module is built next to the nodes (devel/lib/bamddpg/torcs_driver), wherever that is.
 std::string besideThisExecutable(const std::string& name) {
@@ -169,6 +170,7 @@ void TorcsBridge::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.add("late commands", c.late_commands);
   status.add("stale commands", c.stale_commands);
   status.add("invalid commands", c.invalid_commands);
+  status.add("bad simulated times", c.bad_times);
   status.add("bad packets", c.link.bad_packets);
   status.add("foreign packets", c.link.foreign_packets);
   status.add("receive timeouts", c.link.timeouts);
@@ -238,7 +240,15 @@ void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
     clock_base_ = last_stamp_s_ + kTickSeconds;
     race_origin_ = race_time;
   }
-  last_stamp_s_ = clock_base_ + (race_time - race_origin_);
+  double stamp_s = clock_base_ + (race_time - race_origin_);
+  // A server clock that runs backwards or leaves ROS time's range (ros::Time throws there) must
+  // not take the bridge down: the clock goes on by one tick and the packet's time is counted.
+  if (!(stamp_s >= last_stamp_s_ && stamp_s < kMaxStampSeconds)) {
+    stamp_s = std::min(last_stamp_s_ + kTickSeconds, kMaxStampSeconds);
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counters_.bad_times;
+  }
+  last_stamp_s_ = stamp_s;
   const ros::Time stamp = ros::Time().fromSec(last_stamp_s_);
   state_.header.stamp = stamp;
   state_.header.frame_id = frame_id_;

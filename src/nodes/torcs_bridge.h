@@ -30,6 +30,7 @@ struct BridgeCounters {
   uint64_t late_commands = 0;   // packets whose command did not come within the window
   uint64_t stale_commands = 0;  // commands for another race than the one driven
   uint64_t invalid_commands = 0;  // NaN or infinite fields: refused
+  uint64_t bad_times = 0;         // packets whose simulated time ran backwards or out of range
   uint64_t races_started = 0;
   uint64_t simulator_deaths = 0;  // a launched race that ended while driven
 };

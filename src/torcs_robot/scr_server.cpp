@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -22,18 +23,35 @@ std::string environment(const char* name, const char* fallback) {
   return value != nullptr && *value != '\0' ? value : fallback;
 }
 
+// A number from the environment, in [low, high], read in the C locale's form; anything else is
+// an error naming the variable (atoi would bind port 0 for "abc" and wrap ports above 65535).
+template <typename T>
+T numberFromEnvironment(const char* name, const char* fallback, T low, T high) {
+  const std::string text = environment(name, fallback);
+  T value{};
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (result.ec != std::errc() || result.ptr != text.data() + text.size() || !(value >= low && value <= high)) {
+    throw std::runtime_error("bamddpg_scr: " + std::string(name) + "='" + text + "' is not a number in [" +
+                             std::to_string(low) + ", " + std::to_string(high) + "]");
+  }
+  return value;
+}
+
 double seconds(Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); }
 }  // namespace
 
 ScrServerConfig ScrServerConfig::fromEnvironment(int car_index) {
   ScrServerConfig c;
   c.address = environment("BAMDDPG_SCR_ADDRESS", "127.0.0.1");
-  c.port = std::atoi(environment("BAMDDPG_SCR_PORT", "3001").c_str()) + car_index;
+  c.port = numberFromEnvironment<int>("BAMDDPG_SCR_PORT", "3001", 1, 65535 - car_index) + car_index;
   c.id = environment("BAMDDPG_SCR_ID", "SCR");
-  c.timeout_s = std::atof(environment("BAMDDPG_SCR_TIMEOUT_MS", "10").c_str()) / 1000.0;
-  c.sync = environment("BAMDDPG_SCR_SYNC", "0") == "1";
-  c.sync_limit_s = std::atof(environment("BAMDDPG_SCR_SYNC_LIMIT_S", "30").c_str());
-  c.identify_s = std::atof(environment("BAMDDPG_SCR_IDENTIFY_S", "60").c_str());
+  // Bounded so that poll()'s int milliseconds cannot overflow.
+  c.timeout_s = numberFromEnvironment<double>("BAMDDPG_SCR_TIMEOUT_MS", "10", 0.0, 600000.0) / 1000.0;
+  const std::string sync = environment("BAMDDPG_SCR_SYNC", "0");
+  if (sync != "0" && sync != "1") throw std::runtime_error("bamddpg_scr: BAMDDPG_SCR_SYNC='" + sync + "' is not 0 or 1");
+  c.sync = sync == "1";
+  c.sync_limit_s = numberFromEnvironment<double>("BAMDDPG_SCR_SYNC_LIMIT_S", "30", 0.0, 86400.0);
+  c.identify_s = numberFromEnvironment<double>("BAMDDPG_SCR_IDENTIFY_S", "60", 0.0, 86400.0);
   return c;
 }
 

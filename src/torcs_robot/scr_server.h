@@ -21,6 +21,7 @@ namespace torcs_robot {
 //   BAMDDPG_SCR_SYNC      0           1: wait for every answer (training, deterministic tests)
 //   BAMDDPG_SCR_SYNC_LIMIT_S 30       even in sync mode, give up on an answer after this
 //   BAMDDPG_SCR_IDENTIFY_S 60         how long the first step waits for a client
+// A value that is not a number in its range is an error naming the variable (thrown).
 struct ScrServerConfig {
   std::string address = "127.0.0.1";
   int port = 3001;

@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <clocale>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "bamddpg/envs/scr_protocol.h"
@@ -189,4 +194,67 @@ TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {
   EXPECT_FALSE(parseScrInit(init.data(), init.size(), "BOT", parsed));
   ASSERT_TRUE(parseScrInit("SCR(init x y)", 13, "SCR", parsed));
   EXPECT_EQ(parsed, angles) << "unparsable angles fall back to the defaults";
+}
+
+TEST(ScrProtocol, CommandsAreReadAsTheReferenceServerReadsThem) {
+  // What public SCR clients send: five focus angles, a gear written "1.000", keys in their own
+  // order, keys of their own, a key without a value.
+  const std::string packet = "(meta 0)(gear 1.000)(steer -0.25)(focus -90 -45 0 45 90)(accel 0.75)(brake)"
+                             "(clutch 0.5)(note hello world)(+x 1)";
+  const ScrCommand c = parseScrCommand(packet.data(), packet.size());
+  EXPECT_EQ(c.gear, 1);
+  EXPECT_EQ(c.steer, -0.25);
+  EXPECT_EQ(c.focus, -90.0) << "the first of several values counts";
+  EXPECT_EQ(c.accel, 0.75);
+  EXPECT_EQ(c.brake, 0.0) << "a key without a value keeps the default";
+  EXPECT_EQ(c.clutch, 0.5);
+  EXPECT_FALSE(c.meta);
+  const ScrCommand plus = parseScrCommand("(accel +0.5)", 12);
+  EXPECT_EQ(plus.accel, 0.5);
+  // A value of a read key that is not a number, or is far out of range, is still refused.
+  EXPECT_THROW(parseScrCommand("(accel fast)", 12), ScrParseError);
+  EXPECT_THROW(parseScrCommand("(steer 1e300)", 13), ScrParseError);
+  EXPECT_THROW(parseScrCommand("(steer 0,5)", 11), ScrParseError);
+}
+
+TEST(ScrProtocol, HugeValuesAreRefusedNotTurnedIntoInfinity) {
+  const std::string good = formatScrSensors(sampleSensors());
+  std::string huge = good;
+  huge.replace(huge.find("(angle 0.125)"), 13, "(angle 1e300)");
+  expectRejected(huge, "'angle' holds a non-finite or out-of-range value");
+  ScrSensors s;
+  EXPECT_EQ(parse(good + "(extra 1e300 word)", s), ScrServerMessage::kSensors) << "an unknown group is skipped";
+}
+
+TEST(ScrProtocol, NumbersDoNotDependOnTheProcesssLocale) {
+  // A German locale compiled into a private directory (glibc reads LOCPATH): printf would write
+  // "0,5" there and strtod stop at the dot.
+  const std::string dir = ::testing::TempDir() + "bamddpg_locale_" + std::to_string(::getpid());
+  // localedef exits 4 for mere warnings about the source; the compiled locale is what counts.
+  const std::string locale = dir + "/de_DE.UTF-8";
+  const std::string make = "mkdir -p " + dir + " && localedef -i de_DE -f UTF-8 " + locale +
+                           " > /dev/null 2>&1; test -f " + locale + "/LC_NUMERIC";
+  ASSERT_EQ(std::system(make.c_str()), 0) << "localedef failed (Debian's locales package)";
+  ::setenv("LOCPATH", dir.c_str(), 1);
+  ASSERT_NE(std::setlocale(LC_ALL, "de_DE.UTF-8"), nullptr);
+  char probe[16];
+  std::snprintf(probe, sizeof(probe), "%.1f", 0.5);
+  EXPECT_STREQ(probe, "0,5") << "the locale must be in effect for the test to mean anything";
+  const ScrSensors sent = sampleSensors();
+  const std::string text = formatScrSensors(sent);
+  ScrSensors got;
+  bool parsed = false;
+  try {
+    parsed = parse(text, got) == ScrServerMessage::kSensors;
+  } catch (const ScrParseError& e) {
+    ADD_FAILURE() << e.what();
+  }
+  const ScrCommand command = parseScrCommand("(accel 0.5)", 11);
+  std::setlocale(LC_ALL, "C");
+  ::unsetenv("LOCPATH");
+  EXPECT_TRUE(parsed);
+  EXPECT_EQ(command.accel, 0.5);
+  EXPECT_NE(text.find("(angle 0.125)"), std::string::npos) << text;
+  EXPECT_EQ(got.angle, sent.angle);
+  EXPECT_EQ(got.dist_raced, sent.dist_raced);
 }

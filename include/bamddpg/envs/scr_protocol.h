@@ -19,6 +19,9 @@ constexpr int kScrFocusSensors = 5;
 constexpr double kKmhPerMs = 3.6;
 // Typical packets are under 1000 bytes; anything beyond this is refused as malformed.
 constexpr std::size_t kScrMaxPacketBytes = 4096;
+// Larger magnitudes are refused: no sensor or command comes near it, and 1e300 would become inf
+// in a float. Numbers are read and written in the C locale's form whatever the process's locale.
+constexpr double kScrMaxMagnitude = 1e9;
 
 struct ScrSensors {
   double angle = 0;            // rad, track direction minus car heading
@@ -68,7 +71,8 @@ class ScrParseError : public std::runtime_error {
 std::array<double, kScrTrackSensors> defaultScrTrackAngles();
 
 // Client side. Throws ScrParseError naming the problem (empty, oversized, unbalanced, a missing
-// sensor, a wrong count, a non-number, a non-finite value); `sensors` is only written on success.
+// sensor, a wrong count, a non-number, a non-finite or out-of-range value); `sensors` is only
+// written on success. Unknown groups are skipped.
 ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSensors& sensors);
 std::string formatScrInit(const std::string& id, const std::array<double, kScrTrackSensors>& angles_deg);
 // Clamps every field to its range (the reference server does not).
@@ -79,8 +83,9 @@ std::string formatScrCommand(const ScrCommand& command);
 // reference server does.
 bool parseScrInit(const char* data, std::size_t size, const std::string& id,
                   std::array<double, kScrTrackSensors>& angles_deg);
-// A client's command; missing fields keep the protocol's defaults. Throws ScrParseError on a
-// malformed packet.
+// A client's command, read as the reference server reads it: any key order, unknown keys
+// skipped, a key's first value used, missing fields at the protocol's defaults. Throws
+// ScrParseError on a malformed packet or a value that is not a number or out of range.
 ScrCommand parseScrCommand(const char* data, std::size_t size);
 std::string formatScrSensors(const ScrSensors& sensors);
 

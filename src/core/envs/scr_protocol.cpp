@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
+#include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -13,9 +13,30 @@ namespace bamddpg {
 
 namespace {
 
-using Groups = std::map<std::string, std::vector<double>>;
+// A group's values; `numeric` is false when one of them is not a number, which only matters
+// for the keys a parser reads (an unknown key of any form is skipped, as the reference does).
+struct Group {
+  std::vector<double> values;
+  bool numeric = true;
+  bool in_range = true;
+};
+using Groups = std::map<std::string, Group>;
 
 [[noreturn]] void fail(const std::string& what) { throw ScrParseError("SCR packet: " + what); }
+
+// Locale-independent: a process that set a German locale would otherwise read and write "0,5".
+// Accepts what strtod does in the C locale for the protocol's numbers (a leading '+', "1.000").
+bool parseNumber(const char* begin, const char* end, double& value) {
+  if (begin != end && *begin == '+') ++begin;
+  const auto result = std::from_chars(begin, end, value, std::chars_format::general);
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+void appendNumber(std::string& out, double value, int precision) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, precision);
+  out.append(buffer, result.ptr);
+}
 
 // Splits "(key v1 v2)(key v)..." into groups. Anything outside parentheses but white space (and
 // a trailing NUL) is an error.
@@ -41,34 +62,41 @@ Groups splitGroups(const char* data, std::size_t size) {
     while (*key_end != '\0' && !std::isspace(static_cast<unsigned char>(*key_end))) ++key_end;
     const std::string key(p, key_end);
     if (key.empty()) fail("a group without a key");
-    std::vector<double> values;
+    Group group;
     for (p = key_end; *p != '\0';) {
       while (std::isspace(static_cast<unsigned char>(*p))) ++p;
       if (*p == '\0') break;
-      char* end = nullptr;
-      const double v = std::strtod(p, &end);
-      if (end == p || (*end != '\0' && !std::isspace(static_cast<unsigned char>(*end)))) {
-        fail("'" + key + "' holds a value that is not a number");
+      const char* end = p;
+      while (*end != '\0' && !std::isspace(static_cast<unsigned char>(*end))) ++end;
+      double v = 0.0;
+      if (!parseNumber(p, end, v)) {
+        group.numeric = false;
+      } else if (!(std::abs(v) <= kScrMaxMagnitude)) {  // also NaN and inf
+        group.in_range = false;
+      } else {
+        group.values.push_back(v);
       }
-      if (!std::isfinite(v)) fail("'" + key + "' holds a non-finite value");
-      values.push_back(v);
       p = end;
     }
-    groups[key] = std::move(values);
+    groups[key] = std::move(group);
     i = static_cast<std::size_t>(close - data) + 1;
   }
   if (groups.empty()) fail("no data");
   return groups;
 }
 
+// A key's values, refused unless they are `count` numbers within kScrMaxMagnitude.
 const std::vector<double>& need(const Groups& groups, const char* key, std::size_t count) {
   const auto it = groups.find(key);
   if (it == groups.end()) fail(std::string("missing '") + key + "'");
-  if (it->second.size() != count) {
-    fail(std::string("'") + key + "' has " + std::to_string(it->second.size()) + " values, expected " +
+  const Group& g = it->second;
+  if (!g.numeric) fail(std::string("'") + key + "' holds a value that is not a number");
+  if (!g.in_range) fail(std::string("'") + key + "' holds a non-finite or out-of-range value");
+  if (g.values.size() != count) {
+    fail(std::string("'") + key + "' has " + std::to_string(g.values.size()) + " values, expected " +
          std::to_string(count));
   }
-  return it->second;
+  return g.values;
 }
 
 template <std::size_t N>
@@ -88,10 +116,9 @@ bool isControl(const char* data, std::size_t size, const char* word) {
 void appendGroup(std::string& out, const char* key, const double* values, std::size_t count) {
   out += '(';
   out += key;
-  char buffer[32];
   for (std::size_t i = 0; i < count; ++i) {
-    std::snprintf(buffer, sizeof(buffer), " %.9g", values[i]);
-    out += buffer;
+    out += ' ';
+    appendNumber(out, values[i], 9);
   }
   out += ')';
 }
@@ -173,7 +200,7 @@ ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSe
   ScrSensors s;
   forEachSensor(s, GroupReader{g});
   kmhToMs(s);
-  if (g.count("x") && g.count("y") && g.count("yaw")) {
+  if (g.count("x") && g.count("y") && g.count("yaw")) {  // our robot's extra groups
     s.has_pose = true;
     s.x = need(g, "x", 1)[0];
     s.y = need(g, "y", 1)[0];
@@ -189,10 +216,9 @@ ScrServerMessage parseScrServerMessage(const char* data, std::size_t size, ScrSe
 
 std::string formatScrInit(const std::string& id, const std::array<double, kScrTrackSensors>& angles_deg) {
   std::string out = id + "(init";
-  char buffer[32];
   for (double a : angles_deg) {
-    std::snprintf(buffer, sizeof(buffer), " %g", a);
-    out += buffer;
+    out += ' ';
+    appendNumber(out, a, 6);
   }
   return out + ")";
 }
@@ -217,8 +243,8 @@ bool parseScrInit(const char* data, std::size_t size, const std::string& id,
   try {
     const Groups g = splitGroups(data + id.size(), size - id.size());
     const auto it = g.find("init");
-    if (it != g.end() && it->second.size() == kScrTrackSensors) {
-      std::copy(it->second.begin(), it->second.end(), angles_deg.begin());
+    if (it != g.end() && it->second.numeric && it->second.in_range && it->second.values.size() == kScrTrackSensors) {
+      std::copy(it->second.values.begin(), it->second.values.end(), angles_deg.begin());
     }
   } catch (const ScrParseError&) {
     // Unparsable angles: keep the defaults, as the reference server does.
@@ -229,11 +255,15 @@ bool parseScrInit(const char* data, std::size_t size, const std::string& id,
 ScrCommand parseScrCommand(const char* data, std::size_t size) {
   const Groups g = splitGroups(data, size);
   ScrCommand c;
+  // As the reference server: a key's first value counts (clients send "(focus -90 -45 0 45 90)"),
+  // a missing or empty key keeps the default; a value that is no number, or is out of range, is
+  // refused, so a garbled command is counted rather than driven.
   auto one = [&](const char* key, double fallback) {
     const auto it = g.find(key);
     if (it == g.end()) return fallback;
-    if (it->second.size() != 1) fail(std::string("'") + key + "' must hold one value");
-    return it->second[0];
+    if (!it->second.numeric) fail(std::string("'") + key + "' holds a value that is not a number");
+    if (!it->second.in_range) fail(std::string("'") + key + "' holds a non-finite or out-of-range value");
+    return it->second.values.empty() ? fallback : it->second.values.front();
   };
   c.accel = one("accel", 0.0);
   c.brake = one("brake", 0.0);
