@@ -111,6 +111,15 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   if (info.members < 1 || info.state_size < 1 || info.action_size < 1) r.fail("invalid sizes in the header");
   info.actor = r.getShape();
   info.critic = r.getShape();
+  // Every member's actor is in the file: a header whose networks could not fit is refused before
+  // anyone builds an ensemble of that size (a crafted header could ask for terabytes).
+  double actor_params = 0.0;
+  for (size_t l = 0; l + 1 < info.actor.layer_sizes.size(); ++l) {
+    actor_params += (static_cast<double>(info.actor.layer_sizes[l]) + 1.0) * info.actor.layer_sizes[l + 1];
+  }
+  if (actor_params * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
+    r.fail("the header's networks are larger than the file (damaged or crafted)");
+  }
   return info;
 }
 

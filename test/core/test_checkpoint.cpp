@@ -264,3 +264,20 @@ TEST_F(CheckpointTest, VersionOneFilesStillLoad) {
   loadCheckpoint(path_, loaded, &loaded_replay);
   expectSameMembers(trained_, loaded);
 }
+
+TEST_F(CheckpointTest, AHeaderAskingForHugeNetworksIsRefusedBeforeAnyAllocation) {
+  std::vector<uint8_t> bytes = readBytes(path_);
+  // The actor's shape follows magic, version, flags and the three sizes: its count, then sizes.
+  const size_t actor_sizes = 8 + 4 + 4 + 3 * 4 + 4;
+  const int32_t huge = 1 << 30;
+  std::memcpy(bytes.data() + actor_sizes + 4, &huge, 4);  // the first hidden layer
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  writeBytes(path_, bytes);
+  try {
+    inspectCheckpoint(path_);
+    ADD_FAILURE() << "a header with a 2^30-wide layer was accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than the file"), std::string::npos) << e.what();
+  }
+}
