@@ -73,8 +73,9 @@ void shutdown(int index) {
   Car& c = cars[index];
   if (c.server) {
     c.server->sendShutdown();
-    std::fprintf(stderr, "bamddpg_scr: car %d: %lu answers missed the window, %lu bad packets\n", index,
-                 static_cast<unsigned long>(c.server->timeouts()), static_cast<unsigned long>(c.server->badPackets()));
+    std::fprintf(stderr, "bamddpg_scr: car %d: %lu answers missed the window, %lu bad packets, %lu foreign inits\n",
+                 index, static_cast<unsigned long>(c.server->timeouts()),
+                 static_cast<unsigned long>(c.server->badPackets()), static_cast<unsigned long>(c.server->foreignInits()));
   }
   c.server.reset();
 }

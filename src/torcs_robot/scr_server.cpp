@@ -93,11 +93,20 @@ ScrServer::Received ScrServer::receive(double timeout_s, ScrCommand& command) {
     // interval: confirm, but it is not a new client, and the step's packet must not go out twice
     // (it would take the repeat for the next step and answer every step one step late).
     if (identified_ && from.sin_addr.s_addr == client_.sin_addr.s_addr && from.sin_port == client_.sin_port) {
+      last_heard_ = Clock::now();
       ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
       return Received::kOther;
     }
-    // A new client: it becomes the one we answer.
+    // Another socket: it takes the car only from no client, or from one that has gone silent (it
+    // died, or restarted with a new socket); a second process sending an init mid-race is ignored
+    // and counted, instead of taking the car and ending the race with meta 1.
+    if (identified_ && !client_silent_ && seconds(last_heard_) < kTakeoverSilenceS) {
+      ++foreign_inits_;
+      return Received::kOther;
+    }
     client_ = from;
+    client_silent_ = false;
+    last_heard_ = Clock::now();
     identified_ = true;
     angles_ = angles;
     ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
@@ -106,6 +115,7 @@ ScrServer::Received ScrServer::receive(double timeout_s, ScrCommand& command) {
   if (!identified_ || from.sin_addr.s_addr != client_.sin_addr.s_addr || from.sin_port != client_.sin_port) {
     return Received::kOther;  // not our client
   }
+  last_heard_ = Clock::now();
   try {
     command = parseScrCommand(buffer, static_cast<size_t>(n));
     return Received::kCommand;

@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -52,6 +53,10 @@ class ScrServer {
   const std::array<double, kScrTrackSensors>& trackAngles() const { return angles_; }
   uint64_t timeouts() const { return timeouts_; }
   uint64_t badPackets() const { return bad_packets_; }
+  // Inits from another socket while the client is alive: ignored.
+  uint64_t foreignInits() const { return foreign_inits_; }
+  // A client silent this long (or past the sync limit) may be replaced by a new one.
+  static constexpr double kTakeoverSilenceS = 2.0;
 
  private:
   enum class Received { kNothing, kInit, kCommand, kOther };
@@ -63,9 +68,11 @@ class ScrServer {
   sockaddr_in client_{};
   bool identified_ = false;
   bool client_silent_ = false;
+  std::chrono::steady_clock::time_point last_heard_;  // the client's latest packet
   std::array<double, kScrTrackSensors> angles_ = defaultScrTrackAngles();
   uint64_t timeouts_ = 0;
   uint64_t bad_packets_ = 0;
+  uint64_t foreign_inits_ = 0;
 };
 
 }  // namespace torcs_robot

@@ -161,6 +161,40 @@ TEST(TorcsRobot, ARepeatedInitFromItsClientDoesNotRepeatTheStep) {
   EXPECT_TRUE(noTorcsLeft("reinit"));
 }
 
+TEST(TorcsRobot, AnotherSocketsInitTakesTheCarOnlyFromASilentClient) {
+  auto race = startRace(3119, false, "takeover");
+  ScrClient owner = makeClient(3119);
+  ASSERT_TRUE(owner.identify(60.0)) << race.output();
+  ScrSensors s;
+  ScrCommand drive;
+  drive.gear = 1;
+  drive.accel = 0.3;
+  bamddpg_test::UdpPeer intruder;
+  intruder.setTimeout(0.05);
+  const ScrClientConfig config;
+  const std::string init = formatScrInit(config.id, config.track_angles);
+  // While the owner answers every step, the intruder's inits get nothing and change nothing.
+  for (int step = 0; step < 100; ++step) {
+    ASSERT_EQ(owner.receive(5.0, s), ScrClientEvent::kSensors) << "step " << step;
+    owner.send(drive);
+    if (step % 10 == 0) {
+      intruder.sendTo(3119, init);
+      EXPECT_EQ(intruder.receive(), "") << "step " << step << ": a second socket took the car";
+    }
+  }
+  // The owner falls silent: after the takeover silence the intruder's init is answered.
+  bool taken = false;
+  for (int attempt = 0; attempt < 200 && !taken; ++attempt) {
+    intruder.sendTo(3119, init);
+    taken = intruder.receive().rfind("***identified***", 0) == 0;
+  }
+  EXPECT_TRUE(taken) << "a client silent for seconds was not replaced";
+  race.terminate();
+  EXPECT_NE(race.wait(30.0), -1);
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("takeover"));
+}
+
 TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
   auto race = startRace(3113, false, "silent");
   ScrClient client = makeClient(3113);
