@@ -5,13 +5,13 @@
 #   2. trains a fresh ensemble on a track for a wall-time budget, showing every episode and a lap
 #      check of the aggregate every few episodes, and evaluates the best lap check's ensemble and
 #      the one it ended with the same way.
-#   --minutes M (default 15)  --track T (road/aalborg)  --seed N (1)  --members N (3)  --out DIR (out/)
+#   --minutes M (default 15)  --track T (road/aalborg)  --seed N (4)  --members N (3)  --out DIR (out/)
 #   --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-minutes=15 track=road/aalborg seed=1 members=3 out="$repo_root/out" shipped=1 training=1
+minutes=15 track=road/aalborg seed=4 members=3 out="$repo_root/out" shipped=1 training=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) minutes=$2; shift 2 ;;

@@ -56,8 +56,8 @@ const char* kUsage =
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
     "         [--updates-per-step 1] [--replay 100000] [--brake-keep 1] [--eval-steps 5000]\n"
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
-    "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 0|1] [--target-noise 0]\n"
-    "         [--target-noise-clip 0.5] [--policy-delay 1]\n"
+    "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
+    "         [--target-noise-clip 0.5] [--policy-delay 2]\n"
     "         [--out DIR] [--force] [--no-eval] [--paper]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
@@ -72,6 +72,7 @@ const char* kUsage =
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
     "  --force           start over in an --out that holds a run (else refused)\n"
     "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's flags\n"
+    "                    (relative paths in them are taken from the current directory, as at the start)\n"
     "The evaluation drives the best lap check's ensemble and the last one; result.json holds both.\n";
 
 const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force"};
@@ -202,7 +203,10 @@ int run(int argc, char** argv) {
   }
   tools::Flags flags(args, kSwitches);
   Settings s = parseSettings(flags);
-  if (!resume.empty()) s.out = resume;
+  if (!resume.empty()) {
+    s.out = resume;
+    s.force = false;  // a run started with --force is resumed, not started over
+  }
   TorcsExperimentConfig& c = s.c;
   const TorcsEnvironmentConfig& env = c.environment;
 

@@ -50,6 +50,12 @@ void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
+// An edited file with a valid checksum again, so that only the edit is wrong.
+void fixChecksum(std::vector<uint8_t>& bytes) {
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+}
+
 void expectSameMembers(Ensemble& a, Ensemble& b) {
   for (int i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a.member(i).actor().params(), b.member(i).actor().params());
@@ -172,8 +178,7 @@ TEST_F(CheckpointTest, RejectsCorruptedBytes) {
 TEST_F(CheckpointTest, RejectsAnotherFormatVersion) {
   std::vector<uint8_t> bytes = readBytes(path_);
   bytes[8] = 77;  // version field, then a valid checksum so only the version is wrong
-  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
-  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  fixChecksum(bytes);
   expectRejected(bytes, "format version 77");
 }
 
@@ -255,8 +260,7 @@ TEST_F(CheckpointTest, VersionOneFilesStillLoad) {
   // what earlier builds wrote (the policies shipped before the twins are such files).
   std::vector<uint8_t> bytes = readBytes(path_);
   bytes[8] = 1;
-  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
-  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  fixChecksum(bytes);
   writeBytes(path_, bytes);
   EXPECT_EQ(inspectCheckpoint(path_).version, 1u);
   Ensemble loaded(config(99));
@@ -271,8 +275,7 @@ TEST_F(CheckpointTest, AHeaderAskingForHugeNetworksIsRefusedBeforeAnyAllocation)
   const size_t actor_sizes = 8 + 4 + 4 + 3 * 4 + 4;
   const int32_t huge = 1 << 30;
   std::memcpy(bytes.data() + actor_sizes + 4, &huge, 4);  // the first hidden layer
-  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
-  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  fixChecksum(bytes);
   writeBytes(path_, bytes);
   try {
     inspectCheckpoint(path_);
