@@ -28,6 +28,9 @@ struct TrainingRunConfig {
   // Without resume, a directory that already holds a run is refused unless this is set.
   bool overwrite = false;
   std::string checks_file = "checks.csv";  // the validations, one line each
+  // Also keep every validated ensemble's actors (checks/actors_EPISODE.ckpt, 250 KB each for
+  // TORCS), so that a sweep can compare rules for which one to keep after the fact.
+  bool keep_every_check = false;
   void validate() const;
 };
 
@@ -96,6 +99,8 @@ class TrainingRun {
  private:
   void openLogs();
   void checkpoint();
+  // A failed write (disk full) is reported and training goes on.
+  void saveActorsOrWarn(const std::string& file);
   void afterChunk(const std::function<void(const CheckRecord&)>& on_check);
 
   Ensemble& ensemble_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,10 @@ std::vector<OuParams> noiseFor(const TrainConfig& config, int action_size, doubl
     params.push_back(p);
   }
   return params;
+}
+
+bool finiteTransition(const StepResult& result, const Vector& next_state) {
+  return std::isfinite(result.reward) && next_state.allFinite();
 }
 
 // One environment's episode in progress.
@@ -121,9 +126,19 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
             gate_draw(noise_rng) >= config.gate_keep_probability) {
           r.action[config.gated_dimension] = static_cast<Scalar>(config.gate_released_value);
         }
-        const StepResult result = r.env->step(r.action.data(), r.next_state.data());
-        // Store (s_t, a_t, r_t, s_t+1) in R.
-        replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
+        StepResult result = r.env->step(r.action.data(), r.next_state.data());
+        if (finiteTransition(result, r.next_state)) {
+          // Store (s_t, a_t, r_t, s_t+1) in R.
+          replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
+        } else {
+          // A simulator (or a message) that hands out NaN or inf must not poison every member's
+          // critic through the shared buffer: the transition is refused and the episode cut.
+          std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode "
+                       "ends there\n", episode, r.record.steps + 1);
+          result = StepResult{};
+          result.truncated = true;
+          r.next_state = r.state;
+        }
         std::swap(r.state, r.next_state);
         ++r.record.steps;
         ++total_steps;

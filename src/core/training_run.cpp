@@ -159,6 +159,14 @@ double TrainingRun::elapsed() const {
   return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
+void TrainingRun::saveActorsOrWarn(const std::string& file) {
+  try {
+    saveActors(file, ensemble_);
+  } catch (const CheckpointError& e) {
+    std::fprintf(stderr, "training run: %s; training goes on\n", e.what());
+  }
+}
+
 void TrainingRun::checkpoint() {
   state_.wall_seconds = elapsed();
   const std::string text = state_.serialize();
@@ -183,11 +191,16 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
     const int index = static_cast<int>(state_.checks.size()) - 1;
     if (check.result.passed && state_.first_pass < 0) {
       state_.first_pass = index;
-      saveActors(path(kFirstPassActors), ensemble_);
+      saveActorsOrWarn(path(kFirstPassActors));
     }
     if (improved) {
       state_.best = index;
-      saveActors(path(kBestActors), ensemble_);
+      saveActorsOrWarn(path(kBestActors));
+    }
+    if (config_.keep_every_check) {
+      std::error_code error;
+      std::filesystem::create_directories(config_.directory + "/checks", error);
+      saveActorsOrWarn(config_.directory + "/checks/actors_" + std::to_string(check.episode) + ".ckpt");
     }
     checks_ << check.episode << "," << check.total_steps << "," << (check.result.passed ? 1 : 0) << ","
             << check.result.steps << "," << check.result.total_reward << "," << check.wall_seconds << std::endl;

@@ -58,7 +58,7 @@ const char* kUsage =
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
     "         [--target-noise-clip 0.5] [--policy-delay 2]\n"
-    "         [--out DIR] [--force] [--no-eval] [--paper]\n"
+    "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
@@ -71,11 +71,12 @@ const char* kUsage =
     "                    smoothing and delayed actor steps, per member\n"
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
     "  --force           start over in an --out that holds a run (else refused)\n"
+    "  --keep-checks     keep every lap check's actors in OUT/checks/ (to compare what to keep)\n"
     "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's flags\n"
     "                    (relative paths in them are taken from the current directory, as at the start)\n"
     "The evaluation drives the best lap check's ensemble and the last one; result.json holds both.\n";
 
-const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force"};
+const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force", "keep-checks"};
 
 // Everything a run is started with; a resumed run reads the same flags back from its directory.
 struct Settings {
@@ -86,6 +87,7 @@ struct Settings {
   bool stop_on_lap = false;
   bool evaluate = true;
   bool force = false;
+  bool keep_checks = false;
   std::string out;
 };
 
@@ -142,6 +144,7 @@ Settings parseSettings(tools::Flags& flags) {
   s.out = flags.text("out", "out/torcs_seed" + std::to_string(c.ensemble.seed));
   s.evaluate = !flags.flag("no-eval");
   s.force = flags.flag("force");
+  s.keep_checks = flags.flag("keep-checks");
   flags.rejectUnknown();
   if (s.check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
   if (!(s.minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
@@ -228,6 +231,7 @@ int run(int argc, char** argv) {
   rc.resume = !resume.empty();
   rc.overwrite = s.force;
   rc.checks_file = "lap_checks.csv";
+  rc.keep_every_check = s.keep_checks;
   // The lap check is the validation: the ensemble that lapped fastest is kept (training goes on
   // and may forget; the last ensemble is saved too).
   auto lap_check = [&](Ensemble& e) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "bamddpg/train.h"
 
@@ -279,4 +280,47 @@ TEST(Explore, TheGateReleasesItsDimensionInTheOtherStepsAndLeavesTheRestAlone) {
   config.gated_dimension = 2;
   config.gate_keep_probability = 1.5;
   EXPECT_THROW(config.validate(), std::invalid_argument);
+}
+
+namespace {
+// Hands out a NaN reward at one step and an inf state at another, as a broken simulator might.
+class FaultyTask : public CountingTask {
+ public:
+  FaultyTask() : CountingTask(20) {}
+  StepResult step(const Scalar* action, Scalar* next) override {
+    StepResult r = CountingTask::step(action, next);
+    ++calls_;
+    if (calls_ == 5) r.reward = std::numeric_limits<Scalar>::quiet_NaN();
+    if (calls_ == 30) next[1] = std::numeric_limits<Scalar>::infinity();
+    return r;
+  }
+
+ private:
+  int calls_ = 0;
+};
+}  // namespace
+
+TEST(Train, ANonFiniteStateOrRewardIsRefusedAndEndsItsEpisodeNotTheRun) {
+  Ensemble ensemble(tinyEnsemble(2));
+  ReplayConfig rc;
+  rc.capacity = 1000;
+  CentralReplay replay(rc, 2, 1, 2, 3);
+  FaultyTask task;
+  TrainConfig config;
+  config.episodes = 4;
+  config.warmup_transitions = 8;
+  std::vector<int> steps;
+  trainBamddpg(ensemble, replay, {&task}, config, [&](const EpisodeRecord& r) { steps.push_back(r.steps); });
+  // Episode 0 ends at its 5th step (the NaN reward, call 5), episode 2 at its 5th (the inf
+  // state, call 30 = 5 + 20 + 5); the others run their 20 steps.
+  ASSERT_EQ(steps.size(), 4u) << "the run went on after the faults";
+  EXPECT_EQ(steps[0], 5);
+  EXPECT_EQ(steps[1], 20);
+  EXPECT_EQ(steps[2], 5);
+  EXPECT_EQ(steps[3], 20);
+  EXPECT_EQ(replay.size(), 4 + 20 + 4 + 20) << "the two faulty transitions are not in the buffer";
+  for (Index k = 0; k < replay.size(); ++k) {
+    EXPECT_TRUE(std::isfinite(replay.buffer().reward(k)));
+  }
+  EXPECT_TRUE(ensemble.member(0).critic().params().allFinite());
 }

@@ -48,7 +48,8 @@ struct Trained {
   Index replay_size = 0;
 };
 
-Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}) {
+Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {},
+                 bool keep_checks = false) {
   ArmExperimentConfig c = smallArm();
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, replaySeed(1));
@@ -59,6 +60,7 @@ Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator 
   rc.chunk_episodes = 4;
   rc.resume = resume;
   rc.overwrite = !resume;
+  rc.keep_every_check = keep_checks;
   TrainConfig train = c.train;
   train.episodes = stop_after;
   auto validator = [&](Ensemble& e) {
@@ -206,7 +208,7 @@ TEST(TrainingRun, AResumeFromADamagedOrMissingCheckpointIsRefusedAndStaleTempora
   EXPECT_THROW(trainFor(dir, true, 12), CheckpointError);
 }
 
-TEST(TrainingRun, TheFirstAndTheBestPassedValidationsActorsAreKept) {
+TEST(TrainingRun, TheFirstTheBestAndOnRequestEveryValidationsActorsAreKept) {
   // Scripted validations: fails, passes in 60 steps, passes in 50 (the best), passes in 70.
   const std::vector<Validation> script{{false, 40, -1}, {true, 60, 5}, {true, 50, 6}, {true, 70, 4}};
   std::vector<std::vector<Vector>> seen;  // the actors at each validation
@@ -218,9 +220,14 @@ TEST(TrainingRun, TheFirstAndTheBestPassedValidationsActorsAreKept) {
     return script.at(next++);
   };
   const std::string dir = tempDir("best");
-  trainFor(dir, false, 16, scripted);
+  trainFor(dir, false, 16, scripted, true);
   ASSERT_EQ(seen.size(), 4u);
   ArmExperimentConfig c = smallArm();
+  for (int check = 0; check < 4; ++check) {  // every validated ensemble kept, by its episode
+    Ensemble kept(c.ensemble);
+    loadCheckpoint(dir + "/checks/actors_" + std::to_string(4 * (check + 1)) + ".ckpt", kept);
+    EXPECT_EQ(kept.member(1).actor().params(), seen[static_cast<size_t>(check)][1]) << "check " << check;
+  }
   for (const auto& [file, check] : {std::make_pair(TrainingRun::kBestActors, 2), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
     Ensemble kept(c.ensemble);
     loadCheckpoint(dir + "/" + file, kept);
