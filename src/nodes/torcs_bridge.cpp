@@ -130,6 +130,12 @@ bool TorcsBridge::onRestart(RestartRace::Request& request, RestartRace::Response
     response.message = "this bridge does not launch races, so it cannot change the track";
     return true;
   }
+  if (!request.track.empty() && !torcsTrackInstalled(request.track)) {
+    // Refused here: queued, it would make the link thread restart a failing race forever.
+    response.success = false;
+    response.message = "no track '" + request.track + "' under " + kTorcsTrackDir;
+    return true;
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   const uint64_t mine = ++restart_requests_;
   restart_track_ = request.track;

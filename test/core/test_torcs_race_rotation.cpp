@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -113,4 +114,17 @@ TEST_F(RotationTest, AnEnvironmentWhoseRacesDieAtStartGivesUpAfterThreeQuickAtte
   // Each attempt notices the dead race within a round of identification (0.5 s), not after 60 s.
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
   EXPECT_EQ(starts(3).size(), 3u);
+}
+
+TEST(TorcsTrack, OnlyAnInstalledCategoryAndNameIsATrack) {
+  const std::string dir = ::testing::TempDir() + "bamddpg_tracks_" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("mkdir -p " + dir + "/road/aalborg").c_str()), 0);
+  EXPECT_TRUE(torcsTrackInstalled("road/aalborg", dir));
+  EXPECT_FALSE(torcsTrackInstalled("road/nowhere", dir));
+  EXPECT_FALSE(torcsTrackInstalled("aalborg", dir));
+  EXPECT_FALSE(torcsTrackInstalled("road/", dir));
+  EXPECT_FALSE(torcsTrackInstalled("/road/aalborg", dir));
+  EXPECT_FALSE(torcsTrackInstalled("road/aalborg/x", dir));
+  EXPECT_FALSE(torcsTrackInstalled("road/../road", dir));
+  EXPECT_FALSE(torcsTrackInstalled("", dir));
 }

@@ -79,6 +79,15 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   // Restart through the service: a new race on the grid, counted from step 0.
   ros::ServiceClient restart = nh.serviceClient<bamddpg::RestartRace>("/real/restart_race");
   ASSERT_TRUE(restart.waitForExistence(ros::Duration(10.0)));
+  // A track that is not installed is refused with the reason; the race goes on.
+  bamddpg::RestartRace bad;
+  bad.request.track = "road/nowhere";
+  ASSERT_TRUE(restart.call(bad));
+  EXPECT_FALSE(bad.response.success);
+  EXPECT_NE(bad.response.message.find("road/nowhere"), std::string::npos) << bad.response.message;
+  const long steps_then = driver.step();
+  ASSERT_TRUE(waitUntil([&] { return driver.race() == 1 && driver.step() >= steps_then + 50; }, 10.0))
+      << "the race stopped after a refused restart";
   bamddpg::RestartRace srv;
   ASSERT_TRUE(restart.call(srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;

@@ -21,6 +21,12 @@ struct TorcsRaceConfig {
   void validate() const;
 };
 
+// Where Debian's TORCS keeps its tracks (the launcher reads the same place).
+constexpr const char* kTorcsTrackDir = "/usr/share/games/torcs/tracks";
+// Whether `track` ("road/aalborg") is an installed track: a category and a name, nothing that
+// leaves the track directory. A race for any other track could only fail after its start.
+bool torcsTrackInstalled(const std::string& track, const std::string& track_dir = kTorcsTrackDir);
+
 class TorcsRace {
  public:
   explicit TorcsRace(const TorcsRaceConfig& config);

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +13,14 @@
 #include <vector>
 
 namespace bamddpg {
+
+bool torcsTrackInstalled(const std::string& track, const std::string& track_dir) {
+  const size_t slash = track.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == track.size()) return false;
+  if (track.find('/', slash + 1) != std::string::npos || track.find("..") != std::string::npos) return false;
+  struct stat st;
+  return ::stat((track_dir + "/" + track).c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
 
 void TorcsRaceConfig::validate() const {
   if (race_script.empty() || !std::ifstream(race_script)) {
