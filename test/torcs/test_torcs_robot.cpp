@@ -42,6 +42,14 @@ bool noTorcsLeft(const std::string& name) {
   return count == 0;
 }
 
+// Ends a race started by startRace(name) and checks that its torcs-bin went with it.
+void endRace(bamddpg_test::Child& race, const std::string& name) {
+  race.terminate();
+  EXPECT_NE(race.wait(30.0), -1);
+  ::usleep(200000);  // the killed torcs-bin is reaped by init
+  EXPECT_TRUE(noTorcsLeft(name));
+}
+
 ScrClient makeClient(int port) {
   ScrClientConfig config;
   config.server_port = port;
@@ -155,10 +163,7 @@ TEST(TorcsRobot, ARepeatedInitFromItsClientDoesNotRepeatTheStep) {
     ASSERT_GT(now, last) << "step " << step << ": the server sent a step again";
     last = now;
   }
-  race.terminate();
-  EXPECT_NE(race.wait(30.0), -1);
-  ::usleep(200000);
-  EXPECT_TRUE(noTorcsLeft("reinit"));
+  endRace(race, "reinit");
 }
 
 TEST(TorcsRobot, AnotherSocketsInitTakesTheCarOnlyFromASilentClient) {
@@ -189,10 +194,7 @@ TEST(TorcsRobot, AnotherSocketsInitTakesTheCarOnlyFromASilentClient) {
     taken = intruder.receive().rfind("***identified***", 0) == 0;
   }
   EXPECT_TRUE(taken) << "a client silent for seconds was not replaced";
-  race.terminate();
-  EXPECT_NE(race.wait(30.0), -1);
-  ::usleep(200000);
-  EXPECT_TRUE(noTorcsLeft("takeover"));
+  endRace(race, "takeover");
 }
 
 TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
@@ -203,10 +205,7 @@ TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
   // Never answer: the server waits 10 ms per step, then drives on with the last command.
   for (int step = 0; step < 100; ++step) ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << step;
   EXPECT_GT(s.cur_lap_time, -1.0);
-  race.terminate();
-  EXPECT_NE(race.wait(30.0), -1);
-  ::usleep(200000);  // the killed torcs-bin is reaped by init
-  EXPECT_TRUE(noTorcsLeft("silent"));
+  endRace(race, "silent");
 }
 
 TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {

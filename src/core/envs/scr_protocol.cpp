@@ -85,13 +85,19 @@ Groups splitGroups(const char* data, std::size_t size) {
   return groups;
 }
 
+// A read key's values must all be numbers within kScrMaxMagnitude.
+const std::vector<double>& numbersOf(const char* key, const Group& g) {
+  if (!g.numeric) fail(std::string("'") + key + "' holds a value that is not a number");
+  if (!g.in_range) fail(std::string("'") + key + "' holds a non-finite or out-of-range value");
+  return g.values;
+}
+
 // A key's values, refused unless they are `count` numbers within kScrMaxMagnitude.
 const std::vector<double>& need(const Groups& groups, const char* key, std::size_t count) {
   const auto it = groups.find(key);
   if (it == groups.end()) fail(std::string("missing '") + key + "'");
   const Group& g = it->second;
-  if (!g.numeric) fail(std::string("'") + key + "' holds a value that is not a number");
-  if (!g.in_range) fail(std::string("'") + key + "' holds a non-finite or out-of-range value");
+  numbersOf(key, g);
   if (g.values.size() != count) {
     fail(std::string("'") + key + "' has " + std::to_string(g.values.size()) + " values, expected " +
          std::to_string(count));
@@ -261,9 +267,8 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
   auto one = [&](const char* key, double fallback) {
     const auto it = g.find(key);
     if (it == g.end()) return fallback;
-    if (!it->second.numeric) fail(std::string("'") + key + "' holds a value that is not a number");
-    if (!it->second.in_range) fail(std::string("'") + key + "' holds a non-finite or out-of-range value");
-    return it->second.values.empty() ? fallback : it->second.values.front();
+    const std::vector<double>& values = numbersOf(key, it->second);
+    return values.empty() ? fallback : values.front();
   };
   c.accel = one("accel", 0.0);
   c.brake = one("brake", 0.0);
