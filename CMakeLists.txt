@@ -19,8 +19,8 @@ add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized ${BAMDDPG_SIMD_FLAGS}
 add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=4194304)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs diagnostic_updater diagnostic_msgs
-  message_generation)
+  roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs nav_msgs rosgraph_msgs diagnostic_updater
+  diagnostic_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -41,7 +41,7 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES bamddpg_core
-  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs rosgraph_msgs diagnostic_updater
+  CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs nav_msgs rosgraph_msgs diagnostic_updater
     diagnostic_msgs message_runtime
   DEPENDS EIGEN3 urdfdom ZLIB
 )
@@ -91,6 +91,7 @@ add_library(bamddpg_nodes
   src/nodes/arm_learning_params.cpp
   src/nodes/arm_sim.cpp
   src/nodes/car_state_conversions.cpp
+  src/nodes/car_views.cpp
   src/nodes/inference.cpp
   src/nodes/learning_params.cpp
   src/nodes/policy_loader.cpp
@@ -198,6 +199,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_scr_server_config test/core/test_scr_server_config.cpp src/torcs_robot/scr_server.cpp)
   target_link_libraries(test_scr_server_config bamddpg_core gtest_main)
   target_include_directories(test_scr_server_config PRIVATE src/torcs_robot)
+  # The arm tool killed and resumed 20 times ends with the uninterrupted run's actors.
+  catkin_add_gtest(test_training_kills test/core/test_training_kills.cpp)
+  target_link_libraries(test_training_kills bamddpg_core gtest_main)
+  target_compile_definitions(test_training_kills PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf"
+                             BAMDDPG_ARM_TOOL="$<TARGET_FILE:bamddpg_arm_experiment>")
+  add_dependencies(test_training_kills bamddpg_arm_experiment)
   # The learning-curve plots (Debian's python3-matplotlib).
   catkin_add_gtest(test_plot_runs test/core/test_plot_runs.cpp)
   target_link_libraries(test_plot_runs bamddpg_core gtest_main)
@@ -222,6 +229,9 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_torcs_learning bamddpg_scr)
   endif()
 
+  # The car's odometry, tf and scans (no master needed).
+  catkin_add_gtest(test_car_views test/ros/test_car_views.cpp)
+  target_link_libraries(test_car_views bamddpg_nodes gtest_main)
   find_package(rostest REQUIRED)
   find_package(rosbag REQUIRED)
   foreach(name arm_sim node_params inference train_e2e torcs_bridge)

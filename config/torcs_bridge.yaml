@@ -10,7 +10,12 @@ sync: true                  # true: wait for the command of every packet (traini
 answer_window: 0.01         # s after a packet within which its command is sent (sync: false)
 command_timeout: 20.0       # s (sync: true) before the car goes on with the last command
 publish_clock: false        # /clock from the simulated time (0.02 s per packet), for /use_sim_time
-frame_id: car
+# The car in tf (REP 105): odom -> base_link from the pose extension, and nav_msgs/Odometry on
+# odom; the launch files prefix both with the environment's namespace (env0/odom, ...).
+odom_frame: odom
+base_frame: base_link
+publish_odometry: true      # odom and the transform (only from servers that send the pose extension)
+publish_scans: true         # track_scan and focus_scan: the rays as sensor_msgs/LaserScan in base_frame
 # The bridge can start the races itself: one headless TORCS per race, a new one when it ends.
 launch_races: true
 race_script: ""             # set by the launch files: $(find bamddpg)/scripts/torcs_race.sh

@@ -32,7 +32,14 @@ noise_decay: 0.99        # sigma x this after every episode ...
 min_noise_scale: 0.1     # ... down to this fraction of its start value
 eval_episodes: 100       # after training: Table 1 on these many episodes (0: skip)
 eval_seed: 12345
-checkpoint_every: 50     # episodes (0: only at the end)
+check_every: 25          # episodes: then a validation (check_episodes episodes without noise, passed
+                         # when every one reaches the goal) and a full checkpoint (run.ckpt, with the
+                         # replay: resume:=true goes on from it); 0: one chunk, no validation
+check_episodes: 20       # validation episodes (their own seeds, apart from the evaluation's)
+keep_rule: fastest       # which passed check is best_actors.ckpt: fastest, latest, most_members
+minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
+resume: false            # true: go on from output_dir's run.ckpt
+force: false             # true: start over in an output_dir that holds a run (else refused)
 step_timeout: 5.0        # s to wait for an observation before giving up
 publish_transitions: false
 wait_for_recorder: false # true: start only once rosbag record subscribed (train_arm.launch record:=true)

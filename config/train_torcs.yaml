@@ -48,7 +48,13 @@ max_steps: 5000          # control steps per episode
 no_progress_steps: 25    # end when the car covered less than min_progress m in this many steps
 min_progress: 2.0
 eval_tracks: [road/aalborg, road/g-track-1, road/g-track-2]  # after training: one lap each ([]: skip)
-checkpoint_every: 50     # episodes (0: only at the end)
+check_every: 9           # episodes: then a lap check of the training track (one lap, no noise) and a
+                         # full checkpoint (run.ckpt, with the replay: resume:=true goes on from it);
+                         # 0: one chunk, no lap checks
+keep_rule: fastest       # which passed check is best_actors.ckpt: fastest, latest, most_members
+minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
+resume: false            # true: go on from output_dir's run.ckpt
+force: false             # true: start over in an output_dir that holds a run (else refused)
 step_timeout: 30.0       # s to wait for a packet before giving up
 publish_transitions: false
 wait_for_recorder: false # true: start only once rosbag record subscribed (train_torcs.launch record:=true)

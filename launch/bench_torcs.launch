@@ -6,12 +6,12 @@
      packet-to-command latency.
      roslaunch bamddpg bench_torcs.launch policy:=constant seconds:=20 -->
 <launch>
-  <arg name="policy" default="constant"/>
-  <arg name="seconds" default="20"/>
+  <arg name="policy" default="constant" doc="constant (a fixed command), or train (trainer_node learning)"/>
+  <arg name="seconds" default="20" doc="measuring time after the warm-up"/>
   <!-- training: past the first 1000 transitions, when the updates begin -->
-  <arg name="warmup" default="$(eval 15.0 if policy == 'train' else 2.0)"/>
-  <arg name="port" default="3091"/>
-  <arg name="sync" default="true"/>
+  <arg name="warmup" default="$(eval 15.0 if policy == 'train' else 2.0)" doc="s before measuring (training: past the first 1000 transitions, when updates begin)"/>
+  <arg name="port" default="3091" doc="UDP port of the benchmark race"/>
+  <arg name="sync" default="true" doc="true: the bridge waits for every command"/>
   <param name="/use_sim_time" value="false"/>
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="port" value="$(arg port)"/><arg name="laps" value="1000"/><arg name="sync" value="$(arg sync)"/>
@@ -25,8 +25,9 @@
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
     <param name="episodes" value="100000"/>
-    <param name="checkpoint_every" value="0"/>
+    <param name="check_every" value="0"/>
     <param name="output_dir" value="/tmp/bamddpg_bench_trainer"/>
+    <param name="force" value="true"/>  <!-- the directory of the previous run is reused -->
     <rosparam param="eval_tracks">[]</rosparam>
   </node>
   <node pkg="bamddpg" type="torcs_loop_bench" name="bench" ns="env0" output="screen" required="true">

@@ -2,16 +2,16 @@
      torcs_inference_node publishing the aggregated command (mean of the members' actions).
      roslaunch bamddpg drive_torcs.launch checkpoint:=FILE track:=road/aalborg laps:=1 record:=false -->
 <launch>
-  <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt"/>
-  <arg name="track" default="road/aalborg"/>
-  <arg name="laps" default="1"/>
-  <arg name="port" default="3001"/>
-  <arg name="record" default="false"/>
+  <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to drive (the shipped Aalborg policy by default)"/>
+  <arg name="track" default="road/aalborg" doc="TORCS track, category/name"/>
+  <arg name="laps" default="1" doc="laps of the race"/>
+  <arg name="port" default="3001" doc="UDP port of the race"/>
+  <arg name="record" default="false" doc="true: rosbag record the drive into out"/>
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="positive_part"/>
-  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs"/>
-  <arg name="use_sim_time" default="true"/>
+  <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
+  <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <include file="$(find bamddpg)/launch/torcs_env.launch">

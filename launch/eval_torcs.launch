@@ -3,12 +3,12 @@
      Markdown (and JSON into `out`).
      roslaunch bamddpg eval_torcs.launch checkpoint:=FILE out:=DIR -->
 <launch>
-  <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt"/>
+  <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to evaluate"/>
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="positive_part"/>
-  <arg name="out" default=""/>
-  <arg name="port" default="3001"/>
+  <arg name="brake_mapping" default="positive_part" doc="positive_part (policies trained since it became the default) or affine"/>
+  <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
+  <arg name="port" default="3001" doc="UDP port of the races"/>
   <!-- 5000 steps (400 s of simulated time) never run out of a 15-lap race -->
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="port" value="$(arg port)"/><arg name="laps" value="15"/>

@@ -3,15 +3,15 @@
      car_state / car_command. Also the launch file
      for a remote worker machine: see torcs_worker.launch. -->
 <launch>
-  <arg name="ns" default="env0"/>
-  <arg name="port" default="3001"/>
-  <arg name="track" default="road/aalborg"/>
-  <arg name="laps" default="1"/>
-  <arg name="sync" default="true"/>
-  <arg name="publish_clock" default="false"/>
-  <arg name="driver_dir" default=""/>  <!-- empty: the bamddpg_scr.so built beside the nodes -->
+  <arg name="ns" default="env0" doc="namespace of this environment (env0, env1, ...); also its frames prefix"/>
+  <arg name="port" default="3001" doc="UDP port of its races (3001 + index)"/>
+  <arg name="track" default="road/aalborg" doc="TORCS track, category/name"/>
+  <arg name="laps" default="1" doc="laps of each race"/>
+  <arg name="sync" default="true" doc="true: wait for the command of every packet (training); false: answer window"/>
+  <arg name="publish_clock" default="false" doc="publish /clock from the simulated time"/>
+  <arg name="driver_dir" default="" doc="directory of bamddpg_scr.so (empty: the one built beside the nodes)"/>  <!-- empty: the bamddpg_scr.so built beside the nodes -->
   <!-- the next race loads on this port while one is driven (0: none) -->
-  <arg name="spare_port" default="$(eval int(arg('port')) + 100)"/>
+  <arg name="spare_port" default="$(eval int(arg('port')) + 100)" doc="the next race loads on this port while one is driven (0: none)"/>
   <group ns="$(arg ns)">
     <node pkg="bamddpg" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="true">
       <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
@@ -23,6 +23,9 @@
       <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
       <param name="driver_dir" value="$(arg driver_dir)"/>
       <param name="spare_port" value="$(arg spare_port)"/>
+      <!-- one car per namespace, so one pair of frames each -->
+      <param name="odom_frame" value="$(arg ns)/odom"/>
+      <param name="base_frame" value="$(arg ns)/base_link"/>
     </node>
   </group>
 </launch>

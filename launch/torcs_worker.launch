@@ -6,9 +6,9 @@
      The worker runs its own headless TORCS and bridge in namespace env<k>; only ROS topics cross
      the network (the SCR link stays on the worker's loopback). Worker 0 publishes /clock. -->
 <launch>
-  <arg name="index" default="0"/>
-  <arg name="track" default="road/aalborg"/>
-  <arg name="laps" default="10"/>
+  <arg name="index" default="0" doc="environment index k: namespace envk, port 3001 + k"/>
+  <arg name="track" default="road/aalborg" doc="TORCS track, category/name"/>
+  <arg name="laps" default="10" doc="laps of each race"/>
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="ns" value="env$(arg index)"/>
     <arg name="port" value="$(eval 3001 + int(arg('index')))"/>

@@ -2,15 +2,17 @@
      roslaunch bamddpg train_arm.launch members:=3 episodes:=500 envs:=1 seed:=1 record:=false out:=DIR
      envs:=1: the members take turns; envs:=members (up to 4): member k drives env k. -->
 <launch>
-  <arg name="members" default="3"/>
-  <arg name="episodes" default="500"/>
-  <arg name="envs" default="1"/>
-  <arg name="seed" default="1"/>
-  <arg name="record" default="false"/>
-  <arg name="out" default="$(env HOME)/.ros/bamddpg_arm"/>
-  <arg name="eval_episodes" default="100"/>
-  <arg name="use_sim_time" default="true"/>
-  <arg name="publish_transitions" default="$(arg record)"/>
+  <arg name="members" default="3" doc="ensemble members N"/>
+  <arg name="episodes" default="500" doc="training episodes"/>
+  <arg name="envs" default="1" doc="1: members take turns; N = members: member k drives env k"/>
+  <arg name="seed" default="1" doc="seed of the whole run"/>
+  <arg name="record" default="false" doc="true: rosbag record the run into out"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_arm" doc="run directory (learning curve, checkpoints, tables)"/>
+  <arg name="eval_episodes" default="100" doc="Table 1 episodes after training (0: none)"/>
+  <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
+  <arg name="resume" default="false" doc="go on from out's last checkpoint (run.ckpt) instead of starting"/>
+  <arg name="force" default="false" doc="start over in an out that holds a run (else the trainer refuses)"/>
+  <arg name="publish_transitions" default="$(arg record)" doc="publish every transition (for rosbag)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
@@ -33,6 +35,8 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="eval_episodes" value="$(arg eval_episodes)"/>
     <param name="output_dir" value="$(arg out)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="force" value="$(arg force)"/>
     <param name="publish_transitions" value="$(arg publish_transitions)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
   </node>

@@ -4,19 +4,21 @@
      envs:=1: the members take turns; envs:=members (up to 3): member k drives env k, on port port+k.
      remote_envs:=true starts no environment here: run torcs_worker.launch on other machines. -->
 <launch>
-  <arg name="track" default="road/aalborg"/>
-  <arg name="members" default="3"/>
-  <arg name="episodes" default="300"/>
-  <arg name="envs" default="1"/>
-  <arg name="seed" default="1"/>
-  <arg name="record" default="false"/>
-  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs"/>
-  <arg name="evaluate" default="true"/>
-  <arg name="use_sim_time" default="true"/>
-  <arg name="remote_envs" default="false"/>
-  <arg name="port" default="3001"/>  <!-- env k races on port + k -->
+  <arg name="track" default="road/aalborg" doc="TORCS track of the training races"/>
+  <arg name="members" default="3" doc="ensemble members N"/>
+  <arg name="episodes" default="300" doc="training episodes"/>
+  <arg name="envs" default="1" doc="1: members take turns; N = members (up to 3): member k drives env k"/>
+  <arg name="seed" default="1" doc="seed of the whole run"/>
+  <arg name="record" default="false" doc="true: rosbag record the run into out"/>
+  <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="run directory (learning curve, lap checks, checkpoints, tables)"/>
+  <arg name="evaluate" default="true" doc="after training: the Tables 4-6 drives on Aalborg, CG1, CG2"/>
+  <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
+  <arg name="resume" default="false" doc="go on from out's last checkpoint (run.ckpt) instead of starting"/>
+  <arg name="force" default="false" doc="start over in an out that holds a run (else the trainer refuses)"/>
+  <arg name="remote_envs" default="false" doc="true: start no environment here (torcs_worker.launch on other machines)"/>
+  <arg name="port" default="3001" doc="UDP port of env0; env k races on port + k"/>  <!-- env k races on port + k -->
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
-  <arg name="spare_races" default="true"/>
+  <arg name="spare_races" default="true" doc="true: each environment's next race loads on port + k + 100 while one is driven"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group unless="$(arg remote_envs)">
@@ -46,6 +48,8 @@
     <param name="envs" value="$(arg envs)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="output_dir" value="$(arg out)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="force" value="$(arg force)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
   </node>

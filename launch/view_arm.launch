@@ -2,13 +2,14 @@
      roslaunch bamddpg view_arm.launch checkpoint:=DIR/ensemble.ckpt rviz:=true
      (rviz comes from Debian's `rviz` package, which the set-up script does not install.) -->
 <launch>
-  <arg name="checkpoint"/>
-  <arg name="rviz" default="false"/>
+  <arg name="checkpoint" doc="the ensemble checkpoint to drive the arm (required)"/>
+  <arg name="rviz" default="false" doc="true: open rviz on the arm"/>
   <param name="/use_sim_time" value="false"/>
   <include file="$(find bamddpg)/launch/arm_env.launch">
     <arg name="real_time" value="true"/>
     <arg name="publish_link_tf" value="false"/>
     <arg name="publish_clock" value="false"/>
+    <arg name="frame_prefix" value=""/>  <!-- robot_state_publisher names the links without one -->
   </include>
   <group ns="env0">
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>

@@ -23,8 +23,15 @@ bash "$here/build.sh" bamddpg_arm_experiment
 tool="$workspace/devel/lib/bamddpg/bamddpg_arm_experiment"
 mkdir -p "$out"
 for seed in $(seq 1 "$seeds"); do
-  "$tool" --members "$members" --episodes "$episodes" --eval-episodes "$eval_episodes" --seed "$seed" \
-    --out "$out/arm_seed$seed"
+  dir="$out/arm_seed$seed"
+  if [ -f "$dir/table1.json" ] && [ "$dir/table1.json" -nt "$dir/run.ckpt" ]; then
+    echo "seed $seed: done before ($dir/table1.json)"
+  elif [ -f "$dir/run.ckpt" ]; then
+    "$tool" --resume "$dir"  # an interrupted seed goes on from its last checkpoint
+  else
+    "$tool" --members "$members" --episodes "$episodes" --eval-episodes "$eval_episodes" --seed "$seed" \
+      --out "$dir" --force  # --force: a seed killed before its first checkpoint starts over
+  fi
 done
 
 echo

@@ -18,6 +18,15 @@
 
 namespace bamddpg {
 
+// Which passed validation a run keeps as its best (best_actors.ckpt).
+enum class KeepRule {
+  kFastest,      // the fewest steps (the fastest lap, the quickest reach)
+  kLatest,       // the most recent: the most training, the least chance to have drifted since
+  kMostMembers,  // the most subpolicies passing as well; of equals the most recent
+};
+KeepRule keepRuleFromName(const std::string& name);  // "fastest", "latest", "most_members"
+const char* keepRuleName(KeepRule rule);
+
 struct TrainingRunConfig {
   std::string directory;
   // Episodes per chunk: after each, a validation and a checkpoint (0: one chunk, no validation).
@@ -28,6 +37,7 @@ struct TrainingRunConfig {
   // Without resume, a directory that already holds a run is refused unless this is set.
   bool overwrite = false;
   std::string checks_file = "checks.csv";  // the validations, one line each
+  KeepRule keep_rule = KeepRule::kFastest;
   // Also keep every validated ensemble's actors (checks/actors_EPISODE.ckpt, 250 KB each for
   // TORCS), so that a sweep can compare rules for which one to keep after the fact.
   bool keep_every_check = false;
@@ -35,13 +45,21 @@ struct TrainingRunConfig {
 };
 
 struct Validation {
-  bool passed = false;
+  bool passed = false;  // the aggregate's
   double steps = 0.0;
   double total_reward = 0.0;
+  int members_passed = 0;  // of `members` subpolicies validated alone (0 of 0: not validated)
+  int members = 0;
 };
-// Validates the aggregate of the ensemble (without changing it). Of two passed validations the
-// one with fewer steps is better (the faster lap, the quicker reach).
+// Validates the ensemble (without changing it); the config's keep rule says which passed
+// validation is the best.
 using Validator = std::function<Validation(Ensemble&)>;
+// The usual validation: the aggregate drives `episodes` episodes without noise (reset seeds from
+// `seed`) and passes when every one is a success (a completed lap, a reached goal); its steps are
+// the average. With `members`, when the aggregate passes, each subpolicy is judged alone the same way.
+Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed, bool members);
+// Whether `candidate`, validated after `best`, replaces it as the one to keep.
+bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best);
 
 struct CheckRecord {
   int episode = 0;
@@ -70,6 +88,7 @@ class TrainingRun {
   static constexpr const char* kCheckpoint = "run.ckpt";          // full, with replay and run state
   static constexpr const char* kBestActors = "best_actors.ckpt";  // the best validation's actors
   static constexpr const char* kFirstPassActors = "first_pass_actors.ckpt";
+  static constexpr const char* kLastActors = "actors.ckpt";  // after the latest chunk: what driving needs
   static constexpr const char* kCurve = "learning_curve.csv";
 
   // Extra learning-curve columns of an episode (after episode,member,steps,return,success),
@@ -91,6 +110,8 @@ class TrainingRun {
   void run(const EpisodeCallback& on_episode = {}, const std::function<void(const CheckRecord&)>& on_check = {});
 
   const RunState& state() const { return state_; }
+  // The members' updates during the episode `on_episode` is being told about.
+  const UpdateTotals& episodeLearning() const { return episode_learning_; }
   bool resumed() const { return resumed_; }
   std::string path(const char* file) const { return config_.directory + "/" + file; }
   // The wall time of the run so far, with the resumed runs' time.
@@ -111,6 +132,7 @@ class TrainingRun {
   Validator validator_;
   CurveColumns columns_;
   RunState state_;
+  UpdateTotals episode_learning_;
   bool resumed_ = false;
   double wall_offset_ = 0.0;
   std::chrono::steady_clock::time_point start_;

@@ -12,6 +12,45 @@
 
 namespace bamddpg {
 
+KeepRule keepRuleFromName(const std::string& name) {
+  if (name == "fastest") return KeepRule::kFastest;
+  if (name == "latest") return KeepRule::kLatest;
+  if (name == "most_members") return KeepRule::kMostMembers;
+  throw std::invalid_argument("keep rule '" + name + "': expected fastest, latest or most_members");
+}
+
+const char* keepRuleName(KeepRule rule) {
+  switch (rule) {
+    case KeepRule::kFastest: return "fastest";
+    case KeepRule::kLatest: return "latest";
+    case KeepRule::kMostMembers: return "most_members";
+  }
+  return "?";
+}
+
+Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed, bool members) {
+  const PolicyScore aggregate = evaluatePolicy(ensemble, environment, ensemble.size(), episodes, seed);
+  Validation v{aggregate.successes == episodes, aggregate.average_steps, aggregate.total_reward};
+  if (v.passed && members) {
+    for (int member = 0; member < ensemble.size(); ++member) {
+      v.members_passed += evaluatePolicy(ensemble, environment, member, episodes, seed).successes == episodes ? 1 : 0;
+    }
+    v.members = ensemble.size();
+  }
+  return v;
+}
+
+bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best) {
+  if (!candidate.passed) return false;
+  if (best == nullptr) return true;
+  switch (rule) {
+    case KeepRule::kFastest: return candidate.steps < best->steps;
+    case KeepRule::kLatest: return true;
+    case KeepRule::kMostMembers: return candidate.members_passed >= best->members_passed;
+  }
+  return false;
+}
+
 void TrainingRunConfig::validate() const {
   if (directory.empty()) throw std::invalid_argument("training run: no directory");
   if (chunk_episodes < 0) throw std::invalid_argument("training run: chunk_episodes must be >= 0");
@@ -26,7 +65,8 @@ std::string RunState::serialize() const {
       << "\nwall_seconds " << wall_seconds << "\nfirst_pass " << first_pass << "\nbest " << best << "\n";
   for (const CheckRecord& c : checks) {
     out << "check " << c.episode << " " << c.total_steps << " " << (c.result.passed ? 1 : 0) << " " << c.result.steps
-        << " " << c.result.total_reward << " " << c.wall_seconds << "\n";
+        << " " << c.result.total_reward << " " << c.wall_seconds << " " << c.result.members_passed << " "
+        << c.result.members << "\n";
   }
   return out.str();
 }
@@ -46,11 +86,22 @@ RunState RunState::parse(const std::string& text) {
                                              : static_cast<bool>(in >> s.best);
     if (!read) fail("no value for '" + key + "'");
   }
-  while (in >> key) {
+  // One check per line; a line of six fields is a run state written before members were validated.
+  std::string line;
+  std::getline(in, line);  // the rest of the last key's line
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    if (!(fields >> key)) continue;
     if (key != "check") fail("unexpected '" + key + "'");
     CheckRecord c;
     int passed = 0;
-    if (!(in >> c.episode >> c.total_steps >> passed >> c.result.steps >> c.result.total_reward >> c.wall_seconds)) {
+    if (!(fields >> c.episode >> c.total_steps >> passed >> c.result.steps >> c.result.total_reward >> c.wall_seconds)) {
+      fail("a malformed check");
+    }
+    if (!(fields >> c.result.members_passed)) {
+      c.result.members_passed = 0;
+    } else if (!(fields >> c.result.members) || c.result.members_passed < 0 ||
+               c.result.members_passed > c.result.members) {
       fail("a malformed check");
     }
     c.result.passed = passed != 0;
@@ -97,10 +148,6 @@ void cutCsv(const std::string& path, int limit) {
   writeTextFile(path, kept);
 }
 
-bool better(const Validation& candidate, const Validation* best) {
-  return candidate.passed && (best == nullptr || candidate.steps < best->steps);
-}
-
 }  // namespace
 
 TrainingRun::TrainingRun(Ensemble& ensemble, CentralReplay& replay, std::vector<Environment*> environments,
@@ -134,7 +181,7 @@ TrainingRun::TrainingRun(Ensemble& ensemble, CentralReplay& replay, std::vector<
     std::error_code error;
     std::filesystem::create_directories(config_.directory, error);
     if (error) throw std::runtime_error("training run: cannot create " + config_.directory + ": " + error.message());
-    for (const char* file : {kCheckpoint, kBestActors, kFirstPassActors}) std::remove(path(file).c_str());
+    for (const char* file : {kCheckpoint, kBestActors, kFirstPassActors, kLastActors}) std::remove(path(file).c_str());
   }
   removeStaleTemporaries(config_.directory);
   openLogs();
@@ -149,7 +196,7 @@ void TrainingRun::openLogs() {
   if (!resumed_) {
     curve_ << "episode,env,member,steps,return,success" << columns_.header
            << ",critic_loss,mean_q,actor_q,noise_scale,replay_size,updates,total_steps,wall_time" << std::endl;
-    checks_ << "episode,total_steps,passed,steps,total_reward,wall_time" << std::endl;
+    checks_ << "episode,total_steps,passed,steps,total_reward,wall_time,members_passed,members" << std::endl;
   }
   curve_ << std::setprecision(10);
   checks_ << std::setprecision(10);
@@ -186,7 +233,7 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
     check.result = validator_(ensemble_);
     check.wall_seconds = elapsed();
     const Validation* best = state_.best >= 0 ? &state_.checks[static_cast<size_t>(state_.best)].result : nullptr;
-    const bool improved = better(check.result, best);
+    const bool improved = replacesBest(config_.keep_rule, check.result, best);
     state_.checks.push_back(check);
     const int index = static_cast<int>(state_.checks.size()) - 1;
     if (check.result.passed && state_.first_pass < 0) {
@@ -203,10 +250,12 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
       saveActorsOrWarn(config_.directory + "/checks/actors_" + std::to_string(check.episode) + ".ckpt");
     }
     checks_ << check.episode << "," << check.total_steps << "," << (check.result.passed ? 1 : 0) << ","
-            << check.result.steps << "," << check.result.total_reward << "," << check.wall_seconds << std::endl;
+            << check.result.steps << "," << check.result.total_reward << "," << check.wall_seconds << ","
+            << check.result.members_passed << "," << check.result.members << std::endl;
     if (on_check) on_check(check);
   }
   checkpoint();
+  saveActorsOrWarn(path(kLastActors));
 }
 
 void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<void(const CheckRecord&)>& on_check) {
@@ -223,7 +272,8 @@ void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<voi
       record.total_steps = state_.total_steps;
       record.wall_seconds = elapsed();
       // The members' updates during this episode (with several environments, since the last one ended).
-      const UpdateTotals learning = ensemble_.takeUpdateTotals();
+      episode_learning_ = ensemble_.takeUpdateTotals();
+      const UpdateTotals& learning = episode_learning_;
       state_.updates += learning.critic_steps;
       curve_ << record.episode << "," << record.environment << "," << record.member << "," << record.steps << ","
              << record.total_reward << "," << (record.success ? 1 : 0)

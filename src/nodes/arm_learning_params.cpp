@@ -32,8 +32,14 @@ TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, con
     setup.environments.push_back(std::make_unique<RosArmEnvironment>(nh, "env" + std::to_string(k), k,
                                                                      envs.step_timeout_s, envs.publish_transitions, dt));
   }
+  RosEnvironment* first = setup.environments.front().get();
+  const int check_episodes = params.positiveInt("check_episodes");
+  // Validation episodes of their own, apart from the evaluation's.
+  const uint64_t check_seed = c.eval_seed + 1;
+  setup.validate = [first, check_episodes, check_seed](Ensemble& ensemble, bool members) {
+    return validateBySuccess(ensemble, *first, check_episodes, check_seed, members);
+  };
   if (c.eval_episodes > 0) {
-    RosEnvironment* first = setup.environments.front().get();
     setup.evaluate = [first, c](Ensemble& ensemble, const std::string& output_dir) {
       const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, *first, c.eval_episodes, c.eval_seed);
       const std::string table = scoresMarkdown(scores);

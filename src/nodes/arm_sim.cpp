@@ -39,6 +39,7 @@ ArmSimNode::ArmSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(n
   real_time_ = params.get<bool>("real_time");
   publish_link_tf_ = params.get<bool>("publish_link_tf");
   const bool clock_wanted = params.get<bool>("publish_clock");
+  frame_prefix_ = params.get<std::string>("frame_prefix");
   const uint64_t first_seed = static_cast<uint64_t>(params.nonNegativeInt("first_seed"));
 
   std::string description;
@@ -110,7 +111,7 @@ void ArmSimNode::publish() {
   const ros::Time stamp = real_time_ ? ros::Time::now() : sim_time_;
   if (publish_clock_) publishClock();
   observation_.header.stamp = stamp;
-  observation_.header.frame_id = task_->geometry().base_frame;
+  observation_.header.frame_id = frame_prefix_ + task_->geometry().base_frame;
 
   const auto q = task_->jointAngles();
   joint_state_.header.stamp = stamp;
@@ -123,13 +124,18 @@ void ArmSimNode::publish() {
   const double px = task_->config().pixels_per_metre;
   const double centre = task_->config().plane_size / 2.0;
   const auto goal = task_->goal();
+  // With several environments each arm's frames carry its prefix (env0/base_link, ...), so the
+  // arms stay apart in tf.
+  const std::string base = frame_prefix_ + g.base_frame, link1 = frame_prefix_ + g.link1_frame,
+                    link2 = frame_prefix_ + g.link2_frame;
   std::vector<geometry_msgs::TransformStamped> frames;
   if (publish_link_tf_) {
-    frames.push_back(planarTransform(stamp, g.base_frame, g.link1_frame, 0.0, 0.0, q[0]));
-    frames.push_back(planarTransform(stamp, g.link1_frame, g.link2_frame, g.link1_length, 0.0, q[1]));
-    frames.push_back(planarTransform(stamp, g.link2_frame, g.finger_frame, g.link2_length, 0.0, 0.0));
+    frames.push_back(planarTransform(stamp, base, link1, 0.0, 0.0, q[0]));
+    frames.push_back(planarTransform(stamp, link1, link2, g.link1_length, 0.0, q[1]));
+    frames.push_back(planarTransform(stamp, link2, frame_prefix_ + g.finger_frame, g.link2_length, 0.0, 0.0));
   }
-  frames.push_back(planarTransform(stamp, g.base_frame, "goal", (goal[0] - centre) / px, (goal[1] - centre) / px, 0.0));
+  frames.push_back(
+      planarTransform(stamp, base, frame_prefix_ + "goal", (goal[0] - centre) / px, (goal[1] - centre) / px, 0.0));
   tf_.sendTransform(frames);
   observation_pub_.publish(observation_);
 }

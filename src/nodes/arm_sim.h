@@ -38,6 +38,7 @@ class ArmSimNode {
   std::unique_ptr<ArmTask> task_;
   bool real_time_ = false;
   bool publish_link_tf_ = true;
+  std::string frame_prefix_;  // before every frame name (env0/ with several environments)
   bool publish_clock_ = false;
   ros::Time sim_time_;
   ros::Duration dt_;

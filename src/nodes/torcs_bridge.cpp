@@ -68,7 +68,16 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   command_timeout_s_ = params.positive("command_timeout");
   identify_timeout_s_ = params.positive("identify_timeout");
   publish_clock_ = params.get<bool>("publish_clock");
-  frame_id_ = params.get<std::string>("frame_id");
+  frames_.odom = params.get<std::string>("odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  frames_.base = params.get<std::string>("base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  publish_odometry_ = params.get<bool>("publish_odometry");
+  publish_scans_ = params.get<bool>("publish_scans");
+  try {
+    track_rays_ = std::make_unique<RayLayout>(angles);
+  } catch (const std::invalid_argument& e) {
+    throw ParamError("parameter " + private_nh.resolveName("track_angles") + ": " + e.what());
+  }
+  focus_rays_ = std::make_unique<RayLayout>(focusAngles(0.0));  // the bridge sends no focus: SCR's 0
   launch_races_ = params.get<bool>("launch_races");
   if (launch_races_) {
     race_config_.race_script = params.get<std::string>("race_script");
@@ -94,6 +103,14 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
 
   state_pub_ = nh_.advertise<CarState>("car_state", 10);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  if (publish_odometry_) {
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+    tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  }
+  if (publish_scans_) {
+    track_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("track_scan", 10);
+    focus_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("focus_scan", 10);
+  }
   command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
   restart_srv_ = nh_.advertiseService("restart_race", &TorcsBridge::onRestart, this);
   updater_.setHardwareIDf("scr:%s:%d", client_config_.server_address.c_str(), client_config_.server_port);
@@ -257,7 +274,7 @@ void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
   last_stamp_s_ = stamp_s;
   const ros::Time stamp = ros::Time().fromSec(last_stamp_s_);
   state_.header.stamp = stamp;
-  state_.header.frame_id = frame_id_;
+  state_.header.frame_id = frames_.base;
   state_.race = race_number_;
   state_.step = step;
   toMessage(sensors, state_);
@@ -267,6 +284,26 @@ void TorcsBridge::publishState(const ScrSensors& sensors, uint32_t step) {
     clock_pub_.publish(clock);
   }
   state_pub_.publish(state_);
+  publishViews();
+}
+
+void TorcsBridge::publishViews() {
+  if (publish_odometry_ && state_.has_pose) {
+    // SCR sends no yaw rate: the heading's change since the previous packet of this race.
+    const double stamp_s = state_.header.stamp.toSec();
+    double yaw_rate = 0.0;
+    if (state_.step > 0 && last_yaw_stamp_s_ >= 0.0 && stamp_s > last_yaw_stamp_s_) {
+      yaw_rate = std::remainder(state_.yaw - last_yaw_, 2.0 * M_PI) / (stamp_s - last_yaw_stamp_s_);
+    }
+    last_yaw_ = state_.yaw;
+    last_yaw_stamp_s_ = stamp_s;
+    odom_pub_.publish(toOdometry(state_, frames_, yaw_rate));
+    tf_broadcaster_->sendTransform(toTransform(state_, frames_));
+  }
+  if (publish_scans_) {
+    track_scan_pub_.publish(track_rays_->scan(state_.track.data(), state_.header, kScrRayRange));
+    focus_scan_pub_.publish(focus_rays_->scan(state_.focus.data(), state_.header, kScrRayRange));
+  }
 }
 
 TorcsBridge::Answered TorcsBridge::answer(const ScrSensors& sensors, uint32_t step,

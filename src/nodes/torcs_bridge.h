@@ -8,6 +8,7 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 #include <condition_variable>
 #include <memory>
@@ -20,6 +21,7 @@
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/scr_client.h"
 #include "bamddpg/envs/torcs_race_rotation.h"
+#include "car_views.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -70,11 +72,16 @@ class TorcsBridge {
   // `arrived`: when the packet was received.
   Answered answer(const ScrSensors& sensors, uint32_t step, std::chrono::steady_clock::time_point arrived);
   void publishState(const ScrSensors& sensors, uint32_t step);
+  // Odometry, tf and the scans of the state just published.
+  void publishViews();
   CarState state_;  // the packet being answered, published again while its command is missing
   void snapshotCounters();
 
   // Parameters.
-  std::string frame_id_;
+  CarFrames frames_;
+  bool publish_odometry_ = true;
+  bool publish_scans_ = true;
+  std::unique_ptr<RayLayout> track_rays_, focus_rays_;
   bool sync_ = true;
   double window_s_ = 0.01;           // async: answer within this after the packet
   double command_timeout_s_ = 20.0;  // sync: wait this long for a command, then drive on
@@ -91,7 +98,8 @@ class TorcsBridge {
   std::unique_ptr<ScrClient> client_;
   std::unique_ptr<TorcsRaceRotation> races_;
   ros::NodeHandle nh_;
-  ros::Publisher state_pub_, clock_pub_;
+  ros::Publisher state_pub_, clock_pub_, odom_pub_, track_scan_pub_, focus_scan_pub_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Subscriber command_sub_;
   ros::ServiceServer restart_srv_;
   diagnostic_updater::Updater updater_;
@@ -121,6 +129,8 @@ class TorcsBridge {
   double last_stamp_s_ = 0.0;  // the latest CarState's stamp
   double race_origin_ = 0.0;   // the current race's clock at its first packet
   ScrCommand last_command_;
+  double last_yaw_ = 0.0;  // the previous packet's heading and stamp, for the odometry's yaw rate
+  double last_yaw_stamp_s_ = -1.0;
 };
 
 }  // namespace nodes

@@ -77,6 +77,14 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
     setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k), c.environment.task,
                                                                        envs.step_timeout_s, 60.0));
   }
+  // The lap check races on env0 between chunks, when no training episode is running; races are
+  // told apart by number, so the training environment there ignores its packets.
+  auto lap = std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s,
+                                                   60.0);
+  setup.validate = [lap](Ensemble& ensemble, bool members) {
+    return validateBySuccess(ensemble, *lap, 1, 1, members);
+  };
+  setup.checks_file = "lap_checks.csv";
   if (!tracks.empty()) {
     const TorcsTaskConfig task = c.environment.task;
     const double timeout = envs.step_timeout_s;

@@ -1,9 +1,5 @@
 #include "trainer.h"
 
-#include <sys/stat.h>
-
-#include <cstdio>
-
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/checkpoint.h"
 
@@ -25,25 +21,47 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
                      std::to_string(members) + "): several environments bind one member each");
   }
   output_dir_ = params.get<std::string>("output_dir", [](const std::string& v) { return !v.empty(); }, "a directory");
-  checkpoint_every_ = params.nonNegativeInt("checkpoint_every");
   wait_for_recorder_ = params.get<bool>("wait_for_recorder");
+
+  TrainingRunConfig run;
+  run.directory = output_dir_;
+  run.chunk_episodes = params.nonNegativeInt("check_every");
+  run.minutes = params.get<double>("minutes", [](const double& v) { return v >= 0.0; }, ">= 0 (0: no budget)");
+  run.keep_rule = keepRuleFromName(params.get<std::string>(
+      "keep_rule", [](const std::string& v) { return v == "fastest" || v == "latest" || v == "most_members"; },
+      "fastest, latest or most_members"));
+  run.resume = params.get<bool>("resume");
+  run.overwrite = params.get<bool>("force");
+  if (run.resume && run.overwrite) throw ParamError("parameters resume and force exclude each other");
+  run.checks_file = setup_.checks_file;
 
   ensemble_ = std::make_unique<Ensemble>(setup_.ensemble);
   replay_ = std::make_unique<CentralReplay>(setup_.replay, ensemble_->stateSize(), ensemble_->actionSize(), members,
                                             replaySeed(setup_.ensemble.seed));
   for (auto& env : setup_.environments) env->setBetweenSteps([this] { serveSaveRequest(); });
-  if (::mkdir(output_dir_.c_str(), 0755) != 0 && errno != EEXIST) {
-    throw ParamError("parameter output_dir: cannot create " + output_dir_);
+  std::vector<Environment*> environments;
+  for (auto& e : setup_.environments) environments.push_back(e.get());
+  Validator validator;
+  if (setup_.validate) {
+    const bool judge_members = run.keep_rule == KeepRule::kMostMembers;
+    validator = [this, judge_members](Ensemble& e) { return setup_.validate(e, judge_members); };
   }
-  curve_.open(output_dir_ + "/learning_curve.csv");
-  if (!curve_) throw ParamError("parameter output_dir: cannot write into " + output_dir_);
-  curve_ << "episode,env,member,steps,return,success,critic_loss,mean_q,actor_q,noise_scale,replay_size,updates,"
-            "wall_time\n";
+  try {
+    training_run_ = std::make_unique<TrainingRun>(*ensemble_, *replay_, environments, setup_.train, run, validator);
+  } catch (const std::runtime_error& e) {
+    // A directory holding a run, or a checkpoint that cannot be resumed: say what to set.
+    throw ParamError(std::string(e.what()) + " (parameters output_dir, resume, force)");
+  }
 
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
-  ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s", task.c_str(), members,
-           envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str());
+  ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s%s", task.c_str(), members,
+           envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str(),
+           training_run_->resumed() ? " (resumed)" : "");
+  if (training_run_->resumed()) {
+    ROS_INFO("trainer: resumed after %d episodes, %.1f s of training", training_run_->state().episode,
+             training_run_->state().wall_seconds);
+  }
 }
 
 void TrainerNode::save(const std::string& why) {
@@ -101,19 +119,14 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   summary.success = r.success;
   summary.wall_time = r.wall_seconds;
   summary.sim_time = r.steps * env.stepSeconds();
-  const UpdateTotals updates = ensemble_->takeUpdateTotals();
-  updates_ += updates.critic_steps;
+  const UpdateTotals& updates = training_run_->episodeLearning();
   summary.critic_loss = updates.meanCriticLoss();
   summary.mean_q = updates.meanQ();
   summary.actor_q = updates.meanActorQ();
   summary.noise_scale = r.noise_scale;
   summary.replay_size = static_cast<uint64_t>(replay_->size());
-  summary.updates = static_cast<uint64_t>(updates_);
+  summary.updates = static_cast<uint64_t>(training_run_->state().updates);
   episode_pub_.publish(summary);
-  curve_ << r.episode << "," << r.environment << "," << r.member << "," << r.steps << "," << r.total_reward << ","
-         << r.success << "," << summary.critic_loss << "," << summary.mean_q << "," << summary.actor_q << ","
-         << summary.noise_scale << "," << summary.replay_size << "," << summary.updates << "," << r.wall_seconds
-         << "\n";
 
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
@@ -123,9 +136,19 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
                     "ETA %.0f s", done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
                     r.success ? " (success)" : "", rate, learning, eta);
-  if (checkpoint_every_ > 0 && done % checkpoint_every_ == 0 && r.environment == 0) {
-    save("every " + std::to_string(checkpoint_every_) + " episodes");
+}
+
+void TrainerNode::onCheck(const CheckRecord& check) {
+  const RunState& state = training_run_->state();
+  const bool best = state.best + 1 == static_cast<int>(state.checks.size());
+  std::string members;
+  if (check.result.members > 0) {
+    members = ", " + std::to_string(check.result.members_passed) + " of " + std::to_string(check.result.members) +
+              " subpolicies passed alone";
   }
+  ROS_INFO("trainer: validation after %d episodes: %s after %.0f steps, total reward %.1f%s%s", check.episode,
+           check.result.passed ? "passed" : "not passed", check.result.steps, check.result.total_reward,
+           members.c_str(), best ? "; kept as best_actors.ckpt" : "");
 }
 
 void TrainerNode::waitForRecorder() {
@@ -144,20 +167,35 @@ void TrainerNode::waitForRecorder() {
   if (!ready()) ROS_WARN("trainer: no recorder subscribed within 30 s; training anyway");
 }
 
+void TrainerNode::evaluate() {
+  if (!setup_.evaluate) return;
+  try {
+    const std::string best_path = training_run_->path(TrainingRun::kBestActors);
+    if (training_run_->state().best >= 0) {
+      Ensemble best(ensembleConfigFor(inspectCheckpoint(best_path)));
+      loadCheckpoint(best_path, best);
+      const std::string table = setup_.evaluate(best, output_dir_ + "/best");
+      ROS_INFO("trainer: evaluation of best_actors.ckpt (no noise):\n%s", table.c_str());
+    }
+    const std::string table = setup_.evaluate(*ensemble_, output_dir_ + "/last");
+    ROS_INFO("trainer: evaluation of the last ensemble (no noise):\n%s", table.c_str());
+  } catch (const Interrupted&) {
+    ROS_WARN("trainer: evaluation interrupted");
+  }
+}
+
 int TrainerNode::run() {
   ros::AsyncSpinner spinner(2);
   spinner.start();
   if (wait_for_recorder_) waitForRecorder();
-  std::vector<Environment*> envs;
-  for (auto& e : setup_.environments) envs.push_back(e.get());
   {
     std::lock_guard<std::mutex> lock(save_mutex_);
     training_ = true;
   }
   try {
-    trainBamddpg(*ensemble_, *replay_, envs, setup_.train, [this](const EpisodeRecord& r) { onEpisode(r); });
+    training_run_->run([this](const EpisodeRecord& r) { onEpisode(r); }, [this](const CheckRecord& c) { onCheck(c); });
   } catch (const Interrupted&) {
-    ROS_WARN("trainer: interrupted; saving what was learned");
+    ROS_WARN("trainer: interrupted; saving what was learned (resume:=true goes on from the last checkpoint)");
     save("shutdown");
     return 0;
   } catch (const std::exception& e) {
@@ -169,16 +207,11 @@ int TrainerNode::run() {
     std::lock_guard<std::mutex> lock(save_mutex_);
     training_ = false;
   }
-  curve_.flush();
   save("training finished");
-  if (setup_.evaluate) {
-    try {
-      const std::string table = setup_.evaluate(*ensemble_, output_dir_);
-      ROS_INFO("trainer: evaluation (the same episodes for every policy, no noise):\n%s", table.c_str());
-    } catch (const Interrupted&) {
-      ROS_WARN("trainer: evaluation interrupted");
-    }
+  if (training_run_->state().best < 0 && !training_run_->state().checks.empty()) {
+    ROS_WARN("trainer: no validation passed: no best_actors.ckpt");
   }
+  evaluate();
   return 0;
 }
 

@@ -8,7 +8,6 @@
 #include <std_srvs/Trigger.h>
 
 #include <condition_variable>
-#include <fstream>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -16,6 +15,7 @@
 #include <vector>
 
 #include "bamddpg/train.h"
+#include "bamddpg/training_run.h"
 #include "param_reader.h"
 #include "ros_environment.h"
 
@@ -31,6 +31,11 @@ struct TrainerSetup {
   // After training: evaluates, writes its tables into the output directory and returns the
   // Markdown to print. Empty: no evaluation.
   std::function<std::string(Ensemble&, const std::string& output_dir)> evaluate;
+  // Between chunks of training: judges the ensemble (TORCS: a lap of the training track; the arm:
+  // a few episodes), so the best one is kept. Empty: no validation. `members` asks for every
+  // subpolicy to be judged too (the most_members keep rule).
+  std::function<Validation(Ensemble&, bool members)> validate;
+  std::string checks_file = "checks.csv";
 };
 
 // The environments' common settings, read by the trainer for every task.
@@ -53,6 +58,9 @@ class TrainerNode {
 
  private:
   void onEpisode(const EpisodeRecord& record);
+  void onCheck(const CheckRecord& check);
+  // The evaluation of the best validation's actors (when there is one) and of the last ones.
+  void evaluate();
   bool onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response);
   void serveSaveRequest();
   void save(const std::string& why);
@@ -60,14 +68,12 @@ class TrainerNode {
 
   TrainerSetup setup_;
   std::string output_dir_;
-  int checkpoint_every_ = 0;
   std::unique_ptr<Ensemble> ensemble_;
   std::unique_ptr<CentralReplay> replay_;
+  std::unique_ptr<TrainingRun> training_run_;
 
   ros::Publisher episode_pub_;
   ros::ServiceServer save_srv_;
-  std::ofstream curve_;
-  long updates_ = 0;  // member updates so far, for the episode summaries
   bool wait_for_recorder_ = false;
 
   // The save service asks; the training thread saves between two steps.

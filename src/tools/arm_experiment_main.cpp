@@ -1,20 +1,22 @@
 // bamddpg_arm_experiment: trains BAMDDPG on the 2D arm and prints the Table 1 comparison.
 // ROS-free: everything runs in this process.
-#include <sys/stat.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <set>
 
 #include "bamddpg/arm_experiment.h"
 #include "bamddpg/checkpoint.h"
 #include "bamddpg/text_file.h"
+#include "bamddpg/training_run.h"
 #include "flags.h"
+#include "run_command_line.h"
 
 using namespace bamddpg;
+using namespace bamddpg::tools;
 
 namespace {
 
@@ -22,10 +24,20 @@ const char* kUsage =
     "usage: bamddpg_arm_experiment [--members N] [--episodes N] [--eval-episodes N] [--seed N]\n"
     "         [--out DIR] [--urdf FILE] [--threads N] [--subsample-ratio R] [--capacity N]\n"
     "         [--hidden 128,128] [--batch N] [--warmup N] [--actor-lr X] [--critic-lr X]\n"
-    "         [--gamma X] [--tau X] [--sigma X] [--noise-decay X] [--save-replay] [--quiet]\n"
-    "Trains N DDPG members on the arm (members take turns, one environment), evaluates every\n"
-    "subpolicy and the aggregate on the same evaluation episodes without noise, prints the Table 1\n"
-    "comparison and writes DIR/learning_curve.csv, DIR/table1.md, DIR/table1.json, DIR/ensemble.ckpt.\n";
+    "         [--gamma X] [--tau X] [--sigma X] [--noise-decay X] [--check-every 25]\n"
+    "         [--check-episodes 20] [--keep-rule fastest|latest|most_members] [--minutes 0]\n"
+    "         [--envs 1] [--force] [--quiet]\n"
+    "       bamddpg_arm_experiment --resume DIR\n"
+    "Trains N DDPG members on the arm (one environment: members take turns; --envs N: member k\n"
+    "drives environment k, the paper's section 4.1.2): every --check-every\n"
+    "episodes the aggregate drives --check-episodes validation episodes (passed: all reach the goal;\n"
+    "the keep rule picks which passed one is best_actors.ckpt) and a full checkpoint is written, so\n"
+    "--resume DIR goes on after a crash as if nothing happened. Then every subpolicy and the aggregate\n"
+    "run the same evaluation episodes without noise: the Table 1 comparison. Writes DIR/learning_curve.csv,\n"
+    "checks.csv, table1.md, table1.json, run.ckpt (with the replay), actors.ckpt, best_actors.ckpt.\n"
+    "  --force           start over in an --out that holds a run (else refused)\n";
+
+const std::set<std::string> kSwitches{"quiet", "help", "force"};
 
 std::string formatDuration(double seconds) {
   const long s = std::lround(std::max(0.0, seconds));
@@ -35,11 +47,13 @@ std::string formatDuration(double seconds) {
 }
 
 int run(int argc, char** argv) {
-  tools::Flags flags(argc, argv, {"save-replay", "quiet", "help"});
-  if (flags.flag("help")) {
+  const std::vector<std::string> given(argv + 1, argv + argc);
+  if (Flags(given, kSwitches).flag("help")) {
     std::cout << kUsage;
     return 0;
   }
+  const RunCommandLine line = runCommandLine(given, kSwitches);
+  Flags flags(line.args, kSwitches);
   ArmExperimentConfig c = defaultArmExperiment();
   c.ensemble.members = flags.number("members", c.ensemble.members);
   c.ensemble.threads = flags.number("threads", c.ensemble.threads);
@@ -59,61 +73,90 @@ int run(int argc, char** argv) {
   c.train.noise.front().sigma = flags.number("sigma", c.train.noise.front().sigma);
   c.train.noise_decay = flags.number("noise-decay", c.train.noise_decay);
   c.train.seed = c.ensemble.seed;
-  const std::string out_dir = flags.text("out", "out/arm_seed" + std::to_string(c.ensemble.seed));
+  TrainingRunConfig rc;
+  const std::string out = flags.text("out", "out/arm_seed" + std::to_string(c.ensemble.seed));
+  rc.directory = line.resume.empty() ? out : line.resume;  // a run moved elsewhere resumes where it is now
+  rc.chunk_episodes = flags.number("check-every", 25);
+  const int check_episodes = flags.number("check-episodes", 20);
+  rc.keep_rule = keepRuleFromName(flags.text("keep-rule", keepRuleName(rc.keep_rule)));
+  rc.minutes = flags.number("minutes", 0.0);
+  rc.resume = !line.resume.empty();
+  const bool force = flags.flag("force");  // read on a resume too: the saved flags may hold it
+  rc.overwrite = !rc.resume && force;
+  const int envs = flags.number("envs", 1);
   const std::string urdf = flags.text("urdf", BAMDDPG_DEFAULT_ARM_URDF);
-  const bool save_replay = flags.flag("save-replay");
   const bool quiet = flags.flag("quiet");
   flags.rejectUnknown();
+  if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
+  if (check_episodes < 1) throw std::invalid_argument("--check-episodes must be at least 1");
+  if (envs != 1 && envs != c.ensemble.members) {
+    throw std::invalid_argument("--envs must be 1 (members take turns) or --members (one each)");
+  }
 
   const ArmGeometry geometry = armGeometryFromUrdfFile(urdf);
-  ArmTask train_task(geometry, c.task);
+  std::vector<std::unique_ptr<ArmTask>> train_tasks;
+  std::vector<Environment*> environments;
+  for (int k = 0; k < envs; ++k) {
+    train_tasks.push_back(std::make_unique<ArmTask>(geometry, c.task));
+    environments.push_back(train_tasks.back().get());
+  }
+  ArmTask check_task(geometry, c.task);
   ArmTask eval_task(geometry, c.task);
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ArmTask::kStateSize, ArmTask::kActionSize, c.ensemble.members,
                        replaySeed(c.ensemble.seed));
-  if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
-  ::mkdir(out_dir.c_str(), 0755);
-  std::ofstream curve(out_dir + "/learning_curve.csv");
-  if (!curve) throw std::runtime_error("cannot write into --out " + out_dir);
-  curve << "episode,member,steps,return,success,wall_time\n";
+  const uint64_t check_seed = c.eval_seed + 1;  // episodes of their own, apart from the evaluation's
+  auto validate = [&](Ensemble& e) {
+    return validateBySuccess(e, check_task, check_episodes, check_seed, rc.keep_rule == KeepRule::kMostMembers);
+  };
+  TrainingRun training(ensemble, replay, environments, c.train, rc, validate);
+  if (!training.resumed()) saveCommandLine(rc.directory, line.args);
 
   std::cout << "bamddpg_arm_experiment: " << c.ensemble.members << " members, " << c.train.episodes
-            << " episodes, seed " << c.ensemble.seed << ", m/n " << c.replay.subsample_ratio << ", urdf " << urdf
+            << " episodes, seed " << c.ensemble.seed << ", m/n " << c.replay.subsample_ratio << ", "
+            << (envs == 1 ? "members taking turns" : "one environment per member") << ", urdf " << urdf
+            << (training.resumed() ? ", resumed after " + std::to_string(training.state().episode) + " episodes" : "")
             << "\n";
   std::deque<bool> recent;
   auto last_print = std::chrono::steady_clock::now();
-  trainBamddpg(ensemble, replay, {&train_task}, c.train, [&](const EpisodeRecord& r) {
-    curve << r.episode << "," << r.member << "," << r.steps << "," << r.total_reward << "," << r.success << ","
-          << r.wall_seconds << "\n";
-    recent.push_back(r.success);
-    if (recent.size() > 50) recent.pop_front();
-    const auto now = std::chrono::steady_clock::now();
-    const bool last = r.episode + 1 == c.train.episodes;
-    if (!quiet && (last || now - last_print > std::chrono::seconds(2))) {
-      last_print = now;
-      int successes = 0;
-      for (bool s : recent) successes += s;
-      const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
-      const double eta = r.wall_seconds / (r.episode + 1) * (c.train.episodes - r.episode - 1);
-      double loss = 0.0;
-      for (const UpdateStats& s : ensemble.stats()) loss += s.critic_loss / ensemble.size();
-      std::printf("episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
-                  "%6.0f steps/s  ETA %s\n",
-                  r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
-                  recent.size(), loss, rate, formatDuration(eta).c_str());
-      std::fflush(stdout);
-    }
-  });
-  curve.close();
-  saveCheckpoint(out_dir + "/ensemble.ckpt", ensemble, save_replay ? &replay : nullptr);
+  training.run(
+      [&](const EpisodeRecord& r) {
+        recent.push_back(r.success);
+        if (recent.size() > 50) recent.pop_front();
+        const auto now = std::chrono::steady_clock::now();
+        const bool last = r.episode + 1 == c.train.episodes;
+        if (quiet || (!last && now - last_print < std::chrono::seconds(2))) return;
+        last_print = now;
+        int successes = 0;
+        for (bool success : recent) successes += success;
+        const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
+        const double eta = r.wall_seconds / (r.episode + 1) * (c.train.episodes - r.episode - 1);
+        std::printf("episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
+                    "%6.0f steps/s  ETA %s\n",
+                    r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
+                    recent.size(), training.episodeLearning().meanCriticLoss(), rate, formatDuration(eta).c_str());
+        std::fflush(stdout);
+      },
+      [&](const CheckRecord& k) {
+        if (quiet) return;
+        std::printf("validation after %d episodes: %s, %.1f steps on average\n", k.episode,
+                    k.result.passed ? "every episode reached the goal" : "not every episode reached the goal",
+                    k.result.steps);
+      });
 
   const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, eval_task, c.eval_episodes, c.eval_seed);
   const std::string table = scoresMarkdown(scores);
-  writeTextFile(out_dir + "/table1.md", table);
-  writeTextFile(out_dir + "/table1.json", scoresJson(scores));
+  writeTextFile(rc.directory + "/table1.md", table);
+  writeTextFile(rc.directory + "/table1.json", scoresJson(scores));
   std::cout << "\nTable 1 (seed " << c.ensemble.seed << ", " << c.eval_episodes
             << " evaluation episodes, same goals and start angles for every policy, no noise):\n"
-            << table << "written: " << out_dir << "/{learning_curve.csv,table1.md,table1.json,ensemble.ckpt}\n";
+            << table << "written: " << rc.directory
+            << "/{learning_curve.csv,checks.csv,table1.md,table1.json,run.ckpt,actors.ckpt}\n";
+  if (training.state().best >= 0) {
+    std::cout << "best_actors.ckpt: the validation after "
+              << training.state().checks[static_cast<size_t>(training.state().best)].episode << " episodes (keep rule "
+              << keepRuleName(rc.keep_rule) << ")\n";
+  }
   return 0;
 }
 

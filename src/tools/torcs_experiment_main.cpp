@@ -4,6 +4,7 @@
 // CG1 and CG2: the Table 4 / Table 6 comparison.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iomanip>
@@ -16,8 +17,10 @@
 #include "bamddpg/torcs_experiment.h"
 #include "bamddpg/training_run.h"
 #include "flags.h"
+#include "run_command_line.h"
 
 using namespace bamddpg;
+using namespace bamddpg::tools;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -57,12 +60,16 @@ const char* kUsage =
     "         [--updates-per-step 1] [--replay 100000] [--brake-keep 1] [--eval-steps 5000]\n"
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
-    "         [--target-noise-clip 0.5] [--policy-delay 2]\n"
+    "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule fastest|latest|most_members]\n"
     "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
+    "       bamddpg_torcs_experiment --evaluate ACTORS.ckpt [--out DIR] [--port P] [--eval-steps N]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
     "  --stop-on-lap     stop training once the aggregate completes that lap\n"
+    "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: the fastest lap,\n"
+    "                    the latest, or most_members (each subpolicy then drives the lap alone too\n"
+    "                    when the aggregate laps; the most subpolicies lapping, of equals the latest)\n"
     "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10\n"
     "  --brake-keep P    exploring, the actor's brake is applied in this share of steps (1: always)\n"
     "  --eval-steps N    the final evaluation drives N steps per policy and track (Tables 4-6)\n"
@@ -74,6 +81,8 @@ const char* kUsage =
     "  --keep-checks     keep every lap check's actors in OUT/checks/ (to compare what to keep)\n"
     "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's flags\n"
     "                    (relative paths in them are taken from the current directory, as at the start)\n"
+    "  --evaluate FILE   only the Tables 4-6 drives of FILE's ensemble, into DIR/NAME/table4.{md,json}\n"
+    "                    (NAME: FILE's name without .ckpt; DIR: FILE's directory unless --out)\n"
     "The evaluation drives the best lap check's ensemble and the last one; result.json holds both.\n";
 
 const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force", "keep-checks"};
@@ -88,7 +97,9 @@ struct Settings {
   bool evaluate = true;
   bool force = false;
   bool keep_checks = false;
+  KeepRule keep_rule = KeepRule::kFastest;
   std::string out;
+  std::string evaluate_only;  // a checkpoint to evaluate instead of training
 };
 
 Settings parseSettings(tools::Flags& flags) {
@@ -145,20 +156,17 @@ Settings parseSettings(tools::Flags& flags) {
   s.evaluate = !flags.flag("no-eval");
   s.force = flags.flag("force");
   s.keep_checks = flags.flag("keep-checks");
+  s.keep_rule = keepRuleFromName(flags.text("keep-rule", keepRuleName(s.keep_rule)));
+  s.evaluate_only = flags.text("evaluate", "");
+  if (!s.evaluate_only.empty() && !flags.has("out")) {
+    s.out = std::filesystem::path(s.evaluate_only).parent_path().string();
+    if (s.out.empty()) s.out = ".";
+  }
   flags.rejectUnknown();
   if (s.check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
   if (!(s.minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
   if (s.eval_steps < 1) throw std::invalid_argument("--eval-steps must be >= 1");
   return s;
-}
-
-constexpr const char* kCommandLine = "command_line.txt";  // in the run directory: the flags, one per line
-
-std::vector<std::string> readCommandLine(const std::string& directory) {
-  std::istringstream in(readTextFile(directory + "/" + kCommandLine));
-  std::vector<std::string> args;
-  for (std::string line; std::getline(in, line);) args.push_back(line);
-  return args;
 }
 
 // The Tables 4-6 drives of one ensemble, written to OUT/NAME/table4.{md,json}; returns the JSON.
@@ -178,37 +186,34 @@ std::string checkJson(const CheckRecord& c) {
   std::ostringstream out;
   out << std::setprecision(10) << "{\"episode\": " << c.episode << ", \"total_steps\": " << c.total_steps
       << ", \"steps\": " << c.result.steps << ", \"total_reward\": " << c.result.total_reward
-      << ", \"lapped\": " << (c.result.passed ? "true" : "false") << ", \"wall_time\": " << c.wall_seconds << "}";
+      << ", \"lapped\": " << (c.result.passed ? "true" : "false") << ", \"members_lapped\": " << c.result.members_passed
+      << ", \"members_checked\": " << c.result.members << ", \"wall_time\": " << c.wall_seconds << "}";
   return out.str();
 }
 
 int run(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  std::string resume;
-  std::string port;
-  {
-    tools::Flags first(args, kSwitches);
-    if (first.flag("help")) {
-      std::cout << kUsage;
-      return 0;
-    }
-    resume = first.text("resume", "");
-    port = first.text("port", "");
+  const std::vector<std::string> given(argv + 1, argv + argc);
+  if (Flags(given, kSwitches).flag("help")) {
+    std::cout << kUsage;
+    return 0;
   }
-  if (!resume.empty()) {
-    // The run goes on exactly as it started: same settings, same directory. Only the ports may
-    // move (another sweep slot); the races do not depend on them.
-    if (args.size() != (port.empty() ? 2u : 4u)) {
-      throw std::invalid_argument("--resume DIR takes no other flag than --port (the run keeps its own)");
-    }
-    args = readCommandLine(resume);
-    if (!port.empty()) args.insert(args.end(), {"--port", port});
-  }
+  // A resumed run goes on exactly as it started: same settings, same directory. Only the ports
+  // may move (another sweep slot); the races do not depend on them.
+  const RunCommandLine line = runCommandLine(given, kSwitches, {"port"});
+  const std::string& resume = line.resume;
+  const std::vector<std::string>& args = line.args;
   tools::Flags flags(args, kSwitches);
   Settings s = parseSettings(flags);
   if (!resume.empty()) {
     s.out = resume;
     s.force = false;  // a run started with --force is resumed, not started over
+  }
+  if (!s.evaluate_only.empty()) {
+    if (!resume.empty()) throw std::invalid_argument("--evaluate and --resume exclude each other");
+    Ensemble kept(ensembleConfigFor(inspectCheckpoint(s.evaluate_only)));
+    loadCheckpoint(s.evaluate_only, kept);
+    driveTables(kept, s, std::filesystem::path(s.evaluate_only).stem().string());
+    return 0;
   }
   TorcsExperimentConfig& c = s.c;
   const TorcsEnvironmentConfig& env = c.environment;
@@ -232,11 +237,11 @@ int run(int argc, char** argv) {
   rc.overwrite = s.force;
   rc.checks_file = "lap_checks.csv";
   rc.keep_every_check = s.keep_checks;
-  // The lap check is the validation: the ensemble that lapped fastest is kept (training goes on
-  // and may forget; the last ensemble is saved too).
+  rc.keep_rule = s.keep_rule;
+  // The lap check is the validation: the keep rule picks the lapping ensemble to keep (training
+  // goes on and may forget; the last ensemble is saved too).
   auto lap_check = [&](Ensemble& e) {
-    const PolicyScore lap = evaluatePolicy(e, *check_env, e.size(), 1, 1);
-    return Validation{lap.successes > 0, lap.average_steps, lap.total_reward};
+    return validateBySuccess(e, *check_env, 1, 1, s.keep_rule == KeepRule::kMostMembers);
   };
   TrainingRun::CurveColumns columns{",laps,ending", [&](const EpisodeRecord&) {
                                       return "," + std::to_string(torcs->laps()) + "," +
@@ -247,9 +252,7 @@ int run(int argc, char** argv) {
     std::printf("resumed %s after %d episodes (%.1f s of training)\n", s.out.c_str(), training.state().episode,
                 training.state().wall_seconds);
   } else {
-    std::string lines;  // the ports included: a resume without --port uses the same ones
-    for (const std::string& arg : args) lines += arg + "\n";
-    writeTextFile(s.out + "/" + kCommandLine, lines);
+    saveCommandLine(s.out, args);  // the ports included: a resume without --port uses the same ones
   }
 
   const int first_episode = training.state().episode;
@@ -274,9 +277,11 @@ int run(int argc, char** argv) {
         std::fflush(stdout);
       },
       [&](const CheckRecord& k) {
-        std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)\n",
+        std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)",
                     k.episode, k.result.passed ? "COMPLETED the lap" : "did not complete the lap", k.result.steps,
                     k.result.total_reward, k.wall_seconds);
+        if (k.result.members > 0) std::printf("; %d of %d subpolicies lapped alone", k.result.members_passed, k.result.members);
+        std::printf("\n");
         if (training.state().first_pass + 1 == static_cast<int>(training.state().checks.size())) {
           std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", k.episode,
                       k.wall_seconds, k.wall_seconds / 60.0);
@@ -287,7 +292,6 @@ int run(int argc, char** argv) {
   const double session = std::max(wall - first_wall, 1e-9);
   torcs.reset();  // ends its race
   check_env.reset();
-  saveActors(s.out + "/actors.ckpt", ensemble);
   std::printf("trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
               "%.1f s inside the simulator, of which %.1f s starting races\n", state.episode,
               state.episode - first_episode, state.total_steps, wall, timed.seconds(),
@@ -312,6 +316,8 @@ int run(int argc, char** argv) {
   } else {
     result << "null";
   }
+  result << ",\n\"keep_rule\": \"" << keepRuleName(s.keep_rule) << "\"";
+  if (state.best >= 0) result << ", \"best_check\": " << state.checks[static_cast<size_t>(state.best)].episode;
   result << ",\n\"lap_checks\": [";
   for (size_t k = 0; k < state.checks.size(); ++k) result << (k ? ",\n  " : "") << checkJson(state.checks[k]);
   result << "]";
@@ -323,8 +329,9 @@ int run(int argc, char** argv) {
       const std::string best_path = training.path(TrainingRun::kBestActors);
       Ensemble best(ensembleConfigFor(inspectCheckpoint(best_path)));
       loadCheckpoint(best_path, best);
-      std::printf("\nbest: %s, the fastest lap check (%.0f steps)\n", TrainingRun::kBestActors,
-                  state.checks[static_cast<size_t>(state.best)].result.steps);
+      const CheckRecord& kept = state.checks[static_cast<size_t>(state.best)];
+      std::printf("\nbest: %s, the lap check after %d episodes (keep rule %s, %.0f steps)\n", TrainingRun::kBestActors,
+                  kept.episode, keepRuleName(s.keep_rule), kept.result.steps);
       result << ",\n\"best\": " << driveTables(best, s, "best");
     } else {
       std::printf("no lap check completed a lap: no %s\n", TrainingRun::kBestActors);

@@ -241,14 +241,48 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
   s.total_steps = 4321;
   s.wall_seconds = 12.345678901234567;
   s.checks.push_back(CheckRecord{9, 2000, Validation{false, 130, -5.5}, 6.25});
-  s.checks.push_back(CheckRecord{18, 4321, Validation{true, 1402, 312345.125}, 12.0});
+  s.checks.push_back(CheckRecord{18, 4321, Validation{true, 1402, 312345.125, 2, 3}, 12.0});
   s.first_pass = 1;
   s.best = 1;
   const RunState t = RunState::parse(s.serialize());
   EXPECT_EQ(t.serialize(), s.serialize());
   EXPECT_EQ(t.wall_seconds, s.wall_seconds);
   EXPECT_THROW(RunState::parse("episode 3\ntotal_steps"), std::invalid_argument);
+  EXPECT_EQ(t.checks[1].result.members_passed, 2);
+  EXPECT_EQ(t.checks[1].result.members, 3);
   EXPECT_THROW(RunState::parse(s.serialize() + "check 1 2"), std::invalid_argument);
+  EXPECT_THROW(RunState::parse(s.serialize() + "check 27 5000 1 1400 3e5 20 4 3\n"), std::invalid_argument)
+      << "more subpolicies passed than were validated";
+  // A run state written before members were validated has six fields a check.
+  const RunState old = RunState::parse("episode 9\ntotal_steps 2000\nupdates 0\nwall_seconds 6\nfirst_pass 0\n"
+                                       "best 0\ncheck 9 2000 1 1402 312345 6\n");
+  ASSERT_EQ(old.checks.size(), 1u);
+  EXPECT_TRUE(old.checks[0].result.passed);
+  EXPECT_EQ(old.checks[0].result.members, 0);
   s.best = 5;
   EXPECT_THROW(RunState::parse(s.serialize()), std::invalid_argument);
+}
+
+TEST(TrainingRun, EachKeepRulePicksItsValidation) {
+  // Validated in this order: a failure, then passes in 60 steps with 1 of 3 subpolicies, in 50
+  // steps with 2 of 3, in 70 steps with 2 of 3.
+  const std::vector<Validation> checks{{false, 40, -1, 0, 0}, {true, 60, 5, 1, 3}, {true, 50, 6, 2, 3}, {true, 70, 4, 2, 3}};
+  auto kept = [&](KeepRule rule) {
+    int best = -1;
+    for (int k = 0; k < static_cast<int>(checks.size()); ++k) {
+      if (replacesBest(rule, checks[static_cast<size_t>(k)], best < 0 ? nullptr : &checks[static_cast<size_t>(best)])) best = k;
+    }
+    return best;
+  };
+  EXPECT_EQ(kept(KeepRule::kFastest), 2);
+  EXPECT_EQ(kept(KeepRule::kLatest), 3);
+  EXPECT_EQ(kept(KeepRule::kMostMembers), 3) << "of equally many subpolicies passing, the latest";
+  const Validation most{true, 90, 1, 3, 3};
+  EXPECT_TRUE(replacesBest(KeepRule::kMostMembers, most, &checks[3]));
+  EXPECT_FALSE(replacesBest(KeepRule::kMostMembers, checks[1], &most)) << "fewer subpolicies passing";
+  EXPECT_FALSE(replacesBest(KeepRule::kLatest, checks[0], &most)) << "a failed validation is never kept";
+  for (KeepRule rule : {KeepRule::kFastest, KeepRule::kLatest, KeepRule::kMostMembers}) {
+    EXPECT_EQ(keepRuleFromName(keepRuleName(rule)), rule);
+  }
+  EXPECT_THROW(keepRuleFromName("best"), std::invalid_argument);
 }

@@ -128,6 +128,7 @@ TEST_F(ArmSimTest, ResetWithASeedIsReproducible) {
   EXPECT_NE(resetWith(43).state, a.state);
 }
 
+// arm_env.launch prefixes the frames with its namespace (env0/), so that several arms stay apart.
 TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
@@ -138,10 +139,11 @@ TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
   bool available = false;
   for (uint32_t step = 0; step < 100 && !available; ++step) {
     obs = stepWith(step, 0.3f, 0.8f);
-    available = waitUntil([&] { return buffer.canTransform("base_link", "finger", obs.header.stamp) &&
-                                       buffer.canTransform("base_link", "goal", obs.header.stamp); }, 0.05);
+    available = waitUntil([&] { return buffer.canTransform("env0/base_link", "env0/finger", obs.header.stamp) &&
+                                       buffer.canTransform("env0/base_link", "env0/goal", obs.header.stamp); }, 0.05);
   }
   ASSERT_TRUE(available) << "no tf frames arrived";
+  EXPECT_EQ(obs.header.frame_id, "env0/base_link") << "arm_env.launch prefixes the frames with the namespace";
   ASSERT_TRUE(waitUntil([&] {
     std::lock_guard<std::mutex> lock(rec_.mutex);
     return !rec_.joints.empty() && rec_.joints.back().header.stamp == obs.header.stamp;
@@ -158,16 +160,16 @@ TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
   const double fx = std::cos(q1) + std::cos(q1 + q2), fy = std::sin(q1) + std::sin(q1 + q2);
   const double ex = std::cos(q1), ey = std::sin(q1);
 
-  const auto finger = buffer.lookupTransform("base_link", "finger", obs.header.stamp);
+  const auto finger = buffer.lookupTransform("env0/base_link", "env0/finger", obs.header.stamp);
   EXPECT_NEAR(finger.transform.translation.x, fx, 1e-6);
   EXPECT_NEAR(finger.transform.translation.y, fy, 1e-6);
-  const auto goal = buffer.lookupTransform("base_link", "goal", obs.header.stamp);
+  const auto goal = buffer.lookupTransform("env0/base_link", "env0/goal", obs.header.stamp);
   // x2 - gx = 100 (fx - goal_x) px, divided by 200.
   EXPECT_NEAR(obs.state[3], (fx - goal.transform.translation.x) / 2.0, 1e-5);
   EXPECT_NEAR(obs.state[4], (fy - goal.transform.translation.y) / 2.0, 1e-5);
   EXPECT_NEAR(obs.state[1], (ex - goal.transform.translation.x) / 2.0, 1e-5);
   EXPECT_NEAR(obs.state[2], (ey - goal.transform.translation.y) / 2.0, 1e-5);
-  const auto elbow = buffer.lookupTransform("base_link", "link2", obs.header.stamp);
+  const auto elbow = buffer.lookupTransform("env0/base_link", "env0/link2", obs.header.stamp);
   EXPECT_NEAR(elbow.transform.translation.x, ex, 1e-6);
   EXPECT_NEAR(elbow.transform.translation.y, ey, 1e-6);
 }

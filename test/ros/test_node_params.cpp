@@ -5,6 +5,8 @@
 #include <ros/ros.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 
 #include "../../src/nodes/arm_learning_params.h"
@@ -81,6 +83,24 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {}, "critic_hidden is missing or has the wrong type", "",
                  [](XmlRpc::XmlRpcValue& p) { p["critic_hidden"] = "wide"; });
   expectRejected("trainer_node", "trainer", {"_gamma:=1.5"}, "gamma must be in");
+  expectRejected("trainer_node", "trainer", {"_keep_rule:=best"}, "keep_rule must be fastest, latest or most_members");
+  expectRejected("trainer_node", "trainer", {"_check_episodes:=0"}, "/check_episodes must be a positive integer");
+  expectRejected("trainer_node", "trainer", {"_minutes:=-1.0"}, "/minutes must be >= 0");
+  expectRejected("trainer_node", "trainer", {"_resume:=true", "_force:=true"}, "resume and force exclude each other");
+}
+
+TEST(TrainerParams, NeverOverwritesAnEarlierRunAndResumesOnlyFromACheckpoint) {
+  // A directory holding a run's learning curve: refused without resume or force.
+  const std::string held = "/tmp/bamddpg_param_test_held_run";
+  std::system(("rm -rf " + held + " && mkdir -p " + held + " && echo episode > " + held + "/learning_curve.csv").c_str());
+  expectRejected("trainer_node", "trainer", {"_output_dir:=" + held}, "holds a run already");
+  // resume without a checkpoint there: refused, the parameters to look at named.
+  expectRejected("trainer_node", "trainer", {"_output_dir:=" + held, "_resume:=true"},
+                 "run.ckpt: cannot open the file (missing or unreadable) (parameters output_dir, resume, force)");
+  std::ifstream curve(held + "/learning_curve.csv");
+  std::string first;
+  std::getline(curve, first);
+  EXPECT_EQ(first, "episode") << "a refused start must leave the earlier run's files alone";
 }
 
 TEST(InferenceParams, RejectsMissingDamagedOrMismatchedCheckpoints) {

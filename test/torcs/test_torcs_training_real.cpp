@@ -20,7 +20,7 @@ using bamddpg_test::waitUntil;
 
 namespace {
 
-constexpr int kEpisodes = 25;  // the trainer's checkpoint_every in the .test
+constexpr int kEpisodes = 25;  // the trainer's check_every in the .test
 const char* const kRosActors = "/tmp/bamddpg_torcs_training_real/actors.ckpt";
 const char* const kInProcessActors = "/tmp/bamddpg_torcs_training_real_in_process.ckpt";
 
@@ -66,7 +66,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   for (const auto& r : in_process) steps += r.steps;
   ASSERT_GT(steps, c.train.warmup_transitions + 500L) << "the members must have learnt for a while";
 
-  // The trainer saves after its 25th episode (checkpoint_every) and goes on training.
+  // The trainer saves after its 25th episode (check_every) and goes on training.
   ASSERT_TRUE(waitUntil(
       [&] {
         std::lock_guard<std::mutex> lock(mutex);

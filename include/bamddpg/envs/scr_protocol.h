@@ -22,6 +22,8 @@ constexpr std::size_t kScrMaxPacketBytes = 4096;
 // Larger magnitudes are refused: no sensor or command comes near it, and 1e300 would become inf
 // in a float. Numbers are read and written in the C locale's form whatever the process's locale.
 constexpr double kScrMaxMagnitude = 1e9;
+// m: the reach of the track, focus and opponent range finders (a reading of 200: nothing within it).
+constexpr double kScrRayRange = 200.0;
 
 struct ScrSensors {
   double angle = 0;            // rad, track direction minus car heading

@@ -1,0 +1,108 @@
+#include "car_views.h"
+
+#include <tf2/LinearMath/Quaternion.h>
+
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+namespace bamddpg {
+namespace nodes {
+
+namespace {
+
+geometry_msgs::Quaternion yawQuaternion(double yaw) {
+  tf2::Quaternion q;
+  q.setRPY(0.0, 0.0, yaw);
+  geometry_msgs::Quaternion out;
+  out.x = q.x();
+  out.y = q.y();
+  out.z = q.z();
+  out.w = q.w();
+  return out;
+}
+
+constexpr double kDegree = M_PI / 180.0;
+constexpr long kHundredths = 100;  // the grid's resolution: 0.01 degree
+
+}  // namespace
+
+nav_msgs::Odometry toOdometry(const CarState& state, const CarFrames& frames, double yaw_rate) {
+  nav_msgs::Odometry odom;
+  odom.header.stamp = state.header.stamp;
+  odom.header.frame_id = frames.odom;
+  odom.child_frame_id = frames.base;
+  odom.pose.pose.position.x = state.x;
+  odom.pose.pose.position.y = state.y;
+  odom.pose.pose.orientation = yawQuaternion(state.yaw);
+  odom.twist.twist.linear.x = state.speed_x;
+  odom.twist.twist.linear.y = state.speed_y;
+  odom.twist.twist.linear.z = state.speed_z;
+  odom.twist.twist.angular.z = yaw_rate;
+  // The simulator's own pose: exact for x, y, yaw and the speeds; what is not measured (z, roll,
+  // pitch) is marked unknown with a large variance, as REP 105's planar odometry does.
+  for (int i : {0, 7, 35}) odom.pose.covariance[static_cast<size_t>(i)] = 1e-6;
+  for (int i : {14, 21, 28}) odom.pose.covariance[static_cast<size_t>(i)] = 1e6;
+  for (int i : {0, 7, 14, 35}) odom.twist.covariance[static_cast<size_t>(i)] = 1e-6;
+  for (int i : {21, 28}) odom.twist.covariance[static_cast<size_t>(i)] = 1e6;
+  return odom;
+}
+
+geometry_msgs::TransformStamped toTransform(const CarState& state, const CarFrames& frames) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = state.header.stamp;
+  t.header.frame_id = frames.odom;
+  t.child_frame_id = frames.base;
+  t.transform.translation.x = state.x;
+  t.transform.translation.y = state.y;
+  t.transform.rotation = yawQuaternion(state.yaw);
+  return t;
+}
+
+RayLayout::RayLayout(const std::vector<double>& clockwise_deg) {
+  if (clockwise_deg.empty()) throw std::invalid_argument("ray layout: no rays");
+  // Counter-clockwise (REP 103) in hundredths of a degree: the grid's step is their common divisor.
+  std::vector<long> ccw;
+  for (double a : clockwise_deg) {
+    if (!std::isfinite(a)) throw std::invalid_argument("ray layout: an angle is not finite");
+    ccw.push_back(std::lround(-a * kHundredths));
+  }
+  long step = 0;
+  for (size_t i = 1; i < ccw.size(); ++i) {
+    if (ccw[i] >= ccw[i - 1]) throw std::invalid_argument("ray layout: the angles must rise clockwise, each once");
+    step = std::gcd(step, ccw[i - 1] - ccw[i]);
+  }
+  if (step == 0) step = 1;  // a single ray
+  const long low = ccw.back();
+  bins_ = static_cast<size_t>((ccw.front() - low) / step) + 1;
+  if (bins_ > kMaxBins) throw std::invalid_argument("ray layout: the angles need more than 3601 bins");
+  angle_min_ = static_cast<double>(low) / kHundredths * kDegree;
+  increment_ = static_cast<double>(step) / kHundredths * kDegree;
+  for (long a : ccw) bin_of_ray_.push_back(static_cast<size_t>((a - low) / step));
+}
+
+sensor_msgs::LaserScan RayLayout::scan(const double* readings, const std_msgs::Header& header, double range_max) const {
+  sensor_msgs::LaserScan scan;
+  scan.header = header;
+  scan.angle_min = static_cast<float>(angle_min_);
+  scan.angle_increment = static_cast<float>(increment_);
+  scan.angle_max = static_cast<float>(angle_min_ + increment_ * static_cast<double>(bins_ - 1));
+  scan.range_min = 0.0f;
+  scan.range_max = static_cast<float>(range_max);
+  scan.ranges.assign(bins_, std::numeric_limits<float>::quiet_NaN());
+  for (size_t i = 0; i < bin_of_ray_.size(); ++i) {
+    const double r = readings[i];
+    scan.ranges[bin_of_ray_[i]] = !(r >= 0.0)      ? std::numeric_limits<float>::quiet_NaN()
+                                  : r >= range_max ? std::numeric_limits<float>::infinity()
+                                                   : static_cast<float>(r);
+  }
+  return scan;
+}
+
+std::vector<double> focusAngles(double focus_deg) {
+  return {focus_deg - 2.0, focus_deg - 1.0, focus_deg, focus_deg + 1.0, focus_deg + 2.0};
+}
+
+}  // namespace nodes
+}  // namespace bamddpg
