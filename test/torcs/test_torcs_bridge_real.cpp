@@ -1,9 +1,16 @@
-// torcs_bridge_node with the real TORCS: identify, drive N steps, restart through the service
+// torcs_bridge_node with the real TORCS: identify, drive N steps (its odometry, tf and track scan
+// agreeing with the car states), restart through the service
 // (a new race on the grid), drive to the end of the one-lap race (the server's shutdown), and the
 // bridge's next race; the diagnostics count it all. Prints the bridge's steps per second.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <cmath>
 
 #include <map>
 #include <mutex>
@@ -12,6 +19,7 @@
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
 #include "bamddpg/RestartRace.h"
+#include "bamddpg/envs/scr_protocol.h"
 #include "bamddpg/envs/torcs_task.h"
 #include "car_state_conversions.h"
 
@@ -35,6 +43,8 @@ class AxisDriver {
     if (state->race != race_ || state->step == 0) first_lap_time_[state->race] = state->cur_lap_time;
     race_ = state->race;
     step_ = state->step;
+    recent_[state->header.stamp] = *state;
+    if (recent_.size() > 500) recent_.erase(recent_.begin());
     max_speed_ = std::max(max_speed_, state->speed_x);
     ++packets_;
   }
@@ -50,6 +60,14 @@ class AxisDriver {
   long packets() { std::lock_guard<std::mutex> lock(mutex_); return packets_; }
   double maxSpeed() { std::lock_guard<std::mutex> lock(mutex_); return max_speed_; }
   double firstLapTime(uint32_t race) { std::lock_guard<std::mutex> lock(mutex_); return first_lap_time_[race]; }
+  // A recent state with this stamp (false when it is no longer kept).
+  bool stateAt(const ros::Time& stamp, bamddpg::CarState& state) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto found = recent_.find(stamp);
+    if (found == recent_.end()) return false;
+    state = found->second;
+    return true;
+  }
   double value(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex_);
     return values_.count(key) ? values_[key] : -1.0;
@@ -63,6 +81,7 @@ class AxisDriver {
   long packets_ = 0;
   double max_speed_ = 0;
   std::map<uint32_t, double> first_lap_time_;
+  std::map<ros::Time, bamddpg::CarState> recent_;
   std::map<std::string, double> values_;
 };
 
@@ -75,6 +94,65 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   // Race 1: the bridge launched it; drive 1000 steps.
   ASSERT_TRUE(waitUntil([&] { return driver.race() == 1 && driver.step() >= 1000; }, 60.0)) << driver.step();
   EXPECT_GT(driver.maxSpeed(), 10.0) << "m/s: the car drives";
+
+  // The car in ROS's tools: its odometry and tf agree with the state of the same stamp, and the
+  // track scan holds that state's track rays (REP 117: SCR's 200 m is +inf, -1 is NaN).
+  {
+    tf2_ros::Buffer buffer;
+    tf2_ros::TransformListener listener(buffer);
+    sensor_msgs::LaserScan scan;
+    nav_msgs::Odometry odom;
+    std::mutex views;
+    bool have_scan = false, have_odom = false;
+    ros::Subscriber scan_sub = nh.subscribe<sensor_msgs::LaserScan>("/real/track_scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(views);
+      scan = *m;
+      have_scan = true;
+    });
+    ros::Subscriber odom_sub = nh.subscribe<nav_msgs::Odometry>("/real/odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(views);
+      odom = *m;
+      have_odom = true;
+    });
+    ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(views); return have_scan && have_odom; }, 10.0));
+    sensor_msgs::LaserScan seen;
+    nav_msgs::Odometry seen_odom;
+    {
+      std::lock_guard<std::mutex> lock(views);
+      seen = scan;
+      seen_odom = odom;
+    }
+    bamddpg::CarState state;
+    ASSERT_TRUE(driver.stateAt(seen.header.stamp, state)) << "no state with the scan's stamp";
+    EXPECT_EQ(seen.header.frame_id, "base_link");
+    ASSERT_EQ(seen.ranges.size(), 37u);
+    const auto angles = bamddpg::defaultScrTrackAngles();
+    for (size_t i = 0; i < angles.size(); ++i) {
+      const size_t bin = static_cast<size_t>(std::lround((90.0 - angles[i]) / 5.0));  // clockwise SCR, counter-clockwise scan
+      const double ray = state.track[i];
+      if (ray >= 200.0) {
+        EXPECT_TRUE(std::isinf(seen.ranges[bin])) << "ray " << i;
+      } else if (ray < 0.0) {
+        EXPECT_TRUE(std::isnan(seen.ranges[bin])) << "ray " << i;
+      } else {
+        EXPECT_FLOAT_EQ(seen.ranges[bin], static_cast<float>(ray)) << "ray " << i;
+      }
+    }
+    bamddpg::CarState odom_state;
+    ASSERT_TRUE(driver.stateAt(seen_odom.header.stamp, odom_state));
+    ASSERT_TRUE(odom_state.has_pose) << "our robot module sends the pose extension";
+    EXPECT_EQ(seen_odom.header.frame_id, "odom");
+    EXPECT_EQ(seen_odom.child_frame_id, "base_link");
+    EXPECT_DOUBLE_EQ(seen_odom.pose.pose.position.x, odom_state.x);
+    EXPECT_DOUBLE_EQ(seen_odom.twist.twist.linear.x, odom_state.speed_x);
+    ASSERT_TRUE(waitUntil([&] { return buffer.canTransform("odom", "base_link", seen_odom.header.stamp); }, 5.0))
+        << "no odom -> base_link transform at the odometry's stamp";
+    const auto t = buffer.lookupTransform("odom", "base_link", seen_odom.header.stamp);
+    EXPECT_NEAR(t.transform.translation.x, odom_state.x, 1e-9);
+    EXPECT_NEAR(t.transform.translation.y, odom_state.y, 1e-9);
+    const double yaw = 2.0 * std::atan2(t.transform.rotation.z, t.transform.rotation.w);  // a turn about z only
+    EXPECT_NEAR(std::remainder(yaw - odom_state.yaw, 2 * M_PI), 0.0, 1e-9);
+  }
 
   // Restart through the service: a new race on the grid, counted from step 0.
   ros::ServiceClient restart = nh.serviceClient<bamddpg::RestartRace>("/real/restart_race");
