@@ -57,7 +57,8 @@ const char* kUsage =
     "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
     "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
-    "         [--updates-per-step 1] [--replay 100000] [--brake-keep 1] [--eval-steps 5000]\n"
+    "         [--updates-per-step 1] [--replay 100000] [--subsample-ratio 0.5] [--envs 1]\n"
+    "         [--brake-keep 1] [--eval-steps 5000]\n"
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
     "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule fastest|latest|most_members]\n"
@@ -70,7 +71,10 @@ const char* kUsage =
     "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: the fastest lap,\n"
     "                    the latest, or most_members (each subpolicy then drives the lap alone too\n"
     "                    when the aggregate laps; the most subpolicies lapping, of equals the latest)\n"
-    "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10\n"
+    "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10; with\n"
+    "                    --envs N, environment k races on P + 2k and P + 2k + 1\n"
+    "  --envs N          1: the members take turns, one race; N = --members: member k drives race k\n"
+    "  --subsample-ratio R  m/n of the m-out-of-n bootstrap (1: every member learns from all data)\n"
     "  --brake-keep P    exploring, the actor's brake is applied in this share of steps (1: always)\n"
     "  --eval-steps N    the final evaluation drives N steps per policy and track (Tables 4-6)\n"
     "  --noise-mu, --noise-sigma  the OU process of steer, throttle and brake (actor's [-1, 1])\n"
@@ -93,6 +97,7 @@ struct Settings {
   int eval_steps = kPaperDrivingSteps;
   double minutes = 0.0;
   int check_every = 9;
+  int envs = 1;  // 1: members take turns; N = members: member k drives environment k
   bool stop_on_lap = false;
   bool evaluate = true;
   bool force = false;
@@ -137,6 +142,8 @@ Settings parseSettings(tools::Flags& flags) {
   c.train.updates_per_step = flags.number("updates-per-step", c.train.updates_per_step);
   c.train.gate_keep_probability = flags.number("brake-keep", c.train.gate_keep_probability);
   c.replay.capacity = flags.number("replay", c.replay.capacity);
+  c.replay.subsample_ratio = flags.number("subsample-ratio", c.replay.subsample_ratio);
+  s.envs = flags.number("envs", 1);
   std::vector<double> noise_mu, noise_sigma;
   for (const OuParams& p : c.train.noise) {
     noise_mu.push_back(p.mu);
@@ -166,6 +173,9 @@ Settings parseSettings(tools::Flags& flags) {
   if (s.check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
   if (!(s.minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
   if (s.eval_steps < 1) throw std::invalid_argument("--eval-steps must be >= 1");
+  if (s.envs != 1 && (s.envs != c.ensemble.members || s.envs > 5)) {
+    throw std::invalid_argument("--envs must be 1 (members take turns) or --members, at most 5 (one race each)");
+  }
   return s;
 }
 
@@ -222,9 +232,24 @@ int run(int argc, char** argv) {
   TorcsEnvironmentConfig check = lapCheckRace(env, env.race.track);
   check.race.port = env.race.port + 10;
   check.spare_port = 0;
-  auto torcs = std::make_unique<TorcsEnvironment>(env);
+  // One training race per environment: environment k on port P + 2k, its spare on P + 2k + 1.
+  std::vector<std::unique_ptr<TorcsEnvironment>> races;
+  std::vector<std::unique_ptr<TimedEnvironment>> timed;
+  std::vector<Environment*> environments;
+  for (int k = 0; k < s.envs; ++k) {
+    TorcsEnvironmentConfig e = env;
+    e.race.port = env.race.port + 2 * k;
+    e.spare_port = e.race.port + 1;
+    races.push_back(std::make_unique<TorcsEnvironment>(e));
+    timed.push_back(std::make_unique<TimedEnvironment>(*races.back()));
+    environments.push_back(timed.back().get());
+  }
+  auto simulator_seconds = [&] {
+    double seconds = 0.0, starts = 0.0;
+    for (const auto& t : timed) seconds += t->seconds(), starts += t->resetSeconds();
+    return std::make_pair(seconds, starts);
+  };
   auto check_env = std::make_unique<TorcsEnvironment>(check);
-  TimedEnvironment timed(*torcs);
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members, replaySeed(c.ensemble.seed));
 
@@ -243,11 +268,12 @@ int run(int argc, char** argv) {
   auto lap_check = [&](Ensemble& e) {
     return validateBySuccess(e, *check_env, 1, 1, s.keep_rule == KeepRule::kMostMembers);
   };
-  TrainingRun::CurveColumns columns{",laps,ending", [&](const EpisodeRecord&) {
-                                      return "," + std::to_string(torcs->laps()) + "," +
-                                             torcsEpisodeEndName(torcs->lastEnd());
+  TrainingRun::CurveColumns columns{",laps,ending", [&](const EpisodeRecord& r) {
+                                      const TorcsEnvironment& race = *races[static_cast<size_t>(r.environment)];
+                                      return "," + std::to_string(race.laps()) + "," +
+                                             torcsEpisodeEndName(race.lastEnd());
                                     }};
-  TrainingRun training(ensemble, replay, {&timed}, c.train, rc, lap_check, columns);
+  TrainingRun training(ensemble, replay, environments, c.train, rc, lap_check, columns);
   if (training.resumed()) {
     std::printf("resumed %s after %d episodes (%.1f s of training)\n", s.out.c_str(), training.state().episode,
                 training.state().wall_seconds);
@@ -270,9 +296,10 @@ int run(int argc, char** argv) {
         const double session = std::max(r.wall_seconds - first_wall, 1e-9);  // this process's share
         std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
                     "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
-                    progress, r.member + 1, r.steps, r.total_reward, torcs->laps(),
-                    torcsEpisodeEndName(torcs->lastEnd()), r.total_steps / std::max(r.wall_seconds, 1e-9),
-                    100.0 * timed.seconds() / session, 100.0 * timed.resetSeconds() / session,
+                    progress, r.member + 1, r.steps, r.total_reward, races[static_cast<size_t>(r.environment)]->laps(),
+                    torcsEpisodeEndName(races[static_cast<size_t>(r.environment)]->lastEnd()),
+                    r.total_steps / std::max(r.wall_seconds, 1e-9), 100.0 * simulator_seconds().first / session,
+                    100.0 * simulator_seconds().second / session,
                     100.0 * ensemble.learningSeconds() / session);
         std::fflush(stdout);
       },
@@ -290,12 +317,13 @@ int run(int argc, char** argv) {
   const RunState& state = training.state();
   const double wall = training.elapsed();
   const double session = std::max(wall - first_wall, 1e-9);
-  torcs.reset();  // ends its race
+  const auto [simulator, race_starts] = simulator_seconds();
+  races.clear();  // ends their races
   check_env.reset();
   std::printf("trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
               "%.1f s inside the simulator, of which %.1f s starting races\n", state.episode,
-              state.episode - first_episode, state.total_steps, wall, timed.seconds(),
-              100.0 * timed.seconds() / session, session, timed.resetSeconds());
+              state.episode - first_episode, state.total_steps, wall, simulator, 100.0 * simulator / session, session,
+              race_starts);
   // The updates run on the worker threads while this thread steps the simulator: the share of
   // the workers' time spent updating says how much of the machine went to learning.
   std::printf("member updates kept the %d worker threads busy %.0f%% of the wall time\n", ensemble.threads(),
