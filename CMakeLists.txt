@@ -238,7 +238,8 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest_gtest(test_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
     target_link_libraries(test_${name} bamddpg_nodes ${rosbag_LIBRARIES})
     target_include_directories(test_${name} PRIVATE ${rosbag_INCLUDE_DIRS})
-    target_compile_definitions(test_${name} PRIVATE BAMDDPG_NODE_DIR="${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}")
+    target_compile_definitions(test_${name} PRIVATE BAMDDPG_NODE_DIR="${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}"
+                               BAMDDPG_LAUNCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/launch")
     add_dependencies(test_${name} arm_sim_node trainer_node inference_node evaluator_node torcs_bridge_node
                      torcs_inference_node)
   endforeach()

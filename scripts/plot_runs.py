@@ -6,6 +6,11 @@ the mean over the runs and a +-1 std band. Lap checks (lap_checks.csv) that lapp
 
   scripts/plot_runs.py RUN_DIR [RUN_DIR ...] --out curves.png [--window 25]
   scripts/plot_runs.py out/sweep_td3 --out sweep.png
+  scripts/plot_runs.py --compare DDPG=SWEEP_A BAMDDPG=SWEEP_B --out fig8.png [--by-member]
+
+--compare draws one mean +- std band per labelled group of runs (a sweep directory or run
+directories joined by commas), to set configurations side by side (the paper's Fig. 8); with
+--by-member each member of each group gets its own band (Fig. 5: the subpolicies against DDPG).
 
 Reads RUN_DIR/learning_curve.csv (columns episode, member, return, wall_time at least).
 """
@@ -113,22 +118,9 @@ def plot(run_dirs, out, window):
         checks = read_checks(runs[0])
     else:
         curves = [read_curve(r) for r in runs]
-        smooth = [moving_average([e[2] for e in c], window) for c in curves]
-        means, stds = mean_std(smooth)
-        band(by_episode, [curves[0][i][0] for i in range(len(means))], means, stds,
-             "mean +- std over %d runs" % len(runs), "tab:blue")
-        # Against wall time each run has its own clock: the mean at each run's minute marks.
-        minutes = int(min(c[-1][3] for c in curves) // 60)
-        at_minute = []
-        for c, s in zip(curves, smooth):
-            row, i = [], 0
-            for t in range(minutes + 1):
-                while i + 1 < len(c) and c[i + 1][3] <= 60.0 * t:
-                    i += 1
-                row.append(s[i])
-            at_minute.append(row)
-        tm, ts = mean_std(at_minute)
-        band(by_time, list(range(len(tm))), tm, ts, "mean +- std over %d runs" % len(runs), "tab:blue")
+        x, means, stds, tx, tm, ts = group_bands(curves, window)
+        band(by_episode, x, means, stds, "mean +- std over %d runs" % len(runs), "tab:blue")
+        band(by_time, tx, tm, ts, "mean +- std over %d runs" % len(runs), "tab:blue")
         title = "%d runs: %s" % (len(runs), ", ".join(os.path.basename(r) for r in runs))
         checks = [c for r in runs for c in read_checks(r)]
     if checks:
@@ -149,16 +141,78 @@ def plot(run_dirs, out, window):
     return out
 
 
+def group_bands(curves, window):
+    """Mean and std over runs of the moving-average return, by episode and at each minute."""
+    smooth = [moving_average([e[2] for e in c], window) for c in curves]
+    means, stds = mean_std(smooth)
+    x_episode = [curves[0][i][0] for i in range(len(means))]
+    minutes = int(min(c[-1][3] for c in curves) // 60)
+    at_minute = []
+    for c, sm in zip(curves, smooth):
+        row, i = [], 0
+        for t in range(minutes + 1):
+            while i + 1 < len(c) and c[i + 1][3] <= 60.0 * t:
+                i += 1
+            row.append(sm[i])
+        at_minute.append(row)
+    tm, ts = mean_std(at_minute)
+    return x_episode, means, stds, list(range(len(tm))), tm, ts
+
+
+def plot_groups(groups, out, window, by_member):
+    fig, (by_episode, by_time) = plt.subplots(1, 2, figsize=(13, 4.8))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    k = 0
+    for label, dirs in groups:
+        runs = expand(dirs)
+        curves = [read_curve(r) for r in runs]
+        parts = [(label, curves)]
+        if by_member:
+            members = sorted({e[1] for c in curves for e in c})
+            parts = [("%s subpolicy %d" % (label, m + 1) if len(members) > 1 else label,
+                      [[e for e in c if e[1] == m] for c in curves]) for m in members]
+        for name, part in parts:
+            x, means, stds, tx, tm, ts = group_bands(part, window)
+            color = colors[k % len(colors)]
+            k += 1
+            band(by_episode, x, means, stds, "%s (%d runs)" % (name, len(runs)), color)
+            band(by_time, tx, tm, ts, name, color)
+    by_episode.set_xlabel("episode")
+    by_time.set_xlabel("wall time (min)")
+    for ax in (by_episode, by_time):
+        ax.set_ylabel("episode return (moving average of %d)" % window)
+        ax.grid(alpha=0.3)
+    by_episode.legend(loc="upper left", fontsize=8)
+    fig.suptitle("mean +- std over runs: " + ", ".join(label for label, _ in groups), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("runs", nargs="+", help="run directories, or a seed sweep's directory")
+    parser.add_argument("runs", nargs="*", help="run directories, or a seed sweep's directory")
+    parser.add_argument("--compare", nargs="+", metavar="LABEL=DIR[,DIR]", help="labelled groups of runs")
+    parser.add_argument("--by-member", action="store_true", help="with --compare: a band per member")
     parser.add_argument("--out", required=True, help="the PNG to write")
     parser.add_argument("--window", type=int, default=25, help="episodes in the moving average")
     args = parser.parse_args()
     if args.window < 1:
         sys.exit("plot_runs: --window must be >= 1")
+    if bool(args.runs) == bool(args.compare):
+        sys.exit("plot_runs: give run directories or --compare groups (one of the two)")
     try:
-        print(plot(args.runs, args.out, args.window))
+        if args.compare:
+            groups = []
+            for g in args.compare:
+                if "=" not in g:
+                    sys.exit("plot_runs: --compare wants LABEL=DIR, not '%s'" % g)
+                label, dirs = g.split("=", 1)
+                groups.append((label, dirs.split(",")))
+            print(plot_groups(groups, args.out, args.window, args.by_member))
+        else:
+            print(plot(args.runs, args.out, args.window))
     except (OSError, ValueError) as e:
         sys.exit("plot_runs: %s" % e)
 

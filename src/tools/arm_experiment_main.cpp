@@ -34,10 +34,12 @@ const char* kUsage =
     "the keep rule picks which passed one is best_actors.ckpt) and a full checkpoint is written, so\n"
     "--resume DIR goes on after a crash as if nothing happened. Then every subpolicy and the aggregate\n"
     "run the same evaluation episodes without noise: the Table 1 comparison. Writes DIR/learning_curve.csv,\n"
-    "checks.csv, table1.md, table1.json, run.ckpt (with the replay), actors.ckpt, best_actors.ckpt.\n"
+    "checks.csv, table1.md, table1.json (and table1_20.* over the first 20 episodes, the paper's\n"
+    "number), run.ckpt (with the replay), actors.ckpt, best_actors.ckpt.\n"
     "  --force           start over in an --out that holds a run (else refused)\n";
 
 const std::set<std::string> kSwitches{"quiet", "help", "force"};
+constexpr int kPaperEvalEpisodes = 20;
 
 std::string formatDuration(double seconds) {
   const long s = std::lround(std::max(0.0, seconds));
@@ -148,6 +150,12 @@ int run(int argc, char** argv) {
   const std::string table = scoresMarkdown(scores);
   writeTextFile(rc.directory + "/table1.md", table);
   writeTextFile(rc.directory + "/table1.json", scoresJson(scores));
+  // The paper's Table 1 used 20 episodes: the first 20 of ours (episode k's seed depends on k only).
+  if (c.eval_episodes > kPaperEvalEpisodes) {
+    const std::vector<PolicyScore> paper = evaluatePolicies(ensemble, eval_task, kPaperEvalEpisodes, c.eval_seed);
+    writeTextFile(rc.directory + "/table1_20.md", scoresMarkdown(paper));
+    writeTextFile(rc.directory + "/table1_20.json", scoresJson(paper));
+  }
   std::cout << "\nTable 1 (seed " << c.ensemble.seed << ", " << c.eval_episodes
             << " evaluation episodes, same goals and start angles for every policy, no noise):\n"
             << table << "written: " << rc.directory

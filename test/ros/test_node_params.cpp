@@ -6,7 +6,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <functional>
 
 #include "../../src/nodes/arm_learning_params.h"
@@ -101,6 +103,26 @@ TEST(TrainerParams, NeverOverwritesAnEarlierRunAndResumesOnlyFromACheckpoint) {
   std::string first;
   std::getline(curve, first);
   EXPECT_EQ(first, "episode") << "a refused start must leave the earlier run's files alone";
+}
+
+// `roslaunch --ros-args` lists every launch file's arguments with what they do.
+TEST(LaunchFiles, EveryArgumentHasADocAndRoslaunchListsThem) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(BAMDDPG_LAUNCH_DIR)) {
+    if (entry.path().extension() != ".launch") continue;
+    ++files;
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // Declarations (<arg name=... [default=...]/>); an <arg ... value=...> passes a value on.
+    for (size_t at = text.find("<arg "); at != std::string::npos; at = text.find("<arg ", at + 1)) {
+      const std::string tag = text.substr(at, text.find('>', at) - at);
+      if (tag.find(" value=") != std::string::npos) continue;
+      EXPECT_NE(tag.find(" doc=\""), std::string::npos) << entry.path().filename() << ": " << tag;
+    }
+    const std::string command = "roslaunch --ros-args " + entry.path().string() + " > /dev/null 2>&1";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  }
+  EXPECT_GE(files, 10);
 }
 
 TEST(InferenceParams, RejectsMissingDamagedOrMismatchedCheckpoints) {
