@@ -4,7 +4,8 @@
 // File layout (little-endian): magic "BAMDDPG\n", u32 format version, u32 flags, the network
 // shapes, then per member the actor, critic, both targets, both Adam states, with the twin flag
 // the second critic, its target and Adam state, and the minibatch generator (actors-only flag:
-// the actor alone); with the replay flag the buffer's records, ring position, bootstrap subsamples
+// the actor alone); with the replay flag the buffer's records in use (version 3: until the buffer
+// is full only its first `size` slots; before, every slot), ring position, bootstrap subsamples
 // and their generator; with the run-state flag a length-prefixed text; last the zlib crc32 of everything before it. Written to a temporary file that
 // is renamed over the target (and the directory synced), so a crash mid-write never leaves a
 // half-written checkpoint.
@@ -24,8 +25,9 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Version 2 added the twin critics; version 1 files (never twins) still load.
-constexpr uint32_t kCheckpointVersion = 2;
+// Version 2 added the twin critics, version 3 stores only the replay slots in use; files of
+// versions 1 (never twins) and 2 still load.
+constexpr uint32_t kCheckpointVersion = 3;
 
 struct CheckpointInfo {
   uint32_t version = 0;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -90,7 +91,7 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   }
   CheckpointInfo info;
   info.version = r.get<uint32_t>();
-  if (info.version != 1 && info.version != kCheckpointVersion) {
+  if (info.version < 1 || info.version > kCheckpointVersion) {
     r.fail("format version " + std::to_string(info.version) + ", this build reads versions 1 to " +
            std::to_string(kCheckpointVersion));
   }
@@ -178,7 +179,10 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     w.put<int64_t>(buffer.capacity());
     w.put<int64_t>(buffer.size());
     w.put<int64_t>(buffer.nextSlot());
-    w.putArray(buffer.records().data(), buffer.records().size());
+    // Only the slots in use: until the buffer is full they are the first `size` ones (the rest is
+    // zero), so an early checkpoint is small. Files that hold every slot load as well.
+    const size_t record_size = buffer.records().size() / static_cast<size_t>(buffer.capacity());
+    w.putArray(buffer.records().data(), static_cast<size_t>(buffer.size()) * record_size);
     w.put<double>(sampler.ratio());
     for (int i = 0; i < sampler.members(); ++i) {
       w.putArray(sampler.subsample(i).data(), sampler.subsample(i).size());
@@ -198,10 +202,14 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
   if (file == nullptr) throw CheckpointError("checkpoint " + path + ": cannot create " + temporary);
   const bool written = std::fwrite(w.bytes().data(), 1, w.bytes().size(), file) == w.bytes().size() &&
                        std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  int error = written ? 0 : errno;
   const bool closed = std::fclose(file) == 0;
-  if (!written || !closed || std::rename(temporary.c_str(), path.c_str()) != 0) {
+  if (error == 0 && !closed) error = errno;
+  const bool renamed = written && closed && std::rename(temporary.c_str(), path.c_str()) == 0;
+  if (error == 0 && !renamed) error = errno;
+  if (!renamed) {
     std::remove(temporary.c_str());
-    throw CheckpointError("checkpoint " + path + ": write failed (disk full or no permission?)");
+    throw CheckpointError("checkpoint " + path + ": write failed: " + std::strerror(error));
   }
   syncDirectoryOf(path);
 }
@@ -291,7 +299,13 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     if (staged_replay.capacity < 1 || staged_replay.capacity > (Index(1) << 40) / record_size) {
       r.fail("replay capacity out of range");
     }
-    staged_replay.records = r.getArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
+    staged_replay.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
+    const size_t stored = staged_replay.records.size(), every = static_cast<size_t>(staged_replay.capacity * record_size);
+    if (staged_replay.size < 0 || staged_replay.size > staged_replay.capacity ||
+        (stored != every && stored != static_cast<size_t>(staged_replay.size * record_size))) {
+      r.fail("replay records do not match its size");
+    }
+    staged_replay.records.resize(every, Scalar(0));
     staged_replay.ratio = r.get<double>();
     for (int i = 0; i < info.members; ++i) {
       staged_replay.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));

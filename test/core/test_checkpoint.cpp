@@ -117,6 +117,29 @@ TEST_F(CheckpointTest, RoundTripIsBitExactAndTrainingContinuesIdentically) {
   expectSameMembers(trained_, loaded);
 }
 
+TEST_F(CheckpointTest, APartlyFilledReplayStoresOnlyItsSlotsInUseAndRoundTrips) {
+  // 10 of 40 slots: the file holds 10 records (an early checkpoint of a 100000-transition buffer
+  // is small), and the buffer loads back identical, the unused slots zero as in a fresh one.
+  CentralReplay partly(replayConfig(), 3, 2, 2, 8);
+  fill(partly, 10);
+  const std::string path = path_ + ".partly";
+  saveCheckpoint(path, trained_, &partly);
+  const Index record_floats = 2 * 3 + 2 + 2;
+  EXPECT_GE(readBytes(path_).size(), readBytes(path).size() + 30 * record_floats * sizeof(Scalar))
+      << "the full buffer's file holds 30 more records";
+  CentralReplay loaded(replayConfig(), 3, 2, 2, 1);
+  Ensemble target(config(99));
+  loadCheckpoint(path, target, &loaded);
+  EXPECT_EQ(loaded.size(), 10);
+  EXPECT_EQ(loaded.buffer().records(), partly.buffer().records());
+  EXPECT_EQ(loaded.buffer().nextSlot(), partly.buffer().nextSlot());
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(loaded.sampler().subsample(i), partly.sampler().subsample(i));
+  fill(partly, 35);  // on past the end of the ring, the same way
+  fill(loaded, 35);
+  EXPECT_EQ(loaded.buffer().records(), partly.buffer().records());
+  std::remove(path.c_str());
+}
+
 TEST_F(CheckpointTest, InspectReportsShapesAndBuildsAMatchingEnsemble) {
   const CheckpointInfo info = inspectCheckpoint(path_);
   EXPECT_EQ(info.version, kCheckpointVersion);

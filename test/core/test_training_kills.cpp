@@ -1,4 +1,4 @@
-// bamddpg_arm_experiment SIGKILLed 20 times at random moments (a seeded schedule) and resumed
+// Faults of a training run. bamddpg_arm_experiment SIGKILLed 20 times at random moments (a seeded schedule) and resumed
 // with --resume each time ends with exactly the actors of a run that was never interrupted, byte
 // for byte; every resume succeeds, none goes back before the checkpoint the previous process
 // wrote, and the learning curve holds every episode once. Prints faults injected / recovered /
@@ -130,4 +130,36 @@ TEST(TrainingKills, TwentySigkillsAndResumesEndWithTheUninterruptedActors) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << "left behind: " << entry.path();
   }
+}
+
+// A disk that fills up mid-run (a 1.5 MB tmpfs; the checkpoint with its replay outgrows it): the
+// failed writes are reported, training goes on to the end, and the last checkpoint that fitted
+// stays whole and loadable. Needs root for the mount; elsewhere the test says so and is skipped.
+TEST(TrainingFaults, AFullDiskIsReportedTrainingGoesOnAndTheLastCheckpointLoads) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const std::string dir = tempDir("full_disk");
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(std::system(("mount -t tmpfs -o size=1536k bamddpg_full_disk " + dir).c_str()), 0);
+  std::vector<std::string> args = kSettings;
+  args.insert(args.end(), {"--out", dir + "/run"});
+  auto run = start(args, dir + ".log");
+  const int code = run.wait(300.0);
+  const std::string out = run.output();
+  int saved = -2;
+  try {
+    saved = checkpointEpisode(dir + "/run");
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "the last checkpoint does not load: " << e.what();
+  }
+  std::system(("umount " + dir).c_str());
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("write failed: No space left on device; training goes on, the previous checkpoint stays"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("Table 1"), std::string::npos) << "training and evaluation went on to the end";
+  EXPECT_GT(saved, 0) << "an early checkpoint fitted";
+  EXPECT_LT(saved, 400) << "the disk was to fill up before the end";
+  size_t refused = 0;
+  for (size_t at = out.find("No space left"); at != std::string::npos; at = out.find("No space left", at + 1)) ++refused;
+  std::printf("faults injected: a full disk; writes refused and reported: %zu; training went on: %s; the last whole "
+              "checkpoint holds %d episodes\n", refused, code == 0 ? "yes" : "no", saved);
 }
