@@ -146,17 +146,19 @@ def group_bands(curves, window):
     smooth = [moving_average([e[2] for e in c], window) for c in curves]
     means, stds = mean_std(smooth)
     x_episode = [curves[0][i][0] for i in range(len(means))]
-    minutes = int(min(c[-1][3] for c in curves) // 60)
+    # Each run has its own clock: the mean at 100 common moments up to the shortest run's end.
+    end = min(c[-1][3] for c in curves)
+    moments = [end * t / 100.0 for t in range(101)]
     at_minute = []
     for c, sm in zip(curves, smooth):
         row, i = [], 0
-        for t in range(minutes + 1):
-            while i + 1 < len(c) and c[i + 1][3] <= 60.0 * t:
+        for t in moments:
+            while i + 1 < len(c) and c[i + 1][3] <= t:
                 i += 1
             row.append(sm[i])
         at_minute.append(row)
     tm, ts = mean_std(at_minute)
-    return x_episode, means, stds, list(range(len(tm))), tm, ts
+    return x_episode, means, stds, [t / 60.0 for t in moments], tm, ts
 
 
 def plot_groups(groups, out, window, by_member):

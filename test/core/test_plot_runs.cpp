@@ -71,3 +71,16 @@ TEST(PlotRuns, ADirectoryWithoutACurveIsAnError) {
   EXPECT_NE(readTextFile(empty + "/log.txt").find("plot_runs:"), std::string::npos) << readTextFile(empty + "/log.txt");
   EXPECT_FALSE(std::ifstream(png).good());
 }
+
+TEST(PlotRuns, GroupsSideBySideAndPerMember) {
+  const std::string dir = tempDir("compare");
+  writeRun(dir + "/a/seed_1");
+  writeRun(dir + "/a/seed_2");
+  writeRun(dir + "/b/seed_1");
+  const std::string png = dir + "/fig.png";
+  EXPECT_EQ(runPlot("--compare A=" + dir + "/a B=" + dir + "/b --by-member --out " + png, dir + "/log.txt"), 0)
+      << readTextFile(dir + "/log.txt");
+  EXPECT_TRUE(isPng(png, 10000)) << png;
+  EXPECT_NE(runPlot("--compare " + dir + "/a --out " + dir + "/bad.png", dir + "/log2.txt"), 0) << "a group needs a label";
+  EXPECT_NE(readTextFile(dir + "/log2.txt").find("LABEL=DIR"), std::string::npos) << readTextFile(dir + "/log2.txt");
+}
