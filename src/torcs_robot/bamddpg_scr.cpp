@@ -29,8 +29,17 @@ struct Car {
   std::unique_ptr<ScrServer> server;
   ScrCommand command;
   ScrSensors sensors;
-  bool gave_up = false;  // no client came: the car stands still
 };
+
+// A race nobody can drive ends at once instead of parking its car until the launcher's time limit:
+// the port was taken (another race, another program), or no client came (a spare race whose
+// episode before it outlasted the wait). The environment or bridge that started it sees it end and
+// starts another, or reports the failure.
+[[noreturn]] void endUndrivableRace(int index, const char* why) {
+  std::fprintf(stderr, "bamddpg_scr: car %d: %s; ending the race\n", index, why);
+  std::fflush(nullptr);
+  std::_Exit(3);
+}
 Car cars[kCars];
 
 void newTrack(int, tTrack*, void*, void** car_settings, tSituation*) { *car_settings = nullptr; }
@@ -42,25 +51,19 @@ void newRace(int index, tCarElt*, tSituation*) {
   try {
     c.server = std::make_unique<ScrServer>(ScrServerConfig::fromEnvironment(index));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    c.gave_up = true;
+    endUndrivableRace(index, e.what());
   }
 }
 
 void drive(int index, tCarElt* car, tSituation* s) {
   Car& c = cars[index];
-  if (!c.gave_up && !c.server->identified() && !c.server->waitForClient()) {
-    std::fprintf(stderr, "bamddpg_scr: car %d: no client identified; the car stays still\n", index);
-    c.gave_up = true;
-  }
-  if (!c.gave_up) {
-    bamddpg::torcs_robot::computeSensors(car, s, c.server->trackAngles(), c.command.focus, c.sensors);
-    c.server->exchange(c.sensors, c.command);
-    if (c.command.meta) {
-      c.server->sendRestart();
-      std::fflush(nullptr);
-      std::_Exit(0);
-    }
+  if (!c.server->identified() && !c.server->waitForClient()) endUndrivableRace(index, "no client identified");
+  bamddpg::torcs_robot::computeSensors(car, s, c.server->trackAngles(), c.command.focus, c.sensors);
+  c.server->exchange(c.sensors, c.command);
+  if (c.command.meta) {
+    c.server->sendRestart();
+    std::fflush(nullptr);
+    std::_Exit(0);
   }
   car->_steerCmd = static_cast<tdble>(c.command.steer);
   car->_accelCmd = static_cast<tdble>(c.command.accel);

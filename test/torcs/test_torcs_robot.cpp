@@ -1,7 +1,9 @@
 // Against the real simulator: TORCS (Debian's 1.3.7, headless) with our bamddpg_scr robot module,
 // started by scripts/torcs_race.sh, driven over UDP by the package's own SCR client.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -253,6 +255,60 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";
+}
+
+// A spare race whose wait for a client runs out (an episode before it outlasted the wait) ends
+// itself, and the next reset starts it again instead of trying to identify with a parked car until
+// the launcher's time limit. The robot's wait is cut to 2 s for the test.
+TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
+  ::setenv("BAMDDPG_SCR_IDENTIFY_S", "2", 1);
+  TorcsEnvironmentConfig config;
+  config.race.race_script = BAMDDPG_TORCS_RACE;
+  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.race.port = 3124;
+  config.spare_port = 3125;
+  config.race.work_dir = "/tmp/bamddpg_torcs_test_spare";
+  float state[kTorcsStateSize], next[kTorcsStateSize];
+  const float coast[3] = {0.0f, 0.0f, -1.0f};
+  {
+    TorcsEnvironment env(config);
+    env.reset(0, state);  // the spare starts loading now and waits 2 s for a client
+    env.step(coast, next);
+    ::sleep(8);           // ... and gives up meanwhile
+    const auto start = std::chrono::steady_clock::now();
+    env.reset(1, state);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LT(seconds, 30.0) << "the reset waited for the parked spare";
+    EXPECT_NO_THROW(env.step(coast, next));
+    EXPECT_LT(env.sensors().cur_lap_time, 1.0) << "a fresh race from the grid";
+  }
+  ::unsetenv("BAMDDPG_SCR_IDENTIFY_S");
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("spare"));
+}
+
+// A race whose port another program holds ends at once: the environment's reset reports it after
+// its attempts instead of parking a car until the launcher's time limit.
+TEST(TorcsEnvironment, APortInUseIsReportedAtOnce) {
+  bamddpg_test::UdpPeer holder(3126);
+  ASSERT_TRUE(holder.bound());
+  TorcsEnvironmentConfig config;
+  config.race.race_script = BAMDDPG_TORCS_RACE;
+  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.race.port = 3126;
+  config.race.work_dir = "/tmp/bamddpg_torcs_test_taken";
+  float state[kTorcsStateSize];
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    TorcsEnvironment env(config);
+    env.reset(0, state);
+    ADD_FAILURE() << "a race on a taken port identified";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("3126"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 90.0);
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("taken"));
 }
 
 // The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in the

@@ -23,6 +23,8 @@ void TorcsRaceRotation::next() {
   if (spare_started_) {
     active_ = 1 - active_;
     spare_started_ = false;
+    // A spare that ended while it waited (no client within its wait, a taken port) starts again.
+    if (!races_[active_]->running()) races_[active_]->start();
   } else {
     races_[active_]->start();
   }
