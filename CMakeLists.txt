@@ -51,6 +51,7 @@ catkin_package(
 add_library(bamddpg_core
   src/core/adam.cpp
   src/core/arm_experiment.cpp
+  src/core/run_settings.cpp
   src/core/bootstrap.cpp
   src/core/central_replay.cpp
   src/core/checkpoint.cpp
@@ -199,6 +200,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_scr_server_config test/core/test_scr_server_config.cpp src/torcs_robot/scr_server.cpp)
   target_link_libraries(test_scr_server_config bamddpg_core gtest_main)
   target_include_directories(test_scr_server_config PRIVATE src/torcs_robot)
+  # A run's settings.yaml against the shipped YAML.
+  catkin_add_gtest(test_run_settings test/core/test_run_settings.cpp)
+  target_link_libraries(test_run_settings bamddpg_core gtest_main)
+  target_compile_definitions(test_run_settings PRIVATE BAMDDPG_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
   # The arm tool killed and resumed 20 times ends with the uninterrupted run's actors.
   catkin_add_gtest(test_training_kills test/core/test_training_kills.cpp)
   target_link_libraries(test_training_kills bamddpg_core gtest_main)

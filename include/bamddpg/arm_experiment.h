@@ -14,7 +14,7 @@ struct ArmExperimentConfig {
   ReplayConfig replay;
   TrainConfig train;
   ArmTaskConfig task;
-  int eval_episodes = 20;
+  int eval_episodes = 100;  // our Table 1; the tool also writes the paper's 20 (table1_20.*)
   uint64_t eval_seed = 12345;
 };
 

@@ -1,10 +1,49 @@
 #include "trainer.h"
 
+#include <charconv>
+
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/text_file.h"
 
 namespace bamddpg {
 namespace nodes {
+
+namespace {
+
+std::string yamlValue(XmlRpc::XmlRpcValue& v) {
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt: return std::to_string(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble: {
+      char buffer[64];
+      const auto end = std::to_chars(buffer, buffer + sizeof(buffer), static_cast<double>(v)).ptr;
+      return std::string(buffer, end);
+    }
+    case XmlRpc::XmlRpcValue::TypeString: {
+      std::string quoted = "\"";
+      for (char c : static_cast<std::string>(v)) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      return quoted + "\"";
+    }
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      std::string out = "[";
+      for (int i = 0; i < v.size(); ++i) out += (i ? ", " : "") + yamlValue(v[i]);
+      return out + "]";
+    }
+    default: return "null";  // nothing the trainer reads
+  }
+}
+
+// The trainer's parameters as it read them, for the run directory (settings.yaml).
+std::string parametersYaml(const ros::NodeHandle& private_nh) {
+  XmlRpc::XmlRpcValue all;
+  std::string out = "# The parameters of " + private_nh.getNamespace() + " this run trained with.\n";
+  if (!ros::param::get(private_nh.getNamespace(), all) || all.getType() != XmlRpc::XmlRpcValue::TypeStruct) return out;
+  for (auto& [key, value] : all) out += key + ": " + yamlValue(value) + "\n";
+  return out;
+}
+
+}  // namespace
 
 TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const ParamReader params(private_nh);
@@ -52,6 +91,9 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     // A directory holding a run, or a checkpoint that cannot be resumed: say what to set.
     throw ParamError(std::string(e.what()) + " (parameters output_dir, resume, force)");
   }
+
+  // A resumed run keeps the settings file of its start; a new run writes its own.
+  if (!training_run_->resumed()) writeTextFile(output_dir_ + "/settings.yaml", parametersYaml(private_nh));
 
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);

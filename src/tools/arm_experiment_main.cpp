@@ -10,6 +10,7 @@
 
 #include "bamddpg/arm_experiment.h"
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/run_settings.h"
 #include "bamddpg/text_file.h"
 #include "bamddpg/training_run.h"
 #include "flags.h"
@@ -112,7 +113,16 @@ int run(int argc, char** argv) {
     return validateBySuccess(e, check_task, check_episodes, check_seed, rc.keep_rule == KeepRule::kMostMembers);
   };
   TrainingRun training(ensemble, replay, environments, c.train, rc, validate);
-  if (!training.resumed()) saveCommandLine(rc.directory, line.args);
+  if (!training.resumed()) {
+    saveCommandLine(rc.directory, line.args);
+    SettingsList settings = armSettings(c);
+    settings.insert(settings.end(), {{"envs", std::to_string(envs)},
+                                     {"check_every", std::to_string(rc.chunk_episodes)},
+                                     {"check_episodes", std::to_string(check_episodes)},
+                                     {"keep_rule", keepRuleName(rc.keep_rule)},
+                                     {"minutes", std::to_string(rc.minutes)}});
+    writeTextFile(rc.directory + "/settings.yaml", settingsYaml(settings, "bamddpg_arm_experiment"));
+  }
 
   std::cout << "bamddpg_arm_experiment: " << c.ensemble.members << " members, " << c.train.episodes
             << " episodes, seed " << c.ensemble.seed << ", m/n " << c.replay.subsample_ratio << ", "

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/run_settings.h"
 #include "bamddpg/text_file.h"
 #include "bamddpg/torcs_experiment.h"
 #include "bamddpg/training_run.h"
@@ -279,6 +280,13 @@ int run(int argc, char** argv) {
                 training.state().wall_seconds);
   } else {
     saveCommandLine(s.out, args);  // the ports included: a resume without --port uses the same ones
+    SettingsList settings = torcsSettings(c);
+    settings.insert(settings.end(), {{"envs", std::to_string(s.envs)},
+                                     {"check_every", std::to_string(s.check_every)},
+                                     {"keep_rule", keepRuleName(s.keep_rule)},
+                                     {"minutes", std::to_string(s.minutes)},
+                                     {"eval_steps", std::to_string(s.eval_steps)}});
+    writeTextFile(s.out + "/settings.yaml", settingsYaml(settings, "bamddpg_torcs_experiment"));
   }
 
   const int first_episode = training.state().episode;

@@ -6,6 +6,8 @@
 #include <rosbag/view.h>
 
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <numeric>
@@ -98,6 +100,11 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
   expectMostOf("/env0/observation", steps + kEpisodes + 1);
   expectMostOf("/env0/joint_states", steps + kEpisodes);
   expectMostOf("/tf", steps + kEpisodes);
+  // The run directory holds the parameters the trainer ran with, under the YAML's keys.
+  std::ifstream settings("/tmp/bamddpg_e2e_test/settings.yaml");
+  const std::string text((std::istreambuf_iterator<char>(settings)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\nepisodes: " + std::to_string(kEpisodes) + "\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nactor_hidden: [128, 128]\n"), std::string::npos) << text;
 }
 
 int main(int argc, char** argv) {
