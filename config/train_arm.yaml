@@ -36,7 +36,7 @@ check_every: 25          # episodes: then a validation (check_episodes episodes 
                          # when every one reaches the goal) and a full checkpoint (run.ckpt, with the
                          # replay: resume:=true goes on from it); 0: one chunk, no validation
 check_episodes: 20       # validation episodes (their own seeds, apart from the evaluation's)
-keep_rule: fastest       # which passed check is best_actors.ckpt: fastest, latest, most_members
+keep_rule: latest        # which passed check is best_actors.ckpt: latest, fastest, most_members
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 resume: false            # true: go on from output_dir's run.ckpt
 force: false             # true: start over in an output_dir that holds a run (else refused)

@@ -21,7 +21,9 @@ namespace bamddpg {
 // Which passed validation a run keeps as its best (best_actors.ckpt).
 enum class KeepRule {
   kFastest,      // the fewest steps (the fastest lap, the quickest reach)
-  kLatest,       // the most recent: the most training, the least chance to have drifted since
+  // The most recent: the most training, the least chance to have drifted since. The default: on
+  // the TORCS sweep it generalised best (README, "which lap check to keep").
+  kLatest,
   kMostMembers,  // the most subpolicies passing as well; of equals the most recent
 };
 KeepRule keepRuleFromName(const std::string& name);  // "fastest", "latest", "most_members"
@@ -37,7 +39,7 @@ struct TrainingRunConfig {
   // Without resume, a directory that already holds a run is refused unless this is set.
   bool overwrite = false;
   std::string checks_file = "checks.csv";  // the validations, one line each
-  KeepRule keep_rule = KeepRule::kFastest;
+  KeepRule keep_rule = KeepRule::kLatest;
   // Also keep every validated ensemble's actors (checks/actors_EPISODE.ckpt, 250 KB each for
   // TORCS), so that a sweep can compare rules for which one to keep after the fact.
   bool keep_every_check = false;

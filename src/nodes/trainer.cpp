@@ -67,7 +67,15 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   run.chunk_episodes = params.nonNegativeInt("check_every");
   run.minutes = params.get<double>("minutes", [](const double& v) { return v >= 0.0; }, ">= 0 (0: no budget)");
   run.keep_rule = keepRuleFromName(params.get<std::string>(
-      "keep_rule", [](const std::string& v) { return v == "fastest" || v == "latest" || v == "most_members"; },
+      "keep_rule",
+      [](const std::string& v) {
+        try {
+          keepRuleFromName(v);
+          return true;
+        } catch (const std::invalid_argument&) {
+          return false;
+        }
+      },
       "fastest, latest or most_members"));
   run.resume = params.get<bool>("resume");
   run.overwrite = params.get<bool>("force");

@@ -26,7 +26,7 @@ const char* kUsage =
     "         [--out DIR] [--urdf FILE] [--threads N] [--subsample-ratio R] [--capacity N]\n"
     "         [--hidden 128,128] [--batch N] [--warmup N] [--actor-lr X] [--critic-lr X]\n"
     "         [--gamma X] [--tau X] [--sigma X] [--noise-decay X] [--check-every 25]\n"
-    "         [--check-episodes 20] [--keep-rule fastest|latest|most_members] [--minutes 0]\n"
+    "         [--check-episodes 20] [--keep-rule latest|fastest|most_members] [--minutes 0]\n"
     "         [--envs 1] [--force] [--quiet]\n"
     "       bamddpg_arm_experiment --resume DIR\n"
     "Trains N DDPG members on the arm (one environment: members take turns; --envs N: member k\n"

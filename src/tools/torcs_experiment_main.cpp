@@ -62,15 +62,15 @@ const char* kUsage =
     "         [--brake-keep 1] [--eval-steps 5000]\n"
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
-    "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule fastest|latest|most_members]\n"
+    "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule latest|fastest|most_members]\n"
     "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "       bamddpg_torcs_experiment --evaluate ACTORS.ckpt [--out DIR] [--port P] [--eval-steps N]\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
     "  --stop-on-lap     stop training once the aggregate completes that lap\n"
-    "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: the fastest lap,\n"
-    "                    the latest, or most_members (each subpolicy then drives the lap alone too\n"
+    "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: the latest,\n"
+    "                    the fastest lap, or most_members (each subpolicy then drives the lap alone too\n"
     "                    when the aggregate laps; the most subpolicies lapping, of equals the latest)\n"
     "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10; with\n"
     "                    --envs N, environment k races on P + 2k and P + 2k + 1\n"
@@ -103,7 +103,7 @@ struct Settings {
   bool evaluate = true;
   bool force = false;
   bool keep_checks = false;
-  KeepRule keep_rule = KeepRule::kFastest;
+  KeepRule keep_rule = TrainingRunConfig().keep_rule;
   std::string out;
   std::string evaluate_only;  // a checkpoint to evaluate instead of training
 };

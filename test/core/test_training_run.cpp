@@ -209,7 +209,8 @@ TEST(TrainingRun, AResumeFromADamagedOrMissingCheckpointIsRefusedAndStaleTempora
 }
 
 TEST(TrainingRun, TheFirstTheBestAndOnRequestEveryValidationsActorsAreKept) {
-  // Scripted validations: fails, passes in 60 steps, passes in 50 (the best), passes in 70.
+  // Scripted validations: fails, passes in 60 steps, in 50, in 70 (the latest pass: the best by the
+  // default keep rule).
   const std::vector<Validation> script{{false, 40, -1}, {true, 60, 5}, {true, 50, 6}, {true, 70, 4}};
   std::vector<std::vector<Vector>> seen;  // the actors at each validation
   size_t next = 0;
@@ -228,7 +229,7 @@ TEST(TrainingRun, TheFirstTheBestAndOnRequestEveryValidationsActorsAreKept) {
     loadCheckpoint(dir + "/checks/actors_" + std::to_string(4 * (check + 1)) + ".ckpt", kept);
     EXPECT_EQ(kept.member(1).actor().params(), seen[static_cast<size_t>(check)][1]) << "check " << check;
   }
-  for (const auto& [file, check] : {std::make_pair(TrainingRun::kBestActors, 2), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
+  for (const auto& [file, check] : {std::make_pair(TrainingRun::kBestActors, 3), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
     Ensemble kept(c.ensemble);
     loadCheckpoint(dir + "/" + file, kept);
     for (int i = 0; i < kept.size(); ++i) EXPECT_EQ(kept.member(i).actor().params(), seen[check][static_cast<size_t>(i)]) << file;
