@@ -45,26 +45,12 @@ std::vector<OuParams> noiseFor(const TrainConfig& config, int action_size, doubl
   return params;
 }
 
-bool finiteTransition(const StepResult& result, const Vector& next_state) {
-  return std::isfinite(result.reward) && next_state.allFinite();
-}
-
-// One environment's episode in progress.
-struct Rollout {
-  Environment* env;
-  Vector state, action, next_state;
-  EpisodeRecord record;
-  bool running = false;
-};
-
-}  // namespace
-
-void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
-                  const TrainConfig& config, const EpisodeCallback& on_episode) {
+void checkArguments(const Ensemble& ensemble, const std::vector<Environment*>& environments,
+                    const TrainConfig& config) {
   config.validate();
-  const int n_env = static_cast<int>(environments.size());
+  const size_t n_env = environments.size();
   if (n_env < 1) throw std::invalid_argument("train: no environment");
-  if (n_env > 1 && n_env != ensemble.size()) {
+  if (n_env > 1 && static_cast<int>(n_env) != ensemble.size()) {
     throw std::invalid_argument("train: " + std::to_string(n_env) + " environments for " +
                                 std::to_string(ensemble.size()) + " members (several environments need one per member)");
   }
@@ -81,76 +67,126 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       throw std::invalid_argument("train: an environment's state or action size differs from the ensemble's");
     }
   }
+}
 
-  const auto start = std::chrono::steady_clock::now();
-  const uint64_t noise_seed = deriveSeed(config.seed, 1000);
-  std::vector<Rollout> rollouts(static_cast<size_t>(n_env));
-  for (int k = 0; k < n_env; ++k) {
-    Rollout& r = rollouts[static_cast<size_t>(k)];
-    r.env = environments[static_cast<size_t>(k)];
+// One environment's episode in progress.
+struct Rollout {
+  int index = 0;  // the environment's
+  Environment* env = nullptr;
+  Vector state, action, next_state;
+  EpisodeRecord record;
+  bool running = false;
+};
+
+std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<Environment*>& environments) {
+  std::vector<Rollout> rollouts(environments.size());
+  for (size_t k = 0; k < environments.size(); ++k) {
+    Rollout& r = rollouts[k];
+    r.index = static_cast<int>(k);
+    r.env = environments[k];
     r.state = Vector::Zero(ensemble.stateSize());
     r.next_state = r.state;
     r.action = Vector::Zero(ensemble.actionSize());
   }
+  return rollouts;
+}
+
+// The exploration of one episode: a fresh Ornstein-Uhlenbeck process per environment, drawing
+// from the episode's own stream, so that a run in chunks (first_episode) explores exactly as one
+// run does; and the gate of one action dimension (TORCS's brake).
+class Exploration {
+ public:
+  Exploration(const TrainConfig& config, int action_size, double noise_scale, uint64_t noise_seed, int episode,
+              size_t environments)
+      : config_(config),
+        rng_(deriveSeed(noise_seed, static_cast<uint64_t>(episode))),
+        noise_(environments, OuNoise(noiseFor(config, action_size, noise_scale))) {}
+
+  // a_t = mu_i(s_t) + N_t, kept inside the action bounds.
+  void act(Ensemble& ensemble, Rollout& r) {
+    ensemble.act(r.record.member, r.state.data(), r.action.data());
+    r.action = (r.action + noise_[static_cast<size_t>(r.index)].sample(rng_)).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+    // Drawn only when the gate can close, so runs without it keep their noise streams.
+    if (config_.gated_dimension >= 0 && config_.gate_keep_probability < 1.0 &&
+        gate_draw_(rng_) >= config_.gate_keep_probability) {
+      r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);
+    }
+  }
+
+ private:
+  const TrainConfig& config_;
+  Rng rng_;
+  std::vector<OuNoise> noise_;
+  std::uniform_real_distribution<double> gate_draw_{0.0, 1.0};
+};
+
+void beginEpisode(Rollout& r, int episode, int members, int environments, double noise_scale, uint64_t seed) {
+  r.record = EpisodeRecord{};
+  r.record.episode = episode;
+  r.record.environment = r.index;
+  r.record.member = actingMember(episode, r.index, members, environments);
+  r.record.noise_scale = noise_scale;
+  r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)), r.state.data());
+  r.running = true;
+}
+
+// Stores (s_t, a_t, r_t, s_t+1) in R. A simulator (or a message) that hands out NaN or inf must not
+// poison every member's critic through the shared buffer: such a transition is refused and the
+// episode cut there. Returns the step's result as the episode sees it.
+StepResult storeTransition(CentralReplay& replay, Rollout& r, StepResult result) {
+  if (std::isfinite(result.reward) && r.next_state.allFinite()) {
+    replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
+    return result;
+  }
+  std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode ends there\n",
+               r.record.episode, r.record.steps + 1);
+  r.next_state = r.state;
+  StepResult cut;
+  cut.truncated = true;
+  return cut;
+}
+
+// s_t <- s_t+1 and the episode's record; true when the episode ended with this step.
+bool advance(Rollout& r, const StepResult& result, long total_steps, std::chrono::steady_clock::time_point start) {
+  std::swap(r.state, r.next_state);
+  ++r.record.steps;
+  r.record.total_reward += result.reward;
+  if (!result.done()) return false;
+  r.running = false;
+  r.record.success = result.success;
+  r.record.total_steps = total_steps;
+  r.record.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return true;
+}
+
+bool anyRunning(const std::vector<Rollout>& rollouts) {
+  return std::any_of(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; });
+}
+
+}  // namespace
+
+// Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
+// to environment k.
+void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
+                  const TrainConfig& config, const EpisodeCallback& on_episode) {
+  checkArguments(ensemble, environments, config);
+  const auto start = std::chrono::steady_clock::now();
+  const uint64_t noise_seed = deriveSeed(config.seed, 1000);
+  const int n_env = static_cast<int>(environments.size());
+  std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
   long total_steps = 0;
-  std::vector<int> finished;  // environments whose episode ended in this step
   double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
 
   for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
-    // A fresh Ornstein-Uhlenbeck process for this episode, one per environment, drawing from the
-    // episode's own stream: a run in chunks (first_episode) explores exactly as one run does.
-    Rng noise_rng(deriveSeed(noise_seed, static_cast<uint64_t>(episode)));
-    std::vector<OuNoise> noise(static_cast<size_t>(n_env), OuNoise(noiseFor(config, ensemble.actionSize(), noise_scale)));
-    std::uniform_real_distribution<double> gate_draw(0.0, 1.0);
-    // #Env == 1: the members take turns; #Env > 1: member k is bound to environment k.
-    for (int k = 0; k < n_env; ++k) {
-      Rollout& r = rollouts[static_cast<size_t>(k)];
-      r.record = EpisodeRecord{};
-      r.record.episode = episode;
-      r.record.environment = k;
-      r.record.member = actingMember(episode, k, ensemble.size(), n_env);
-      r.record.noise_scale = noise_scale;
-      r.env->reset(deriveSeed(config.seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(k)), r.state.data());
-      r.running = true;
-    }
-    for (bool any_running = true; any_running;) {
-      any_running = false;
-      for (int k = 0; k < n_env; ++k) {
-        Rollout& r = rollouts[static_cast<size_t>(k)];
+    Exploration exploration(config, ensemble.actionSize(), noise_scale, noise_seed, episode, rollouts.size());
+    for (Rollout& r : rollouts) beginEpisode(r, episode, ensemble.size(), n_env, noise_scale, config.seed);
+    while (anyRunning(rollouts)) {
+      std::vector<const Rollout*> finished;
+      for (Rollout& r : rollouts) {
         if (!r.running) continue;
-        // a_t = mu_i(s_t) + N_t, kept inside the action bounds.
-        ensemble.act(r.record.member, r.state.data(), r.action.data());
-        r.action = (r.action + noise[static_cast<size_t>(k)].sample(noise_rng)).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
-        // Drawn only when the gate can close, so runs without it keep their noise streams.
-        if (config.gated_dimension >= 0 && config.gate_keep_probability < 1.0 &&
-            gate_draw(noise_rng) >= config.gate_keep_probability) {
-          r.action[config.gated_dimension] = static_cast<Scalar>(config.gate_released_value);
-        }
-        StepResult result = r.env->step(r.action.data(), r.next_state.data());
-        if (finiteTransition(result, r.next_state)) {
-          // Store (s_t, a_t, r_t, s_t+1) in R.
-          replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
-        } else {
-          // A simulator (or a message) that hands out NaN or inf must not poison every member's
-          // critic through the shared buffer: the transition is refused and the episode cut.
-          std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode "
-                       "ends there\n", episode, r.record.steps + 1);
-          result = StepResult{};
-          result.truncated = true;
-          r.next_state = r.state;
-        }
-        std::swap(r.state, r.next_state);
-        ++r.record.steps;
-        ++total_steps;
-        r.record.total_reward += result.reward;
-        if (result.done()) {
-          r.running = false;
-          r.record.success = result.success;
-          r.record.total_steps = total_steps;
-          r.record.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          finished.push_back(k);
-        }
-        any_running = any_running || r.running;
+        exploration.act(ensemble, r);                                     // a_t = mu_i(s_t) + N_t
+        const StepResult result = r.env->step(r.action.data(), r.next_state.data());  // r_t, s_t+1
+        if (advance(r, storeTransition(replay, r, result), ++total_steps, start)) finished.push_back(&r);
       }
       // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6), the next to act first.
       if (replay.size() >= config.warmup_transitions) {
@@ -158,10 +194,9 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       }
       // After the step's updates: a checkpoint the callback saves after episode k then holds what
       // a run of k episodes ends with.
-      for (int k : finished) {
-        if (on_episode) on_episode(rollouts[static_cast<size_t>(k)].record);
+      for (const Rollout* r : finished) {
+        if (on_episode) on_episode(r->record);
       }
-      finished.clear();
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

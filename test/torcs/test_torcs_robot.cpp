@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <thread>
 
 #include "../common/child_process.h"
 #include "../common/udp_peer.h"
@@ -309,6 +312,60 @@ TEST(TorcsEnvironment, APortInUseIsReportedAtOnce) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 90.0);
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("taken"));
+}
+
+// torcs-bin SIGKILLed 10 times while the default ensemble trains in-process (active and spare
+// races alike, at random moments from a seeded schedule): each kill cuts the episode under way as
+// a truncation, the next reset starts a new race, and training goes on. Prints faults injected /
+// recovered / lost.
+TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
+  TorcsExperimentConfig c = defaultTorcsExperiment();
+  c.environment.race.race_script = BAMDDPG_TORCS_RACE;
+  c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  c.environment.race.port = 3127;
+  c.environment.spare_port = 3128;
+  c.environment.race.work_dir = "/tmp/bamddpg_torcs_test_kills";
+  c.environment.step_timeout_s = 2.0;  // a silent simulator is taken for dead after 2 s
+  c.ensemble.threads = 1;
+  c.train.episodes = 100000;  // ended below, two episodes after the last kill
+  Ensemble ensemble(c.ensemble);
+  CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members, replaySeed(1));
+  TorcsEnvironment torcs(c.environment);
+  std::atomic<int> injected{0};
+  std::atomic<bool> stop{false};
+  std::thread killer([&] {
+    std::mt19937 schedule(1215);
+    std::uniform_int_distribution<int> pause_ms(3000, 6000);  // longer than a race start, so resets succeed
+    for (int attempt = 0; injected < 10 && attempt < 40 && !stop; ++attempt) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(schedule)));
+      if (std::system("pkill -KILL -f 'torcs-bin -l /tmp/bamddpg_torcs_test_kills' > /dev/null 2>&1") == 0) ++injected;
+    }
+  });
+  struct Enough {};
+  int episodes = 0, after_last_kill = 0, cut = 0, last_kills = 0;
+  try {
+    trainBamddpg(ensemble, replay, {&torcs}, c.train, [&](const EpisodeRecord& r) {
+      ++episodes;
+      if (torcs.lastEnd() == TorcsEpisodeEnd::kRunning) ++cut;  // ended by neither the task nor its limit
+      if (injected != last_kills) {
+        last_kills = injected;
+        after_last_kill = 0;
+      } else if (injected >= 10 && ++after_last_kill >= 2) {
+        throw Enough{};
+      }
+      EXPECT_TRUE(std::isfinite(r.total_reward));
+    });
+  } catch (const Enough&) {
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "training stopped: " << e.what();
+  }
+  stop = true;
+  killer.join();
+  std::printf("faults injected: %d torcs-bin kills; episodes trained: %d, of them cut under way: %d; training went "
+              "on after the last kill: %s\n", injected.load(), episodes, cut, after_last_kill >= 2 ? "yes" : "no");
+  EXPECT_EQ(injected, 10);
+  EXPECT_GE(after_last_kill, 2) << "training did not go on after the last kill";
+  EXPECT_GE(cut, 1) << "no kill cut an episode under way";
 }
 
 // The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in the
