@@ -338,14 +338,19 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
     std::uniform_int_distribution<int> pause_ms(3000, 6000);  // longer than a race start, so resets succeed
     for (int attempt = 0; injected < 10 && attempt < 40 && !stop; ++attempt) {
       std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(schedule)));
-      if (std::system("pkill -KILL -f 'torcs-bin -l /tmp/bamddpg_torcs_test_kills' > /dev/null 2>&1") == 0) ++injected;
+      // torcs-bin itself, not the launcher's `timeout` whose command line names it too.
+      if (std::system("pkill -KILL -f '^[^ ]*torcs-bin -l /tmp/bamddpg_torcs_test_kills' > /dev/null 2>&1") == 0) {
+        std::fprintf(stderr, "kill %d\n", ++injected);
+      }
     }
   });
   struct Enough {};
   int episodes = 0, after_last_kill = 0, cut = 0, last_kills = 0;
+  const auto began = std::chrono::steady_clock::now();
   try {
     trainBamddpg(ensemble, replay, {&torcs}, c.train, [&](const EpisodeRecord& r) {
       ++episodes;
+      if (std::chrono::steady_clock::now() - began > std::chrono::minutes(5)) throw Enough{};  // fails below
       if (torcs.lastEnd() == TorcsEpisodeEnd::kRunning) ++cut;  // ended by neither the task nor its limit
       if (injected != last_kills) {
         last_kills = injected;
