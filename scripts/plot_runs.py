@@ -95,6 +95,21 @@ def expand(dirs):
     return runs
 
 
+def finish(fig, by_episode, by_time, window, title, out):
+    """Axis labels, legend and title; writes the PNG."""
+    by_episode.set_xlabel("episode")
+    by_time.set_xlabel("wall time (min)")
+    for ax in (by_episode, by_time):
+        ax.set_ylabel("episode return (moving average of %d)" % window)
+        ax.grid(alpha=0.3)
+    by_episode.legend(loc="upper left", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def plot(run_dirs, out, window):
     runs = expand(run_dirs)
     fig, (by_episode, by_time) = plt.subplots(1, 2, figsize=(13, 4.8))
@@ -128,17 +143,7 @@ def plot(run_dirs, out, window):
         by_episode.scatter([c[0] for c in checks], [low] * len(checks), marker="|", color="tab:green", s=80,
                            label="lap check lapped")
         by_time.scatter([c[1] / 60.0 for c in checks], [low] * len(checks), marker="|", color="tab:green", s=80)
-    by_episode.set_xlabel("episode")
-    by_time.set_xlabel("wall time (min)")
-    for ax in (by_episode, by_time):
-        ax.set_ylabel("episode return (moving average of %d)" % window)
-        ax.grid(alpha=0.3)
-    by_episode.legend(loc="upper left", fontsize=8)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return finish(fig, by_episode, by_time, window, title, out)
 
 
 def group_bands(curves, window):
@@ -179,17 +184,8 @@ def plot_groups(groups, out, window, by_member):
             k += 1
             band(by_episode, x, means, stds, "%s (%d runs)" % (name, len(runs)), color)
             band(by_time, tx, tm, ts, name, color)
-    by_episode.set_xlabel("episode")
-    by_time.set_xlabel("wall time (min)")
-    for ax in (by_episode, by_time):
-        ax.set_ylabel("episode return (moving average of %d)" % window)
-        ax.grid(alpha=0.3)
-    by_episode.legend(loc="upper left", fontsize=8)
-    fig.suptitle("mean +- std over runs: " + ", ".join(label for label, _ in groups), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return finish(fig, by_episode, by_time, window,
+                  "mean +- std over runs: " + ", ".join(label for label, _ in groups), out)
 
 
 def main():
