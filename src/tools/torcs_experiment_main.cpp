@@ -220,7 +220,6 @@ int run(int argc, char** argv) {
     s.force = false;  // a run started with --force is resumed, not started over
   }
   if (!s.evaluate_only.empty()) {
-    if (!resume.empty()) throw std::invalid_argument("--evaluate and --resume exclude each other");
     Ensemble kept(ensembleConfigFor(inspectCheckpoint(s.evaluate_only)));
     loadCheckpoint(s.evaluate_only, kept);
     driveTables(kept, s, std::filesystem::path(s.evaluate_only).stem().string());
