@@ -1,6 +1,7 @@
 #include "trainer.h"
 
 #include <charconv>
+#include <filesystem>
 
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/checkpoint.h"
@@ -45,7 +46,7 @@ std::string parametersYaml(const ros::NodeHandle& private_nh) {
 
 }  // namespace
 
-TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : updater_(nh, private_nh) {
   const ParamReader params(private_nh);
   const std::string task =
       params.get<std::string>("task", [](const std::string& v) { return v == "arm" || v == "torcs"; }, "arm or torcs");
@@ -105,6 +106,9 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
+  updater_.setHardwareID("trainer");
+  updater_.add("Training", this, &TrainerNode::diagnose);
+  diagnostics_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
   ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s%s", task.c_str(), members,
            envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str(),
            training_run_->resumed() ? " (resumed)" : "");
@@ -177,6 +181,9 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   summary.replay_size = static_cast<uint64_t>(replay_->size());
   summary.updates = static_cast<uint64_t>(training_run_->state().updates);
   episode_pub_.publish(summary);
+  episodes_done_ = r.episode + 1;
+  updates_done_ = training_run_->state().updates;
+  replay_size_ = static_cast<long>(replay_->size());
 
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
@@ -186,6 +193,28 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
                     "ETA %.0f s", done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
                     r.success ? " (success)" : "", rate, learning, eta);
+}
+
+void TrainerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::max(std::chrono::duration<double>(now - last_report_).count(), 1e-9);
+  const long episodes = episodes_done_, updates = updates_done_;
+  status.addf("episodes", "%ld", episodes);
+  status.addf("episodes per second", "%.2f", (episodes - last_episodes_) / seconds);
+  status.addf("member updates per second", "%.1f", (updates - last_updates_) / seconds);
+  status.addf("replay size", "%ld", static_cast<long>(replay_size_));
+  last_report_ = now;
+  last_episodes_ = episodes;
+  last_updates_ = updates;
+  std::error_code error;
+  const auto written = std::filesystem::last_write_time(training_run_->path(TrainingRun::kCheckpoint), error);
+  if (error) {
+    status.add("seconds since the last checkpoint", "none yet");
+  } else {
+    status.addf("seconds since the last checkpoint", "%.0f",
+                std::chrono::duration<double>(std::filesystem::file_time_type::clock::now() - written).count());
+  }
+  status.summary(diagnostic_msgs::DiagnosticStatus::OK, episodes > 0 ? "training" : "starting");
 }
 
 void TrainerNode::onCheck(const CheckRecord& check) {

@@ -4,8 +4,12 @@
 // k bound to env k.
 #pragma once
 
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
+
+#include <atomic>
+#include <chrono>
 
 #include <condition_variable>
 #include <functional>
@@ -59,6 +63,8 @@ class TrainerNode {
  private:
   void onEpisode(const EpisodeRecord& record);
   void onCheck(const CheckRecord& check);
+  // Episodes and updates per second, replay size, time since the last checkpoint.
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   // The evaluation of the best validation's actors (when there is one) and of the last ones.
   void evaluate();
   bool onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response);
@@ -73,6 +79,12 @@ class TrainerNode {
   std::unique_ptr<TrainingRun> training_run_;
 
   ros::Publisher episode_pub_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diagnostics_timer_;
+  // Written by the training thread, read by the diagnostics timer.
+  std::atomic<long> episodes_done_{0}, updates_done_{0}, replay_size_{0};
+  long last_episodes_ = 0, last_updates_ = 0;  // at the previous report
+  std::chrono::steady_clock::time_point last_report_ = std::chrono::steady_clock::now();
   ros::ServiceServer save_srv_;
   bool wait_for_recorder_ = false;
 

@@ -1,5 +1,6 @@
 // End to end over ROS (train_e2e.test): trainer_node learns on arm_sim_node while rosbag records.
 // The learning must show in the returns, and the bag must hold what was sent.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -34,6 +35,15 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
                                                      std::lock_guard<std::mutex> lock(mutex);
                                                      episodes.push_back(*m);
                                                    });
+  std::map<std::string, std::string> diagnostics;  // the trainer's latest "Training" status
+  auto diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& status : array->status) {
+          if (status.name.find("Training") == std::string::npos) continue;
+          for (const auto& kv : status.values) diagnostics[kv.key] = kv.value;
+        }
+      });
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   for (;;) {
     {
@@ -100,6 +110,12 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
   expectMostOf("/env0/observation", steps + kEpisodes + 1);
   expectMostOf("/env0/joint_states", steps + kEpisodes);
   expectMostOf("/tf", steps + kEpisodes);
+  // The trainer's diagnostics: its episodes, replay and update rate, once a second.
+  for (const char* key : {"episodes", "episodes per second", "member updates per second", "replay size",
+                          "seconds since the last checkpoint"}) {
+    EXPECT_EQ(diagnostics.count(key), 1u) << "no '" << key << "' in the trainer's diagnostics";
+  }
+  if (diagnostics.count("replay size")) EXPECT_GT(std::stol(diagnostics["replay size"]), 1000);
   // The run directory holds the parameters the trainer ran with, under the YAML's keys.
   std::ifstream settings("/tmp/bamddpg_e2e_test/settings.yaml");
   const std::string text((std::istreambuf_iterator<char>(settings)), std::istreambuf_iterator<char>());
