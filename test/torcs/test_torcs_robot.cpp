@@ -65,6 +65,18 @@ ScrClient makeClient(int port) {
 // The package's fixed driver at about 60 km/h.
 ScrCommand steady(const ScrSensors& s) { return followTrackAxis(s, 60.0); }
 
+// Races of our launcher on `port` (and `spare_port`, 0: none) in /tmp/bamddpg_torcs_test_NAME,
+// which noTorcsLeft(NAME) looks for; `base` gives the rest of the settings.
+TorcsEnvironmentConfig testRaces(int port, int spare_port, const std::string& name,
+                                 TorcsEnvironmentConfig base = TorcsEnvironmentConfig{}) {
+  base.race.race_script = BAMDDPG_TORCS_RACE;
+  base.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  base.race.port = port;
+  base.spare_port = spare_port;
+  base.race.work_dir = "/tmp/bamddpg_torcs_test_" + name;
+  return base;
+}
+
 }  // namespace
 
 TEST(TorcsRobot, IdentifiesDrivesALapAndShutsDown) {
@@ -214,11 +226,7 @@ TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
 }
 
 TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
-  TorcsEnvironmentConfig config;
-  config.race.race_script = BAMDDPG_TORCS_RACE;
-  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  config.race.port = 3114;
-  config.race.work_dir = "/tmp/bamddpg_torcs_test_env";
+  TorcsEnvironmentConfig config = testRaces(3114, 0, "env");
   float first[kTorcsStateSize], again[kTorcsStateSize], next[kTorcsStateSize];
   {
     TorcsEnvironment env(config);
@@ -265,12 +273,7 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
 // the launcher's time limit. The robot's wait is cut to 2 s for the test.
 TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
   ::setenv("BAMDDPG_SCR_IDENTIFY_S", "2", 1);
-  TorcsEnvironmentConfig config;
-  config.race.race_script = BAMDDPG_TORCS_RACE;
-  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  config.race.port = 3124;
-  config.spare_port = 3125;
-  config.race.work_dir = "/tmp/bamddpg_torcs_test_spare";
+  const TorcsEnvironmentConfig config = testRaces(3124, 3125, "spare");
   float state[kTorcsStateSize], next[kTorcsStateSize];
   const float coast[3] = {0.0f, 0.0f, -1.0f};
   {
@@ -295,11 +298,7 @@ TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
 TEST(TorcsEnvironment, APortInUseIsReportedAtOnce) {
   bamddpg_test::UdpPeer holder(3126);
   ASSERT_TRUE(holder.bound());
-  TorcsEnvironmentConfig config;
-  config.race.race_script = BAMDDPG_TORCS_RACE;
-  config.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  config.race.port = 3126;
-  config.race.work_dir = "/tmp/bamddpg_torcs_test_taken";
+  const TorcsEnvironmentConfig config = testRaces(3126, 0, "taken");
   float state[kTorcsStateSize];
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -320,11 +319,7 @@ TEST(TorcsEnvironment, APortInUseIsReportedAtOnce) {
 // recovered / lost.
 TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   TorcsExperimentConfig c = defaultTorcsExperiment();
-  c.environment.race.race_script = BAMDDPG_TORCS_RACE;
-  c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  c.environment.race.port = 3127;
-  c.environment.spare_port = 3128;
-  c.environment.race.work_dir = "/tmp/bamddpg_torcs_test_kills";
+  c.environment = testRaces(3127, 3128, "kills", c.environment);
   c.environment.step_timeout_s = 2.0;  // a silent simulator is taken for dead after 2 s
   c.ensemble.threads = 1;
   c.train.episodes = 100000;  // ended below, two episodes after the last kill
@@ -382,11 +377,8 @@ TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
   EXPECT_EQ(info.members, 3);
   Ensemble policy(ensembleConfigFor(info));
   loadCheckpoint(BAMDDPG_SHIPPED_POLICY, policy);
-  TorcsEnvironmentConfig training = defaultTorcsExperiment().environment;
-  training.race.race_script = BAMDDPG_TORCS_RACE;
-  training.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  training.race.port = 3115;
-  training.race.work_dir = "/tmp/bamddpg_torcs_test_shipped";  // what noTorcsLeft("shipped") looks for
+  const TorcsEnvironmentConfig defaults = defaultTorcsExperiment().environment;
+  const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
   for (const std::string& track : paperTracks()) {
     TorcsEnvironment env(lapCheckRace(training, track));
     float state[kTorcsStateSize];
