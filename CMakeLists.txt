@@ -25,6 +25,7 @@ find_package(Eigen3 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 add_message_files(FILES
   ActionSpread.msg
@@ -52,6 +53,7 @@ add_library(bamddpg_core
   src/core/adam.cpp
   src/core/arm_experiment.cpp
   src/core/run_settings.cpp
+  src/core/settings.cpp
   src/core/bootstrap.cpp
   src/core/central_replay.cpp
   src/core/checkpoint.cpp
@@ -89,18 +91,17 @@ install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINAT
 # ---------------------------------------------------------------------------------------------
 # ROS nodes: thin wrappers around the core.
 add_library(bamddpg_nodes
-  src/nodes/arm_learning_params.cpp
+  src/nodes/arm_trainer_setup.cpp
   src/nodes/arm_sim.cpp
   src/nodes/car_state_conversions.cpp
   src/nodes/car_views.cpp
   src/nodes/inference.cpp
-  src/nodes/learning_params.cpp
   src/nodes/policy_loader.cpp
   src/nodes/ros_arm_environment.cpp
   src/nodes/ros_torcs_environment.cpp
   src/nodes/torcs_bridge.cpp
   src/nodes/torcs_inference.cpp
-  src/nodes/torcs_learning_params.cpp
+  src/nodes/torcs_trainer_setup.cpp
   src/nodes/trainer.cpp
 )
 target_include_directories(bamddpg_nodes PUBLIC ${catkin_INCLUDE_DIRS})
@@ -119,9 +120,13 @@ target_link_libraries(torcs_loop_bench bamddpg_nodes)
 install(TARGETS torcs_loop_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
-# ROS-free command-line tools (rosrun bamddpg <tool>).
+# ROS-free command-line tools (rosrun bamddpg <tool>). The training tools read config/*.yaml.
+add_library(bamddpg_tool_settings STATIC src/tools/yaml_settings.cpp)
+target_link_libraries(bamddpg_tool_settings bamddpg_core yaml-cpp)
+target_compile_definitions(bamddpg_tool_settings PRIVATE
+  BAMDDPG_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
 add_executable(bamddpg_arm_experiment src/tools/arm_experiment_main.cpp)
-target_link_libraries(bamddpg_arm_experiment bamddpg_core)
+target_link_libraries(bamddpg_arm_experiment bamddpg_core bamddpg_tool_settings)
 target_compile_definitions(bamddpg_arm_experiment PRIVATE
   BAMDDPG_DEFAULT_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
 
@@ -134,7 +139,7 @@ install(DIRECTORY urdf config launch rviz policies DESTINATION ${CATKIN_PACKAGE_
 add_executable(bamddpg_scr_drive src/tools/scr_drive_main.cpp)
 target_link_libraries(bamddpg_scr_drive bamddpg_core)
 add_executable(bamddpg_torcs_experiment src/tools/torcs_experiment_main.cpp)
-target_link_libraries(bamddpg_torcs_experiment bamddpg_core)
+target_link_libraries(bamddpg_torcs_experiment bamddpg_core bamddpg_tool_settings)
 install(TARGETS bamddpg_scr_drive bamddpg_torcs_experiment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
@@ -200,9 +205,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_scr_server_config test/core/test_scr_server_config.cpp src/torcs_robot/scr_server.cpp)
   target_link_libraries(test_scr_server_config bamddpg_core gtest_main)
   target_include_directories(test_scr_server_config PRIVATE src/torcs_robot)
-  # A run's settings.yaml against the shipped YAML.
+  # Settings both ways: the shipped YAML, a run's settings.yaml, the tools' flags.
   catkin_add_gtest(test_run_settings test/core/test_run_settings.cpp)
-  target_link_libraries(test_run_settings bamddpg_core gtest_main)
+  target_link_libraries(test_run_settings bamddpg_core bamddpg_tool_settings gtest_main)
   target_compile_definitions(test_run_settings PRIVATE BAMDDPG_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
   # The arm tool killed and resumed 20 times ends with the uninterrupted run's actors.
   catkin_add_gtest(test_training_kills test/core/test_training_kills.cpp)

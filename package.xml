@@ -28,6 +28,7 @@
   <depend>eigen</depend>
   <depend>urdfdom</depend>
   <depend>zlib</depend>
+  <depend>yaml-cpp</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

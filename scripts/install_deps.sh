@@ -16,6 +16,8 @@ packages=(
   librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
+  # the tools read config/*.yaml
+  libyaml-cpp-dev
   # the TORCS simulator (its robot headers come from the source package: fetch_torcs_headers.sh)
   torcs libplib-dev
   # tests

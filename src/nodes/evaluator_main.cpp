@@ -8,7 +8,7 @@
 #include "param_reader.h"
 #include "policy_loader.h"
 #include "ros_arm_environment.h"
-#include "torcs_learning_params.h"
+#include "torcs_trainer_setup.h"
 
 namespace {
 
@@ -36,7 +36,7 @@ int evaluateArm(ros::NodeHandle& nh, const nodes::ParamReader& params, const std
 
 int evaluateTorcs(ros::NodeHandle& nh, const nodes::ParamReader& params, const std::string& checkpoint,
                   const std::string& output) {
-  const TorcsTaskConfig task = nodes::readTorcsTask(params);
+  const TorcsTaskConfig task = readTorcsTask(params);
   const auto tracks = params.get<std::vector<std::string>>(
       "eval_tracks", [](const std::vector<std::string>& v) { return !v.empty(); }, "a non-empty list of tracks");
   const double timeout = params.positive("step_timeout");

@@ -1,4 +1,5 @@
-// Reads a node's parameters from its private namespace and refuses missing or invalid ones.
+// A node's parameters from its private namespace, read through the core's SettingsReader (the
+// same checks and messages the tools give for config/*.yaml).
 //
 // Every setting comes from config/*.yaml through the launch file: a missing parameter is an
 // error, never a default hidden in code.
@@ -6,62 +7,44 @@
 
 #include <ros/ros.h>
 
-#include <functional>
-#include <stdexcept>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "bamddpg/settings.h"
 
 namespace bamddpg {
 namespace nodes {
 
-class ParamError : public std::runtime_error {
+using ParamError = SettingsError;
+
+// ROS parameters under a node handle's namespace as a SettingsSource.
+class RosParamSource : public SettingsSource {
  public:
-  using std::runtime_error::runtime_error;
-};
-
-class ParamReader {
- public:
-  explicit ParamReader(const ros::NodeHandle& private_nh) : nh_(private_nh) {}
-
-  // The value of ~name; throws ParamError when it is missing, of another type, or fails `valid`
-  // (whose `rule` then completes the message "must be ...").
-  template <typename T>
-  T get(const std::string& name, const std::function<bool(const T&)>& valid = {}, const std::string& rule = "") const {
-    T value;
-    if (!nh_.getParam(name, value)) {
-      throw ParamError("parameter " + nh_.resolveName(name) + " is missing or has the wrong type");
-    }
-    if (valid && !valid(value)) throw ParamError("parameter " + nh_.resolveName(name) + " must be " + rule);
-    return value;
-  }
-
-  int positiveInt(const std::string& name) const {
-    return get<int>(name, [](const int& v) { return v > 0; }, "a positive integer");
-  }
-  int nonNegativeInt(const std::string& name) const {
-    return get<int>(name, [](const int& v) { return v >= 0; }, "an integer >= 0");
-  }
-  double positive(const std::string& name) const {
-    return get<double>(name, [](const double& v) { return v > 0.0; }, "> 0");
-  }
-  double inRange(const std::string& name, double low, double high) const {
-    return get<double>(name, [=](const double& v) { return v >= low && v <= high; },
-                       "in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
-  }
-  std::vector<int> layerSizes(const std::string& name) const {
-    return get<std::vector<int>>(name,
-                                 [](const std::vector<int>& v) {
-                                   if (v.empty()) return false;
-                                   for (int s : v) {
-                                     if (s < 1) return false;
-                                   }
-                                   return true;
-                                 },
-                                 "a non-empty list of positive layer sizes");
-  }
+  explicit RosParamSource(const ros::NodeHandle& nh) : nh_(nh) {}
+  bool read(const std::string& key, bool& out) const override { return get(key, out); }
+  bool read(const std::string& key, int& out) const override { return get(key, out); }
+  bool read(const std::string& key, double& out) const override { return get(key, out); }
+  bool read(const std::string& key, std::string& out) const override { return get(key, out); }
+  bool read(const std::string& key, std::vector<int>& out) const override { return get(key, out); }
+  bool read(const std::string& key, std::vector<double>& out) const override { return get(key, out); }
+  bool read(const std::string& key, std::vector<std::string>& out) const override { return get(key, out); }
+  std::string describe(const std::string& key) const override { return "parameter " + nh_.resolveName(key); }
 
  private:
+  template <typename T>
+  bool get(const std::string& key, T& out) const {
+    if (!nh_.hasParam(key)) return false;
+    if (!nh_.getParam(key, out)) throw SettingsError(describe(key) + " has the wrong type");
+    return true;
+  }
   ros::NodeHandle nh_;
+};
+
+class ParamReader : public SettingsReader {
+ public:
+  explicit ParamReader(const ros::NodeHandle& private_nh)
+      : SettingsReader(std::make_shared<RosParamSource>(private_nh)) {}
 };
 
 // Runs a node's body with its public and private node handles and turns an error (a missing or

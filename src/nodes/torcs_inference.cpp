@@ -6,7 +6,7 @@
 #include "car_state_conversions.h"
 #include "param_reader.h"
 #include "policy_loader.h"
-#include "torcs_learning_params.h"
+#include "torcs_trainer_setup.h"
 
 namespace bamddpg {
 namespace nodes {

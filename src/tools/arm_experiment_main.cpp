@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -15,6 +16,7 @@
 #include "bamddpg/training_run.h"
 #include "flags.h"
 #include "run_command_line.h"
+#include "yaml_settings.h"
 
 using namespace bamddpg;
 using namespace bamddpg::tools;
@@ -27,7 +29,7 @@ const char* kUsage =
     "         [--hidden 128,128] [--batch N] [--warmup N] [--actor-lr X] [--critic-lr X]\n"
     "         [--gamma X] [--tau X] [--sigma X] [--noise-decay X] [--check-every 25]\n"
     "         [--check-episodes 20] [--keep-rule latest|fastest|most_members] [--minutes 0]\n"
-    "         [--envs 1] [--force] [--quiet]\n"
+    "         [--envs 1] [--force] [--quiet] [--config-dir DIR] [--KEY VALUE]\n"
     "       bamddpg_arm_experiment --resume DIR\n"
     "Trains N DDPG members on the arm (one environment: members take turns; --envs N: member k\n"
     "drives environment k, the paper's section 4.1.2): every --check-every\n"
@@ -37,9 +39,27 @@ const char* kUsage =
     "run the same evaluation episodes without noise: the Table 1 comparison. Writes DIR/learning_curve.csv,\n"
     "checks.csv, table1.md, table1.json (and table1_20.* over the first 20 episodes, the paper's\n"
     "number), run.ckpt (with the replay), actors.ckpt, best_actors.ckpt.\n"
-    "  --force           start over in an --out that holds a run (else refused)\n";
+    "  --force           start over in an --out that holds a run (else refused)\n"
+    "Settings: config/train_arm.yaml (the file trainer_node reads; --config-dir DIR for another),\n"
+    "then the flags: every key there also works as --key-with-dashes VALUE; the short flags above\n"
+    "are aliases. --resume DIR reads DIR's settings.yaml and flags.\n";
 
 const std::set<std::string> kSwitches{"quiet", "help", "force"};
+
+// The tool's shorter names for settings; any key also works as --key-with-dashes.
+const std::vector<FlagAlias> kAliases{
+    {"hidden", {"actor_hidden", "critic_hidden"}},
+    {"capacity", {"replay_capacity"}},
+    {"batch", {"batch_size"}},
+    {"warmup", {"warmup_transitions"}},
+    {"actor-lr", {"actor_learning_rate"}},
+    {"critic-lr", {"critic_learning_rate"}},
+    {"sigma", {"noise_sigma"}},
+};
+
+// Keys of config/train_arm.yaml that only trainer_node reads.
+const std::vector<std::string> kNodeKeys{"task", "resume", "force", "step_timeout", "publish_transitions",
+                                         "wait_for_recorder", "env_dt"};
 constexpr int kPaperEvalEpisodes = 20;
 
 std::string formatDuration(double seconds) {
@@ -57,41 +77,33 @@ int run(int argc, char** argv) {
   }
   const RunCommandLine line = runCommandLine(given, kSwitches);
   Flags flags(line.args, kSwitches);
-  ArmExperimentConfig c = defaultArmExperiment();
-  c.ensemble.members = flags.number("members", c.ensemble.members);
-  c.ensemble.threads = flags.number("threads", c.ensemble.threads);
-  c.ensemble.seed = flags.number<uint64_t>("seed", c.ensemble.seed);
-  c.train.episodes = flags.number("episodes", c.train.episodes);
-  c.eval_episodes = flags.number("eval-episodes", c.eval_episodes);
-  c.replay.subsample_ratio = flags.number("subsample-ratio", c.replay.subsample_ratio);
-  c.replay.capacity = flags.number<Index>("capacity", c.replay.capacity);
-  c.ensemble.member.actor_hidden = flags.sizes("hidden", c.ensemble.member.actor_hidden);
-  c.ensemble.member.critic_hidden = c.ensemble.member.actor_hidden;
-  c.ensemble.member.batch_size = flags.number("batch", c.ensemble.member.batch_size);
-  c.train.warmup_transitions = flags.number<Index>("warmup", c.train.warmup_transitions);
-  c.ensemble.member.actor_optimizer.learning_rate = flags.number("actor-lr", c.ensemble.member.actor_optimizer.learning_rate);
-  c.ensemble.member.critic_optimizer.learning_rate = flags.number("critic-lr", c.ensemble.member.critic_optimizer.learning_rate);
-  c.ensemble.member.gamma = flags.number("gamma", c.ensemble.member.gamma);
-  c.ensemble.member.tau = flags.number("tau", c.ensemble.member.tau);
-  c.train.noise.front().sigma = flags.number("sigma", c.train.noise.front().sigma);
-  c.train.noise_decay = flags.number("noise-decay", c.train.noise_decay);
-  c.train.seed = c.ensemble.seed;
+  // config/train_arm.yaml (a resumed run: the settings.yaml it wrote), then the flags.
+  const auto text = std::make_shared<TextSettings>();
+  const std::string saved = line.resume + "/settings.yaml";
+  loadYamlFile(!line.resume.empty() && std::filesystem::exists(saved)
+                   ? saved
+                   : flags.text("config-dir", configDirectory()) + "/train_arm.yaml",
+               *text);
+  applySettingFlags(flags, *text, kAliases);
+  for (const std::string& key : kNodeKeys) text->ignore(key);
+  const SettingsReader settings(text);
+  ArmExperimentConfig c = readArmExperiment(settings);
   TrainingRunConfig rc;
   const std::string out = flags.text("out", "out/arm_seed" + std::to_string(c.ensemble.seed));
   rc.directory = line.resume.empty() ? out : line.resume;  // a run moved elsewhere resumes where it is now
-  rc.chunk_episodes = flags.number("check-every", 25);
-  const int check_episodes = flags.number("check-episodes", 20);
-  rc.keep_rule = keepRuleFromName(flags.text("keep-rule", keepRuleName(rc.keep_rule)));
-  rc.minutes = flags.number("minutes", 0.0);
+  rc.chunk_episodes = settings.nonNegativeInt("check_every");
+  const int check_episodes = settings.positiveInt("check_episodes");
+  rc.keep_rule = keepRuleFromName(settings.oneOf("keep_rule", {"latest", "fastest", "most_members"}));
+  rc.minutes = settings.nonNegative("minutes");
+  const int envs = settings.positiveInt("envs");
+  rejectUnreadSettings(*text);
   rc.resume = !line.resume.empty();
   const bool force = flags.flag("force");  // read on a resume too: the saved flags may hold it
   rc.overwrite = !rc.resume && force;
-  const int envs = flags.number("envs", 1);
   const std::string urdf = flags.text("urdf", BAMDDPG_DEFAULT_ARM_URDF);
   const bool quiet = flags.flag("quiet");
   flags.rejectUnknown();
   if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
-  if (check_episodes < 1) throw std::invalid_argument("--check-episodes must be at least 1");
   if (envs != 1 && envs != c.ensemble.members) {
     throw std::invalid_argument("--envs must be 1 (members take turns) or --members (one each)");
   }
@@ -120,7 +132,7 @@ int run(int argc, char** argv) {
                                      {"check_every", std::to_string(rc.chunk_episodes)},
                                      {"check_episodes", std::to_string(check_episodes)},
                                      {"keep_rule", keepRuleName(rc.keep_rule)},
-                                     {"minutes", std::to_string(rc.minutes)}});
+                                     {"minutes", settingText(rc.minutes)}});
     writeTextFile(rc.directory + "/settings.yaml", settingsYaml(settings, "bamddpg_arm_experiment"));
   }
 

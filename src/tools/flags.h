@@ -35,6 +35,14 @@ class Flags {
   }
 
   bool has(const std::string& name) const { return values_.count(name) > 0; }
+  bool isSwitch(const std::string& name) const { return switches_.count(name) > 0; }
+
+  // The names of the flags given, in name order.
+  std::vector<std::string> given() const {
+    std::vector<std::string> names;
+    for (const auto& entry : values_) names.push_back(entry.first);
+    return names;
+  }
 
   std::string text(const std::string& name, const std::string& fallback) {
     used_.insert(name);
@@ -52,33 +60,6 @@ class Flags {
     return parsed;
   }
 
-  std::vector<int> sizes(const std::string& name, std::vector<int> fallback) {
-    std::vector<int> out;
-    for (const std::string& item : items(name)) {
-      char* end = nullptr;
-      const long size = std::strtol(item.c_str(), &end, 10);
-      if (item.empty() || *end != '\0') throw std::invalid_argument("--" + name + " wants sizes like 64,64");
-      out.push_back(static_cast<int>(size));
-    }
-    return out.empty() ? fallback : out;
-  }
-
-  // A comma-separated list of as many numbers as `fallback` holds.
-  std::vector<double> numbers(const std::string& name, std::vector<double> fallback) {
-    std::vector<double> out;
-    for (const std::string& item : items(name)) {
-      char* end = nullptr;
-      const double number = std::strtod(item.c_str(), &end);
-      if (item.empty() || *end != '\0') throw std::invalid_argument("--" + name + " wants numbers like 0,0.5,-1");
-      out.push_back(number);
-    }
-    if (out.empty()) return fallback;
-    if (out.size() != fallback.size()) {
-      throw std::invalid_argument("--" + name + " wants " + std::to_string(fallback.size()) + " numbers");
-    }
-    return out;
-  }
-
   bool flag(const std::string& name) {
     used_.insert(name);
     return has(name);
@@ -92,14 +73,6 @@ class Flags {
   }
 
  private:
-  // The comma-separated items of --name's value (none when it is not given).
-  std::vector<std::string> items(const std::string& name) {
-    std::vector<std::string> out;
-    std::istringstream in(text(name, ""));
-    for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-    return out;
-  }
-
   std::set<std::string> switches_;
   std::map<std::string, std::string> values_;
   std::set<std::string> used_;

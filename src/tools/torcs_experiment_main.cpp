@@ -19,6 +19,7 @@
 #include "bamddpg/training_run.h"
 #include "flags.h"
 #include "run_command_line.h"
+#include "yaml_settings.h"
 
 using namespace bamddpg;
 using namespace bamddpg::tools;
@@ -63,9 +64,12 @@ const char* kUsage =
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
     "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule latest|fastest|most_members]\n"
-    "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper]\n"
+    "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper] [--config-dir DIR] [--KEY VALUE]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "       bamddpg_torcs_experiment --evaluate ACTORS.ckpt [--out DIR] [--port P] [--eval-steps N]\n"
+    "Settings: config/train_torcs.yaml and config/torcs_policy.yaml (the files trainer_node reads;\n"
+    "  --config-dir DIR for others), then the flags: every key there also works as a flag,\n"
+    "  --key-with-dashes VALUE (--replay-capacity 1000000); the short flags above are aliases.\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
     "  --stop-on-lap     stop training once the aggregate completes that lap\n"
@@ -84,7 +88,8 @@ const char* kUsage =
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
     "  --force           start over in an --out that holds a run (else refused)\n"
     "  --keep-checks     keep every lap check's actors in OUT/checks/ (to compare what to keep)\n"
-    "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's flags\n"
+    "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's\n"
+    "                    settings.yaml and flags\n"
     "                    (relative paths in them are taken from the current directory, as at the start)\n"
     "  --evaluate FILE   only the Tables 4-6 drives of FILE's ensemble, into DIR/NAME/table4.{md,json}\n"
     "                    (NAME: FILE's name without .ckpt; DIR: FILE's directory unless --out)\n"
@@ -108,72 +113,76 @@ struct Settings {
   std::string evaluate_only;  // a checkpoint to evaluate instead of training
 };
 
-Settings parseSettings(tools::Flags& flags) {
+// The tool's shorter names for settings; any key also works as --key-with-dashes.
+const std::vector<FlagAlias> kAliases{
+    {"hidden", {"actor_hidden", "critic_hidden"}},
+    {"actor-lr", {"actor_learning_rate"}},
+    {"critic-lr", {"critic_learning_rate"}},
+    {"preactivation-penalty", {"actor_preactivation_penalty"}},
+    {"replay", {"replay_capacity"}},
+    {"brake-keep", {"brake_keep_probability"}},
+    {"noise-mu", {"noise_steer_mu", "noise_throttle_mu", "noise_brake_mu"}, true},
+    {"noise-sigma", {"noise_steer_sigma", "noise_throttle_sigma", "noise_brake_sigma"}, true},
+};
+
+// Keys of config/train_torcs.yaml that only trainer_node reads.
+const std::vector<std::string> kNodeKeys{"task", "eval_tracks", "resume", "force", "step_timeout",
+                                         "publish_transitions", "wait_for_recorder"};
+
+// config/train_torcs.yaml and torcs_policy.yaml (a resumed run: the settings.yaml it wrote), then
+// --paper's values, then the flags.
+TextSettings resolveSettings(tools::Flags& flags, const std::string& resume) {
+  TextSettings settings;
+  const std::string saved = resume + "/settings.yaml";
+  if (!resume.empty() && std::filesystem::exists(saved)) {
+    loadYamlFile(saved, settings);
+  } else {
+    const std::string dir = flags.text("config-dir", configDirectory());
+    loadYamlFile(dir + "/train_torcs.yaml", settings);
+    loadYamlFile(dir + "/torcs_policy.yaml", settings);
+    // The tool's own keys, which the nodes do not have.
+    settings.set("track", "road/aalborg", "the default");
+    settings.set("eval_steps", std::to_string(kPaperDrivingSteps), "the default");
+  }
+  if (flags.flag("paper")) {
+    for (const auto& [key, value] : torcsSettings(paperTorcsExperiment())) {
+      if (key != "track") settings.set(key, value, "--paper");
+    }
+  }
+  applySettingFlags(flags, settings, kAliases);
+  return settings;
+}
+
+Settings parseSettings(tools::Flags& flags, const std::string& resume) {
   Settings s;
-  // The other flags apply on top of either configuration.
-  s.c = flags.flag("paper") ? paperTorcsExperiment() : defaultTorcsExperiment();
+  const auto text = std::make_shared<TextSettings>(resolveSettings(flags, resume));
+  for (const std::string& key : kNodeKeys) text->ignore(key);
+  const SettingsReader settings(text);
+  s.c = readTorcsExperiment(settings);
   TorcsExperimentConfig& c = s.c;
   TorcsEnvironmentConfig& env = c.environment;
   env.race.race_script = flags.text("race-script", "");
   env.race.driver_dir = flags.text("driver-dir", "");
-  env.race.track = flags.text("track", env.race.track);
+  env.race.track = settings.get<std::string>("track");
   env.race.port = flags.number("port", env.race.port);
   env.spare_port = env.race.port + 1;  // the next episode's race loads there (ports P, P+1, P+10)
-  env.task.action_repeat = flags.number("action-repeat", env.task.action_repeat);
-  env.task.reward_scale = flags.number("reward-scale", env.task.reward_scale);
-  env.task.episode.no_progress_steps = flags.number("no-progress-steps", env.task.episode.no_progress_steps);
-  env.task.episode.min_progress = flags.number("min-progress", env.task.episode.min_progress);
-  env.task.brake_mapping = brakeMappingFromName(flags.text("brake-mapping", brakeMappingName(env.task.brake_mapping)));
-  c.ensemble.members = flags.number("members", c.ensemble.members);
-  c.ensemble.seed = flags.number<uint64_t>("seed", 1);
-  c.ensemble.threads = flags.number("threads", c.ensemble.threads);
-  DdpgConfig& m = c.ensemble.member;
-  m.actor_hidden = flags.sizes("hidden", m.actor_hidden);
-  m.critic_hidden = m.actor_hidden;
-  m.actor_optimizer.learning_rate = flags.number("actor-lr", m.actor_optimizer.learning_rate);
-  m.critic_optimizer.learning_rate = flags.number("critic-lr", m.critic_optimizer.learning_rate);
-  m.tau = flags.number("tau", m.tau);
-  m.actor_preactivation_penalty = flags.number("preactivation-penalty", m.actor_preactivation_penalty);
-  m.twin_critics = flags.number("twin-critics", m.twin_critics ? 1 : 0) != 0;
-  m.target_noise = flags.number("target-noise", m.target_noise);
-  m.target_noise_clip = flags.number("target-noise-clip", m.target_noise_clip);
-  m.policy_delay = flags.number("policy-delay", m.policy_delay);
-  c.train.episodes = flags.number("episodes", c.train.episodes);
-  c.train.seed = c.ensemble.seed;
-  c.train.updates_per_step = flags.number("updates-per-step", c.train.updates_per_step);
-  c.train.gate_keep_probability = flags.number("brake-keep", c.train.gate_keep_probability);
-  c.replay.capacity = flags.number("replay", c.replay.capacity);
-  c.replay.subsample_ratio = flags.number("subsample-ratio", c.replay.subsample_ratio);
-  s.envs = flags.number("envs", 1);
-  std::vector<double> noise_mu, noise_sigma;
-  for (const OuParams& p : c.train.noise) {
-    noise_mu.push_back(p.mu);
-    noise_sigma.push_back(p.sigma);
-  }
-  noise_mu = flags.numbers("noise-mu", noise_mu);
-  noise_sigma = flags.numbers("noise-sigma", noise_sigma);
-  for (size_t d = 0; d < c.train.noise.size(); ++d) {
-    c.train.noise[d].mu = noise_mu[d];
-    c.train.noise[d].sigma = noise_sigma[d];
-  }
-  s.eval_steps = flags.number("eval-steps", kPaperDrivingSteps);
-  s.minutes = flags.number("minutes", 0.0);
-  s.check_every = flags.number("check-every", 9);
+  s.envs = settings.positiveInt("envs");
+  s.eval_steps = settings.positiveInt("eval_steps");
+  s.minutes = settings.nonNegative("minutes");
+  s.check_every = settings.nonNegativeInt("check_every");
+  s.keep_rule = keepRuleFromName(settings.oneOf("keep_rule", {"latest", "fastest", "most_members"}));
+  rejectUnreadSettings(*text);
   s.stop_on_lap = flags.flag("stop-on-lap");
   s.out = flags.text("out", "out/torcs_seed" + std::to_string(c.ensemble.seed));
   s.evaluate = !flags.flag("no-eval");
   s.force = flags.flag("force");
   s.keep_checks = flags.flag("keep-checks");
-  s.keep_rule = keepRuleFromName(flags.text("keep-rule", keepRuleName(s.keep_rule)));
   s.evaluate_only = flags.text("evaluate", "");
   if (!s.evaluate_only.empty() && !flags.has("out")) {
     s.out = std::filesystem::path(s.evaluate_only).parent_path().string();
     if (s.out.empty()) s.out = ".";
   }
   flags.rejectUnknown();
-  if (s.check_every < 0) throw std::invalid_argument("--check-every must be >= 0");
-  if (!(s.minutes >= 0.0)) throw std::invalid_argument("--minutes must be >= 0");
-  if (s.eval_steps < 1) throw std::invalid_argument("--eval-steps must be >= 1");
   if (s.envs != 1 && (s.envs != c.ensemble.members || s.envs > 5)) {
     throw std::invalid_argument("--envs must be 1 (members take turns) or --members, at most 5 (one race each)");
   }
@@ -214,7 +223,7 @@ int run(int argc, char** argv) {
   const std::string& resume = line.resume;
   const std::vector<std::string>& args = line.args;
   tools::Flags flags(args, kSwitches);
-  Settings s = parseSettings(flags);
+  Settings s = parseSettings(flags, resume);
   if (!resume.empty()) {
     s.out = resume;
     s.force = false;  // a run started with --force is resumed, not started over
@@ -283,7 +292,7 @@ int run(int argc, char** argv) {
     settings.insert(settings.end(), {{"envs", std::to_string(s.envs)},
                                      {"check_every", std::to_string(s.check_every)},
                                      {"keep_rule", keepRuleName(s.keep_rule)},
-                                     {"minutes", std::to_string(s.minutes)},
+                                     {"minutes", settingText(s.minutes)},
                                      {"eval_steps", std::to_string(s.eval_steps)}});
     writeTextFile(s.out + "/settings.yaml", settingsYaml(settings, "bamddpg_torcs_experiment"));
   }

@@ -1,92 +1,98 @@
-// The settings a tool writes into its run directory carry config/train_*.yaml's keys and, for the
-// defaults, its values: a run's settings.yaml reads like the YAML a node is started with.
+// Settings both ways: the shipped config/*.yaml read by the core's readers is the in-process
+// default, a run's settings.yaml reads back to the config that wrote it (every key, changed one at
+// a time), and the tools' flags and files are refused with the key named when they are wrong.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
-#include <map>
-#include <sstream>
+#include <fstream>
+#include <memory>
 
+#include "../../src/tools/yaml_settings.h"
 #include "bamddpg/run_settings.h"
-#include "bamddpg/text_file.h"
 
 using namespace bamddpg;
 
 namespace {
 
-// "key: value  # comment" lines of a flat YAML file.
-std::map<std::string, std::string> readFlatYaml(const std::string& path) {
-  std::map<std::string, std::string> values;
-  std::istringstream in(readTextFile(path));
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#' || line[0] == ' ') continue;
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string value = line.substr(colon + 1);
-    value = value.substr(0, value.find('#'));
-    value.erase(0, value.find_first_not_of(' '));
-    value.erase(value.find_last_not_of(' ') + 1);
-    values[line.substr(0, colon)] = value;
-  }
-  return values;
+const std::string kConfig = BAMDDPG_CONFIG_DIR;
+
+std::shared_ptr<TextSettings> yamlFiles(const std::vector<std::string>& files) {
+  auto settings = std::make_shared<TextSettings>();
+  for (const std::string& f : files) tools::loadYamlFile(kConfig + "/" + f, *settings);
+  return settings;
 }
 
-// Equal as numbers where both are numbers, element by element in lists, else as text.
-bool sameValue(std::string a, std::string b) {
-  auto strip = [](std::string& s) {
-    if (!s.empty() && s.front() == '[') s = s.substr(1, s.size() - 2);
-  };
-  strip(a);
-  strip(b);
-  std::istringstream x(a), y(b);
-  std::string u, v;
-  while (true) {
-    const bool more_x = static_cast<bool>(std::getline(x, u, ',')), more_y = static_cast<bool>(std::getline(y, v, ','));
-    if (more_x != more_y) return false;
-    if (!more_x) return true;
-    char* end_u = nullptr;
-    char* end_v = nullptr;
-    const double du = std::strtod(u.c_str(), &end_u), dv = std::strtod(v.c_str(), &end_v);
-    const bool numbers = *end_u == '\0' && *end_v == '\0' && !u.empty() && !v.empty();
-    auto trim = [](std::string s) {
-      s.erase(0, s.find_first_not_of(' '));
-      s.erase(s.find_last_not_of(' ') + 1);
-      return s;
-    };
-    if (numbers ? du != dv : trim(u) != trim(v)) return false;
-  }
+// The keys a reader does not take: what the list says it was written for, the race's track.
+bool readerSkips(const std::string& key) { return key == "task" || key == "track"; }
+
+SettingsList withoutSkipped(SettingsList s) {
+  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& kv) { return readerSkips(kv.first); }), s.end());
+  return s;
 }
 
-void expectMatchesYaml(const SettingsList& settings, const std::vector<std::string>& files) {
-  std::map<std::string, std::string> yaml;
-  for (const std::string& f : files) {
-    const auto values = readFlatYaml(f);
-    yaml.insert(values.begin(), values.end());
+// Another valid value of the same type: what a reader that ignored or swapped the key would miss.
+std::string changed(const std::string& key, const std::string& value) {
+  if (value == "true") return "false";
+  if (value == "false") return "true";
+  if (value == "positive_part") return "affine";
+  if (value == "affine") return "positive_part";
+  if (value.front() == '[') return "[48, 24, 12]";
+  const bool fraction = key.find("_mu") != std::string::npos || key.find("probability") != std::string::npos;
+  if (value.find_first_of(".e") == std::string::npos && !fraction) {
+    return std::to_string(std::stoi(value) + 1);
   }
-  int compared = 0;
-  for (const auto& [key, value] : settings) {
-    const auto found = yaml.find(key);
-    if (found == yaml.end()) {
-      ADD_FAILURE() << "setting '" << key << "' is no key of the YAML";
-      continue;
-    }
-    EXPECT_TRUE(sameValue(value, found->second)) << key << ": written " << value << ", YAML " << found->second;
-    ++compared;
+  const double v = std::stod(value);
+  return settingText(v == 0.0 ? 0.25 : v * 0.5);
+}
+
+template <typename Config>
+void expectEveryKeyReadsBack(const SettingsList& written, Config (*read)(const SettingsReader&),
+                             SettingsList (*write)(const Config&)) {
+  int checked = 0;
+  for (const auto& [key, value] : written) {
+    if (readerSkips(key)) continue;
+    auto text = std::make_shared<TextSettings>(textSettings(written, "a test"));
+    const std::string other = changed(key, value);
+    ASSERT_NE(other, value) << key;
+    text->set(key, other, "a test");
+    const SettingsList back = write(read(SettingsReader(text)));
+    const auto found = std::find_if(back.begin(), back.end(), [&](const auto& kv) { return kv.first == key; });
+    ASSERT_NE(found, back.end()) << key;
+    EXPECT_EQ(found->second, other) << key << " was not read back";
+    ++checked;
   }
-  EXPECT_GE(compared, 25);
+  EXPECT_GE(checked, 25);
 }
 
 }  // namespace
 
-TEST(RunSettings, TheTorcsDefaultsWriteTheShippedYaml) {
-  SettingsList s = torcsSettings(defaultTorcsExperiment());
-  // The training track is the launch file's argument, not a YAML key.
-  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& kv) { return kv.first == "track"; }), s.end());
-  expectMatchesYaml(s, {BAMDDPG_CONFIG_DIR "/train_torcs.yaml", BAMDDPG_CONFIG_DIR "/torcs_policy.yaml"});
+TEST(RunSettings, TheShippedTorcsYamlIsTheInProcessDefault) {
+  const auto yaml = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
+  const TorcsExperimentConfig read = readTorcsExperiment(SettingsReader(yaml));
+  EXPECT_EQ(withoutSkipped(torcsSettings(read)), withoutSkipped(torcsSettings(defaultTorcsExperiment())));
+  // Every key the file holds is read by someone: the readers, or the tools and the trainer node.
+  for (const std::string& key : yaml->unread()) {
+    EXPECT_TRUE(key == "task" || key == "envs" || key == "check_every" || key == "keep_rule" || key == "minutes" ||
+                key == "eval_tracks" || key == "resume" || key == "force" || key == "step_timeout" ||
+                key == "publish_transitions" || key == "wait_for_recorder")
+        << key << " is read by nothing";
+  }
 }
 
-TEST(RunSettings, TheArmDefaultsWriteTheShippedYaml) {
-  expectMatchesYaml(armSettings(defaultArmExperiment()), {BAMDDPG_CONFIG_DIR "/train_arm.yaml"});
+TEST(RunSettings, TheShippedArmYamlIsTheInProcessDefault) {
+  const auto yaml = yamlFiles({"train_arm.yaml"});
+  const ArmExperimentConfig read = readArmExperiment(SettingsReader(yaml));
+  EXPECT_EQ(withoutSkipped(armSettings(read)), withoutSkipped(armSettings(defaultArmExperiment())));
+}
+
+TEST(RunSettings, EveryTorcsKeyReadsBack) {
+  expectEveryKeyReadsBack(torcsSettings(defaultTorcsExperiment()), &readTorcsExperiment, &torcsSettings);
+  expectEveryKeyReadsBack(torcsSettings(paperTorcsExperiment()), &readTorcsExperiment, &torcsSettings);
+}
+
+TEST(RunSettings, EveryArmKeyReadsBack) {
+  expectEveryKeyReadsBack(armSettings(defaultArmExperiment()), &readArmExperiment, &armSettings);
 }
 
 TEST(RunSettings, NumbersReadBackExactly) {
@@ -96,4 +102,79 @@ TEST(RunSettings, NumbersReadBackExactly) {
   EXPECT_NE(yaml.find("tau: 0.30000000000000004\n"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("actor_hidden: [128, 128]\n"), std::string::npos) << yaml;
   EXPECT_EQ(yaml.rfind("# ", 0), 0u);
+  const std::string path = testing::TempDir() + "/settings_roundtrip.yaml";
+  std::ofstream(path) << yaml;
+  auto text = std::make_shared<TextSettings>();
+  tools::loadYamlFile(path, *text);
+  EXPECT_EQ(readTorcsExperiment(SettingsReader(text)).ensemble.member.tau, 0.1 + 0.2);
+}
+
+TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
+  auto expectRefused = [](const std::string& key, const std::string& value, const std::string& message) {
+    auto text = std::make_shared<TextSettings>(textSettings(torcsSettings(defaultTorcsExperiment()), "FILE"));
+    text->set(key, value, "--flag");
+    try {
+      readTorcsExperiment(SettingsReader(text));
+      ADD_FAILURE() << key << ": " << value << " was taken";
+    } catch (const SettingsError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  expectRefused("gamma", "1.5", "setting gamma (from --flag) must be in [0, 1]");
+  expectRefused("members", "three", "setting members (from --flag) is 'three', not an integer");
+  expectRefused("members", "3.5", "not an integer");
+  expectRefused("tau", "nan", "not a finite number");
+  expectRefused("twin_critics", "maybe", "not true or false");
+  expectRefused("actor_hidden", "[128, x]", "not a list of integers");
+  expectRefused("actor_hidden", "[]", "must be a non-empty list");
+  expectRefused("brake_mapping", "linear", "must be affine or positive_part");
+  expectRefused("replay_capacity", "10", "(10) must be at least batch_size (64)");
+  auto missing = std::make_shared<TextSettings>();
+  EXPECT_THROW(readTorcsExperiment(SettingsReader(missing)), SettingsError);
+}
+
+TEST(ToolSettings, FlagsOverrideSingleKeysByNameOrAlias) {
+  auto text = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
+  tools::Flags flags({"--replay-capacity", "1000000", "--hidden", "64,32", "--noise-sigma", "0.2,0.1,0.01",
+                      "--twin-critics", "0", "--port", "3001", "--stop-on-lap"},
+                     {"stop-on-lap"});
+  tools::applySettingFlags(flags, *text,
+                           {{"hidden", {"actor_hidden", "critic_hidden"}},
+                            {"noise-sigma", {"noise_steer_sigma", "noise_throttle_sigma", "noise_brake_sigma"}, true}});
+  const TorcsExperimentConfig c = readTorcsExperiment(SettingsReader(text));
+  EXPECT_EQ(c.replay.capacity, 1000000);
+  EXPECT_EQ(c.ensemble.member.actor_hidden, (std::vector<int>{64, 32}));
+  EXPECT_EQ(c.ensemble.member.critic_hidden, (std::vector<int>{64, 32}));
+  EXPECT_EQ(c.train.noise[2].sigma, 0.01);
+  EXPECT_FALSE(c.ensemble.member.twin_critics);
+  EXPECT_EQ(c.ensemble.member.gamma, defaultTorcsExperiment().ensemble.member.gamma);  // the rest: the file's
+  // What names no setting is left to the tool (its own flags, or a typo it refuses).
+  EXPECT_EQ(flags.text("port", ""), "3001");
+  EXPECT_TRUE(flags.flag("stop-on-lap"));
+  EXPECT_NO_THROW(flags.rejectUnknown());
+  EXPECT_THROW(tools::Flags({"--gama", "0.9"}, {}).rejectUnknown(), std::invalid_argument);
+  tools::Flags short_list({"--noise-sigma", "0.2,0.1"}, {});
+  EXPECT_THROW(tools::applySettingFlags(short_list, *text, {{"noise-sigma", {"a", "b", "c"}, true}}), SettingsError);
+}
+
+TEST(ToolSettings, AFileWithAnUnknownKeyOrAnotherShapeIsRefused) {
+  const std::string dir = testing::TempDir();
+  auto write = [&](const std::string& name, const std::string& body) {
+    std::ofstream(dir + "/" + name) << body;
+    return dir + "/" + name;
+  };
+  TextSettings typo;
+  tools::loadYamlFile(write("typo.yaml", "gamam: 0.5\n"), typo);
+  try {
+    tools::rejectUnreadSettings(typo);
+    ADD_FAILURE() << "an unknown key was taken";
+  } catch (const SettingsError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown setting gamam (from " + dir + "/typo.yaml)"), std::string::npos)
+        << e.what();
+  }
+  TextSettings nested;
+  EXPECT_THROW(tools::loadYamlFile(write("nested.yaml", "members:\n  count: 3\n"), nested), SettingsError);
+  EXPECT_THROW(tools::loadYamlFile(write("list.yaml", "- 1\n- 2\n"), nested), SettingsError);
+  EXPECT_THROW(tools::loadYamlFile(write("broken.yaml", "members: [3\n"), nested), SettingsError);
+  EXPECT_THROW(tools::loadYamlFile(dir + "/does_not_exist.yaml", nested), SettingsError);
 }

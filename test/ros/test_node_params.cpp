@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,8 +12,7 @@
 #include <iterator>
 #include <functional>
 
-#include "../../src/nodes/arm_learning_params.h"
-#include "../../src/nodes/torcs_learning_params.h"
+#include "../../src/nodes/torcs_trainer_setup.h"
 #include "bamddpg/checkpoint.h"
 #include "test_helpers.h"
 
@@ -64,7 +64,7 @@ std::string tinyCheckpoint(const std::string& name, int state_size, int action_s
 TEST(ArmSimParams, RejectsWrongValuesAndAMissingOrBrokenUrdf) {
   expectRejected("arm_sim_node", "arm_sim", {"_dt:=-0.1"}, "/dt must be > 0");
   expectRejected("arm_sim_node", "arm_sim", {"_max_steps:=0"}, "/max_steps must be a positive integer");
-  expectRejected("arm_sim_node", "arm_sim", {"_real_time:=maybe"}, "/real_time is missing or has the wrong type");
+  expectRejected("arm_sim_node", "arm_sim", {"_real_time:=maybe"}, "/real_time has the wrong type");
   expectRejected("arm_sim_node", "arm_sim", {}, "robot_description (the arm's URDF) is missing", "/no_urdf");
   expectRejected("arm_sim_node", "arm_sim", {}, "arm URDF: urdfdom could not parse", "/broken_urdf");
   expectRejected("arm_sim_node", "arm_sim", {}, "must be revolute or continuous", "/prismatic_urdf");
@@ -82,7 +82,7 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 or equal to members (3)");
   expectRejected("trainer_node", "trainer", {}, "actor_hidden must be a non-empty list", "",
                  [](XmlRpc::XmlRpcValue& p) { p["actor_hidden"][1] = 0; });
-  expectRejected("trainer_node", "trainer", {}, "critic_hidden is missing or has the wrong type", "",
+  expectRejected("trainer_node", "trainer", {}, "critic_hidden has the wrong type", "",
                  [](XmlRpc::XmlRpcValue& p) { p["critic_hidden"] = "wide"; });
   expectRejected("trainer_node", "trainer", {"_gamma:=1.5"}, "gamma must be in");
   expectRejected("trainer_node", "trainer", {"_keep_rule:=best"}, "keep_rule must be fastest, latest or most_members");
@@ -177,70 +177,24 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
 }
 
 namespace {
-// The settings readLearning() reads for both tasks, from the YAML against the in-process defaults.
-void expectSameLearning(const bamddpg::EnsembleConfig& ye, const bamddpg::ReplayConfig& yr,
-                        const bamddpg::TrainConfig& yt, const bamddpg::EnsembleConfig& ce,
-                        const bamddpg::ReplayConfig& cr, const bamddpg::TrainConfig& ct) {
-  const bamddpg::DdpgConfig &y = ye.member, &c = ce.member;
-  EXPECT_EQ(ye.members, ce.members);
-  EXPECT_EQ(ye.seed, ce.seed);
-  EXPECT_EQ(y.actor_hidden, c.actor_hidden);
-  EXPECT_EQ(y.critic_hidden, c.critic_hidden);
-  EXPECT_EQ(y.actor_optimizer.learning_rate, c.actor_optimizer.learning_rate);
-  EXPECT_EQ(y.critic_optimizer.learning_rate, c.critic_optimizer.learning_rate);
-  EXPECT_EQ(y.gamma, c.gamma);
-  EXPECT_EQ(y.tau, c.tau);
-  EXPECT_EQ(y.batch_size, c.batch_size);
-  EXPECT_EQ(y.actor_preactivation_penalty, c.actor_preactivation_penalty);
-  EXPECT_EQ(y.twin_critics, c.twin_critics);
-  EXPECT_EQ(y.target_noise, c.target_noise);
-  EXPECT_EQ(y.target_noise_clip, c.target_noise_clip);
-  EXPECT_EQ(y.policy_delay, c.policy_delay);
-  EXPECT_EQ(yr.capacity, cr.capacity);
-  EXPECT_EQ(yr.subsample_ratio, cr.subsample_ratio);
-  EXPECT_EQ(yt.episodes, ct.episodes);
-  EXPECT_EQ(yt.warmup_transitions, ct.warmup_transitions);
-  EXPECT_EQ(yt.updates_per_step, ct.updates_per_step);
-  EXPECT_EQ(yt.noise_decay, ct.noise_decay);
-  EXPECT_EQ(yt.min_noise_scale, ct.min_noise_scale);
-  EXPECT_EQ(yt.gated_dimension, ct.gated_dimension);
-  EXPECT_EQ(yt.gate_keep_probability, ct.gate_keep_probability);
-  EXPECT_EQ(yt.gate_released_value, ct.gate_released_value);
+// A config as its settings, less the track (a launch argument, not a key): equal lists, equal configs.
+bamddpg::SettingsList settingsOf(bamddpg::SettingsList s) {
+  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& kv) { return kv.first == "track"; }), s.end());
+  return s;
 }
 }  // namespace
 
+// The YAML as roslaunch loads it, read by the nodes' reader, is what the tools run by default.
 TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
   const bamddpg::nodes::ParamReader params(ros::NodeHandle("/torcs_trainer_defaults"));
-  const bamddpg::TorcsExperimentConfig yaml = bamddpg::nodes::readTorcsExperiment(params);
-  const bamddpg::TorcsExperimentConfig code = bamddpg::defaultTorcsExperiment();
-  expectSameLearning(yaml.ensemble, yaml.replay, yaml.train, code.ensemble, code.replay, code.train);
-  ASSERT_EQ(yaml.train.noise.size(), 3u);
-  for (size_t d = 0; d < 3; ++d) {
-    EXPECT_EQ(yaml.train.noise[d].theta, code.train.noise[d].theta) << d;
-    EXPECT_EQ(yaml.train.noise[d].mu, code.train.noise[d].mu) << d;
-    EXPECT_EQ(yaml.train.noise[d].sigma, code.train.noise[d].sigma) << d;
-    EXPECT_EQ(yaml.train.noise[d].dt, code.train.noise[d].dt) << d;
-  }
-  const bamddpg::TorcsTaskConfig &yt = yaml.environment.task, &ct = code.environment.task;
-  EXPECT_EQ(yt.action_repeat, ct.action_repeat);
-  EXPECT_EQ(yt.brake_mapping, ct.brake_mapping);
-  EXPECT_EQ(yt.reward_scale, ct.reward_scale);
-  EXPECT_EQ(yt.reward.alpha, ct.reward.alpha);
-  EXPECT_EQ(yt.reward.beta, ct.reward.beta);
-  EXPECT_EQ(yt.episode.max_steps, ct.episode.max_steps);
-  EXPECT_EQ(yt.episode.no_progress_steps, ct.episode.no_progress_steps);
-  EXPECT_EQ(yt.episode.min_progress, ct.episode.min_progress);
+  EXPECT_EQ(settingsOf(bamddpg::torcsSettings(bamddpg::readTorcsExperiment(params))),
+            settingsOf(bamddpg::torcsSettings(bamddpg::defaultTorcsExperiment())));
 }
 
 TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
   const bamddpg::nodes::ParamReader params(ros::NodeHandle("/trainer_defaults"));
-  const bamddpg::ArmExperimentConfig yaml = bamddpg::nodes::readArmExperiment(params);
-  const bamddpg::ArmExperimentConfig code = bamddpg::defaultArmExperiment();
-  expectSameLearning(yaml.ensemble, yaml.replay, yaml.train, code.ensemble, code.replay, code.train);
-  EXPECT_EQ(yaml.train.noise.front().theta, code.train.noise.front().theta);
-  EXPECT_EQ(yaml.train.noise.front().sigma, code.train.noise.front().sigma);
-  EXPECT_EQ(yaml.train.noise.front().dt, code.train.noise.front().dt);
-  EXPECT_EQ(yaml.eval_seed, code.eval_seed);
+  EXPECT_EQ(bamddpg::armSettings(bamddpg::readArmExperiment(params)),
+            bamddpg::armSettings(bamddpg::defaultArmExperiment()));
 }
 
 int main(int argc, char** argv) {

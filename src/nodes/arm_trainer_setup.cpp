@@ -1,25 +1,11 @@
-#include "arm_learning_params.h"
-
+// trainer_node on the arm: its environments over arm_sim_node, the validation and Table 1.
+#include "bamddpg/run_settings.h"
 #include "bamddpg/text_file.h"
-#include "learning_params.h"
 #include "ros_arm_environment.h"
 #include "trainer.h"
 
 namespace bamddpg {
 namespace nodes {
-
-ArmExperimentConfig readArmExperiment(const ParamReader& params) {
-  ArmExperimentConfig c = defaultArmExperiment();
-  readLearning(params, c.ensemble, c.replay, c.train);
-  OuParams noise;
-  noise.theta = params.get<double>("noise_theta", [](const double& v) { return v >= 0.0; }, ">= 0");
-  noise.sigma = params.get<double>("noise_sigma", [](const double& v) { return v >= 0.0; }, ">= 0");
-  noise.dt = params.positive("noise_dt");
-  c.train.noise = {noise};
-  c.eval_episodes = params.nonNegativeInt("eval_episodes");  // 0: no evaluation after training
-  c.eval_seed = static_cast<uint64_t>(params.nonNegativeInt("eval_seed"));
-  return c;
-}
 
 TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {
   const ArmExperimentConfig c = readArmExperiment(params);

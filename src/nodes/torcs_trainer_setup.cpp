@@ -1,54 +1,10 @@
-#include "torcs_learning_params.h"
+#include "torcs_trainer_setup.h"
 
-#include "learning_params.h"
 #include "ros_torcs_environment.h"
 #include "trainer.h"
 
 namespace bamddpg {
 namespace nodes {
-
-namespace {
-
-bool nonNegative(const double& v) { return v >= 0.0; }
-
-OuParams readNoise(const ParamReader& params, const std::string& action) {
-  OuParams p;
-  p.theta = params.get<double>("noise_" + action + "_theta", nonNegative, ">= 0");
-  p.mu = params.inRange("noise_" + action + "_mu", -1.0, 1.0);
-  p.sigma = params.get<double>("noise_" + action + "_sigma", nonNegative, ">= 0");
-  p.dt = 1.0;
-  return p;
-}
-
-}  // namespace
-
-BrakeMapping readBrakeMapping(const ParamReader& params) {
-  return brakeMappingFromName(params.get<std::string>(
-      "brake_mapping", [](const std::string& v) { return v == "affine" || v == "positive_part"; },
-      "affine or positive_part"));
-}
-
-TorcsTaskConfig readTorcsTask(const ParamReader& params) {
-  TorcsTaskConfig t = defaultTorcsExperiment().environment.task;
-  t.action_repeat = params.positiveInt("action_repeat");
-  t.brake_mapping = readBrakeMapping(params);
-  t.reward_scale = params.positive("reward_scale");
-  t.reward.alpha = params.positive("reward_alpha");
-  t.reward.beta = params.get<double>("reward_beta", nonNegative, ">= 0");
-  t.episode.max_steps = params.positiveInt("max_steps");
-  t.episode.no_progress_steps = params.positiveInt("no_progress_steps");
-  t.episode.min_progress = params.get<double>("min_progress", nonNegative, ">= 0");
-  return t;
-}
-
-TorcsExperimentConfig readTorcsExperiment(const ParamReader& params) {
-  TorcsExperimentConfig c = defaultTorcsExperiment();
-  readLearning(params, c.ensemble, c.replay, c.train);
-  c.train.noise = {readNoise(params, "steer"), readNoise(params, "throttle"), readNoise(params, "brake")};
-  c.train.gate_keep_probability = params.inRange("brake_keep_probability", 0.0, 1.0);
-  c.environment.task = readTorcsTask(params);
-  return c;
-}
 
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
                               const std::vector<std::string>& tracks, double step_timeout_s,
