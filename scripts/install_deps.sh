@@ -20,8 +20,8 @@ packages=(
   libyaml-cpp-dev
   # the TORCS simulator (its robot headers come from the source package: fetch_torcs_headers.sh)
   torcs libplib-dev
-  # tests
-  libgtest-dev googletest
+  # tests; the fuzzers (scripts/fuzz.sh: libFuzzer, ASan, UBSan)
+  libgtest-dev googletest clang-14 libclang-rt-14-dev
   # learning-curve plots (scripts/plot_runs.py); a German locale for the SCR locale test
   python3-matplotlib locales
 )

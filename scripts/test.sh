@@ -14,6 +14,17 @@ rm -rf "$results"
 catkin_make "${catkin_args[@]}" run_tests -j1 \
   || echo "test: run_tests returned an error (the results decide)"
 
+# The fuzzers (clang-14, ASan, UBSan) replay their seed corpus: a parser or loader regression on
+# any of those inputs fails the run, counted with the other tests.
+if bash "$here/fuzz.sh" build > "$workspace/fuzz_build.log" 2>&1; then
+  bash "$here/fuzz.sh" replay "$results/bamddpg/fuzz_replay.xml"
+else
+  tail -20 "$workspace/fuzz_build.log"
+  mkdir -p "$results/bamddpg"
+  printf '<?xml version="1.0"?>\n<testsuite name="fuzz_replay" tests="1" failures="1" errors="0"><testcase name="build" classname="fuzz_replay"><failure message="the fuzzers did not build"/></testcase></testsuite>\n' \
+    > "$results/bamddpg/fuzz_replay.xml"
+fi
+
 summary=$(catkin_test_results --verbose "$results")
 verdict=$?
 echo "$summary" | grep -vE '^(Summary|$)' | grep -E 'Failure|failure|error|Error|Missing' | head -50

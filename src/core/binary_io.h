@@ -117,7 +117,7 @@ class Reader {
   std::vector<T> getValues(size_t count) {
     if (count > (end_ - pos_) / sizeof(T)) fail("truncated (an array runs past the end)");
     std::vector<T> values(count);
-    std::memcpy(values.data(), bytes_.data() + pos_, count * sizeof(T));
+    if (count > 0) std::memcpy(values.data(), bytes_.data() + pos_, count * sizeof(T));  // data() may be null
     pos_ += count * sizeof(T);
     return values;
   }

@@ -25,6 +25,10 @@ constexpr uint32_t kFlagActorsOnly = 2u;
 constexpr uint32_t kFlagTwinCritics = 4u;
 constexpr uint32_t kFlagRunState = 8u;
 constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
+// The most weights and biases (actors and critics, all members) a checkpoint may describe: 2^25,
+// 128 MB of floats per copy (networks, targets and two Adam moments make four). The largest
+// ensemble here, 30 members of 300-600 with twin critics, holds 17 million.
+constexpr double kMaxEnsembleParameters = 33554432.0;
 
 template <typename VectorT>
 void putVector(Writer& w, const VectorT& v) {
@@ -75,6 +79,15 @@ std::vector<uint8_t> readFile(const std::string& path) {
   return bytes;
 }
 
+// Weights and biases of a network of this shape.
+double parameterCount(const MlpShape& shape) {
+  double count = 0.0;
+  for (size_t l = 0; l + 1 < shape.layer_sizes.size(); ++l) {
+    count += (static_cast<double>(shape.layer_sizes[l]) + 1.0) * shape.layer_sizes[l + 1];
+  }
+  return count;
+}
+
 // Checks magic, checksum and version, and reads the header.
 CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const std::string& path) {
   const size_t minimum = sizeof(kMagic) + 2 * sizeof(uint32_t) + sizeof(uint32_t);
@@ -112,14 +125,26 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   if (info.members < 1 || info.state_size < 1 || info.action_size < 1) r.fail("invalid sizes in the header");
   info.actor = r.getShape();
   info.critic = r.getShape();
-  // Every member's actor is in the file: a header whose networks could not fit is refused before
-  // anyone builds an ensemble of that size (a crafted header could ask for terabytes).
-  double actor_params = 0.0;
-  for (size_t l = 0; l + 1 < info.actor.layer_sizes.size(); ++l) {
-    actor_params += (static_cast<double>(info.actor.layer_sizes[l]) + 1.0) * info.actor.layer_sizes[l + 1];
+  // An ensemble is built from the sizes in the header: they must be the networks' own ends.
+  const std::vector<int>& actor = info.actor.layer_sizes;
+  const std::vector<int>& critic = info.critic.layer_sizes;
+  if (actor.front() != info.state_size || actor.back() != info.action_size ||
+      static_cast<double>(critic.front()) != static_cast<double>(info.state_size) + info.action_size ||
+      critic.back() != 1) {
+    r.fail("the header's network shapes do not fit its state and action sizes");
   }
+  // A header whose networks could not fit is refused before anyone builds an ensemble of that
+  // size (a crafted header could ask for terabytes): every member's actor is in the file, and
+  // the critics, which an actors-only file does not hold, are bounded by kMaxEnsembleParameters.
+  const double actor_params = parameterCount(info.actor);
   if (actor_params * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
     r.fail("the header's networks are larger than the file (damaged or crafted)");
+  }
+  const double all_params = info.members * (actor_params + (info.twin_critics ? 2.0 : 1.0) * parameterCount(info.critic));
+  if (all_params > kMaxEnsembleParameters) {
+    r.fail("the header's networks hold " + std::to_string(static_cast<long long>(all_params)) +
+           " parameters, more than this build loads (" + std::to_string(static_cast<long long>(kMaxEnsembleParameters)) +
+           "; damaged or crafted)");
   }
   return info;
 }

@@ -307,3 +307,38 @@ TEST_F(CheckpointTest, AHeaderAskingForHugeNetworksIsRefusedBeforeAnyAllocation)
     EXPECT_NE(std::string(e.what()).find("larger than the file"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+// The refusal of a CRC-valid file whose header was changed at `offset` to `value`.
+std::string refusalOf(const std::string& path, size_t offset, int32_t value) {
+  std::vector<uint8_t> bytes = readBytes(path);
+  std::memcpy(bytes.data() + offset, &value, 4);
+  fixChecksum(bytes);
+  writeBytes(path, bytes);
+  try {
+    inspectCheckpoint(path);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+}  // namespace
+
+// Found by fuzz_checkpoint: an actors-only file holds no critic, so the file's size cannot bound
+// the critic (here 2^24 wide) an ensemble built from its header would allocate; nor did the header's state size
+// have to be the actor's input (the ensemble is built from the former).
+TEST_F(CheckpointTest, AnActorsOnlyHeaderCannotAskForHugeCriticsOrOtherEnds) {
+  const std::string actors = path_ + ".actors";
+  saveActors(actors, trained_);
+  const std::vector<uint8_t> original = readBytes(actors);
+  const size_t actor_count = 8 + 4 + 4 + 3 * 4;  // magic, version, flags, members, state, action
+  int32_t layers = 0;
+  std::memcpy(&layers, original.data() + actor_count, 4);
+  const size_t critic_count = actor_count + 4 + 4 * static_cast<size_t>(layers) + 4;
+  EXPECT_NE(refusalOf(actors, critic_count + 8, 1 << 24).find("more than this build loads"), std::string::npos);
+  writeBytes(actors, original);
+  EXPECT_NE(refusalOf(actors, 8 + 4 + 4 + 4, 1 << 24).find("do not fit its state and action sizes"), std::string::npos);
+  writeBytes(actors, original);
+  EXPECT_NO_THROW(inspectCheckpoint(actors));
+  std::remove(actors.c_str());
+}
