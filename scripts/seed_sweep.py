@@ -146,7 +146,8 @@ def markdown(summary):
         "| every subpolicy passes Aalborg and the aggregate's reward >= the best subpolicy's | %d of %d |" % (
             summary["all_members_learn"], n),
         "",
-        "The chosen ensemble is the best lap check's (the last one where none lapped). Rewards are eq. 14 totals",
+        "The chosen ensemble is the one the keep rule kept of the lapping checks (\"best\"), or the last one where",
+        "none lapped (\"last\"). Rewards are eq. 14 totals",
         "on Aalborg over the evaluation's steps.",
         "",
         "| seed | episodes | first lap (episode, wall time) | lapping checks | chosen | Aalborg / CG1 / CG2 | last passes Aalborg | subpolicies passing Aalborg | aggregate / best subpolicy reward |",

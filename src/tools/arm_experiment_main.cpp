@@ -80,10 +80,8 @@ int run(int argc, char** argv) {
   // config/train_arm.yaml (a resumed run: the settings.yaml it wrote), then the flags.
   const auto text = std::make_shared<TextSettings>();
   const std::string saved = line.resume + "/settings.yaml";
-  loadYamlFile(!line.resume.empty() && std::filesystem::exists(saved)
-                   ? saved
-                   : flags.text("config-dir", configDirectory()) + "/train_arm.yaml",
-               *text);
+  const std::string shipped = flags.text("config-dir", configDirectory()) + "/train_arm.yaml";
+  loadYamlFile(!line.resume.empty() && std::filesystem::exists(saved) ? saved : shipped, *text);
   applySettingFlags(flags, *text, kAliases);
   for (const std::string& key : kNodeKeys) text->ignore(key);
   const SettingsReader settings(text);

@@ -134,10 +134,10 @@ const std::vector<std::string> kNodeKeys{"task", "eval_tracks", "resume", "force
 TextSettings resolveSettings(tools::Flags& flags, const std::string& resume) {
   TextSettings settings;
   const std::string saved = resume + "/settings.yaml";
+  const std::string dir = flags.text("config-dir", configDirectory());
   if (!resume.empty() && std::filesystem::exists(saved)) {
     loadYamlFile(saved, settings);
   } else {
-    const std::string dir = flags.text("config-dir", configDirectory());
     loadYamlFile(dir + "/train_torcs.yaml", settings);
     loadYamlFile(dir + "/torcs_policy.yaml", settings);
     // The tool's own keys, which the nodes do not have.
