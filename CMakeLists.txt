@@ -220,6 +220,15 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_plot_runs bamddpg_core gtest_main)
   target_compile_definitions(test_plot_runs PRIVATE BAMDDPG_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_runs.py")
 
+  # Without the robot module its tests are not built: scripts/test.sh reports them by name, as
+  # skipped, or as failed where TORCS is required (CI), so none disappears quietly.
+  set(BAMDDPG_TORCS_TESTS test_torcs_robot test_torcs_learning test_torcs_bridge_real test_torcs_training_real)
+  if(BAMDDPG_HAVE_TORCS_ROBOT)
+    file(REMOVE "${PROJECT_BINARY_DIR}/tests_not_built.txt")
+  else()
+    string(REPLACE ";" "\n" not_built "${BAMDDPG_TORCS_TESTS}")
+    file(WRITE "${PROJECT_BINARY_DIR}/tests_not_built.txt" "${not_built}\n")
+  endif()
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     # Against the real simulator: scripts/torcs_race.sh starts TORCS with our robot module.
     catkin_add_gtest(test_torcs_robot test/torcs/test_torcs_robot.cpp)

@@ -25,6 +25,20 @@ else
     > "$results/bamddpg/fuzz_replay.xml"
 fi
 
+# Tests CMake could not build (the TORCS ones without TORCS's robot headers): skipped by name, or
+# failed when BAMDDPG_REQUIRE_TORCS=1 (CI, where TORCS is installed).
+not_built="$workspace/build/bamddpg/tests_not_built.txt"
+if [ -s "$not_built" ]; then
+  kind=skipped; [ "${BAMDDPG_REQUIRE_TORCS:-0}" = 1 ] && kind=failure
+  count=$(grep -c . "$not_built")
+  cases=$(sed -e "s|.*|<testcase name=\"&\" classname=\"not_built\"><$kind message=\"not built: no TORCS robot headers (or BAMDDPG_SKIP_TORCS=1)\"/></testcase>|" "$not_built" | tr -d '\n')
+  failures=0; skips=$count; [ "$kind" = failure ] && failures=$count && skips=0
+  mkdir -p "$results/bamddpg"
+  printf '<?xml version="1.0"?>\n<testsuite name="not_built" tests="%d" failures="%d" errors="0" skipped="%d">%s</testsuite>\n' \
+    "$count" "$failures" "$skips" "$cases" > "$results/bamddpg/not_built.xml"
+  echo "test: not built ($kind): $(tr '\n' ' ' < "$not_built")"
+fi
+
 summary=$(catkin_test_results --verbose "$results")
 verdict=$?
 echo "$summary" | grep -vE '^(Summary|$)' | grep -E 'Failure|failure|error|Error|Missing' | head -50

@@ -58,6 +58,7 @@ ArmSimNode::ArmSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(n
   observation_pub_ = nh.advertise<ArmObservation>("observation", 10, true);
   joint_state_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   if (publish_clock_) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  diagnostics_ = std::make_unique<AnswerDiagnostics>(private_nh, "Simulator", "commands");
   command_sub_ = nh.subscribe("command", 10, &ArmSimNode::onCommand, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = nh.advertiseService("reset", &ArmSimNode::onReset, this);
 
@@ -141,13 +142,16 @@ void ArmSimNode::publish() {
 }
 
 void ArmSimNode::onCommand(const ArmCommand::ConstPtr& command) {
+  const ros::WallTime arrived = ros::WallTime::now();
   if (command->action.size() != static_cast<size_t>(ArmTask::kActionSize)) {
+    diagnostics_->refused();
     ROS_ERROR_THROTTLE(1.0, "arm_sim: ignored a command with %zu values (expected %d)", command->action.size(),
                        ArmTask::kActionSize);
     return;
   }
   for (float a : command->action) {
     if (!std::isfinite(a)) {
+      diagnostics_->refused();
       ROS_ERROR_THROTTLE(1.0, "arm_sim: ignored a command with a NaN or infinite value");
       return;
     }
@@ -155,16 +159,19 @@ void ArmSimNode::onCommand(const ArmCommand::ConstPtr& command) {
   if (real_time_) {
     held_action_[0] = command->action[0];
     held_action_[1] = command->action[1];
+    diagnostics_->answered();
     return;
   }
   if (observation_.done || command->step != observation_.step) {
     ++stale_commands_;
+    diagnostics_->refused();
     ROS_WARN_THROTTLE(1.0, "arm_sim: ignored %lu commands that did not answer the current observation "
                       "(episode %u, step %u%s)", static_cast<unsigned long>(stale_commands_), observation_.episode,
                       observation_.step, observation_.done ? ", episode over: call reset" : "");
     return;
   }
   stepWith(command->action.data());
+  diagnostics_->answered((ros::WallTime::now() - arrived).toSec());  // the step and its messages
 }
 
 bool ArmSimNode::onReset(ResetEpisode::Request& request, ResetEpisode::Response& response) {

@@ -12,6 +12,7 @@
 
 #include <memory>
 
+#include "answer_diagnostics.h"
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/ResetEpisode.h"
@@ -47,6 +48,7 @@ class ArmSimNode {
   float held_action_[ArmTask::kActionSize] = {0, 0};
   uint32_t episode_ = 0;
   uint64_t stale_commands_ = 0;
+  std::unique_ptr<AnswerDiagnostics> diagnostics_;  // steps taken and commands refused
 
   ros::Publisher observation_pub_, joint_state_pub_, clock_pub_;
   ros::Subscriber command_sub_;

@@ -19,16 +19,19 @@ InferenceNode::InferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   spread_ = Vector::Zero(ensemble_->actionSize());
   command_pub_ = nh.advertise<ArmCommand>("command", 10);
   spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
+  diagnostics_ = std::make_unique<AnswerDiagnostics>(private_nh, "Inference", "observations");
   observation_sub_ = nh.subscribe("observation", 10, &InferenceNode::onObservation, this,
                                   ros::TransportHints().tcpNoDelay());
   ROS_INFO("inference: %d members from %s", ensemble_->size(), path.c_str());
 }
 
 void InferenceNode::onObservation(const ArmObservation::ConstPtr& observation) {
+  const ros::WallTime arrived = ros::WallTime::now();
   bool finite = observation->state.size() == static_cast<size_t>(ensemble_->stateSize());
   for (float v : observation->state) finite = finite && std::isfinite(v);
   if (!finite) {
     ++rejected_;
+    diagnostics_->refused();
     ROS_ERROR_THROTTLE(1.0, "inference: ignored %lu observations with a wrong size or NaN (expected %d values)",
                        static_cast<unsigned long>(rejected_), ensemble_->stateSize());
     return;
@@ -41,6 +44,7 @@ void InferenceNode::onObservation(const ArmObservation::ConstPtr& observation) {
   command.step = observation->step;
   command.action.assign(mean_.data(), mean_.data() + mean_.size());
   command_pub_.publish(command);
+  diagnostics_->answered((ros::WallTime::now() - arrived).toSec());
 
   if (spread_pub_.getNumSubscribers() > 0) {
     ActionSpread spread;

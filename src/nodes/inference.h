@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "answer_diagnostics.h"
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/ensemble.h"
 
@@ -25,6 +26,7 @@ class InferenceNode {
   ros::Subscriber observation_sub_;
   Vector mean_, spread_;
   uint64_t rejected_ = 0;
+  std::unique_ptr<AnswerDiagnostics> diagnostics_;
 };
 
 }  // namespace nodes

@@ -22,12 +22,14 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   spread_ = Vector::Zero(kTorcsActionSize);
   command_pub_ = nh.advertise<CarCommand>("car_command", 10);
   spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
+  diagnostics_ = std::make_unique<AnswerDiagnostics>(private_nh, "Inference", "packets");
   state_sub_ = nh.subscribe("car_state", 10, &TorcsInferenceNode::onState, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO("torcs_inference: %d members from %s, a new action every %d packets", ensemble_->size(), path.c_str(),
            action_repeat_);
 }
 
 void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
+  const ros::WallTime arrived = ros::WallTime::now();
   // The bridge publishes a packet again while its command is missing: answer it again, as before.
   const bool repeat = state->race == race_ && state->step == step_ && answered_;
   // A new race, or the end of the held period: act on this packet's sensors.
@@ -51,6 +53,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   answered_ = true;
   const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_), *state);
   command_pub_.publish(command);
+  diagnostics_->answered((ros::WallTime::now() - arrived).toSec());
 }
 
 }  // namespace nodes

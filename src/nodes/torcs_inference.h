@@ -10,6 +10,7 @@
 
 #include "bamddpg/CarState.h"
 #include "bamddpg/ensemble.h"
+#include "answer_diagnostics.h"
 #include "bamddpg/envs/torcs_task.h"
 
 namespace bamddpg {
@@ -33,6 +34,7 @@ class TorcsInferenceNode {
   uint32_t step_ = 0;
   bool answered_ = false;
   int held_for_ = 0;  // packets the current action has answered
+  std::unique_ptr<AnswerDiagnostics> diagnostics_;
 };
 
 }  // namespace nodes

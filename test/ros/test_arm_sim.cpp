@@ -116,6 +116,15 @@ TEST_F(ArmSimTest, StepsOncePerCommandAndIgnoresStaleOnes) {
   command_pub_.publish(stale);
   ros::WallDuration(0.3).sleep();
   EXPECT_EQ(rec_.count() - before, 20u);
+  // The simulator's diagnostics count the steps and the refused command (once a second).
+  bamddpg_test::DiagnosticsWatch diagnostics(nh_, ": Simulator");
+  auto count = [&](const std::string& key) {
+    const std::string v = diagnostics.value(key);
+    return v.empty() ? -1L : std::stol(v);
+  };
+  EXPECT_TRUE(waitUntil([&] { return count("commands refused") >= 1; }, 5));
+  EXPECT_GE(count("commands answered"), 20);
+  EXPECT_NE(diagnostics.value("commands per second"), "");
 }
 
 TEST_F(ArmSimTest, ResetWithASeedIsReproducible) {

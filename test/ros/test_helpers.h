@@ -2,9 +2,13 @@
 // (child_process.h) running a node as a child process to check how it starts or fails.
 #pragma once
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 
 #include <functional>
+#include <map>
+#include <mutex>
+#include <string>
 
 #include "../common/child_process.h"
 
@@ -16,5 +20,35 @@ inline bool waitUntil(const std::function<bool()>& done, double seconds) {
   while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
   return done();
 }
+
+// The latest values of the /diagnostics status whose name ends with `name` ("inference: Inference").
+class DiagnosticsWatch {
+ public:
+  DiagnosticsWatch(ros::NodeHandle& nh, const std::string& name) : name_(name) {
+    sub_ = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 100, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
+          for (const auto& status : array->status) {
+            if (status.name.size() < name_.size() ||
+                status.name.compare(status.name.size() - name_.size(), name_.size(), name_) != 0) {
+              continue;
+            }
+            std::lock_guard<std::mutex> lock(mutex_);
+            for (const auto& kv : status.values) values_[kv.key] = kv.value;
+          }
+        });
+  }
+  // The value of `key` once the status carried it ("" until then).
+  std::string value(const std::string& key) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = values_.find(key);
+    return it == values_.end() ? "" : it->second;
+  }
+
+ private:
+  std::string name_;
+  ros::Subscriber sub_;
+  mutable std::mutex mutex_;
+  std::map<std::string, std::string> values_;
+};
 
 }  // namespace bamddpg_test

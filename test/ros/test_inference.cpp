@@ -1,5 +1,6 @@
 // rostest of inference_node: the command it publishes is the mean of the members' actions of the
-// checkpoint it loaded, and the spread holds every member's action and their standard deviation.
+// checkpoint it loaded, the spread holds every member's action and their standard deviation, and
+// its diagnostics count what it answered and refused.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -41,6 +42,7 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
                                    "spread:=/inf/spread"},
                                   "/tmp/bamddpg_inference_test.log");
   ros::NodeHandle nh;
+  bamddpg_test::DiagnosticsWatch diagnostics(nh, "inference: Inference");
   std::mutex mutex;
   std::vector<bamddpg::ArmCommand> commands;
   std::vector<bamddpg::ActionSpread> spreads;
@@ -75,6 +77,10 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
   obs_pub.publish(bad);
   ros::WallDuration(0.3).sleep();
 
+  // Its diagnostics count both (published once a second).
+  EXPECT_TRUE(waitUntil([&] { return diagnostics.value("observations refused") == "1"; }, 5));
+  EXPECT_EQ(diagnostics.value("observations answered"), "2");
+  EXPECT_NE(diagnostics.value("answer latency max (ms)"), "");
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(commands.size(), 2u);
   for (size_t k = 0; k < states.size(); ++k) {
