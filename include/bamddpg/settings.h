@@ -104,6 +104,8 @@ class TextSettings : public SettingsSource {
   // The items of a [list] (a single value is a list of one).
   std::vector<std::string> items(const std::string& key, const Value& value) const;
   SettingsError wrongType(const std::string& key, const Value& value, const char* wanted) const;
+  template <typename T>
+  bool readNumbers(const std::string& key, std::vector<T>& out, const char* wanted) const;
 
   std::map<std::string, Value> values_;
   mutable std::set<std::string> read_;

@@ -152,28 +152,25 @@ bool TextSettings::read(const std::string& key, std::string& out) const {
   return true;
 }
 
-bool TextSettings::read(const std::string& key, std::vector<int>& out) const {
+template <typename T>
+bool TextSettings::readNumbers(const std::string& key, std::vector<T>& out, const char* wanted) const {
   const Value* v = find(key);
   if (!v) return false;
   out.clear();
   for (const std::string& item : items(key, *v)) {
-    int number = 0;
-    if (!parseNumber(item, number)) throw wrongType(key, *v, "a list of integers");
+    T number{};
+    if (!parseNumber(item, number) || !std::isfinite(static_cast<double>(number))) throw wrongType(key, *v, wanted);
     out.push_back(number);
   }
   return true;
 }
 
+bool TextSettings::read(const std::string& key, std::vector<int>& out) const {
+  return readNumbers(key, out, "a list of integers");
+}
+
 bool TextSettings::read(const std::string& key, std::vector<double>& out) const {
-  const Value* v = find(key);
-  if (!v) return false;
-  out.clear();
-  for (const std::string& item : items(key, *v)) {
-    double number = 0.0;
-    if (!parseNumber(item, number) || !std::isfinite(number)) throw wrongType(key, *v, "a list of finite numbers");
-    out.push_back(number);
-  }
-  return true;
+  return readNumbers(key, out, "a list of finite numbers");
 }
 
 bool TextSettings::read(const std::string& key, std::vector<std::string>& out) const {
