@@ -1,7 +1,6 @@
 // A small command-line flag reader for the ROS-free tools: --name value and --switch.
 #pragma once
 
-#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <set>

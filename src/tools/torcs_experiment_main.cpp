@@ -97,18 +97,19 @@ const char* kUsage =
 
 const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper", "force", "keep-checks"};
 
-// Everything a run is started with; a resumed run reads the same flags back from its directory.
+// Everything a run is started with (the values come from the settings and flags, never from
+// here); a resumed run reads its settings.yaml and flags back from its directory.
 struct Settings {
   TorcsExperimentConfig c;
-  int eval_steps = kPaperDrivingSteps;
+  int eval_steps = 0;
   double minutes = 0.0;
-  int check_every = 9;
-  int envs = 1;  // 1: members take turns; N = members: member k drives environment k
+  int check_every = 0;
+  int envs = 0;  // 1: members take turns; N = members: member k drives environment k
   bool stop_on_lap = false;
   bool evaluate = true;
   bool force = false;
   bool keep_checks = false;
-  KeepRule keep_rule = TrainingRunConfig().keep_rule;
+  KeepRule keep_rule = KeepRule::kLatest;
   std::string out;
   std::string evaluate_only;  // a checkpoint to evaluate instead of training
 };

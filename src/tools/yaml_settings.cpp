@@ -1,6 +1,5 @@
 #include "yaml_settings.h"
 
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
