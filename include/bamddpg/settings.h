@@ -53,12 +53,6 @@ class SettingsReader {
     if (valid && !valid(value)) throw SettingsError(source_->describe(key) + " must be " + rule);
     return value;
   }
-  // The value of `key`, or `fallback` when it is absent (for keys only some sources carry).
-  template <typename T>
-  T getOr(const std::string& key, T fallback) const {
-    T value{};
-    return source_->read(key, value) ? value : fallback;
-  }
 
   int positiveInt(const std::string& key) const;
   int nonNegativeInt(const std::string& key) const;
