@@ -40,6 +40,9 @@ struct CheckpointInfo {
   bool actors_only = false;
   bool twin_critics = false;
   bool has_run_state = false;
+
+  // Weights and biases of all its members' networks (actors, and critics whether stored or not).
+  double parameters() const;
 };
 
 // Writes `ensemble` (and `replay` when not null) to `path`. Throws CheckpointError on I/O failure.

@@ -140,7 +140,7 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   if (actor_params * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
     r.fail("the header's networks are larger than the file (damaged or crafted)");
   }
-  const double all_params = info.members * (actor_params + (info.twin_critics ? 2.0 : 1.0) * parameterCount(info.critic));
+  const double all_params = info.parameters();
   if (all_params > kMaxEnsembleParameters) {
     r.fail("the header's networks hold " + std::to_string(static_cast<long long>(all_params)) +
            " parameters, more than this build loads (" + std::to_string(static_cast<long long>(kMaxEnsembleParameters)) +
@@ -248,6 +248,10 @@ void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const Cen
 
 void saveActors(const std::string& path, const Ensemble& ensemble) {
   writeCheckpoint(path, ensemble, nullptr, true, nullptr);
+}
+
+double CheckpointInfo::parameters() const {
+  return members * (parameterCount(actor) + (twin_critics ? 2.0 : 1.0) * parameterCount(critic));
 }
 
 CheckpointInfo inspectCheckpoint(const std::string& path) {

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -79,9 +78,7 @@ int run(int argc, char** argv) {
   Flags flags(line.args, kSwitches);
   // config/train_arm.yaml (a resumed run: the settings.yaml it wrote), then the flags.
   const auto text = std::make_shared<TextSettings>();
-  const std::string saved = line.resume + "/settings.yaml";
-  const std::string shipped = flags.text("config-dir", configDirectory()) + "/train_arm.yaml";
-  loadYamlFile(!line.resume.empty() && std::filesystem::exists(saved) ? saved : shipped, *text);
+  loadRunSettings(line.resume, {flags.text("config-dir", configDirectory()) + "/train_arm.yaml"}, *text);
   applySettingFlags(flags, *text, kAliases);
   for (const std::string& key : kNodeKeys) text->ignore(key);
   const SettingsReader settings(text);

@@ -134,13 +134,8 @@ const std::vector<std::string> kNodeKeys{"task", "eval_tracks", "resume", "force
 // --paper's values, then the flags.
 TextSettings resolveSettings(tools::Flags& flags, const std::string& resume) {
   TextSettings settings;
-  const std::string saved = resume + "/settings.yaml";
   const std::string dir = flags.text("config-dir", configDirectory());
-  if (!resume.empty() && std::filesystem::exists(saved)) {
-    loadYamlFile(saved, settings);
-  } else {
-    loadYamlFile(dir + "/train_torcs.yaml", settings);
-    loadYamlFile(dir + "/torcs_policy.yaml", settings);
+  if (!loadRunSettings(resume, {dir + "/train_torcs.yaml", dir + "/torcs_policy.yaml"}, settings)) {
     // The tool's own keys, which the nodes do not have.
     settings.set("track", "road/aalborg", "the default");
     settings.set("eval_steps", std::to_string(kPaperDrivingSteps), "the default");

@@ -33,15 +33,6 @@ void writeFile(const std::vector<uint8_t>& bytes) {
   if (pwrite(fd, bytes.data(), bytes.size(), 0) != static_cast<ssize_t>(bytes.size())) std::abort();
 }
 
-double parameters(const bamddpg::CheckpointInfo& info) {
-  auto count = [](const bamddpg::MlpShape& shape) {
-    double n = 0.0;
-    for (size_t l = 0; l + 1 < shape.layer_sizes.size(); ++l) n += (shape.layer_sizes[l] + 1.0) * shape.layer_sizes[l + 1];
-    return n;
-  };
-  return info.members * (count(info.actor) + (info.twin_critics ? 2.0 : 1.0) * count(info.critic));
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -56,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const bamddpg::CheckpointInfo info = bamddpg::inspectCheckpoint(memoryFile());
     // Building and filling a large ensemble takes long and runs the same code as a small one:
     // headers the loader accepts with more than a million parameters stop after the header.
-    if (parameters(info) > 1e6) return 0;
+    if (info.parameters() > 1e6) return 0;
     bamddpg::EnsembleConfig config = bamddpg::ensembleConfigFor(info);
     config.threads = 1;
     bamddpg::Ensemble ensemble(config);
