@@ -1,0 +1,119 @@
+// torcs-bin SIGKILLed 10 times under trainer_node, which learns over ROS from torcs_bridge_node
+// (active and spare races alike, at moments from a seeded schedule): the bridge must notice each
+// death, start a new race and go on; the trainer must take the cut as the end of its episode and
+// go on training. The in-process counterpart is TorcsFaults in test_torcs_robot.cpp. Prints faults
+// injected / recovered / lost.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../ros/test_helpers.h"
+#include "bamddpg/EpisodeSummary.h"
+
+using bamddpg_test::DiagnosticsWatch;
+using bamddpg_test::waitUntil;
+
+namespace {
+
+constexpr int kKills = 10;
+// The bridge's races in the .test: every torcs-bin started for one of these ports is its.
+const std::vector<std::string> kPorts = {"3195", "3295"};
+
+std::string readAll(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The torcs-bin processes whose environment names one of `ports` (torcs_race.sh hands the port to
+// the robot module as BAMDDPG_SCR_PORT), so that races of anything else on this machine are spared.
+std::vector<pid_t> torcsOfPorts(const std::vector<std::string>& ports) {
+  std::vector<pid_t> found;
+  std::error_code ignored;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ignored)) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (readAll(entry.path() / "comm") != "torcs-bin\n") continue;
+    const std::string environment = readAll(entry.path() / "environ");
+    for (const std::string& port : ports) {
+      const std::string variable = std::string("BAMDDPG_SCR_PORT=") + port + '\0';
+      if (environment.find('\0' + variable) != std::string::npos || environment.rfind(variable, 0) == 0) {
+        found.push_back(static_cast<pid_t>(std::stol(name)));
+        break;
+      }
+    }
+  }
+  return found;
+}
+
+int numberOr(const std::string& text, int fallback) { return text.empty() ? fallback : std::stoi(text); }
+
+}  // namespace
+
+TEST(TorcsFaultsOverRos, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<bamddpg::EpisodeSummary> episodes;
+  ros::Subscriber sub = nh.subscribe<bamddpg::EpisodeSummary>(
+      "/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        episodes.push_back(*e);
+      });
+  DiagnosticsWatch link(nh, "SCR link");
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const auto episodesSoFar = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return episodes.size();
+  };
+  ASSERT_TRUE(waitUntil([&] { return episodesSoFar() >= 1; }, 120.0)) << "the trainer did not finish an episode";
+
+  // Each pause is longer than a race start, so that kills meet races being driven as well as
+  // races loading.
+  std::mt19937 schedule(1215);
+  std::uniform_int_distribution<int> pause_ms(3000, 6000);
+  int injected = 0;
+  size_t episodes_at_last_kill = 0;
+  for (int attempt = 0; injected < kKills && attempt < 4 * kKills; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(schedule)));
+    const std::vector<pid_t> victims = torcsOfPorts(kPorts);
+    for (pid_t pid : victims) ::kill(pid, SIGKILL);
+    if (victims.empty()) continue;
+    ++injected;
+    episodes_at_last_kill = episodesSoFar();
+    std::fprintf(stderr, "kill %d: %zu torcs-bin, after %zu episodes\n", injected, victims.size(),
+                 episodes_at_last_kill);
+  }
+  const bool went_on = waitUntil([&] { return episodesSoFar() >= episodes_at_last_kill + 2; }, 120.0);
+  const int deaths = numberOr(link.value("simulator deaths"), 0);
+  const int races = numberOr(link.value("races started"), 0);
+  std::printf("faults injected: %d torcs-bin kills; the bridge saw %d simulator deaths and started %d races; "
+              "episodes trained: %zu; training went on after the last kill: %s\n",
+              injected, deaths, races, episodesSoFar(), went_on ? "yes" : "no");
+  EXPECT_EQ(injected, kKills);
+  EXPECT_TRUE(went_on) << "the trainer did not finish two episodes after the last kill";
+  EXPECT_GE(deaths, 1) << "no kill met the race being driven";
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& e : episodes) EXPECT_TRUE(std::isfinite(e.total_reward)) << "episode " << e.episode;
+  for (size_t k = 1; k < episodes.size(); ++k) {
+    EXPECT_EQ(episodes[k].episode, episodes[k - 1].episode + 1) << "an episode was lost or repeated";
+  }
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_torcs_kills_over_ros");
+  return RUN_ALL_TESTS();
+}
