@@ -13,6 +13,7 @@
   <arg name="resume" default="false" doc="go on from out's last checkpoint (run.ckpt) instead of starting"/>
   <arg name="force" default="false" doc="start over in an out that holds a run (else the trainer refuses)"/>
   <arg name="publish_transitions" default="$(arg record)" doc="publish every transition (for rosbag)"/>
+  <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
@@ -43,4 +44,5 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
         args="-O $(arg out)/arm.bag -e '/env[0-9]+/(observation|command|joint_states|transition)|/trainer/episode|/tf|/tf_static|/clock'"/>
+  <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
 </launch>

@@ -4,6 +4,7 @@
 <launch>
   <arg name="checkpoint" doc="the ensemble checkpoint to drive the arm (required)"/>
   <arg name="rviz" default="false" doc="true: open rviz on the arm"/>
+  <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
   <param name="/use_sim_time" value="false"/>
   <include file="$(find bamddpg)/launch/arm_env.launch">
     <arg name="real_time" value="true"/>
@@ -18,4 +19,5 @@
     </node>
   </group>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find bamddpg)/rviz/arm.rviz"/>
+  <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
 </launch>

@@ -21,21 +21,29 @@ inline bool waitUntil(const std::function<bool()>& done, double seconds) {
   return done();
 }
 
-// The latest values of the /diagnostics status whose name ends with `name` ("inference: Inference").
+// The latest values of the status whose name ends with `name` ("inference: Inference") on
+// /diagnostics, or on `topic` (diagnostic_aggregator's /diagnostics_agg).
 class DiagnosticsWatch {
  public:
-  DiagnosticsWatch(ros::NodeHandle& nh, const std::string& name) : name_(name) {
+  DiagnosticsWatch(ros::NodeHandle& nh, const std::string& name, const std::string& topic = "/diagnostics")
+      : name_(name) {
     sub_ = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-        "/diagnostics", 100, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
+        topic, 100, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
           for (const auto& status : array->status) {
             if (status.name.size() < name_.size() ||
                 status.name.compare(status.name.size() - name_.size(), name_.size(), name_) != 0) {
               continue;
             }
             std::lock_guard<std::mutex> lock(mutex_);
+            seen_ = true;
             for (const auto& kv : status.values) values_[kv.key] = kv.value;
           }
         });
+  }
+  // Whether the status has arrived.
+  bool seen() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_;
   }
   // The value of `key` once the status carried it ("" until then).
   std::string value(const std::string& key) const {
@@ -48,6 +56,7 @@ class DiagnosticsWatch {
   std::string name_;
   ros::Subscriber sub_;
   mutable std::mutex mutex_;
+  bool seen_ = false;
   std::map<std::string, std::string> values_;
 };
 

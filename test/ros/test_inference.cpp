@@ -1,6 +1,7 @@
 // rostest of inference_node: the command it publishes is the mean of the members' actions of the
 // checkpoint it loaded, the spread holds every member's action and their standard deviation, and
-// its diagnostics count what it answered and refused.
+// its diagnostics count what it answered and refused, and diagnostic_aggregator files them under
+// Driving (config/diagnostics.yaml).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -43,6 +44,9 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
                                   "/tmp/bamddpg_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "inference: Inference");
+  bamddpg_test::DiagnosticsWatch aggregated(nh, "/Driving/inference: Inference", "/diagnostics_agg");
+  bamddpg_test::DiagnosticsWatch simulators(nh, "/Simulators", "/diagnostics_agg");
+  bamddpg_test::DiagnosticsWatch training(nh, "/Training", "/diagnostics_agg");
   std::mutex mutex;
   std::vector<bamddpg::ArmCommand> commands;
   std::vector<bamddpg::ActionSpread> spreads;
@@ -81,6 +85,9 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
   EXPECT_TRUE(waitUntil([&] { return diagnostics.value("observations refused") == "1"; }, 5));
   EXPECT_EQ(diagnostics.value("observations answered"), "2");
   EXPECT_NE(diagnostics.value("answer latency max (ms)"), "");
+  EXPECT_TRUE(waitUntil([&] { return aggregated.value("observations refused") == "1"; }, 5))
+      << "diagnostic_aggregator did not file the node under Driving";
+  EXPECT_TRUE(simulators.seen() && training.seen()) << "the other groups of config/diagnostics.yaml are missing";
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(commands.size(), 2u);
   for (size_t k = 0; k < states.size(); ++k) {
