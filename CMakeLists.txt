@@ -20,7 +20,7 @@ add_compile_definitions(EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=4194
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs nav_msgs rosgraph_msgs diagnostic_updater
-  diagnostic_msgs message_generation)
+  diagnostic_msgs visualization_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -43,7 +43,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES bamddpg_core
   CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs nav_msgs rosgraph_msgs diagnostic_updater
-    diagnostic_msgs message_runtime
+    diagnostic_msgs visualization_msgs message_runtime
   DEPENDS EIGEN3 urdfdom ZLIB
 )
 
@@ -67,6 +67,7 @@ add_library(bamddpg_core
   src/core/envs/torcs_race.cpp
   src/core/envs/torcs_race_rotation.cpp
   src/core/envs/torcs_task.cpp
+  src/core/envs/track_borders.cpp
   src/core/mlp.cpp
   src/core/ou_noise.cpp
   src/core/replay_buffer.cpp
@@ -154,7 +155,10 @@ if(BAMDDPG_TORCS_HEADERS AND EXISTS "${BAMDDPG_TORCS_HEADERS}/robot.h" AND EXIST
     src/torcs_robot/bamddpg_scr.cpp
     src/torcs_robot/scr_sensors.cpp
     src/torcs_robot/scr_server.cpp
+    src/torcs_robot/track_sampling.cpp
     src/core/envs/scr_protocol.cpp
+    src/core/envs/track_borders.cpp
+    src/core/text_file.cpp
   )
   target_include_directories(bamddpg_scr PRIVATE include)
   target_include_directories(bamddpg_scr SYSTEM PRIVATE ${BAMDDPG_TORCS_HEADERS})
@@ -195,6 +199,7 @@ if(CATKIN_ENABLE_TESTING)
     test_scr_client
     test_torcs_task
     test_torcs_race_rotation
+    test_track_borders
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)
@@ -222,7 +227,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # Without the robot module its tests are not built: scripts/test.sh reports them by name, as
   # skipped, or as failed where TORCS is required (CI), so none disappears quietly.
-  set(BAMDDPG_TORCS_TESTS test_torcs_robot test_torcs_learning test_torcs_bridge_real test_torcs_training_real)
+  set(BAMDDPG_TORCS_TESTS test_torcs_robot test_torcs_learning test_torcs_bridge_real test_torcs_training_real
+      test_torcs_kills_over_ros)
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     file(REMOVE "${PROJECT_BINARY_DIR}/tests_not_built.txt")
   else()
@@ -274,5 +280,9 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
     add_dependencies(test_torcs_training_real torcs_bridge_node trainer_node bamddpg_scr)
+    add_rostest_gtest(test_torcs_kills_over_ros test/torcs/torcs_kills_over_ros.test
+                      test/torcs/test_torcs_kills_over_ros.cpp)
+    target_link_libraries(test_torcs_kills_over_ros bamddpg_nodes)
+    add_dependencies(test_torcs_kills_over_ros torcs_bridge_node trainer_node bamddpg_scr)
   endif()
 endif()

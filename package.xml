@@ -25,6 +25,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>visualization_msgs</depend>
   <depend>eigen</depend>
   <depend>urdfdom</depend>
   <depend>zlib</depend>
@@ -34,6 +35,7 @@
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>diagnostic_aggregator</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -1,6 +1,6 @@
 <!-- Drives a TORCS car with a trained ensemble: a headless race, torcs_bridge_node and
      torcs_inference_node publishing the aggregated command (mean of the members' actions).
-     roslaunch bamddpg drive_torcs.launch checkpoint:=FILE track:=road/aalborg laps:=1 record:=false -->
+     roslaunch bamddpg drive_torcs.launch checkpoint:=FILE track:=road/aalborg laps:=1 record:=false rviz:=false -->
 <launch>
   <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to drive (the shipped Aalborg policy by default)"/>
   <arg name="track" default="road/aalborg" doc="TORCS track, category/name"/>
@@ -12,6 +12,8 @@
   <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
+  <arg name="rviz" default="false" doc="true: open rviz on the car, the track and its rays (rviz/torcs.rviz; Debian's rviz package)"/>
+  <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <include file="$(find bamddpg)/launch/torcs_env.launch">
@@ -25,6 +27,8 @@
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
+  <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find bamddpg)/rviz/torcs.rviz"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
         args="-O $(arg out)/drive.bag /env0/car_state /env0/car_command /env0/spread /diagnostics /clock"/>
 </launch>

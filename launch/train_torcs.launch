@@ -19,6 +19,7 @@
   <arg name="port" default="3001" doc="UDP port of env0; env k races on port + k"/>  <!-- env k races on port + k -->
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
   <arg name="spare_races" default="true" doc="true: each environment's next race loads on port + k + 100 while one is driven"/>
+  <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group unless="$(arg remote_envs)">
@@ -54,6 +55,7 @@
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
   </node>
 
+  <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
         args="-O $(arg out)/torcs.bag -e '/env[0-9]+/(car_state|car_command)|/trainer/episode|/diagnostics|/clock'"/>
 </launch>

@@ -8,12 +8,14 @@ packages=(
   # ROS 1 from Debian
   ros-core-dev libroscpp-dev ros-message-generation ros-message-runtime
   libstd-msgs-dev libstd-srvs-dev libsensor-msgs-dev libgeometry-msgs-dev ros-rosgraph-msgs
-  libtf2-dev libtf2-ros-dev libnav-msgs-dev
+  libtf2-dev libtf2-ros-dev libnav-msgs-dev libvisualization-msgs-dev
   librosbag-dev python3-rosbag python3-rostopic python3-rosgraph rosout
   # Python bindings of the standard messages, for rostopic, rosservice and rosbag
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs python3-rosgraph-msgs
-  python3-diagnostic-msgs python3-nav-msgs
+  python3-diagnostic-msgs python3-nav-msgs python3-visualization-msgs
   librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
+  # diagnostic_aggregator's node and its package.xml (launch/diagnostics.launch)
+  libdiagnostic-aggregator-tools libdiagnostic-aggregator-dev
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
   # the tools read config/*.yaml

@@ -4,10 +4,12 @@
 # (stock modules linked, our driver added) and a fresh local directory per run.
 #   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
 #                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR] [--address 127.0.0.1]
-# DIR holds bamddpg_scr.so. Exit status: 0 when the race ran and wrote results, 1 otherwise.
+#                 [--borders FILE]
+# DIR holds bamddpg_scr.so. --borders: the robot writes the track's borders to FILE (for rviz).
+# Exit status: 0 when the race ran and wrote results, 1 otherwise.
 set -euo pipefail
 
-track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders=
 while [ $# -gt 0 ]; do
   case "$1" in
     --driver-dir) driver_dir=$2; shift 2 ;;
@@ -20,6 +22,7 @@ while [ $# -gt 0 ]; do
     --time-limit) time_limit=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
     --address) address=$2; shift 2 ;;
+    --borders) borders=$2; shift 2 ;;
     *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -103,7 +106,7 @@ trap 'exec 2> /dev/null; exit 130' INT TERM  # quiet: bash would report the job 
 cd "$data"
 # The address is set here, not inherited: a stray BAMDDPG_SCR_ADDRESS in the caller's shell
 # would open every race to the network.
-BAMDDPG_SCR_ADDRESS=$address BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms \
+BAMDDPG_SCR_ADDRESS=$address BAMDDPG_SCR_TRACK_BORDERS=$borders BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms \
   LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
   timeout --signal=KILL "$time_limit" "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race" \
   > "$work/torcs.log" 2>&1 &

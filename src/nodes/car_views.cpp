@@ -23,6 +23,33 @@ geometry_msgs::Quaternion yawQuaternion(double yaw) {
   return out;
 }
 
+geometry_msgs::Point point(double x, double y, double z = 0.0) {
+  geometry_msgs::Point p;
+  p.x = x;
+  p.y = y;
+  p.z = z;
+  return p;
+}
+
+visualization_msgs::Marker marker(const std::string& frame, int id, int type, float r, float g, float b) {
+  visualization_msgs::Marker m;
+  m.header.frame_id = frame;
+  m.ns = "track";
+  m.id = id;
+  m.type = type;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = 1.0;
+  m.color.r = r;
+  m.color.g = g;
+  m.color.b = b;
+  m.color.a = 1.0f;
+  return m;
+}
+
+// TORCS's car1-trb1, roughly: long, wide, high (m).
+constexpr double kCarLength = 4.6, kCarWidth = 1.9, kCarHeight = 1.2;
+
 constexpr double kDegree = M_PI / 180.0;
 constexpr long kHundredths = 100;  // the grid's resolution: 0.01 degree
 
@@ -58,6 +85,36 @@ geometry_msgs::TransformStamped toTransform(const CarState& state, const CarFram
   t.transform.translation.y = state.y;
   t.transform.rotation = yawQuaternion(state.yaw);
   return t;
+}
+
+visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& borders, const CarFrames& frames) {
+  visualization_msgs::MarkerArray array;
+  visualization_msgs::Marker surface = marker(frames.odom, 0, visualization_msgs::Marker::TRIANGLE_LIST, 0.3f, 0.3f, 0.3f);
+  visualization_msgs::Marker left = marker(frames.odom, 1, visualization_msgs::Marker::LINE_STRIP, 1.0f, 1.0f, 1.0f);
+  visualization_msgs::Marker right = left;
+  right.id = 2;
+  left.scale.x = right.scale.x = 0.6;  // line width, m
+  // Just above the surface, so that the lines are not hidden in it.
+  for (size_t k = 0; k <= borders.size(); ++k) {
+    const BorderPoint& p = borders[k % borders.size()];
+    left.points.push_back(point(p.left_x, p.left_y, 0.05));
+    right.points.push_back(point(p.right_x, p.right_y, 0.05));
+    if (k == 0) continue;
+    const BorderPoint& q = borders[k - 1];
+    for (const auto& corner : {point(q.left_x, q.left_y), point(q.right_x, q.right_y), point(p.left_x, p.left_y),
+                               point(p.left_x, p.left_y), point(q.right_x, q.right_y), point(p.right_x, p.right_y)}) {
+      surface.points.push_back(corner);
+    }
+  }
+  visualization_msgs::Marker car = marker(frames.base, 3, visualization_msgs::Marker::CUBE, 0.85f, 0.1f, 0.1f);
+  car.ns = "car";
+  car.frame_locked = true;
+  car.scale.x = kCarLength;
+  car.scale.y = kCarWidth;
+  car.scale.z = kCarHeight;
+  car.pose.position.z = kCarHeight / 2;
+  array.markers = {surface, left, right, car};
+  return array;
 }
 
 RayLayout::RayLayout(const std::vector<double>& clockwise_deg) {

@@ -5,11 +5,13 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/LaserScan.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <string>
 #include <vector>
 
 #include "bamddpg/CarState.h"
+#include "bamddpg/envs/track_borders.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -46,6 +48,11 @@ class RayLayout {
   size_t bins_ = 0;
   std::vector<size_t> bin_of_ray_;
 };
+
+// The track for rviz: its surface (triangles) and its two borders (closed lines) in
+// `frames.odom`, and the car as a box in `frames.base`, which rviz moves with tf. Latched once
+// per track, so the stamps are 0: rviz takes the newest transform.
+visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& borders, const CarFrames& frames);
 
 // The angles of the five focus rays around `focus_deg` (SCR: focus - 2 .. focus + 2, clockwise).
 std::vector<double> focusAngles(double focus_deg);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "bamddpg/envs/torcs_task.h"
 #include "car_state_conversions.h"
@@ -72,6 +73,7 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   frames_.base = params.get<std::string>("base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
   publish_odometry_ = params.get<bool>("publish_odometry");
   publish_scans_ = params.get<bool>("publish_scans");
+  publish_track_ = params.get<bool>("publish_track");
   try {
     track_rays_ = std::make_unique<RayLayout>(angles);
   } catch (const std::invalid_argument& e) {
@@ -87,6 +89,11 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     race_config_.laps = params.positiveInt("laps");
     race_config_.port = client_config_.server_port;
     race_config_.sync = sync_;
+    // One file for this bridge's races (active and spare race the same track): each writes it whole.
+    if (publish_track_) {
+      race_config_.borders_file = "/tmp/bamddpg_track_borders_" + std::to_string(::getpid()) + "_" +
+                                  std::to_string(race_config_.port) + ".txt";
+    }
     // The next race loads there while this one is driven (0: each race starts when needed).
     const int spare_port = params.nonNegativeInt("spare_port");
     if (spare_port == race_config_.port || spare_port > 65535) {
@@ -111,6 +118,7 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     track_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("track_scan", 10);
     focus_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("focus_scan", 10);
   }
+  if (launch_races_ && publish_track_) track_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("track_markers", 1, true);
   command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
   restart_srv_ = nh_.advertiseService("restart_race", &TorcsBridge::onRestart, this);
   updater_.setHardwareIDf("scr:%s:%d", client_config_.server_address.c_str(), client_config_.server_port);
@@ -120,7 +128,22 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
            sync_ ? "synchronous" : "answer window", launch_races_ ? (", racing on " + race_config_.track).c_str() : "");
 }
 
-TorcsBridge::~TorcsBridge() = default;
+TorcsBridge::~TorcsBridge() {
+  if (!race_config_.borders_file.empty()) std::remove(race_config_.borders_file.c_str());
+}
+
+void TorcsBridge::publishTrack() {
+  if (!track_pub_ || !races_) return;
+  const std::string track = races_->race().config().track;
+  if (track == track_shown_) return;
+  try {
+    track_pub_.publish(trackMarkers(readTrackBorders(race_config_.borders_file), frames_));
+    track_shown_ = track;
+    ROS_INFO("torcs_bridge: the markers of %s published on %s", track.c_str(), track_pub_.getTopic().c_str());
+  } catch (const std::runtime_error& e) {
+    ROS_WARN_THROTTLE(60.0, "torcs_bridge: no track markers for %s: %s", track.c_str(), e.what());
+  }
+}
 
 void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   {
@@ -250,6 +273,7 @@ bool TorcsBridge::connect() {
   }
   changed_.notify_all();
   ROS_INFO("torcs_bridge: race %u identified", race_number_);
+  publishTrack();
   if (races_) races_->startSpare();
   return true;
 }

@@ -74,6 +74,8 @@ class TorcsBridge {
   void publishState(const ScrSensors& sensors, uint32_t step);
   // Odometry, tf and the scans of the state just published.
   void publishViews();
+  // The track's markers (latched) once per track, from the borders file of the race just identified.
+  void publishTrack();
   CarState state_;  // the packet being answered, published again while its command is missing
   void snapshotCounters();
 
@@ -81,6 +83,7 @@ class TorcsBridge {
   CarFrames frames_;
   bool publish_odometry_ = true;
   bool publish_scans_ = true;
+  bool publish_track_ = true;  // with launch_races: our robot writes the borders
   std::unique_ptr<RayLayout> track_rays_, focus_rays_;
   bool sync_ = true;
   double window_s_ = 0.01;           // async: answer within this after the packet
@@ -98,7 +101,8 @@ class TorcsBridge {
   std::unique_ptr<ScrClient> client_;
   std::unique_ptr<TorcsRaceRotation> races_;
   ros::NodeHandle nh_;
-  ros::Publisher state_pub_, clock_pub_, odom_pub_, track_scan_pub_, focus_scan_pub_;
+  ros::Publisher state_pub_, clock_pub_, odom_pub_, track_scan_pub_, focus_scan_pub_, track_pub_;
+  std::string track_shown_;  // the track whose markers track_pub_ holds
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Subscriber command_sub_;
   ros::ServiceServer restart_srv_;

@@ -15,6 +15,7 @@
 
 #include "scr_sensors.h"
 #include "scr_server.h"
+#include "track_sampling.h"
 
 namespace {
 
@@ -42,7 +43,24 @@ struct Car {
 }
 Car cars[kCars];
 
-void newTrack(int, tTrack*, void*, void** car_settings, tSituation*) { *car_settings = nullptr; }
+// With BAMDDPG_SCR_TRACK_BORDERS set (torcs_race.sh --borders FILE), the track's borders go to
+// that file for the bridge's rviz markers. Losing them costs a picture, not the race.
+void writeBordersOnce(const tTrack* track) {
+  static bool written = false;
+  const char* path = std::getenv("BAMDDPG_SCR_TRACK_BORDERS");
+  if (written || path == nullptr || *path == '\0') return;
+  written = true;
+  try {
+    bamddpg::writeTrackBorders(path, bamddpg::torcs_robot::sampleTrackBorders(track, 5.0));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bamddpg_scr: the track borders are not written: %s\n", e.what());
+  }
+}
+
+void newTrack(int, tTrack* track, void*, void** car_settings, tSituation*) {
+  *car_settings = nullptr;
+  writeBordersOnce(track);
+}
 
 void newRace(int index, tCarElt*, tSituation*) {
   Car& c = cars[index];

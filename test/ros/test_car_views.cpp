@@ -96,3 +96,32 @@ TEST(CarViews, FocusRaysAndBadLayouts) {
   EXPECT_THROW(RayLayout({}), std::invalid_argument);
   EXPECT_THROW(RayLayout({-90.0, -89.99, 90.0}), std::invalid_argument) << "18001 bins";
 }
+
+TEST(CarViews, TheTrackMarkersCloseBothBordersAndTileTheSurfaceBetweenThem) {
+  const CarFrames frames{"env2/odom", "env2/base_link"};
+  const std::vector<BorderPoint> borders = {{0, 5, 0, -5}, {100, 5, 100, -5}, {100, 105, 90, 105}};
+  const visualization_msgs::MarkerArray array = trackMarkers(borders, frames);
+  ASSERT_EQ(array.markers.size(), 4u);
+  const auto& surface = array.markers[0];
+  const auto& left = array.markers[1];
+  const auto& right = array.markers[2];
+  const auto& car = array.markers[3];
+  for (const auto* m : {&surface, &left, &right}) EXPECT_EQ(m->header.frame_id, "env2/odom");
+  EXPECT_EQ(surface.type, visualization_msgs::Marker::TRIANGLE_LIST);
+  ASSERT_EQ(surface.points.size(), 3u * 6u) << "two triangles between each pair of samples, the loop closed";
+  // The closing quad joins the last samples to the first: its last corner is the first right point.
+  EXPECT_EQ(surface.points.back().x, 0.0);
+  EXPECT_EQ(surface.points.back().y, -5.0);
+  EXPECT_EQ(left.type, visualization_msgs::Marker::LINE_STRIP);
+  ASSERT_EQ(left.points.size(), 4u);
+  EXPECT_EQ(left.points.front().x, left.points.back().x);
+  EXPECT_EQ(left.points.front().y, left.points.back().y);
+  EXPECT_EQ(right.points[2].x, 90.0);
+  EXPECT_EQ(right.points[2].y, 105.0);
+  EXPECT_NE(left.id, right.id);
+  EXPECT_EQ(car.header.frame_id, "env2/base_link");
+  EXPECT_EQ(car.type, visualization_msgs::Marker::CUBE);
+  EXPECT_TRUE(car.frame_locked);
+  EXPECT_GT(car.scale.x, car.scale.y) << "the box lies along the car's x axis (forward)";
+  EXPECT_DOUBLE_EQ(car.pose.position.z, car.scale.z / 2) << "the box stands on the track";
+}

@@ -1,5 +1,5 @@
-// torcs_bridge_node with the real TORCS: identify, drive N steps (its odometry, tf and track scan
-// agreeing with the car states), restart through the service
+// torcs_bridge_node with the real TORCS: identify, drive N steps (its odometry, tf, track scan and
+// the track's markers agreeing with the car states), restart through the service
 // (a new race on the grid), drive to the end of the one-lap race (the server's shutdown), and the
 // bridge's next race; the diagnostics count it all. Prints the bridge's steps per second.
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -9,8 +9,10 @@
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <map>
 #include <mutex>
@@ -97,6 +99,7 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
 
   // The car in ROS's tools: its odometry and tf agree with the state of the same stamp, and the
   // track scan holds that state's track rays (REP 117: SCR's 200 m is +inf, -1 is NaN).
+  bamddpg::CarState odom_state;  // the car where the odometry saw it, for the markers below
   {
     tf2_ros::Buffer buffer;
     tf2_ros::TransformListener listener(buffer);
@@ -138,7 +141,6 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
         EXPECT_FLOAT_EQ(seen.ranges[bin], static_cast<float>(ray)) << "ray " << i;
       }
     }
-    bamddpg::CarState odom_state;
     ASSERT_TRUE(driver.stateAt(seen_odom.header.stamp, odom_state));
     ASSERT_TRUE(odom_state.has_pose) << "our robot module sends the pose extension";
     EXPECT_EQ(seen_odom.header.frame_id, "odom");
@@ -187,6 +189,47 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   EXPECT_EQ(driver.value("bad packets"), 0.0);
   EXPECT_EQ(driver.value("foreign packets"), 0.0);
   EXPECT_EQ(driver.value("simulator deaths"), 0.0);
+
+  // The track's markers, latched: a late subscriber gets them, once for the three races of one
+  // track (published before the race 1 checks ended it would have run out). Where the car was, they
+  // agree with what the car senses: its place between the borders is its track_pos, and the
+  // borders are as far apart as its side rays (-90 and 90 degrees) reach.
+  std::mutex marker_mutex;
+  std::vector<visualization_msgs::MarkerArray> markers;
+  ros::Subscriber marker_sub = nh.subscribe<visualization_msgs::MarkerArray>(
+      "/real/track_markers", 10, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(marker_mutex);
+        markers.push_back(*m);
+      });
+  ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(marker_mutex); return !markers.empty(); }, 5.0))
+      << "no latched track markers";
+  ros::WallDuration(0.5).sleep();
+  std::lock_guard<std::mutex> lock(marker_mutex);
+  EXPECT_EQ(markers.size(), 1u) << "the markers are published once per track";
+  ASSERT_EQ(markers[0].markers.size(), 4u);
+  const auto& left = markers[0].markers[1].points;
+  const auto& right = markers[0].markers[2].points;
+  EXPECT_EQ(markers[0].markers[1].header.frame_id, "odom");
+  ASSERT_GT(left.size(), 300u) << "CG1 is 2 km long, sampled every 5 m or closer";
+  ASSERT_EQ(left.size(), right.size());
+  EXPECT_EQ(left.front().x, left.back().x);
+  size_t nearest = 0;
+  double best = 1e18;
+  for (size_t k = 0; k < left.size(); ++k) {
+    const double mx = (left[k].x + right[k].x) / 2 - odom_state.x, my = (left[k].y + right[k].y) / 2 - odom_state.y;
+    if (mx * mx + my * my < best) best = mx * mx + my * my, nearest = k;
+  }
+  EXPECT_LT(std::sqrt(best), 10.0) << "m from the car to the nearest middle of the track";
+  const double wx = left[nearest].x - right[nearest].x, wy = left[nearest].y - right[nearest].y;
+  const double width = std::hypot(wx, wy);
+  const double across = ((odom_state.x - right[nearest].x) * wx + (odom_state.y - right[nearest].y) * wy) / (width * width);
+  std::printf("track markers: %zu samples; the car %.2f m from the nearest middle, at %.3f between the borders "
+              "(its track_pos %.3f); %.2f m between them (its side rays: %.2f m)\n",
+              left.size() - 1, std::sqrt(best), 2.0 * across - 1.0, odom_state.track_pos, width,
+              odom_state.track[0] + odom_state.track[18]);
+  EXPECT_NEAR(2.0 * across - 1.0, odom_state.track_pos, 0.1) << "the car's place between the borders";
+  ASSERT_LT(std::abs(odom_state.angle), 0.1) << "rad: the side rays measure the width only when the car is straight";
+  EXPECT_NEAR(width, odom_state.track[0] + odom_state.track[18], 1.0) << "m of track between the borders";
 }
 
 }  // namespace

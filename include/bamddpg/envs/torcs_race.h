@@ -17,6 +17,7 @@ struct TorcsRaceConfig {
   int port = 3001;           // the car's SCR port
   bool sync = true;          // the simulator waits for every answer (training, tests)
   std::string work_dir;      // race files; empty: a fresh temporary directory per race
+  std::string borders_file;  // the robot writes the track's borders here (empty: nowhere)
   // Throws std::invalid_argument naming the field (a missing script or robot module included).
   void validate() const;
 };

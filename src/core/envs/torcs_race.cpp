@@ -48,6 +48,10 @@ void TorcsRace::start() {
     args.push_back("--work");
     args.push_back(config_.work_dir);
   }
+  if (!config_.borders_file.empty()) {
+    args.push_back("--borders");
+    args.push_back(config_.borders_file);
+  }
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
