@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # A picture of what a user sees: drive_torcs.launch rviz:=true in a real rviz window on a virtual
 # X display (Debian's xvfb), captured after a few seconds of driving into a PNG.
-#   rviz_screenshot.sh [--out docs/rviz_torcs.png] [--seconds 25] [--track road/aalborg]
+#   rviz_screenshot.sh [--out docs/rviz_torcs.png] [--seconds 40] [--track road/aalborg]
 #                      [--checkpoint FILE] [--port 3061]
 # Needs the packages rviz, xvfb, x11-apps (xwd) and netpbm (xwdtopnm, pnmtopng); builds nothing.
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-out=$repo_root/docs/rviz_torcs.png seconds=25 track=road/aalborg checkpoint= port=3061
+out=$repo_root/docs/rviz_torcs.png seconds=40 track=road/aalborg checkpoint= port=3061
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
