@@ -32,11 +32,18 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   const ros::WallTime arrived = ros::WallTime::now();
   // The bridge publishes a packet again while its command is missing: answer it again, as before.
   const bool repeat = state->race == race_ && state->step == step_ && answered_;
-  // A new race, or the end of the held period: act on this packet's sensors.
-  if (!repeat && (state->race != race_ || held_for_ >= action_repeat_)) {
+  // A new race, or the end of the held period: act on this packet's sensors. Sensors that are
+  // not finite (a broken simulator or message) would make every member's action NaN: the packet
+  // is answered with the action held so far, and the next packet tries again.
+  const bool acts = !repeat && (state->race != race_ || held_for_ >= action_repeat_);
+  if (acts) torcsObservation(fromMessage(*state), state_.data());
+  const bool refused = acts && !state_.allFinite();
+  if (refused) {
+    ROS_WARN_THROTTLE(5.0, "torcs_inference: race %u step %u has non-finite sensors; the last action is held",
+                      state->race, state->step);
+  } else if (acts) {
     race_ = state->race;
     held_for_ = 0;
-    torcsObservation(fromMessage(*state), state_.data());
     ensemble_->aggregateAct(state_.data(), mean_.data(), spread_.data());
     if (spread_pub_.getNumSubscribers() > 0) {
       ActionSpread spread;
@@ -48,12 +55,16 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
       spread_pub_.publish(spread);
     }
   }
-  if (!repeat) ++held_for_;
+  if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
   const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_), *state);
   command_pub_.publish(command);
-  diagnostics_->answered((ros::WallTime::now() - arrived).toSec());
+  if (refused) {
+    diagnostics_->refused();
+  } else {
+    diagnostics_->answered((ros::WallTime::now() - arrived).toSec());
+  }
 }
 
 }  // namespace nodes

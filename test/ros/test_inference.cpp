@@ -1,16 +1,22 @@
 // rostest of inference_node: the command it publishes is the mean of the members' actions of the
 // checkpoint it loaded, the spread holds every member's action and their standard deviation, and
 // its diagnostics count what it answered and refused, and diagnostic_aggregator files them under
-// Driving (config/diagnostics.yaml).
+// Driving (config/diagnostics.yaml). And of torcs_inference_node: every packet answered for its
+// race and step, a new aggregated action every action_repeat packets, non-finite sensors refused.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <cmath>
 #include <mutex>
 
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
+#include "bamddpg/CarCommand.h"
+#include "bamddpg/CarState.h"
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/envs/torcs_task.h"
+#include "../../src/nodes/car_state_conversions.h"
 #include "test_helpers.h"
 
 namespace {
@@ -104,6 +110,79 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
     EXPECT_NEAR(spreads[k].members[4], member[0], 1e-6);
     EXPECT_GT(spread[0], 1e-4f);
   }
+  node.interrupt();
+  node.wait(10);
+}
+
+TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors) {
+  bamddpg::EnsembleConfig config;
+  config.members = 3;
+  config.threads = 1;
+  config.seed = 5;
+  config.member.state_size = bamddpg::kTorcsStateSize;
+  config.member.action_size = bamddpg::kTorcsActionSize;
+  config.member.actor_hidden = {16};
+  config.member.critic_hidden = {16};
+  bamddpg::Ensemble ensemble(config);
+  for (int i = 0; i < ensemble.size(); ++i) ensemble.member(i).actor().params() *= 20.0f;  // commands well apart
+  const std::string path = "/tmp/bamddpg_torcs_inference_test.ckpt";
+  bamddpg::saveActors(path, ensemble);
+  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference",
+                                   "_checkpoint:=" + path, "_action_repeat:=2", "_brake_mapping:=positive_part",
+                                   "car_state:=/tinf/car_state", "car_command:=/tinf/car_command",
+                                   "spread:=/tinf/spread"},
+                                  "/tmp/bamddpg_torcs_inference_test.log");
+  ros::NodeHandle nh;
+  bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
+  std::mutex mutex;
+  std::vector<bamddpg::CarCommand> commands;
+  auto command_sub = nh.subscribe<bamddpg::CarCommand>("/tinf/car_command", 20, [&](const bamddpg::CarCommand::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    commands.push_back(*m);
+  });
+  auto state_pub = nh.advertise<bamddpg::CarState>("/tinf/car_state", 20);
+  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
+      << node.output();
+
+  // Race 7, steps 0..4: sensors that change every packet; step 3's are broken.
+  std::vector<bamddpg::CarState> states;
+  for (uint32_t step = 0; step < 5; ++step) {
+    bamddpg::CarState s;
+    s.race = 7;
+    s.step = step;
+    s.speed_x = 5.0 + 4.0 * step;
+    s.angle = 0.05 * step - 0.1;
+    s.track_pos = 0.3 - 0.2 * step;
+    for (size_t k = 0; k < s.track.size(); ++k) s.track[k] = 10.0 + k + step;
+    if (step == 2) s.track[4] = std::nan("");  // due to act here: refused, the held action answers
+    states.push_back(s);
+  }
+  for (size_t k = 0; k < states.size(); ++k) {
+    state_pub.publish(states[k]);
+    ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(mutex); return commands.size() > k; }, 5))
+        << "no answer to step " << k;
+  }
+  const auto expected = [&](const bamddpg::CarState& acted_on, const bamddpg::CarState& answering) {
+    float observation[bamddpg::kTorcsStateSize], mean[bamddpg::kTorcsActionSize], spread[bamddpg::kTorcsActionSize];
+    bamddpg::torcsObservation(bamddpg::nodes::fromMessage(acted_on), observation);
+    ensemble.aggregateAct(observation, mean, spread);
+    return bamddpg::nodes::toCommand(bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart), answering);
+  };
+  // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
+  const std::vector<size_t> acted_on = {0, 0, 0, 3, 3};
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(commands.size(), states.size());
+  for (size_t k = 0; k < states.size(); ++k) {
+    const bamddpg::CarCommand want = expected(states[acted_on[k]], states[k]);
+    EXPECT_EQ(commands[k].race, 7u);
+    EXPECT_EQ(commands[k].step, k);
+    EXPECT_NEAR(commands[k].steer, want.steer, 1e-6) << "step " << k;
+    EXPECT_NEAR(commands[k].throttle, want.throttle, 1e-6) << "step " << k;
+    EXPECT_NEAR(commands[k].brake, want.brake, 1e-6) << "step " << k;
+  }
+  EXPECT_GT(std::abs(commands[3].steer - commands[0].steer), 1e-3) << "the members must act differently on new sensors";
+  EXPECT_TRUE(waitUntil([&] { return diagnostics.value("packets refused") == "1"; }, 5));
+  EXPECT_EQ(diagnostics.value("packets answered"), "4");
   node.interrupt();
   node.wait(10);
 }
