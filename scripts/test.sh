@@ -25,6 +25,9 @@ else
     > "$results/bamddpg/fuzz_replay.xml"
 fi
 
+# The install space, as a user gets it: drive_torcs.launch from install/ alone, a few hundred steps.
+bash "$here/install_check.sh" --xml "$results/bamddpg/install_space.xml"
+
 # Tests CMake could not build (the TORCS ones without TORCS's robot headers): skipped by name, or
 # failed when BAMDDPG_REQUIRE_TORCS=1 (CI, where TORCS is installed).
 not_built="$workspace/build/bamddpg/tests_not_built.txt"
