@@ -128,8 +128,6 @@ target_compile_definitions(bamddpg_tool_settings PRIVATE
   BAMDDPG_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
 add_executable(bamddpg_arm_experiment src/tools/arm_experiment_main.cpp)
 target_link_libraries(bamddpg_arm_experiment bamddpg_core bamddpg_tool_settings)
-target_compile_definitions(bamddpg_arm_experiment PRIVATE
-  BAMDDPG_DEFAULT_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
 
 add_executable(bamddpg_bench src/tools/bench_main.cpp)
 target_link_libraries(bamddpg_bench bamddpg_core)
@@ -250,7 +248,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_torcs_learning PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
-      BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=90)
+      BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=81 BAMDDPG_LEARNING_TEST_ENVS=3)
     add_dependencies(test_torcs_learning bamddpg_scr)
   endif()
 

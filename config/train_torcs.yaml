@@ -3,7 +3,7 @@
 # (a rostest checks they agree). The README says how these were chosen.
 task: torcs              # the environments: torcs_bridge_node per namespace
 members: 3
-envs: 1                  # 1: members take turns per episode; N = members: member k drives env k
+envs: 3                  # 1: members take turns per episode; N = members: member k drives env k
 episodes: 300
 seed: 1
 threads: 0               # 0: one per core, at most one per member
@@ -51,7 +51,7 @@ eval_tracks: [road/aalborg, road/g-track-1, road/g-track-2]  # after training: o
 check_every: 9           # episodes: then a lap check of the training track (one lap, no noise) and a
                          # full checkpoint (run.ckpt, with the replay: resume:=true goes on from it);
                          # 0: one chunk, no lap checks
-keep_rule: latest        # which passed check is best_actors.ckpt: latest, fastest, most_members
+keep_rule: most_members  # which passed check is best_actors.ckpt: latest, fastest, most_members
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 resume: false            # true: go on from output_dir's run.ckpt
 force: false             # true: start over in an output_dir that holds a run (else refused)

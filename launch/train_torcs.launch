@@ -1,13 +1,13 @@
 <!-- Trains BAMDDPG on TORCS over ROS: one headless TORCS per environment, each behind a
      torcs_bridge_node, and trainer_node; then the Tables 4 / 6 laps on Aalborg, CG1 and CG2.
-     roslaunch bamddpg train_torcs.launch track:=road/aalborg members:=3 episodes:=300 envs:=1
-     envs:=1: the members take turns; envs:=members (up to 3): member k drives env k, on port port+k.
+     roslaunch bamddpg train_torcs.launch track:=road/aalborg members:=3 episodes:=300 envs:=3
+     envs:=members (up to 3, the default): member k drives env k, on port port+k; envs:=1: the members take turns.
      remote_envs:=true starts no environment here: run torcs_worker.launch on other machines. -->
 <launch>
   <arg name="track" default="road/aalborg" doc="TORCS track of the training races"/>
   <arg name="members" default="3" doc="ensemble members N"/>
   <arg name="episodes" default="300" doc="training episodes"/>
-  <arg name="envs" default="1" doc="1: members take turns; N = members (up to 3): member k drives env k"/>
+  <arg name="envs" default="3" doc="N = members (up to 3): member k drives env k; 1: members take turns"/>
   <arg name="seed" default="1" doc="seed of the whole run"/>
   <arg name="record" default="false" doc="true: rosbag record the run into out"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="run directory (learning curve, lap checks, checkpoints, tables)"/>

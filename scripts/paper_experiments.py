@@ -33,19 +33,23 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import seed_sweep  # noqa: E402
 
+# The members take turns on one race, the latest passing check kept (the defaults until the
+# default became three races with the most_members rule): how docs/results.md was measured, and
+# the only set-up for ensembles of other sizes than three.
+ONE_RACE = ["--envs", "1", "--keep-rule", "latest"]
 TORCS = {  # configuration name: flags on the defaults
-    "ddpg": ["--members", "1", "--subsample-ratio", "1"],
-    "bamddpg": [],
-    "bamddpg_3_races": ["--envs", "3"],
-    "n5": ["--members", "5"],
-    "n10": ["--members", "10"],
-    "n15": ["--members", "15"],
-    "n20": ["--members", "20"],
-    "n30": ["--members", "30"],
-    "n30_replay_1m": ["--members", "30", "--replay", "1000000"],
-    "ratio_0.1": ["--subsample-ratio", "0.1"],
-    "ratio_0.25": ["--subsample-ratio", "0.25"],
-    "ratio_1": ["--subsample-ratio", "1"],
+    "ddpg": ONE_RACE + ["--members", "1", "--subsample-ratio", "1"],
+    "bamddpg": ONE_RACE,
+    "bamddpg_3_races": ["--envs", "3", "--keep-rule", "latest"],
+    "n5": ONE_RACE + ["--members", "5"],
+    "n10": ONE_RACE + ["--members", "10"],
+    "n15": ONE_RACE + ["--members", "15"],
+    "n20": ONE_RACE + ["--members", "20"],
+    "n30": ONE_RACE + ["--members", "30"],
+    "n30_replay_1m": ONE_RACE + ["--members", "30", "--replay", "1000000"],
+    "ratio_0.1": ONE_RACE + ["--subsample-ratio", "0.1"],
+    "ratio_0.25": ONE_RACE + ["--subsample-ratio", "0.25"],
+    "ratio_1": ONE_RACE + ["--subsample-ratio", "1"],
 }
 PARTS = {
     "fig8": ["ddpg", "bamddpg", "bamddpg_3_races"],

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -95,7 +96,9 @@ int run(int argc, char** argv) {
   rc.resume = !line.resume.empty();
   const bool force = flags.flag("force");  // read on a resume too: the saved flags may hold it
   rc.overwrite = !rc.resume && force;
-  const std::string urdf = flags.text("urdf", BAMDDPG_DEFAULT_ARM_URDF);
+  // The package's arm, beside the config directory: share/bamddpg/urdf installed, else the source's.
+  const std::string urdf =
+      flags.text("urdf", (std::filesystem::path(configDirectory()) / "../urdf/arm2d.urdf").lexically_normal().string());
   const bool quiet = flags.flag("quiet");
   flags.rejectUnknown();
   if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");

@@ -144,6 +144,9 @@ TextSettings resolveSettings(tools::Flags& flags, const std::string& resume) {
     for (const auto& [key, value] : torcsSettings(paperTorcsExperiment())) {
       if (key != "track") settings.set(key, value, "--paper");
     }
+    // The paper-faithful runs measured so far took turns on one race and kept the latest check.
+    settings.set("envs", "1", "--paper");
+    settings.set("keep_rule", "latest", "--paper");
   }
   applySettingFlags(flags, settings, kAliases);
   return settings;

@@ -1,11 +1,13 @@
-// Learning against the real TORCS: a short seeded training with the default settings must give an
-// aggregate that completes a lap of Aalborg. Races in sync mode and training are deterministic, so
+// Learning against the real TORCS: a short seeded training with the default settings (each member
+// bound to its own race) must give an aggregate that completes a lap of Aalborg. Races in sync mode and training are deterministic, so
 // the run is the same on every machine and this cannot flake; a change that breaks learning (or
 // changes it) fails here.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <memory>
 #include <sstream>
+#include <vector>
 
 #include "bamddpg/torcs_experiment.h"
 
@@ -14,14 +16,14 @@ using namespace bamddpg;
 namespace {
 constexpr uint64_t kSeed = BAMDDPG_LEARNING_TEST_SEED;
 constexpr int kEpisodes = BAMDDPG_LEARNING_TEST_EPISODES;
+constexpr int kEnvs = BAMDDPG_LEARNING_TEST_ENVS;  // config/train_torcs.yaml's envs
 }  // namespace
 
 TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
   TorcsExperimentConfig c = defaultTorcsExperiment();
   c.environment.race.race_script = BAMDDPG_TORCS_RACE;
   c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  c.environment.race.port = 3121;
-  c.environment.spare_port = 3122;
+  c.environment.race.port = 3131;  // race k on 3131 + 2k, its spare on the next port
   c.ensemble.seed = kSeed;
   c.train.seed = kSeed;
   c.train.episodes = kEpisodes;
@@ -30,22 +32,32 @@ TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
   int lapped_episodes = 0;
   std::ostringstream episodes;  // shown on failure: which episode first differed from a good run
   {
-    TorcsEnvironment training(c.environment);
-    trainBamddpg(ensemble, replay, {&training}, c.train, [&](const EpisodeRecord& r) {
-      lapped_episodes += training.laps() > 0 ? 1 : 0;
-      episodes << r.episode << ":" << r.steps << ":" << r.total_reward << " ";
+    // As bamddpg_torcs_experiment builds them: member k drives race k.
+    std::vector<std::unique_ptr<TorcsEnvironment>> races;
+    std::vector<Environment*> environments;
+    for (int k = 0; k < kEnvs; ++k) {
+      TorcsEnvironmentConfig e = c.environment;
+      e.race.port = c.environment.race.port + 2 * k;
+      e.spare_port = e.race.port + 1;
+      races.push_back(std::make_unique<TorcsEnvironment>(e));
+      environments.push_back(races.back().get());
+    }
+    trainBamddpg(ensemble, replay, environments, c.train, [&](const EpisodeRecord& r) {
+      const TorcsEnvironment& race = *races[static_cast<size_t>(r.environment)];
+      lapped_episodes += race.laps() > 0 ? 1 : 0;
+      episodes << r.episode << ":" << r.member << ":" << r.steps << ":" << r.total_reward << " ";
     });
     ensemble.synchronize();
   }
   TorcsEnvironmentConfig check = lapCheckRace(c.environment, "road/aalborg");
-  check.race.port = 3123;
+  check.race.port = 3139;
   check.spare_port = 0;
   TorcsEnvironment race(check);
   const PolicyScore lap = evaluatePolicy(ensemble, race, ensemble.size(), 1, 1);
   EXPECT_EQ(lap.successes, 1) << "after " << kEpisodes << " episodes of seed " << kSeed << ": "
                               << lap.average_steps << " steps, " << torcsEpisodeEndName(race.lastEnd())
-                              << "\nepisodes (episode:steps:return): " << episodes.str();
+                              << "\nepisodes (episode:member:steps:return): " << episodes.str();
   EXPECT_GT(lap.total_reward, 100000.0);
   RecordProperty("training_episodes_with_a_lap", lapped_episodes);
-  std::printf("episodes (episode:steps:return): %s\n", episodes.str().c_str());
+  std::printf("episodes (episode:member:steps:return): %s\n", episodes.str().c_str());
 }
