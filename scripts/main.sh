@@ -56,9 +56,11 @@ if [ "$training" = 1 ]; then
     echo "resuming the interrupted run in $run"
     "$lib/bamddpg_torcs_experiment" --resume "$run" --port 3001
   else
+    # Each member drives its own race (the default) up to 5 races; larger ensembles take turns on one.
+    envs=$members; [ "$members" -le 5 ] || envs=1
     "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
-      --members "$members" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 --port 3001 \
-      --out "$run" --force
+      --members "$members" --envs "$envs" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 \
+      --port 3001 --out "$run" --force
   fi
   /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
   echo "Learning curves: $run/learning_curves.png"
