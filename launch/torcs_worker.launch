@@ -6,12 +6,13 @@
      The worker runs its own headless TORCS and bridge in namespace env<k>; only ROS topics cross
      the network (the SCR link stays on the worker's loopback). Worker 0 publishes /clock. -->
 <launch>
-  <arg name="index" default="0" doc="environment index k: namespace envk, port 3001 + k"/>
+  <arg name="index" default="0" doc="environment index k: namespace envk, port base_port + k"/>
+  <arg name="base_port" default="3001" doc="UDP port of env0's races; env k races on base_port + k (its spare on + 100)"/>
   <arg name="track" default="road/aalborg" doc="TORCS track, category/name"/>
   <arg name="laps" default="10" doc="laps of each race"/>
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="ns" value="env$(arg index)"/>
-    <arg name="port" value="$(eval 3001 + int(arg('index')))"/>
+    <arg name="port" value="$(eval int(arg('base_port')) + int(arg('index')))"/>
     <arg name="track" value="$(arg track)"/>
     <arg name="laps" value="$(arg laps)"/>
     <arg name="publish_clock" value="$(eval int(arg('index')) == 0)"/>

@@ -64,7 +64,7 @@ if [ "$training" = 1 ]; then
   fi
   /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
   echo "Learning curves: $run/learning_curves.png"
-  echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the latest lapping check),"
+  echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the kept lap check),"
   echo "  actors.ckpt (the last); to drive one:"
   echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$run/best_actors.ckpt"
 fi

@@ -28,6 +28,16 @@ fi
 # The install space, as a user gets it: drive_torcs.launch from install/ alone, a few hundred steps.
 bash "$here/install_check.sh" --xml "$results/bamddpg/install_space.xml"
 
+# torcs_worker.launch as on three other machines: separate roslaunch processes, a worker stopped.
+if [ -f "$workspace/devel/lib/bamddpg/torcs_driver/bamddpg_scr.so" ]; then
+  failure=
+  bash "$here/remote_workers_check.sh" --out "$workspace/remote_workers" > "$workspace/remote_workers.log" 2>&1 \
+    || failure="<failure message=\"$(grep -m1 FAILED "$workspace/remote_workers.log" | tr -d '<>&\"')\"/>"
+  grep "remote_workers_check:" "$workspace/remote_workers.log"
+  printf '<?xml version="1.0"?>\n<testsuite name="remote_workers" tests="1" failures="%d" errors="0"><testcase name="three_workers_then_one_stopped" classname="remote_workers">%s</testcase></testsuite>\n' \
+    "$([ -n "$failure" ] && echo 1 || echo 0)" "$failure" > "$results/bamddpg/remote_workers.xml"
+fi
+
 # Tests CMake could not build (the TORCS ones without TORCS's robot headers): skipped by name, or
 # failed when BAMDDPG_REQUIRE_TORCS=1 (CI, where TORCS is installed).
 not_built="$workspace/build/bamddpg/tests_not_built.txt"
