@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "../common/child_process.h"
 
@@ -20,6 +21,31 @@ inline bool waitUntil(const std::function<bool()>& done, double seconds) {
   while (!done() && ros::WallTime::now() < deadline) ros::WallDuration(0.005).sleep();
   return done();
 }
+
+// Every message on `topic` since construction, in order (callbacks from a spinner thread).
+template <typename M>
+class MessageLog {
+ public:
+  MessageLog(ros::NodeHandle& nh, const std::string& topic, uint32_t queue = 1000) {
+    sub_ = nh.subscribe<M>(topic, queue, [this](const typename M::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      messages_.push_back(*m);
+    });
+  }
+  size_t size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_.size();
+  }
+  std::vector<M> messages() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_;
+  }
+
+ private:
+  ros::Subscriber sub_;
+  mutable std::mutex mutex_;
+  std::vector<M> messages_;
+};
 
 // The latest values of the status whose name ends with `name` ("inference: Inference") on
 // /diagnostics, or on `topic` (diagnostic_aggregator's /diagnostics_agg).

@@ -194,17 +194,10 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   // track (published before the race 1 checks ended it would have run out). Where the car was, they
   // agree with what the car senses: its place between the borders is its track_pos, and the
   // borders are as far apart as its side rays (-90 and 90 degrees) reach.
-  std::mutex marker_mutex;
-  std::vector<visualization_msgs::MarkerArray> markers;
-  ros::Subscriber marker_sub = nh.subscribe<visualization_msgs::MarkerArray>(
-      "/real/track_markers", 10, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(marker_mutex);
-        markers.push_back(*m);
-      });
-  ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(marker_mutex); return !markers.empty(); }, 5.0))
-      << "no latched track markers";
+  bamddpg_test::MessageLog<visualization_msgs::MarkerArray> marker_log(nh, "/real/track_markers", 10);
+  ASSERT_TRUE(waitUntil([&] { return marker_log.size() > 0; }, 5.0)) << "no latched track markers";
   ros::WallDuration(0.5).sleep();
-  std::lock_guard<std::mutex> lock(marker_mutex);
+  const std::vector<visualization_msgs::MarkerArray> markers = marker_log.messages();
   EXPECT_EQ(markers.size(), 1u) << "the markers are published once per track";
   ASSERT_EQ(markers[0].markers.size(), 4u);
   const auto& left = markers[0].markers[1].points;

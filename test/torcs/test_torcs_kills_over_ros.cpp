@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -64,20 +63,11 @@ int numberOr(const std::string& text, int fallback) { return text.empty() ? fall
 
 TEST(TorcsFaultsOverRos, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   ros::NodeHandle nh;
-  std::mutex mutex;
-  std::vector<bamddpg::EpisodeSummary> episodes;
-  ros::Subscriber sub = nh.subscribe<bamddpg::EpisodeSummary>(
-      "/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        episodes.push_back(*e);
-      });
+  bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   DiagnosticsWatch link(nh, "SCR link");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  const auto episodesSoFar = [&] {
-    std::lock_guard<std::mutex> lock(mutex);
-    return episodes.size();
-  };
+  const auto episodesSoFar = [&] { return episodes.size(); };
   ASSERT_TRUE(waitUntil([&] { return episodesSoFar() >= 1; }, 120.0)) << "the trainer did not finish an episode";
 
   // Each pause is longer than a race start, so that kills meet races being driven as well as
@@ -105,10 +95,10 @@ TEST(TorcsFaultsOverRos, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   EXPECT_EQ(injected, kKills);
   EXPECT_TRUE(went_on) << "the trainer did not finish two episodes after the last kill";
   EXPECT_GE(deaths, 1) << "no kill met the race being driven";
-  std::lock_guard<std::mutex> lock(mutex);
-  for (const auto& e : episodes) EXPECT_TRUE(std::isfinite(e.total_reward)) << "episode " << e.episode;
-  for (size_t k = 1; k < episodes.size(); ++k) {
-    EXPECT_EQ(episodes[k].episode, episodes[k - 1].episode + 1) << "an episode was lost or repeated";
+  const std::vector<bamddpg::EpisodeSummary> trained = episodes.messages();
+  for (const auto& e : trained) EXPECT_TRUE(std::isfinite(e.total_reward)) << "episode " << e.episode;
+  for (size_t k = 1; k < trained.size(); ++k) {
+    EXPECT_EQ(trained[k].episode, trained[k - 1].episode + 1) << "an episode was lost or repeated";
   }
 }
 

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <mutex>
 #include <vector>
 
 #include "../ros/test_helpers.h"
@@ -33,13 +32,7 @@ std::string readFile(const std::string& path) {
 
 TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   ros::NodeHandle nh;
-  std::mutex mutex;
-  std::vector<bamddpg::EpisodeSummary> over_ros;
-  ros::Subscriber sub = nh.subscribe<bamddpg::EpisodeSummary>(
-      "/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        over_ros.push_back(*e);
-      });
+  bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   ros::AsyncSpinner spinner(1);
   spinner.start();
   std::remove(kRosActors);  // a file left by an earlier run must not pass for this one's
@@ -68,14 +61,10 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
 
   // The trainer saves after its 25th episode (check_every) and goes on training.
   ASSERT_TRUE(waitUntil(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex);
-        return static_cast<int>(over_ros.size()) >= kEpisodes + 1 && std::ifstream(kRosActors).good();
-      },
-      240.0))
+      [&] { return static_cast<int>(episodes.size()) >= kEpisodes + 1 && std::ifstream(kRosActors).good(); }, 240.0))
       << "the ROS trainer did not reach episode " << kEpisodes;
   {
-    std::lock_guard<std::mutex> lock(mutex);
+    const std::vector<bamddpg::EpisodeSummary> over_ros = episodes.messages();
     for (int k = 0; k < kEpisodes; ++k) {
       const auto& ros_episode = over_ros[static_cast<size_t>(k)];
       const auto& local = in_process[static_cast<size_t>(k)];
