@@ -3,7 +3,8 @@
 // back within the answer window, with automatic gears. Optionally the bridge starts the races
 // itself (TorcsRace: a headless TORCS per race) and starts a new one when a race ends or on the
 // restart_race service, so one node is one complete environment; with a spare port the next race
-// loads while this one is driven.
+// loads while this one is driven. Its own races also give the track's borders (our robot module
+// writes them), which it latches as rviz markers.
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
