@@ -30,6 +30,10 @@
   <depend>urdfdom</depend>
   <depend>zlib</depend>
   <depend>yaml-cpp</depend>
+  <!-- The robot module builds against TORCS's libraries (and plib, which its headers include)
+       and every TORCS test and drive runs torcs-bin. -->
+  <depend>torcs</depend>
+  <build_depend>plib</build_depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

@@ -13,9 +13,12 @@ packages=(
   # Python bindings of the standard messages, for rostopic, rosservice and rosbag
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs python3-rosgraph-msgs
   python3-diagnostic-msgs python3-nav-msgs python3-visualization-msgs
-  librostest-dev python3-rostest libdiagnostic-updater-dev ros-robot-state-publisher rosbash tf2-tools
+  librostest-dev python3-rostest libdiagnostic-updater-dev python3-diagnostic-updater ros-robot-state-publisher
+  librobot-state-publisher-dev rosbash tf2-tools
   # diagnostic_aggregator's node and its package.xml (launch/diagnostics.launch)
   libdiagnostic-aggregator-tools libdiagnostic-aggregator-dev
+  # rosdep and Debian's own rosdep data (scripts/rosdep_check.sh)
+  python3-rosdep2
   # core library
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev zlib1g-dev
   # the tools read config/*.yaml

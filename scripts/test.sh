@@ -25,6 +25,9 @@ else
     > "$results/bamddpg/fuzz_replay.xml"
 fi
 
+# package.xml against Debian's own rosdep data (offline).
+bash "$here/rosdep_check.sh" --xml "$results/bamddpg/rosdep_check.xml"
+
 # The install space, as a user gets it: drive_torcs.launch from install/ alone, a few hundred steps.
 bash "$here/install_check.sh" --xml "$results/bamddpg/install_space.xml"
 
