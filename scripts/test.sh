@@ -31,6 +31,12 @@ bash "$here/rosdep_check.sh" --xml "$results/bamddpg/rosdep_check.xml"
 # The install space, as a user gets it: drive_torcs.launch from install/ alone, a few hundred steps.
 bash "$here/install_check.sh" --xml "$results/bamddpg/install_space.xml"
 
+# A public-style Python SCR client drives our robot module in the real TORCS (interoperability).
+if [ -f "$workspace/devel/lib/bamddpg/torcs_driver/bamddpg_scr.so" ]; then
+  /usr/bin/python3 "$repo_root/test/interop/scr_python_client.py" --race-script "$here/torcs_race.sh" \
+    --driver-dir "$workspace/devel/lib/bamddpg/torcs_driver" --xml "$results/bamddpg/scr_python_client.xml"
+fi
+
 # torcs_worker.launch as on three other machines: separate roslaunch processes, a worker stopped.
 if [ -f "$workspace/devel/lib/bamddpg/torcs_driver/bamddpg_scr.so" ]; then
   failure=

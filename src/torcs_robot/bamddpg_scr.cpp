@@ -73,6 +73,14 @@ void newRace(int index, tCarElt*, tSituation*) {
   }
 }
 
+// What the client's link was like, in torcs.log when the race ends (by the race or by meta 1).
+void reportLink(int index) {
+  const ScrServer& server = *cars[index].server;
+  std::fprintf(stderr, "bamddpg_scr: car %d: %lu answers missed the window, %lu bad packets, %lu foreign inits\n",
+               index, static_cast<unsigned long>(server.timeouts()), static_cast<unsigned long>(server.badPackets()),
+               static_cast<unsigned long>(server.foreignInits()));
+}
+
 void drive(int index, tCarElt* car, tSituation* s) {
   Car& c = cars[index];
   if (!c.server->identified() && !c.server->waitForClient()) endUndrivableRace(index, "no client identified");
@@ -80,6 +88,7 @@ void drive(int index, tCarElt* car, tSituation* s) {
   c.server->exchange(c.sensors, c.command);
   if (c.command.meta) {
     c.server->sendRestart();
+    reportLink(index);
     std::fflush(nullptr);
     std::_Exit(0);
   }
@@ -94,9 +103,7 @@ void shutdown(int index) {
   Car& c = cars[index];
   if (c.server) {
     c.server->sendShutdown();
-    std::fprintf(stderr, "bamddpg_scr: car %d: %lu answers missed the window, %lu bad packets, %lu foreign inits\n",
-                 index, static_cast<unsigned long>(c.server->timeouts()),
-                 static_cast<unsigned long>(c.server->badPackets()), static_cast<unsigned long>(c.server->foreignInits()));
+    reportLink(index);
   }
   c.server.reset();
 }
