@@ -84,6 +84,25 @@ def command(s, step):
         steer, accel, gear, step % 2)
 
 
+def drive(sock, address, steps):
+    """Answers up to `steps` sensor packets; returns the packets answered, the last sensors and
+    how many packets found the car off the track. Stops at a control message or silence."""
+    answered, off_track, last = 0, 0, {}
+    while answered < steps:
+        try:
+            data, _ = sock.recvfrom(4096)
+        except socket.timeout:
+            break
+        text = data.decode(errors="replace").rstrip("\0")
+        if text.startswith("***"):
+            break
+        last = sensors_of(text)
+        off_track += abs(last["trackPos"][0]) > 1.0
+        sock.sendto(command(last, answered).encode(), address)
+        answered += 1
+    return answered, last, off_track
+
+
 def run(args):
     checks = []
     work = tempfile.mkdtemp(prefix="bamddpg_scr_python_")
@@ -93,19 +112,7 @@ def run(args):
     race = Race(args.race_script, args.driver_dir, args.port, os.path.join(work, "race1"))
     try:
         checks.append(("identified", identify(sock, address), ""))
-        steps, dist, off_track, last = 0, 0.0, 0, {}
-        while steps < 2000:
-            try:
-                data, _ = sock.recvfrom(4096)
-            except socket.timeout:
-                break
-            text = data.decode(errors="replace").rstrip("\0")
-            if text.startswith("***"):
-                break
-            last = sensors_of(text)
-            off_track += abs(last["trackPos"][0]) > 1.0
-            sock.sendto(command(last, steps).encode(), address)
-            steps += 1
+        steps, last, off_track = drive(sock, address, 2000)
         dist = last.get("distRaced", [0.0])[0]
         checks.append(("drove 2000 steps", steps == 2000, "%d steps, %.0f m raced" % (steps, dist)))
         checks.append(("stayed on the track and moved", off_track == 0 and dist > 500.0,
@@ -129,17 +136,7 @@ def run(args):
         # The launcher's job after a restart: a new race; the client identifies with it again.
         race = Race(args.race_script, args.driver_dir, args.port, os.path.join(work, "race2"))
         again = identify(sock, address)
-        packets = 0
-        while again and packets < 100:
-            try:
-                data, _ = sock.recvfrom(4096)
-            except socket.timeout:
-                break
-            text = data.decode(errors="replace").rstrip("\0")
-            if text.startswith("***"):
-                break
-            sock.sendto(command(sensors_of(text), packets).encode(), address)
-            packets += 1
+        packets = drive(sock, address, 100)[0] if again else 0
         checks.append(("identified with the next race and drove on", again and packets == 100, "%d packets" % packets))
     finally:
         race.stop()
