@@ -33,6 +33,10 @@ TorcsExperimentConfig paperTorcsExperiment();
 TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, const std::string& track);
 TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training);
 
+// The training races of `envs` environments from one: race k on `training`'s port + 2k, its
+// spare on the port after it (one environment per member, or one the members take turns on).
+std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& training, int envs);
+
 // Tables 4-6: a policy drives `steps` control steps without noise, on past its first lap (a race
 // of enough laps that it does not end first); eq. 14 unscaled. Leaving the track still ends it.
 TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps);

@@ -96,6 +96,17 @@ TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, cons
   return e;
 }
 
+std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& training, int envs) {
+  std::vector<TorcsEnvironmentConfig> races;
+  for (int k = 0; k < envs; ++k) {
+    TorcsEnvironmentConfig e = training;
+    e.race.port = training.race.port + 2 * k;
+    e.spare_port = e.race.port + 1;
+    races.push_back(e);
+  }
+  return races;
+}
+
 TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps) {
   TorcsTaskConfig t = judgedAsEvaluation(training);
   t.episode.end_on_lap = false;

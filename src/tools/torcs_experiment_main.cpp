@@ -240,14 +240,10 @@ int run(int argc, char** argv) {
   TorcsEnvironmentConfig check = lapCheckRace(env, env.race.track);
   check.race.port = env.race.port + 10;
   check.spare_port = 0;
-  // One training race per environment: environment k on port P + 2k, its spare on P + 2k + 1.
   std::vector<std::unique_ptr<TorcsEnvironment>> races;
   std::vector<std::unique_ptr<TimedEnvironment>> timed;
   std::vector<Environment*> environments;
-  for (int k = 0; k < s.envs; ++k) {
-    TorcsEnvironmentConfig e = env;
-    e.race.port = env.race.port + 2 * k;
-    e.spare_port = e.race.port + 1;
+  for (const TorcsEnvironmentConfig& e : trainingRaces(env, s.envs)) {
     races.push_back(std::make_unique<TorcsEnvironment>(e));
     timed.push_back(std::make_unique<TimedEnvironment>(*races.back()));
     environments.push_back(timed.back().get());

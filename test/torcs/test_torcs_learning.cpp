@@ -35,10 +35,7 @@ TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
     // As bamddpg_torcs_experiment builds them: member k drives race k.
     std::vector<std::unique_ptr<TorcsEnvironment>> races;
     std::vector<Environment*> environments;
-    for (int k = 0; k < kEnvs; ++k) {
-      TorcsEnvironmentConfig e = c.environment;
-      e.race.port = c.environment.race.port + 2 * k;
-      e.spare_port = e.race.port + 1;
+    for (const TorcsEnvironmentConfig& e : trainingRaces(c.environment, kEnvs)) {
       races.push_back(std::make_unique<TorcsEnvironment>(e));
       environments.push_back(races.back().get());
     }
