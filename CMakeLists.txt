@@ -62,6 +62,7 @@ add_library(bamddpg_core
   src/core/envs/arm_geometry.cpp
   src/core/envs/arm_task.cpp
   src/core/envs/scr_client.cpp
+  src/core/envs/scr_link.cpp
   src/core/envs/scr_protocol.cpp
   src/core/envs/torcs_environment.cpp
   src/core/envs/torcs_race.cpp
@@ -195,6 +196,7 @@ if(CATKIN_ENABLE_TESTING)
     test_arm_learning
     test_scr_protocol
     test_scr_client
+    test_scr_link
     test_torcs_task
     test_torcs_race_rotation
     test_track_borders
@@ -226,7 +228,7 @@ if(CATKIN_ENABLE_TESTING)
   # Without the robot module its tests are not built: scripts/test.sh reports them by name, as
   # skipped, or as failed where TORCS is required (CI), so none disappears quietly.
   set(BAMDDPG_TORCS_TESTS test_torcs_robot test_torcs_learning test_torcs_bridge_real test_torcs_training_real
-      test_torcs_kills_over_ros)
+      test_torcs_kills_over_ros test_torcs_launcher_kills)
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     file(REMOVE "${PROJECT_BINARY_DIR}/tests_not_built.txt")
   else()
@@ -250,6 +252,13 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
       BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=81 BAMDDPG_LEARNING_TEST_ENVS=3)
     add_dependencies(test_torcs_learning bamddpg_scr)
+    # The launcher SIGKILLed 200 times: nothing of its race outlives it.
+    catkin_add_gtest(test_torcs_launcher_kills test/torcs/test_torcs_launcher_kills.cpp)
+    target_link_libraries(test_torcs_launcher_kills gtest_main)
+    target_compile_definitions(test_torcs_launcher_kills PRIVATE
+      BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
+      BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
+    add_dependencies(test_torcs_launcher_kills bamddpg_scr)
   endif()
 
   # The car's odometry, tf and scans (no master needed).

@@ -9,6 +9,7 @@ identify_timeout: 60.0      # s before a missing server is reported (the bridge 
 sync: true                  # true: wait for the command of every packet (training); false: answer window
 answer_window: 0.01         # s after a packet within which its command is sent (sync: false)
 command_timeout: 20.0       # s (sync: true) before the car goes on with the last command
+min_packet_rate: 1.0        # Hz: car_state slower than this over 5 s is a warning in /diagnostics
 publish_clock: false        # /clock from the simulated time (0.02 s per packet), for /use_sim_time
 # The car in tf (REP 105): odom -> base_link from the pose extension, and nav_msgs/Odometry on
 # odom; the launch files prefix both with the environment's namespace (env0/odom, ...).

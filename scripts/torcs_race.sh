@@ -33,10 +33,43 @@ stock=/usr/lib/x86_64-linux-gnu/torcs
 [ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
 [ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
 
+# The guard: torcs-bin and the temporary directories must not outlive this script however it
+# ends, SIGKILL included, when no trap of ours runs. The guard holds the only read end of a pipe
+# that this script alone writes to; the pipe's end of file (this script gone) makes it kill the
+# race's process group and remove the paths it was told of. Each path is told before it exists.
+guard() {
+  set +e
+  trap '' INT TERM HUP  # a Ctrl-C meant for the launcher must not stop its cleaning up
+  local line group= paths=()
+  while IFS= read -r line; do
+    case "$line" in
+      group\ *) group=${line#group } ;;
+      path\ *) paths+=("${line#path }") ;;
+    esac
+  done
+  # The process first, then its group: once it is dead it cannot start a group that the kill
+  # of the group would miss (it may be killed before or after its setsid).
+  [ "$group" = - ] || [ -z "$group" ] || kill -9 -- "$group" "-$group" 2> /dev/null
+  [ "${#paths[@]}" -eq 0 ] || rm -rf -- "${paths[@]}"
+}
+exec {guard_fd}> >(guard > /dev/null 2>&1)
+# A guard gone (killed by hand) makes a tell fail, not kill this script before its cleanup.
+trap '' PIPE
+tell_guard() { echo "$1" >&"$guard_fd" 2> /dev/null || true; }
+# Makes directory $1 after telling the guard; fails on a name that exists (mktemp -u names it).
+make_guarded_dir() {
+  tell_guard "path $1"
+  mkdir -m 700 -- "$1"
+}
+
 # Without --work the race runs in a temporary directory that goes with it (training starts
 # thousands of races); its results file is then printed whole instead of by name.
 temporary=0
-[ -n "$work" ] || { work=$(mktemp -d -t bamddpg_torcs.XXXXXX); temporary=1; }
+if [ -z "$work" ]; then
+  work=$(mktemp -u -d -t bamddpg_torcs.XXXXXX)
+  make_guarded_dir "$work" || { echo "torcs_race: cannot make $work" >&2; exit 1; }
+  temporary=1
+fi
 lib=$work/lib local=$work/local
 rm -rf "$lib" "$local"
 mkdir -p "$lib/drivers" "$local"
@@ -44,12 +77,19 @@ ln -s "$stock/modules" "$lib/modules"
 ln -s "$stock/lib" "$lib/lib"
 ln -s "$(cd "$driver_dir" && pwd)" "$lib/drivers/bamddpg_scr"
 # TORCS's own set-up of a local directory takes half a second, more than the rest of a race start:
-# it runs once into a cache, and every race copies the result (milliseconds).
+# it runs once into a cache, and every race copies the result (milliseconds). A set-up that did
+# not write the Quick Race configuration is not cached: the next race tries again.
 template=${XDG_CACHE_HOME:-$HOME/.cache}/bamddpg/torcs-local-$(stat -c %Y "$stock/setup_linux.sh")
 if [ ! -d "$template" ]; then
   mkdir -p "$(dirname "$template")"
-  fresh=$(mktemp -d "$template.XXXXXX")
+  fresh=$(mktemp -u -d "$template.XXXXXX")
+  make_guarded_dir "$fresh" || { echo "torcs_race: cannot make $fresh" >&2; exit 1; }
   (cd "$data" && bash "$stock/setup_linux.sh" "$fresh" > /dev/null 2>&1) || true
+  if [ ! -f "$fresh/config/raceman/quickrace.xml" ]; then
+    rm -rf "$fresh"
+    echo "torcs_race: TORCS's setup_linux.sh did not set up a local directory in $fresh" >&2
+    exit 1
+  fi
   mv -T "$fresh" "$template" 2> /dev/null || rm -rf "$fresh"  # a parallel race made it first
 fi
 cp -a "$template/." "$local/"
@@ -87,17 +127,18 @@ race=$work/race.xml
 } > "$race"
 
 # torcs-bin must never outlive this script, nor run past the time limit. `timeout` enforces the
-# limit; on any exit of this script its child torcs-bin is killed first, then `timeout` itself.
+# limit; both run in a process group of their own (setsid), which the cleanup here, or the
+# guard after a SIGKILL, kills whole. Not the script's own group: that is its caller's.
 pid=
 cleanup() {
   # Every step must run whatever the one before returned (errexit would stop at the first kill
   # of a process already gone, leaving torcs-bin or the directory behind).
   set +e
   if [ -n "$pid" ]; then
-    pkill -9 -P "$pid" 2> /dev/null
-    kill -9 "$pid" 2> /dev/null
+    kill -9 -- "$pid" "-$pid" 2> /dev/null
     wait "$pid" 2> /dev/null
   fi
+  tell_guard "group -"  # reaped: its number may be another process's soon
   [ "$temporary" = 1 ] && rm -rf "$work"
   true
 }
@@ -105,14 +146,19 @@ trap cleanup EXIT
 trap 'exec 2> /dev/null; exit 130' INT TERM  # quiet: bash would report the job it kills
 cd "$data"
 # The address is set here, not inherited: a stray BAMDDPG_SCR_ADDRESS in the caller's shell
-# would open every race to the network.
-BAMDDPG_SCR_ADDRESS=$address BAMDDPG_SCR_TRACK_BORDERS=$borders BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms \
-  LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
-  timeout --signal=KILL "$time_limit" "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race" \
-  > "$work/torcs.log" 2>&1 &
+# would open every race to the network. The child tells the guard its number before it can
+# start anything, and keeps no write end of the guard's pipe.
+(
+  tell_guard "group $BASHPID"
+  exec {guard_fd}>&- < /dev/null
+  BAMDDPG_SCR_ADDRESS=$address BAMDDPG_SCR_TRACK_BORDERS=$borders BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync \
+    BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+    exec setsid timeout --signal=KILL "$time_limit" "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race"
+) > "$work/torcs.log" 2>&1 &
 pid=$!
 status=0
 wait "$pid" || status=$?
+tell_guard "group -"
 pid=
 [ "$status" -eq 137 ] && echo "torcs_race: time limit of $time_limit s reached" >&2
 results=$(ls -t "$local"/results/*/results-*.xml 2> /dev/null | head -1 || true)

@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <future>
+#include <thread>
 #include <map>
 #include <mutex>
 #include <vector>
@@ -105,6 +108,7 @@ class BridgeTest : public ::testing::Test {
 };
 
 TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
+  bamddpg_test::DiagnosticsWatch rate(nh_, "torcs_bridge: SCR link car_state topic status");
   // Identification with the configured angles; the server answers the second init only.
   std::string init = server_.receive();
   ASSERT_EQ(init.rfind("SCR(init -90 -75 -60", 0), 0u) << init;
@@ -189,6 +193,76 @@ TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
   EXPECT_EQ(diagnostic("sensor packets"), 4.0);
   EXPECT_EQ(diagnostic("commands sent"), 3.0);
   EXPECT_EQ(diagnostic("identifications"), 2.0);
+  // The packet rate: diagnostic_updater's frequency status of car_state.
+  ASSERT_TRUE(waitUntil([&] { return rate.value("Events since startup") == "4"; }, 5.0))
+      << "car_state events: " << rate.value("Events since startup");
+  EXPECT_NE(rate.value("Actual frequency (Hz)"), "");
+}
+
+// Shutdown under a flood of packets, with restart requests waiting for a race that never comes:
+// the node ends within 2 s of SIGINT, and while the requests wait its diagnostics go on.
+TEST(BridgeShutdown, EndsWithinTwoSecondsUnderAFloodWhileRestartsWait) {
+  UdpPeer server(3189);
+  UdpPeer stranger;
+  ASSERT_TRUE(server.bound()) << "port 3189 is taken";
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  bamddpg_test::DiagnosticsWatch link(nh, "flood_bridge: SCR link");
+  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_bridge_node", "__name:=flood_bridge",
+                                   "__ns:=/flood_test"},
+                                  "/tmp/bamddpg_bridge_flood_test.log");
+  // A failed assertion must not leave the node running.
+  struct Reaper {
+    bamddpg_test::Child& child;
+    bool done = false;
+    ~Reaper() {
+      if (!done) child.wait(0.0);
+    }
+  } reaper{node};
+  std::string init;
+  for (int i = 0; i < 20 && init.rfind("SCR(init", 0) != 0; ++i) init = server.receive();
+  ASSERT_EQ(init.rfind("SCR(init", 0), 0u) << node.output();
+  server.answer("***identified***");
+  const int bridge_port = server.senderPort();
+  ros::ServiceClient restart = nh.serviceClient<bamddpg::RestartRace>("/flood_test/restart_race");
+  ASSERT_TRUE(restart.waitForExistence(ros::Duration(10.0)));
+  std::atomic<bool> flooding{true};
+  std::thread flood([&] {
+    const std::string packet = sensorPacket(10.0, 1.0);
+    while (flooding) {
+      stranger.sendTo(bridge_port, packet);
+      server.sendTo(bridge_port, "(((not a packet");
+    }
+  });
+  // Two restarts: the server never identifies again, so both wait (the second behind the first).
+  std::vector<std::future<bool>> restarts;
+  for (int i = 0; i < 2; ++i) {
+    restarts.push_back(std::async(std::launch::async, [&] {
+      bamddpg::RestartRace srv;
+      ros::ServiceClient client = nh.serviceClient<bamddpg::RestartRace>("/flood_test/restart_race");
+      return client.call(srv) && srv.response.success;
+    }));
+  }
+  // (No ASSERT from here on: the flood thread must be joined.)
+  const bool reported = waitUntil([&] { return link.value("foreign packets") != ""; }, 10.0);
+  EXPECT_TRUE(reported) << "no diagnostics from the bridge";
+  const long before = reported ? std::stol(link.value("foreign packets")) : 0;
+  ros::WallDuration(2.5).sleep();
+  const long after = reported ? std::stol(link.value("foreign packets")) : 0;
+  EXPECT_GT(after, before) << "the diagnostics stopped while the restarts waited";
+  const ros::WallTime interrupted = ros::WallTime::now();
+  node.interrupt();
+  const int code = node.wait(10.0);
+  reaper.done = true;
+  const double took = (ros::WallTime::now() - interrupted).toSec();
+  flooding = false;
+  flood.join();
+  std::printf("bridge shutdown under a flood with 2 restarts waiting: exit code %d after %.2f s (foreign packets "
+              "counted: %ld)\n", code, took, after);
+  EXPECT_EQ(code, 0) << node.output();
+  EXPECT_LT(took, 2.0);
+  for (auto& r : restarts) EXPECT_FALSE(r.get()) << "no race was identified, so no restart succeeded";
 }
 
 }  // namespace

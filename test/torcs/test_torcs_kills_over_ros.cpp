@@ -11,14 +11,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "../common/processes.h"
 #include "../ros/test_helpers.h"
 #include "bamddpg/EpisodeSummary.h"
 
@@ -31,27 +29,13 @@ constexpr int kKills = 10;
 // The bridge's races in the .test: every torcs-bin started for one of these ports is its.
 const std::vector<std::string> kPorts = {"3195", "3295"};
 
-std::string readAll(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-// The torcs-bin processes whose environment names one of `ports` (torcs_race.sh hands the port to
-// the robot module as BAMDDPG_SCR_PORT), so that races of anything else on this machine are spared.
+// The torcs-bin processes of `ports` (torcs_race.sh hands the port to the robot module as
+// BAMDDPG_SCR_PORT), so that races of anything else on this machine are spared.
 std::vector<pid_t> torcsOfPorts(const std::vector<std::string>& ports) {
   std::vector<pid_t> found;
-  std::error_code ignored;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc", ignored)) {
-    const std::string name = entry.path().filename();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (readAll(entry.path() / "comm") != "torcs-bin\n") continue;
-    const std::string environment = readAll(entry.path() / "environ");
-    for (const std::string& port : ports) {
-      const std::string variable = std::string("BAMDDPG_SCR_PORT=") + port + '\0';
-      if (environment.find('\0' + variable) != std::string::npos || environment.rfind(variable, 0) == 0) {
-        found.push_back(static_cast<pid_t>(std::stol(name)));
-        break;
-      }
+  for (const std::string& port : ports) {
+    for (const bamddpg_test::ProcessInfo& p : bamddpg_test::processesWithVariable("BAMDDPG_SCR_PORT=" + port, "torcs-bin")) {
+      found.push_back(p.pid);
     }
   }
   return found;

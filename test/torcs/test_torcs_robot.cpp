@@ -9,12 +9,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <random>
 #include <thread>
 
 #include "../common/child_process.h"
 #include "../common/udp_peer.h"
 #include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/scr_link.h"
 #include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/envs/torcs_race.h"
 #include "bamddpg/envs/torcs_task.h"
@@ -311,6 +313,46 @@ TEST(TorcsEnvironment, APortInUseIsReportedAtOnce) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 90.0);
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("taken"));
+}
+
+// The bridge's link on a taken port: after three races that ended at once it says why, names the
+// port, and keeps retrying slowly (the holder may go away) until it is stopped.
+TEST(ScrLinkWithTorcs, APortInUseIsReportedAfterThreeStarts) {
+  bamddpg_test::UdpPeer holder(3129);
+  ASSERT_TRUE(holder.bound());
+  struct Logs : ScrLinkObserver {
+    void onSensors(const ScrSensors&, uint32_t, uint32_t, double) override {}
+    void onLog(ScrLinkLogLevel, const std::string& text) override {
+      std::lock_guard<std::mutex> lock(mutex);
+      lines.push_back(text);
+    }
+    std::mutex mutex;
+    std::vector<std::string> lines;
+  } logs;
+  ScrLinkConfig config;
+  config.client.server_port = 3129;
+  config.client.identify_resend_s = 0.05;
+  config.launch_races = true;
+  config.race = testRaces(3129, 0, "taken_link").race;
+  ScrLink link(config);
+  std::thread thread([&] { link.run(logs); });
+  const auto start = std::chrono::steady_clock::now();
+  while (link.status().failed_starts < kScrLinkFailedStartsReported &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    ::usleep(50000);
+  }
+  ::usleep(200000);
+  link.stop();
+  thread.join();
+  EXPECT_GE(link.status().failed_starts, kScrLinkFailedStartsReported);
+  EXPECT_EQ(link.status().race, 0u);
+  bool named = false;
+  for (const std::string& line : logs.lines) {
+    named = named || (line.find("port 3129") != std::string::npos && line.find("another program") != std::string::npos);
+  }
+  EXPECT_TRUE(named) << "no log line names the taken port";
+  ::usleep(200000);
+  EXPECT_TRUE(noTorcsLeft("taken_link"));
 }
 
 // torcs-bin SIGKILLed 10 times while the default ensemble trains in-process (active and spare

@@ -71,8 +71,11 @@ void ScrClient::sendText(const std::string& text) {
 bool ScrClient::receiveFromServer(double timeout_s, std::string& packet) {
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   char buffer[kScrMaxPacketBytes + 1];
-  for (;;) {
+  for (bool first = true;; first = false) {
     const double left = secondsUntil(deadline);
+    // Past the deadline only the first look is taken: a flood of foreign packets must not keep
+    // the caller here (it would never look at its shutdown flag again).
+    if (left <= 0.0 && !first) return false;
     pollfd fd{socket_, POLLIN, 0};
     const int ready = ::poll(&fd, 1, left <= 0.0 ? 0 : static_cast<int>(left * 1000.0 + 0.999));
     if (ready < 0 && errno == EINTR) continue;
@@ -117,7 +120,9 @@ bool ScrClient::identify(double timeout_s) {
 ScrClientEvent ScrClient::receive(double timeout_s, ScrSensors& sensors) {
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   std::string packet;
-  while (receiveFromServer(secondsUntil(deadline), packet)) {
+  // At least one look; after the deadline none more, however many bad packets the server sends.
+  for (bool first = true; (first || secondsUntil(deadline) > 0.0) && receiveFromServer(secondsUntil(deadline), packet);
+       first = false) {
     try {
       switch (parseScrServerMessage(packet.data(), packet.size(), sensors)) {
         case ScrServerMessage::kSensors: ++counters_.sensor_packets; return ScrClientEvent::kSensors;

@@ -52,7 +52,10 @@ std::string TorcsEnvironment::joinRace() {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   bool identified = false;
   while (!(identified = client.identify(0.5)) && std::chrono::steady_clock::now() < deadline) {
-    if (!races_.race().running()) return "torcs environment: the race on port " + port + " ended before it identified";
+    if (!races_.race().running()) {
+      return "torcs environment: the race on port " + port + " ended before it identified (our robot ends a race "
+             "whose port it cannot bind: does another program hold UDP port " + port + "?)";
+    }
   }
   if (!identified) return "torcs environment: TORCS did not identify on port " + port + " within 60 s";
   if (client.receive(config_.step_timeout_s, packet_) != ScrClientEvent::kSensors) {

@@ -1,0 +1,125 @@
+// The race launcher SIGKILLed at 200 random moments (as the OOM killer would, or TorcsRace::stop
+// when SIGTERM was not enough): no trap of the launcher runs, yet neither its torcs-bin, nor its
+// `timeout`, nor its guard, nor a temporary directory, nor a half-made TORCS set-up may be left.
+// Every process of a launch carries the variable BAMDDPG_LAUNCH_UNDER_TEST=K, whoever started it,
+// which is how the test finds what is left of launch K.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "../common/processes.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kKills = 200;
+constexpr int kPort = 3118;
+// Cleaning up after a kill must take less than this (the guard needs milliseconds).
+constexpr double kCleanLimitS = 5.0;
+
+pid_t startLauncher(int launch, const fs::path& tmp, const fs::path& cache) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setenv("BAMDDPG_LAUNCH_UNDER_TEST", std::to_string(launch).c_str(), 1);
+    ::setenv("TMPDIR", tmp.c_str(), 1);
+    ::setenv("XDG_CACHE_HOME", cache.c_str(), 1);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execlp("bash", "bash", BAMDDPG_TORCS_RACE, "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR, "--port",
+             std::to_string(kPort).c_str(), "--sync", "--time-limit", "120", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+bool torcsBinRuns(int launch) {
+  return !bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch), "torcs-bin").empty();
+}
+
+// What the launch left: its live processes by name, and the entries of its temporary directory
+// and of the cache beside TORCS's completed set-up.
+std::string leftovers(int launch, const fs::path& tmp, const fs::path& cache) {
+  std::string text;
+  for (const auto& p : bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch))) {
+    text += p.name + "(" + std::to_string(p.pid) + ") ";
+  }
+  for (const auto& entry : fs::directory_iterator(tmp)) text += entry.path().string() + " ";
+  if (fs::exists(cache / "bamddpg")) {
+    for (const auto& entry : fs::directory_iterator(cache / "bamddpg")) {
+      // torcs-local-STAMP is the set-up every race copies; torcs-local-STAMP.XXXXXX a half-made one.
+      if (entry.path().filename().string().find('.') != std::string::npos) text += entry.path().string() + " ";
+    }
+  }
+  return text;
+}
+
+void killWhatIsLeft(int launch) {
+  for (const auto& p : bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch))) {
+    ::kill(p.pid, SIGKILL);
+  }
+}
+
+}  // namespace
+
+TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
+  const fs::path tmp = "/tmp/bamddpg_launcher_kills_tmp";
+  const fs::path cache = "/tmp/bamddpg_launcher_kills_cache";  // empty: the first launches set TORCS up
+  fs::remove_all(tmp);
+  fs::remove_all(cache);
+  fs::create_directories(tmp);
+  std::mt19937 rng(20261217);
+  // From the launcher's first line through its set-up, torcs-bin's loading and its wait for a
+  // client (a launch takes about 0.1 s to start torcs-bin, which loads for about 0.5 s).
+  std::uniform_int_distribution<int> delay_ms(0, 1200);
+  int with_torcs = 0;
+  int left = 0;
+  double slowest_clean_s = 0.0;
+  for (int launch = 0; launch < kKills; ++launch) {
+    const pid_t launcher = startLauncher(launch, tmp, cache);
+    ASSERT_GT(launcher, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    if (torcsBinRuns(launch)) ++with_torcs;
+    ::kill(launcher, SIGKILL);
+    int status = 0;
+    ::waitpid(launcher, &status, 0);
+    const auto killed = Clock::now();
+    std::string what;
+    while (true) {
+      what = leftovers(launch, tmp, cache);
+      const double waited = std::chrono::duration<double>(Clock::now() - killed).count();
+      if (what.empty()) {
+        slowest_clean_s = std::max(slowest_clean_s, waited);
+        break;
+      }
+      if (waited > kCleanLimitS) {
+        ++left;
+        ADD_FAILURE() << "launch " << launch << ": left after " << kCleanLimitS << " s: " << what;
+        killWhatIsLeft(launch);
+        fs::remove_all(tmp);
+        fs::create_directories(tmp);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  std::printf("launcher kills: %d SIGKILLs at 0-1.2 s, %d of them with torcs-bin running; launches that left "
+              "anything: %d; the slowest clean-up took %.3f s\n", kKills, with_torcs, left, slowest_clean_s);
+  EXPECT_EQ(left, 0);
+  // The schedule must reach both stages, or the test would show half of what it says.
+  EXPECT_GE(with_torcs, kKills / 4);
+  EXPECT_GE(kKills - with_torcs, kKills / 4);
+  EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
+  fs::remove_all(tmp);
+  fs::remove_all(cache);
+}
