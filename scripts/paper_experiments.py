@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The paper's experiments with our tools, as one resumable command.
 
-  scripts/paper_experiments.py --out out/paper --budget 15 [--seeds 3] [--arm-seeds 10]
+  scripts/paper_experiments.py --out out/paper [--budget 4] [--seeds 3] [--arm-seeds 10]
                                [--parts arm,fig8,table5,ratio] [--jobs 2]
 
 - arm:    Fig. 5 (learning curves of BAMDDPG's three subpolicies against DDPG) and Table 1 over
@@ -262,7 +262,8 @@ def plot(args, out, groups, by_member=False):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True)
-    parser.add_argument("--budget", type=float, default=15.0, help="minutes of wall time per TORCS run")
+    parser.add_argument("--budget", type=float, default=4.0,
+                        help="minutes of wall time per TORCS run (4: the whole set in about 2 hours here)")
     parser.add_argument("--seeds", type=int, default=3, help="seeds per TORCS configuration")
     parser.add_argument("--arm-seeds", type=int, default=10)
     parser.add_argument("--parts", default="arm,fig8,table5,ratio")
@@ -291,6 +292,12 @@ def main():
                  if not os.path.exists(os.path.join(args.out, "torcs", n, "seed_%d" % seed, "result.json"))]
     log("paper_experiments: %d runs to do, %d at a time" % (len(jobs), args.jobs))
     failures = run_jobs(jobs, args.jobs)
+    # Each run was a one-seed sweep into its configuration's directory: summarise all its seeds.
+    seeds = list(range(1, args.seeds + 1))
+    for name in names:
+        out = os.path.join(args.out, "torcs", name)
+        if os.path.isdir(out):
+            seed_sweep.write_summary(out, seeds, seed_sweep.load_results(out, seeds), args.budget, TORCS[name])
 
     lines = ["# The paper's experiments, reproduced with this package's tools", "",
              "Made by `%s`." % " ".join(["scripts/paper_experiments.py"] + sys.argv[1:]), ""]

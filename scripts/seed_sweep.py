@@ -168,6 +168,28 @@ def markdown(summary):
     return "\n".join(lines) + "\n"
 
 
+def load_results(out, seeds):
+    """The result.json of every finished seed in OUT, by seed."""
+    results = {}
+    for seed in seeds:
+        path = os.path.join(out, "seed_%d" % seed, "result.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                results[seed] = json.load(f)
+    return results
+
+
+def write_summary(out, seeds, results, minutes, extra):
+    """OUT/summary.json and OUT/summary.md over `seeds`; returns the Markdown."""
+    summary = summarize(seeds, results, minutes, extra)
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    text = markdown(summary)
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write(text)
+    return text
+
+
 def last_line(path):
     try:
         with open(path, "rb") as f:
@@ -214,15 +236,8 @@ def main():
         with open(config_path, "w") as f:
             json.dump(config, f)
 
-    results = {}
-    todo = []
-    for seed in seeds:
-        result_path = os.path.join(args.out, "seed_%d" % seed, "result.json")
-        if os.path.exists(result_path):
-            with open(result_path) as f:
-                results[seed] = json.load(f)
-        else:
-            todo.append(seed)
+    results = load_results(args.out, seeds)
+    todo = [seed for seed in seeds if seed not in results]
     print("seed_sweep: %d seeds, %d done, %d to run, %d at a time, %.0f min each"
           % (len(seeds), len(results), len(todo), args.jobs, args.minutes), flush=True)
 
@@ -284,13 +299,7 @@ def main():
             process.wait()
         sys.exit("seed_sweep: interrupted; the same command continues the sweep")
 
-    summary = summarize(seeds, results, args.minutes, extra)
-    with open(os.path.join(args.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
-    text = markdown(summary)
-    with open(os.path.join(args.out, "summary.md"), "w") as f:
-        f.write(text)
-    print(text)
+    print(write_summary(args.out, seeds, results, args.minutes, extra))
     failed = [s for s in seeds if s not in results]
     if failed:
         sys.exit("seed_sweep: seeds %s failed; the same command runs them again" % failed)

@@ -1,13 +1,13 @@
 #include "bamddpg/checkpoint.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 
 #include "binary_io.h"
 
@@ -72,10 +72,23 @@ StagedAdam getAdam(Reader& r, size_t size) {
 }
 
 std::vector<uint8_t> readFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw CheckpointError("checkpoint " + path + ": not a regular file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError("checkpoint " + path + ": cannot open the file (missing or unreadable)");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw CheckpointError("checkpoint " + path + ": read error");
+  // At once, by the file's size: a character iterator took a fifth of the checkpoint fuzzer's
+  // time, and a checkpoint with its replay buffer is hundreds of MB.
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0 || !in) throw CheckpointError("checkpoint " + path + ": cannot tell the file's size");
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) {
+    throw CheckpointError("checkpoint " + path + ": read error (the file shrank while it was read?)");
+  }
   return bytes;
 }
 
@@ -134,10 +147,10 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
     r.fail("the header's network shapes do not fit its state and action sizes");
   }
   // A header whose networks could not fit is refused before anyone builds an ensemble of that
-  // size (a crafted header could ask for terabytes): every member's actor is in the file, and
-  // the critics, which an actors-only file does not hold, are bounded by kMaxEnsembleParameters.
-  const double actor_params = parameterCount(info.actor);
-  if (actor_params * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
+  // size (a crafted header could ask for terabytes): every member's actor is in the file, and so
+  // are its critics unless the file holds actors only; those are bounded by kMaxEnsembleParameters.
+  const double in_file = info.actors_only ? parameterCount(info.actor) : info.parameters() / info.members;
+  if (in_file * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
     r.fail("the header's networks are larger than the file (damaged or crafted)");
   }
   const double all_params = info.parameters();

@@ -342,3 +342,28 @@ TEST_F(CheckpointTest, AnActorsOnlyHeaderCannotAskForHugeCriticsOrOtherEnds) {
   EXPECT_NO_THROW(inspectCheckpoint(actors));
   std::remove(actors.c_str());
 }
+
+// A full checkpoint holds every critic too, so the file's size bounds them: a header asking for
+// critics 20000 wide (10 million parameters, within the build's limit) in a file of a few
+// hundred KB is refused before an ensemble of that size (about 240 MB with targets and Adam) is built.
+TEST_F(CheckpointTest, AFullHeaderCannotAskForCriticsLargerThanTheFile) {
+  saveCheckpoint(path_, trained_);
+  const std::vector<uint8_t> original = readBytes(path_);
+  const size_t actor_count = 8 + 4 + 4 + 3 * 4;
+  int32_t layers = 0;
+  std::memcpy(&layers, original.data() + actor_count, 4);
+  const size_t critic_count = actor_count + 4 + 4 * static_cast<size_t>(layers) + 4;
+  EXPECT_NE(refusalOf(path_, critic_count + 8, 20000).find("larger than the file"), std::string::npos);
+  writeBytes(path_, original);
+  EXPECT_NO_THROW(inspectCheckpoint(path_));
+}
+
+// A directory where a checkpoint is expected is refused by name, not read as an endless file.
+TEST(CheckpointFile, ADirectoryIsRefusedAsNotARegularFile) {
+  try {
+    inspectCheckpoint("/tmp");
+    ADD_FAILURE() << "a directory was read as a checkpoint";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+}

@@ -46,8 +46,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const bamddpg::CheckpointInfo info = bamddpg::inspectCheckpoint(memoryFile());
     // Building and filling a large ensemble takes long and runs the same code as a small one:
-    // headers the loader accepts with more than a million parameters stop after the header.
-    if (info.parameters() > 1e6) return 0;
+    // headers the loader accepts with more than 100000 parameters (an actors-only file's
+    // critics; anything else must fit in the input) stop after the header.
+    if (info.parameters() > 1e5) return 0;
     bamddpg::EnsembleConfig config = bamddpg::ensembleConfigFor(info);
     config.threads = 1;
     bamddpg::Ensemble ensemble(config);
