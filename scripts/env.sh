@@ -10,3 +10,17 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 export ROS_HOME=${ROS_HOME:-$workspace/ros_home}
 catkin_args=(-C "$workspace" --source "$sources" -DCMAKE_BUILD_TYPE=Release
              -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3)
+
+# A JUnit file of one test case, for the checks that are scripts (catkin_test_results counts it):
+#   junit_one_case FILE SUITE CASE passed|failed|skipped [MESSAGE]
+junit_one_case() {
+  local file=$1 suite=$2 name=$3 verdict=$4 message body="" failures=0 skipped=0
+  message=$(printf '%s' "${5:-}" | tr -d '<>&"\n' | cut -c1-300)
+  case "$verdict" in
+    failed) body="<failure message=\"$message\"/>"; failures=1 ;;
+    skipped) body="<skipped message=\"$message\"/>"; skipped=1 ;;
+  esac
+  mkdir -p "$(dirname "$file")"
+  printf '<?xml version="1.0"?>\n<testsuite name="%s" tests="1" failures="%d" errors="0" skipped="%d"><testcase name="%s" classname="%s">%s</testcase></testsuite>\n' \
+    "$suite" "$failures" "$skipped" "$name" "$suite" "$body" > "$file"
+}

@@ -22,11 +22,7 @@ log=$workspace/install_check.log
 : > "$log"
 verdict() {  # $1: empty when passed, else the failure
   if [ -n "$xml" ]; then
-    mkdir -p "$(dirname "$xml")"
-    local body=""
-    [ -n "$1" ] && body="<failure message=\"$1\"/>"
-    printf '<?xml version="1.0"?>\n<testsuite name="install_space" tests="1" failures="%d" errors="0"><testcase name="drive_torcs_from_the_install_space" classname="install_space">%s</testcase></testsuite>\n' \
-      "$([ -n "$1" ] && echo 1 || echo 0)" "$body" > "$xml"
+    junit_one_case "$xml" install_space drive_torcs_from_the_install_space "$([ -n "$1" ] && echo failed || echo passed)" "$1"
   fi
   if [ -n "$1" ]; then echo "install_check: FAILED: $1 (log: $log)"; exit 1; fi
   echo "install_check: passed"
@@ -36,7 +32,8 @@ verdict() {  # $1: empty when passed, else the failure
 torcs_headers=
 [ "${BAMDDPG_SKIP_TORCS:-0}" != 1 ] && torcs_headers=$(bash "$here/fetch_torcs_headers.sh")
 if [ -z "$torcs_headers" ] && [ "${BAMDDPG_REQUIRE_TORCS:-0}" != 1 ]; then
-  [ -n "$xml" ] && mkdir -p "$(dirname "$xml")" && printf '<?xml version="1.0"?>\n<testsuite name="install_space" tests="1" failures="0" errors="0" skipped="1"><testcase name="drive_torcs_from_the_install_space" classname="install_space"><skipped message="built without TORCS (BAMDDPG_SKIP_TORCS=1)"/></testcase></testsuite>\n' > "$xml"
+  [ -n "$xml" ] && junit_one_case "$xml" install_space drive_torcs_from_the_install_space skipped \
+    "built without TORCS (BAMDDPG_SKIP_TORCS=1)"
   echo "install_check: skipped (built without TORCS)"
   exit 0
 fi

@@ -30,10 +30,7 @@ rosdep check --from-paths "$repo_root" --ignore-src --os=debian:bookworm --skip-
 status=$?
 cat "$work/check.log"
 if [ -n "$xml" ]; then
-  mkdir -p "$(dirname "$xml")"
-  failure=
-  [ "$status" = 0 ] || failure="<failure message=\"$(tr -d '<>&"\n' < "$work/check.log" | cut -c1-300)\"/>"
-  printf '<?xml version="1.0"?>\n<testsuite name="rosdep_check" tests="1" failures="%d" errors="0"><testcase name="debian_rosdep_data" classname="rosdep_check">%s</testcase></testsuite>\n' \
-    "$([ "$status" = 0 ] && echo 0 || echo 1)" "$failure" > "$xml"
+  junit_one_case "$xml" rosdep_check debian_rosdep_data "$([ "$status" = 0 ] && echo passed || echo failed)" \
+    "$(cat "$work/check.log")"
 fi
 exit $status

@@ -20,9 +20,7 @@ if bash "$here/fuzz.sh" build > "$workspace/fuzz_build.log" 2>&1; then
   bash "$here/fuzz.sh" replay "$results/bamddpg/fuzz_replay.xml"
 else
   tail -20 "$workspace/fuzz_build.log"
-  mkdir -p "$results/bamddpg"
-  printf '<?xml version="1.0"?>\n<testsuite name="fuzz_replay" tests="1" failures="1" errors="0"><testcase name="build" classname="fuzz_replay"><failure message="the fuzzers did not build"/></testcase></testsuite>\n' \
-    > "$results/bamddpg/fuzz_replay.xml"
+  junit_one_case "$results/bamddpg/fuzz_replay.xml" fuzz_replay build failed "the fuzzers did not build"
 fi
 
 # package.xml against Debian's own rosdep data (offline).
@@ -41,10 +39,10 @@ fi
 if [ -f "$workspace/devel/lib/bamddpg/torcs_driver/bamddpg_scr.so" ]; then
   failure=
   bash "$here/remote_workers_check.sh" --out "$workspace/remote_workers" > "$workspace/remote_workers.log" 2>&1 \
-    || failure="<failure message=\"$(grep -m1 FAILED "$workspace/remote_workers.log" | tr -d '<>&\"')\"/>"
+    || failure=$(grep -m1 FAILED "$workspace/remote_workers.log" || echo "remote_workers_check.sh failed")
   grep "remote_workers_check:" "$workspace/remote_workers.log"
-  printf '<?xml version="1.0"?>\n<testsuite name="remote_workers" tests="1" failures="%d" errors="0"><testcase name="three_workers_then_one_stopped" classname="remote_workers">%s</testcase></testsuite>\n' \
-    "$([ -n "$failure" ] && echo 1 || echo 0)" "$failure" > "$results/bamddpg/remote_workers.xml"
+  junit_one_case "$results/bamddpg/remote_workers.xml" remote_workers three_workers_then_one_stopped \
+    "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
 fi
 
 # Tests CMake could not build (the TORCS ones without TORCS's robot headers): skipped by name, or
