@@ -64,8 +64,8 @@ class TorcsBridge : private ScrLinkObserver {
   ros::Publisher state_pub_, clock_pub_, odom_pub_, track_scan_pub_, focus_scan_pub_, track_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Subscriber command_sub_;
-  // The restart service waits for its race: on a queue and thread of its own, so that commands,
-  // timers and a second request are never held up behind it.
+  // The restart service waits for its race: on a queue and thread of its own, so that commands
+  // and timers are never held up behind it (a second request waits behind the first).
   ros::CallbackQueue restart_queue_;
   ros::ServiceServer restart_srv_;
   diagnostic_updater::Updater updater_;

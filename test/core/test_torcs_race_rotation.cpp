@@ -109,7 +109,10 @@ TEST_F(RotationTest, AnEnvironmentWhoseRacesDieAtStartGivesUpAfterThreeQuickAtte
     env.reset(0, state);
     FAIL() << "reset succeeded without a simulator";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("ended before it identified (3 attempts)"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("ended before it identified"), std::string::npos) << what;
+    EXPECT_NE(what.find("does another program hold UDP port 5301?"), std::string::npos) << what;
+    EXPECT_NE(what.find("(3 attempts)"), std::string::npos) << what;
   }
   // Each attempt notices the dead race within a round of identification (0.5 s), not after 60 s.
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
