@@ -165,20 +165,25 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   ASSERT_TRUE(restart.call(bad));
   EXPECT_FALSE(bad.response.success);
   EXPECT_NE(bad.response.message.find("road/nowhere"), std::string::npos) << bad.response.message;
-  const long steps_then = driver.step();
-  ASSERT_TRUE(waitUntil([&] { return driver.race() == 1 && driver.step() >= steps_then + 50; }, 10.0))
-      << "the race stopped after a refused restart";
+  // (A lap of CG1 takes about a second here: on a loaded machine race 1 may have ended on its own
+  // by now, and the bridge gone on with the next; what counts is that the packets go on.)
+  const long packets_then = driver.packets();
+  ASSERT_TRUE(waitUntil([&] { return driver.packets() >= packets_then + 50; }, 10.0))
+      << "the races stopped after a refused restart";
+  const uint32_t race_before = driver.race();
   bamddpg::RestartRace srv;
   ASSERT_TRUE(restart.call(srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
-  EXPECT_EQ(srv.response.race, 2u);
-  ASSERT_TRUE(waitUntil([&] { return driver.race() == 2 && driver.step() >= 10; }, 30.0));
-  EXPECT_LT(driver.firstLapTime(2), 0.0) << "a new race starts before the start signal";
+  EXPECT_GT(srv.response.race, race_before) << "a restart is served by a new race";
+  const uint32_t restarted = srv.response.race;
+  ASSERT_TRUE(waitUntil([&] { return driver.race() == restarted && driver.step() >= 10; }, 30.0));
+  EXPECT_LT(driver.firstLapTime(restarted), 0.0) << "a new race starts before the start signal";
 
-  // Drive the one-lap race to its end: the server shuts it down and the bridge starts race 3.
+  // Drive the one-lap race to its end: the server shuts it down and the bridge starts the next.
   const ros::WallTime start = ros::WallTime::now();
   const long packets_before = driver.packets();
-  ASSERT_TRUE(waitUntil([&] { return driver.race() == 3; }, 150.0)) << "race 2 reached step " << driver.step();
+  ASSERT_TRUE(waitUntil([&] { return driver.race() == restarted + 1; }, 150.0))
+      << "race " << restarted << " reached step " << driver.step();
   const double seconds = (ros::WallTime::now() - start).toSec();
   std::printf("bridge + ROS + axis driver: %ld packets in %.2f s = %.0f steps/s (the lap and a race start)\n",
               driver.packets() - packets_before, seconds, (driver.packets() - packets_before) / seconds);

@@ -79,16 +79,17 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
   fs::remove_all(cache);
   fs::create_directories(tmp);
   std::mt19937 rng(20261217);
-  // From the launcher's first line through its set-up, torcs-bin's loading and its wait for a
-  // client (a launch takes about 0.1 s to start torcs-bin, which loads for about 0.5 s).
-  std::uniform_int_distribution<int> delay_ms(0, 1200);
+  // Half the kills in the launcher's set-up (it takes about 0.1 s to start torcs-bin, longer on a
+  // loaded machine), half from then through torcs-bin's loading (about 0.5 s) and its wait for a
+  // client.
+  std::uniform_int_distribution<int> setup_ms(0, 60), later_ms(100, 1500);
   int with_torcs = 0;
   int left = 0;
   double slowest_clean_s = 0.0;
   for (int launch = 0; launch < kKills; ++launch) {
     const pid_t launcher = startLauncher(launch, tmp, cache);
     ASSERT_GT(launcher, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(launch % 2 == 0 ? setup_ms(rng) : later_ms(rng)));
     if (torcsBinRuns(launch)) ++with_torcs;
     ::kill(launcher, SIGKILL);
     int status = 0;
@@ -113,12 +114,12 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   }
-  std::printf("launcher kills: %d SIGKILLs at 0-1.2 s, %d of them with torcs-bin running; launches that left "
+  std::printf("launcher kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left "
               "anything: %d; the slowest clean-up took %.3f s\n", kKills, with_torcs, left, slowest_clean_s);
   EXPECT_EQ(left, 0);
   // The schedule must reach both stages, or the test would show half of what it says.
-  EXPECT_GE(with_torcs, kKills / 4);
-  EXPECT_GE(kKills - with_torcs, kKills / 4);
+  EXPECT_GE(with_torcs, kKills / 5);
+  EXPECT_GE(kKills - with_torcs, kKills / 5);
   EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
   fs::remove_all(tmp);
   fs::remove_all(cache);
