@@ -341,13 +341,20 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     if (staged_replay.capacity < 1 || staged_replay.capacity > (Index(1) << 40) / record_size) {
       r.fail("replay capacity out of range");
     }
+    // The caller's buffer fixes the capacity, and only a buffer to load into needs the records
+    // laid out at full capacity: a crafted header with a few records stored and a capacity of
+    // billions asked for that much memory before (found by fuzz_checkpoint: 40 GB).
+    if (replay != nullptr && staged_replay.capacity != replay->buffer().capacity()) {
+      r.fail("replay capacity " + std::to_string(staged_replay.capacity) + " differs from the buffer's " +
+             std::to_string(replay->buffer().capacity()));
+    }
     staged_replay.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
     const size_t stored = staged_replay.records.size(), every = static_cast<size_t>(staged_replay.capacity * record_size);
     if (staged_replay.size < 0 || staged_replay.size > staged_replay.capacity ||
         (stored != every && stored != static_cast<size_t>(staged_replay.size * record_size))) {
       r.fail("replay records do not match its size");
     }
-    staged_replay.records.resize(every, Scalar(0));
+    if (replay != nullptr) staged_replay.records.resize(every, Scalar(0));
     staged_replay.ratio = r.get<double>();
     for (int i = 0; i < info.members; ++i) {
       staged_replay.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
@@ -363,10 +370,6 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
 
   if (replay != nullptr) {
     // Validate the replay part against the caller's buffer on copies, so a failure changes nothing.
-    if (staged_replay.capacity != replay->buffer().capacity()) {
-      r.fail("replay capacity " + std::to_string(staged_replay.capacity) + " differs from the buffer's " +
-             std::to_string(replay->buffer().capacity()));
-    }
     if (staged_replay.ratio != replay->sampler().ratio()) r.fail("bootstrap ratio differs from the configured one");
     ReplayBuffer buffer = replay->buffer();
     BootstrapSampler sampler = replay->sampler();

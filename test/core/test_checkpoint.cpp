@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <zlib.h>
@@ -366,4 +368,37 @@ TEST(CheckpointFile, ADirectoryIsRefusedAsNotARegularFile) {
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
   }
+}
+
+// Found by fuzz_checkpoint: a replay section with a few records stored and a capacity of
+// billions made the loader lay the records out at that capacity (40 GB) before comparing it
+// with the caller's buffer, and even when the caller loads no buffer. Now the capacity is
+// checked first, and without a buffer to load into the records are not laid out at all.
+TEST(CheckpointReplay, AHugeCapacityWithFewRecordsAsksForNoMemory) {
+  const std::string path = ::testing::TempDir() + "bamddpg_test_capacity_" + std::to_string(::getpid()) + ".ckpt";
+  Ensemble ensemble(config(5));
+  CentralReplay partial(replayConfig(), 3, 2, 2, 8);
+  fill(partial, 10);  // 10 of 40: stored compactly
+  saveCheckpoint(path, ensemble, &partial);
+  std::vector<uint8_t> bytes = readBytes(path);
+  const int64_t header[3] = {40, 10, 10};  // capacity, size, next
+  const auto at = std::search(bytes.begin(), bytes.end(), reinterpret_cast<const uint8_t*>(header),
+                              reinterpret_cast<const uint8_t*>(header) + sizeof(header));
+  ASSERT_NE(at, bytes.end()) << "no replay header (capacity 40, size 10, next 10) in the file";
+  const int64_t huge = int64_t(4) << 30;  // 4e9 records of 10 floats: 160 GB laid out
+  std::memcpy(&*at, &huge, sizeof(huge));
+  fixChecksum(bytes);
+  writeBytes(path, bytes);
+  Ensemble target(config(99));
+  EXPECT_NO_THROW(loadCheckpoint(path, target));  // no buffer asked for: the networks load
+  expectSameMembers(target, ensemble);
+  CentralReplay buffer(replayConfig(), 3, 2, 2, 1);
+  try {
+    loadCheckpoint(path, target, &buffer);
+    ADD_FAILURE() << "a replay of another capacity was loaded";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("differs from the buffer's 40"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(buffer.size(), 0);
+  std::remove(path.c_str());
 }
