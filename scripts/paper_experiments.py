@@ -161,6 +161,15 @@ def aggregate_row(table, track):
     return rows[0] if rows else None
 
 
+def lap_times(results):
+    """Each seed's wall time to its first lap-completing policy, sorted; inf for a seed that never lapped."""
+    return sorted([r["first_lap"]["wall_time"] if r.get("first_lap") else float("inf") for r in results])
+
+
+def show_time(args, t):
+    return "> %.0f (budget)" % (60.0 * args.budget) if t is None or t == float("inf") else "%.0f" % t
+
+
 def fig8_section(args):
     lines = ["## Fig. 8: BAMDDPG against DDPG on TORCS", "",
              "Time and episodes to the first lap-completing policy (the aggregate for BAMDDPG) within the budget "
@@ -172,15 +181,12 @@ def fig8_section(args):
                         ("bamddpg_3_races", "BAMDDPG N = 3, one race per member")]:
         results = torcs_results(args, name)
         firsts = [r["first_lap"] for r in results if r.get("first_lap")]
-        budget_s = 60.0 * args.budget
-        # a seed that never lapped counts as longer than the budget
-        times = sorted([f["wall_time"] for f in firsts] + [float("inf")] * (len(results) - len(firsts)))
+        times = lap_times(results)  # a seed that never lapped counts as longer than the budget
         median = statistics.median(times) if times else None
         medians[name] = median
-        show = lambda t: "> %.0f (budget)" % budget_s if t is None or t == float("inf") else "%.0f" % t
         episodes = [f["episode"] for f in firsts]
-        lines.append("| %s | %d of %d | %s / %s | %s |" % (label, len(firsts), len(results), show(median),
-                                                       show(times[-1] if times else None),
+        lines.append("| %s | %d of %d | %s / %s | %s |" % (label, len(firsts), len(results), show_time(args, median),
+                                                       show_time(args, times[-1] if times else None),
                                                        "%.0f" % statistics.median(episodes) if episodes else "-"))
     lines.append("")
     for name in ("bamddpg", "bamddpg_3_races"):
@@ -196,11 +202,12 @@ def fig8_section(args):
 
 
 def policy_table(args, names, labels, title, paper=None):
-    lines = ["| %s | seeds | median time to first lap (s) | aggregate's steps driven (Aalborg) | total reward "
-             "(Aalborg) | pass Aalborg / CG1 / CG2 (seeds) |" % title, "| --- | ---: | ---: | ---: | ---: | --- |"]
+    lines = ["| %s | seeds | lapping within the budget | median time to the first lap (s) | aggregate's steps "
+             "driven (Aalborg) | total reward (Aalborg) | pass Aalborg / CG1 / CG2 (seeds) |" % title,
+             "| --- | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name in names:
         results = torcs_results(args, name)
-        firsts = [r["first_lap"]["wall_time"] for r in results if r.get("first_lap")]
+        times = lap_times(results)
         steps, rewards, passes = [], [], []
         for r in results:
             agg = aggregate_row(chosen(r), "road/aalborg")
@@ -208,9 +215,10 @@ def policy_table(args, names, labels, title, paper=None):
             rewards.append(agg["total_reward"] if agg else None)
         for track in TRACKS:
             passes.append(sum(1 for r in results if (aggregate_row(chosen(r), track) or {}).get("pass")))
-        lines.append("| %s | %d | %s | %s | %s | %s |" % (
-            labels[name], len(results), "%.0f" % statistics.median(firsts) if firsts else "none lapped",
-            mean_std(steps), mean_std(rewards), " / ".join(str(p) for p in passes)))
+        lines.append("| %s | %d | %d | %s | %s | %s | %s |" % (
+            labels[name], len(results), sum(1 for t in times if t != float("inf")),
+            show_time(args, statistics.median(times)) if times else "-", mean_std(steps), mean_std(rewards),
+            " / ".join(str(p) for p in passes)))
     if paper:
         lines += ["", "The paper's Table 5 (one run each, 6000 episodes):", "",
                   "| subpolicies | training time (h) | total steps | total reward | pass Aalborg / CG1 / CG2 |",
