@@ -3,19 +3,26 @@
 // init process may never reap what was reparented to it.
 #pragma once
 
+#include <fcntl.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 namespace bamddpg_test {
 
+// The file's text, or what could be read of it: a process may end while its files are read
+// (read(2) then fails with ESRCH, which a std::ifstream turns into an exception).
 inline std::string readProcFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::string text;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return text;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(fd, buffer, sizeof(buffer))) > 0;) text.append(buffer, static_cast<size_t>(n));
+  ::close(fd);
+  return text;
 }
 
 struct ProcessInfo {
