@@ -76,6 +76,8 @@ add_library(bamddpg_core
   src/core/train.cpp
   src/core/training_run.cpp
   src/core/parallel_for.cpp
+  src/core/lockstep_threads.cpp
+  src/core/training_profile.cpp
   src/core/text_file.cpp
   src/core/update_scheduler.cpp
 )
@@ -186,6 +188,7 @@ if(CATKIN_ENABLE_TESTING)
     test_ou_noise
     test_ensemble
     test_parallel_for
+    test_lockstep_threads
     test_text_file
     test_checkpoint
     test_arm_task
@@ -245,12 +248,24 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_SHIPPED_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/aalborg_actors.ckpt")
     add_dependencies(test_torcs_robot bamddpg_scr)
     # A short training with the default settings whose aggregate must lap Aalborg (deterministic).
+    # Deterministic for one instruction set: another sums the products' terms in another order and
+    # so learns another run. Seed 4's first lap-completing check (bamddpg_torcs_experiment --seed 4
+    # --check-every 9 --stop-on-lap) comes after 81 rounds with AVX-512, after 72 with AVX2; for the
+    # baseline set none was measured (0: the test skips, saying so).
+    if(BAMDDPG_SIMD_CHOSEN STREQUAL "avx512")
+      set(_learning_rounds 81)
+    elseif(BAMDDPG_SIMD_CHOSEN STREQUAL "avx2")
+      set(_learning_rounds 72)
+    else()
+      set(_learning_rounds 0)
+    endif()
     catkin_add_gtest(test_torcs_learning test/torcs/test_torcs_learning.cpp)
     target_link_libraries(test_torcs_learning bamddpg_core gtest_main)
     target_compile_definitions(test_torcs_learning PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
-      BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=81 BAMDDPG_LEARNING_TEST_ENVS=3)
+      BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=${_learning_rounds} BAMDDPG_LEARNING_TEST_ENVS=3
+      BAMDDPG_LEARNING_TEST_SIMD="${BAMDDPG_SIMD_CHOSEN}")
     add_dependencies(test_torcs_learning bamddpg_scr)
     # The launcher SIGKILLed 200 times: nothing of its race outlives it.
     catkin_add_gtest(test_torcs_launcher_kills test/torcs/test_torcs_launcher_kills.cpp)

@@ -50,7 +50,13 @@ guard() {
   # The process first, then its group: once it is dead it cannot start a group that the kill
   # of the group would miss (it may be killed before or after its setsid).
   [ "$group" = - ] || [ -z "$group" ] || kill -9 -- "$group" "-$group" 2> /dev/null
-  [ "${#paths[@]}" -eq 0 ] || rm -rf -- "${paths[@]}"
+  # Only what is still there: after a normal end the launcher removed it, and a race start
+  # should not pay for an rm of nothing.
+  local left=() path
+  for path in "${paths[@]}"; do
+    [ -e "$path" ] || [ -L "$path" ] && left+=("$path")
+  done
+  [ "${#left[@]}" -eq 0 ] || rm -rf -- "${left[@]}"
 }
 exec {guard_fd}> >(guard > /dev/null 2>&1)
 # A guard gone (killed by hand) makes a tell fail, not kill this script before its cleanup.
@@ -71,17 +77,22 @@ if [ -z "$work" ]; then
   temporary=1
 fi
 lib=$work/lib local=$work/local
-rm -rf "$lib" "$local"
-mkdir -p "$lib/drivers" "$local"
-ln -s "$stock/modules" "$lib/modules"
-ln -s "$stock/lib" "$lib/lib"
-ln -s "$(cd "$driver_dir" && pwd)" "$lib/drivers/bamddpg_scr"
+# Training starts a race every episode: each command here costs a process start, so builtins do
+# what they can (a temporary directory is new, so it has nothing to remove).
+[ "$temporary" = 1 ] || rm -rf "$lib" "$local"
+mkdir -p "$lib/drivers" "$local/drivers/bamddpg_scr"
+ln -s "$stock/modules" "$stock/lib" "$lib/"
+case "$driver_dir" in
+  /*) driver_path=$driver_dir ;;
+  *) driver_path=$PWD/$driver_dir ;;
+esac
+ln -s "$driver_path" "$lib/drivers/bamddpg_scr"
 # TORCS's own set-up of a local directory takes half a second, more than the rest of a race start:
 # it runs once into a cache, and every race copies the result (milliseconds). A set-up that did
 # not write the Quick Race configuration is not cached: the next race tries again.
 template=${XDG_CACHE_HOME:-$HOME/.cache}/bamddpg/torcs-local-$(stat -c %Y "$stock/setup_linux.sh")
 if [ ! -d "$template" ]; then
-  mkdir -p "$(dirname "$template")"
+  mkdir -p "${template%/*}"
   fresh=$(mktemp -u -d "$template.XXXXXX")
   make_guarded_dir "$fresh" || { echo "torcs_race: cannot make $fresh" >&2; exit 1; }
   (cd "$data" && bash "$stock/setup_linux.sh" "$fresh" > /dev/null 2>&1) || true
@@ -93,7 +104,6 @@ if [ ! -d "$template" ]; then
   mv -T "$fresh" "$template" 2> /dev/null || rm -rf "$fresh"  # a parallel race made it first
 fi
 cp -a "$template/." "$local/"
-mkdir -p "$local/drivers/bamddpg_scr"
 {
   echo '<?xml version="1.0" encoding="UTF-8"?>'
   echo '<params name="bamddpg_scr" type="robotdef"><section name="Robots"><section name="index">'
@@ -111,7 +121,7 @@ race=$work/race.xml
   echo '<params name="Quick Race" type="param" mode="mw">'
   echo '<section name="Header"><attstr name="name" val="Quick Race"/><attnum name="priority" val="10"/></section>'
   echo "<section name=\"Tracks\"><attnum name=\"maximum number\" val=\"1\"/><section name=\"1\">"
-  echo "<attstr name=\"name\" val=\"$(basename "$track")\"/><attstr name=\"category\" val=\"$(dirname "$track")\"/></section></section>"
+  echo "<attstr name=\"name\" val=\"${track##*/}\"/><attstr name=\"category\" val=\"${track%/*}\"/></section></section>"
   echo '<section name="Races"><section name="1"><attstr name="name" val="Quick Race"/></section></section>'
   echo '<section name="Quick Race"><attnum name="distance" val="0"/><attstr name="type" val="race"/>'
   echo '<attstr name="starting order" val="drivers list"/><attstr name="restart" val="yes"/>'
@@ -161,7 +171,10 @@ wait "$pid" || status=$?
 tell_guard "group -"
 pid=
 [ "$status" -eq 137 ] && echo "torcs_race: time limit of $time_limit s reached" >&2
-results=$(ls -t "$local"/results/*/results-*.xml 2> /dev/null | head -1 || true)
+results=
+for file in "$local"/results/*/results-*.xml; do
+  [ -f "$file" ] && { [ -z "$results" ] || [ "$file" -nt "$results" ]; } && results=$file
+done
 if [ -z "$results" ]; then
   echo "torcs_race: no results (torcs-bin status $status); its log:" >&2
   tail -n 20 "$work/torcs.log" >&2

@@ -51,6 +51,8 @@ class Ensemble {
   DdpgMember& member(int i);
   const DdpgMember& member(int i) const;
 
+  // Blocks until member i's submitted updates have finished (act() does so itself).
+  void waitForMember(int i) const;
   // Subpolicy i: mu_i(s), after member i's submitted updates.
   void act(int member, const Scalar* state, Scalar* action);
   // The final policy mu(s) = mean of mu_i(s), and optionally the members' spread (population

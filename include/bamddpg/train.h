@@ -9,6 +9,7 @@
 #include "bamddpg/ensemble.h"
 #include "bamddpg/envs/environment.h"
 #include "bamddpg/ou_noise.h"
+#include "bamddpg/training_profile.h"
 
 namespace bamddpg {
 
@@ -61,9 +62,12 @@ int actingMember(int episode, int environment, int members, int environments);
 // called after every finished episode of every environment, once the updates of its last step
 // have been submitted: the ensemble it sees after episode k is the one a run of k episodes ends
 // with (waiting for a member, as reading it does, finishes them). The ensemble and the replay keep
-// their state, so a run can continue where another stopped.
+// their state, so a run can continue where another stopped. Environments that wait on a simulator
+// reset and step side by side, on a thread each; the results are the same as one after the other.
+// `profile`, when given, has this call's time per part added to it.
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
-                  const TrainConfig& config, const EpisodeCallback& on_episode = {});
+                  const TrainConfig& config, const EpisodeCallback& on_episode = {},
+                  TrainingProfile* profile = nullptr);
 
 // Score of one policy over the evaluation episodes.
 struct PolicyScore {

@@ -15,6 +15,7 @@
 #include "bamddpg/central_replay.h"
 #include "bamddpg/ensemble.h"
 #include "bamddpg/train.h"
+#include "bamddpg/training_profile.h"
 
 namespace bamddpg {
 
@@ -92,6 +93,8 @@ class TrainingRun {
   static constexpr const char* kFirstPassActors = "first_pass_actors.ckpt";
   static constexpr const char* kLastActors = "actors.ckpt";  // after the latest chunk: what driving needs
   static constexpr const char* kCurve = "learning_curve.csv";
+  // This process's time per part (profileKeyValues), written when run() returns.
+  static constexpr const char* kTimeBreakdown = "time_breakdown.txt";
 
   // Extra learning-curve columns of an episode (after episode,member,steps,return,success),
   // e.g. the laps and ending of a TORCS episode; `header` names them, both comma-led.
@@ -118,6 +121,11 @@ class TrainingRun {
   std::string path(const char* file) const { return config_.directory + "/" + file; }
   // The wall time of the run so far, with the resumed runs' time.
   double elapsed() const;
+  // This process's share of it, and where that went.
+  double sessionSeconds() const;
+  const TrainingProfile& profile() const { return profile_; }
+  // profileKeyValues of this process so far.
+  std::string timeBreakdown() const;
 
  private:
   void openLogs();
@@ -135,6 +143,7 @@ class TrainingRun {
   CurveColumns columns_;
   RunState state_;
   UpdateTotals episode_learning_;
+  TrainingProfile profile_;
   bool resumed_ = false;
   double wall_offset_ = 0.0;
   std::chrono::steady_clock::time_point start_;

@@ -60,6 +60,11 @@ const DdpgMember& Ensemble::member(int i) const {
   return *members_[static_cast<size_t>(i)];
 }
 
+void Ensemble::waitForMember(int i) const {
+  checkMember(i);
+  scheduler_->waitMember(i);
+}
+
 void Ensemble::synchronize() const { scheduler_->waitAll(); }
 
 const std::vector<UpdateStats>& Ensemble::stats() const {

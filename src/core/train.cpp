@@ -5,8 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
+
+#include "bamddpg/lockstep_threads.h"
 
 namespace bamddpg {
 
@@ -74,6 +77,8 @@ struct Rollout {
   int index = 0;  // the environment's
   Environment* env = nullptr;
   Vector state, action, next_state;
+  Vector noise;                // N_t of the next action
+  bool brake_released = false;  // the gate of the next action is open
   EpisodeRecord record;
   bool running = false;
 };
@@ -87,6 +92,7 @@ std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<En
     r.state = Vector::Zero(ensemble.stateSize());
     r.next_state = r.state;
     r.action = Vector::Zero(ensemble.actionSize());
+    r.noise = r.action;
   }
   return rollouts;
 }
@@ -102,15 +108,21 @@ class Exploration {
         rng_(deriveSeed(noise_seed, static_cast<uint64_t>(episode))),
         noise_(environments, OuNoise(noiseFor(config, action_size, noise_scale))) {}
 
-  // a_t = mu_i(s_t) + N_t, kept inside the action bounds.
-  void act(Ensemble& ensemble, Rollout& r) {
-    ensemble.act(r.record.member, r.state.data(), r.action.data());
-    r.action = (r.action + noise_[static_cast<size_t>(r.index)].sample(rng_)).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+  // N_t of environment r's next action and whether its gate closes, drawn from the episode's
+  // stream: called in environment order, the draws do not depend on when each environment acts.
+  void draw(Rollout& r) {
+    r.noise = noise_[static_cast<size_t>(r.index)].sample(rng_);
     // Drawn only when the gate can close, so runs without it keep their noise streams.
-    if (config_.gated_dimension >= 0 && config_.gate_keep_probability < 1.0 &&
-        gate_draw_(rng_) >= config_.gate_keep_probability) {
-      r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);
-    }
+    r.brake_released = config_.gated_dimension >= 0 && config_.gate_keep_probability < 1.0 &&
+                       gate_draw_(rng_) >= config_.gate_keep_probability;
+  }
+
+  // a_t = mu_i(s_t) + N_t, kept inside the action bounds. Touches only r and its member, so
+  // environments bound to different members may act at the same time.
+  void act(Ensemble& ensemble, Rollout& r) const {
+    ensemble.act(r.record.member, r.state.data(), r.action.data());
+    r.action = (r.action + r.noise).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+    if (r.brake_released) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);
   }
 
  private:
@@ -163,40 +175,107 @@ bool anyRunning(const std::vector<Rollout>& rollouts) {
   return std::any_of(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; });
 }
 
+// Runs body(k) for every environment: on a thread each when they all may (waitsOnASimulator or
+// resetsSideBySide), else in order on this thread. Each body touches only its own rollout, so the
+// order does not matter.
+class EnvironmentTurns {
+ public:
+  EnvironmentTurns(const std::vector<Rollout>& rollouts, bool (Environment::*side_by_side)() const)
+      : count_(static_cast<int>(rollouts.size())) {
+    if (count_ > 1 && std::all_of(rollouts.begin(), rollouts.end(),
+                                  [&](const Rollout& r) { return (r.env->*side_by_side)(); })) {
+      threads_ = std::make_unique<LockstepThreads>(count_);
+    }
+  }
+  bool onLoopThread(int k) const { return !threads_ || k == 0; }
+  void run(const std::function<void(int)>& body) {
+    if (threads_) {
+      threads_->run(body);
+    } else {
+      for (int k = 0; k < count_; ++k) body(k);
+    }
+  }
+
+ private:
+  int count_;
+  std::unique_ptr<LockstepThreads> threads_;
+};
+
 }  // namespace
 
 // Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
-// to environment k.
+// to environment k. A round draws the noise of every running environment (in environment order),
+// lets each act and step (side by side when they wait on simulators), then stores the
+// transitions in environment order and submits the updates: the same replay, the same updates
+// as acting, stepping and storing one environment after another, since an environment's action
+// reads neither the replay nor the other environments, and a round's updates come after it.
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
-                  const TrainConfig& config, const EpisodeCallback& on_episode) {
+                  const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile) {
   checkArguments(ensemble, environments, config);
   const auto start = std::chrono::steady_clock::now();
   const uint64_t noise_seed = deriveSeed(config.seed, 1000);
   const int n_env = static_cast<int>(environments.size());
   std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
+  std::vector<StepResult> results(rollouts.size());
+  EnvironmentTurns turns(rollouts, &Environment::waitsOnASimulator);
+  EnvironmentTurns resets(rollouts, &Environment::resetsSideBySide);
+  TrainingProfile unused;
+  TrainingProfile& time = profile ? *profile : unused;
   long total_steps = 0;
   double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
 
   for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
     Exploration exploration(config, ensemble.actionSize(), noise_scale, noise_seed, episode, rollouts.size());
-    for (Rollout& r : rollouts) beginEpisode(r, episode, ensemble.size(), n_env, noise_scale, config.seed);
+    PartTimer timer;
+    resets.run([&](int k) {
+      beginEpisode(rollouts[static_cast<size_t>(k)], episode, ensemble.size(), n_env, noise_scale, config.seed);
+    });
+    timer.lap(time.race_starts_s);
     while (anyRunning(rollouts)) {
+      for (Rollout& r : rollouts) {
+        if (r.running) exploration.draw(r);
+      }
+      timer.lap(time.acting_s);
+      // Each environment acts as soon as its member's updates are done, and steps (r_t, s_t+1).
+      // The profile is the loop thread's view: the waits and actions of the environments it runs
+      // itself; the rest of the phase is waiting for the environments.
+      double waited = 0.0, acted = 0.0, phase = 0.0;
+      turns.run([&](int k) {
+        Rollout& r = rollouts[static_cast<size_t>(k)];
+        if (!r.running) return;
+        const bool mine = turns.onLoopThread(k);
+        double unused_s = 0.0;
+        PartTimer own;
+        ensemble.waitForMember(r.record.member);
+        own.lap(mine ? waited : unused_s);
+        exploration.act(ensemble, r);  // a_t = mu_i(s_t) + N_t
+        own.lap(mine ? acted : unused_s);
+        results[static_cast<size_t>(k)] = r.env->step(r.action.data(), r.next_state.data());
+      });
+      timer.lap(phase);
+      time.update_wait_s += waited;
+      time.acting_s += acted;
+      time.environment_steps_s += phase - waited - acted;
       std::vector<const Rollout*> finished;
       for (Rollout& r : rollouts) {
         if (!r.running) continue;
-        exploration.act(ensemble, r);                                     // a_t = mu_i(s_t) + N_t
-        const StepResult result = r.env->step(r.action.data(), r.next_state.data());  // r_t, s_t+1
-        if (advance(r, storeTransition(replay, r, result), ++total_steps, start)) finished.push_back(&r);
+        ++time.steps;
+        if (advance(r, storeTransition(replay, r, results[static_cast<size_t>(r.index)]), ++total_steps, start)) {
+          finished.push_back(&r);
+        }
       }
+      timer.lap(time.storing_s);
       // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6), the next to act first.
       if (replay.size() >= config.warmup_transitions) {
         for (int u = 0; u < config.updates_per_step; ++u) ensemble.updateAll(replay, rollouts.front().record.member);
       }
+      timer.lap(time.staging_s);
       // After the step's updates: a checkpoint the callback saves after episode k then holds what
       // a run of k episodes ends with.
       for (const Rollout* r : finished) {
         if (on_episode) on_episode(r->record);
       }
+      timer.lap(time.episode_ends_s);
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

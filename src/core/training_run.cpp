@@ -202,8 +202,15 @@ void TrainingRun::openLogs() {
   checks_ << std::setprecision(10);
 }
 
-double TrainingRun::elapsed() const {
-  return wall_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+double TrainingRun::elapsed() const { return wall_offset_ + sessionSeconds(); }
+
+double TrainingRun::sessionSeconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+std::string TrainingRun::timeBreakdown() const {
+  return profileKeyValues(profile_, sessionSeconds(),
+                          WorkerTimes{ensemble_.learningSeconds(), ensemble_.updateSeconds(), ensemble_.threads()});
 }
 
 void TrainingRun::saveActorsOrWarn(const std::string& file) {
@@ -226,11 +233,13 @@ void TrainingRun::checkpoint() {
 }
 
 void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_check) {
+  PartTimer timer;
   if (validator_ && config_.chunk_episodes > 0) {
     CheckRecord check;
     check.episode = state_.episode;
     check.total_steps = state_.total_steps;
     check.result = validator_(ensemble_);
+    timer.lap(profile_.validation_s);
     check.wall_seconds = elapsed();
     const Validation* best = state_.best >= 0 ? &state_.checks[static_cast<size_t>(state_.best)].result : nullptr;
     const bool improved = replacesBest(config_.keep_rule, check.result, best);
@@ -252,10 +261,13 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
     checks_ << check.episode << "," << check.total_steps << "," << (check.result.passed ? 1 : 0) << ","
             << check.result.steps << "," << check.result.total_reward << "," << check.wall_seconds << ","
             << check.result.members_passed << "," << check.result.members << std::endl;
+    timer.lap(profile_.checkpoints_s);
     if (on_check) on_check(check);
+    timer.lap(profile_.episode_ends_s);
   }
   checkpoint();
   saveActorsOrWarn(path(kLastActors));
+  timer.lap(profile_.checkpoints_s);
 }
 
 void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<void(const CheckRecord&)>& on_check) {
@@ -281,10 +293,17 @@ void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<voi
              << learning.meanQ() << "," << learning.meanActorQ() << "," << record.noise_scale << "," << replay_.size()
              << "," << state_.updates << "," << record.total_steps << "," << record.wall_seconds << std::endl;
       if (on_episode) on_episode(record);
-    });
+    }, &profile_);
+    PartTimer timer;
     ensemble_.synchronize();
+    timer.lap(profile_.update_wait_s);
     state_.episode += part.episodes;
     afterChunk(on_check);
+  }
+  try {
+    writeTextFile(path(kTimeBreakdown), timeBreakdown());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "training run: %s\n", e.what());
   }
 }
 

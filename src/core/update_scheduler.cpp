@@ -1,5 +1,7 @@
 #include "bamddpg/update_scheduler.h"
 
+#include <pthread.h>
+
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -80,6 +82,8 @@ double UpdateScheduler::learningSeconds() {
 }
 
 void UpdateScheduler::workerLoop(int worker) {
+  // Named for top -H and perf: which thread of a training process does what.
+  pthread_setname_np(pthread_self(), ("bamddpg_update" + std::to_string(worker)).c_str());
   const int members = static_cast<int>(queues_.size());
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {

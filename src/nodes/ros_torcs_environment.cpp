@@ -15,18 +15,29 @@ RosTorcsEnvironment::RosTorcsEnvironment(ros::NodeHandle& nh, const std::string&
 }
 
 void RosTorcsEnvironment::onState(const CarState::ConstPtr& state) {
+  // Enough for every tick of a held command many times over; a reader that far behind has lost
+  // the race anyway (its waitFor sees a later step and cuts the episode).
+  constexpr size_t kMaxUnread = 256;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    newest_ = state;
+    // The bridge publishes a state again while its command is missing: keep it once.
+    const bool again = !arrivals_.empty() && arrivals_.back()->race == state->race &&
+                       arrivals_.back()->step == state->step;
+    if (!again) arrivals_.push_back(state);
+    if (arrivals_.size() > kMaxUnread) arrivals_.pop_front();
   }
   arrived_.notify_all();
 }
 
 bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state) {
   std::unique_lock<std::mutex> lock(mutex_);
-  // Packets of earlier races are late arrivals and ignored; a later race means this one is over.
+  // Packets of earlier races or steps are late arrivals and dropped; a later race means this one is over.
   const auto settled = [&] {
-    return !ros::ok() || (newest_ && (newest_->race > race || (newest_->race == race && newest_->step >= step)));
+    while (!arrivals_.empty() && (arrivals_.front()->race < race ||
+                                  (arrivals_.front()->race == race && arrivals_.front()->step < step))) {
+      arrivals_.pop_front();
+    }
+    return !ros::ok() || !arrivals_.empty();
   };
   // Wake up every 100 ms to notice a shutdown and to resend: a command published before the
   // connection is up is lost, and the bridge takes only the one for its packet, so resending is safe.
@@ -40,8 +51,10 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
     if (resend != nullptr) command_pub_.publish(*resend);
   }
   if (!ros::ok()) throw Interrupted("ROS is shutting down");
-  if (newest_->race != race || newest_->step != step) return false;
-  state = *newest_;
+  const CarState::ConstPtr next = arrivals_.front();
+  if (next->race != race || next->step != step) return false;
+  arrivals_.pop_front();
+  state = *next;
   return true;
 }
 
@@ -66,9 +79,13 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
 
 StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
   betweenSteps();
+  // One command for the step; the bridge answers the step's other ticks with it at once, so a
+  // step waits for one round trip through ROS instead of one per tick. The car gets what it would
+  // get from a command per tick: the same steer, throttle and brake, the bridge's gear per tick.
+  command_ = toCommand(task_.command(action), last_);
+  command_.hold = static_cast<uint32_t>(task_.config().action_repeat - 1);
+  command_pub_.publish(command_);
   for (bool step_over = false; !step_over;) {
-    command_ = toCommand(task_.command(action), last_);
-    command_pub_.publish(command_);
     CarState next;
     if (!waitFor(last_.race, last_.step + 1, &command_, next)) {
       task_.cut();  // the race ended under the car (all laps run, or the simulator died)

@@ -1,12 +1,13 @@
 // A TORCS car behind a torcs_bridge_node, seen through the core's Environment interface: reset()
-// asks the bridge for a new race, step() answers its packets with the held action for
-// action_repeat ticks. Observation, reward and episode end are the core's TorcsTask, so training
+// asks the bridge for a new race, step() sends one command that the bridge holds for the step's
+// action_repeat ticks (CarCommand::hold) and reads every tick's state. Observation, reward and episode end are the core's TorcsTask, so training
 // over ROS and in-process learn the same task.
 #pragma once
 
 #include <ros/ros.h>
 
 #include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <string>
 
@@ -41,7 +42,7 @@ class RosTorcsEnvironment : public RosEnvironment {
  private:
   void onState(const CarState::ConstPtr& state);
   // The packet (race, step), publishing `resend` again while it is missing; false when the race
-  // ended first (the bridge moved on to another race).
+  // ended first (the bridge moved on to another race). Earlier packets are dropped.
   bool waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state);
 
   TorcsTask task_;
@@ -55,7 +56,8 @@ class RosTorcsEnvironment : public RosEnvironment {
 
   std::mutex mutex_;
   std::condition_variable arrived_;
-  CarState::ConstPtr newest_;
+  // States not read yet, oldest first: a held command's ticks come faster than they are read.
+  std::deque<CarState::ConstPtr> arrivals_;
   CarState last_;
   CarCommand command_;
 };

@@ -145,6 +145,7 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   drive.steer = command->steer;
   drive.throttle = command->throttle;
   drive.brake = command->brake;
+  drive.hold = command->hold;
   if (link_->offerCommand(drive) == CommandVerdict::kInvalid) {
     ROS_ERROR_THROTTLE(1.0, "torcs_bridge: refused %lu car_commands with NaN or infinite fields",
                        static_cast<unsigned long>(link_->status().counters.invalid_commands));
@@ -181,6 +182,7 @@ void TorcsBridge::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.addf("packet to command p99 (us)", "%.0f", s.latency_p99_us);
   status.add("sensor packets", c.link.sensor_packets);
   status.add("commands sent", c.commands_sent);
+  status.add("held commands", c.held_commands);
   status.add("late commands", c.late_commands);
   status.add("stale commands", c.stale_commands);
   status.add("invalid commands", c.invalid_commands);

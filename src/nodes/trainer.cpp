@@ -287,6 +287,8 @@ int TrainerNode::run() {
     training_ = false;
   }
   save("training finished");
+  ROS_INFO("trainer: where the training time went (%s):\n%s", TrainingRun::kTimeBreakdown,
+           training_run_->timeBreakdown().c_str());
   if (training_run_->state().best < 0 && !training_run_->state().checks.empty()) {
     ROS_WARN("trainer: no validation passed: no best_actors.ckpt");
   }

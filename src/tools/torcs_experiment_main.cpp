@@ -27,33 +27,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// Counts the wall time spent inside the simulator (reset and step), to show how much of training
-// is waiting for TORCS rather than learning.
-class TimedEnvironment : public Environment {
- public:
-  explicit TimedEnvironment(Environment& inner) : inner_(inner) {}
-  int stateSize() const override { return inner_.stateSize(); }
-  int actionSize() const override { return inner_.actionSize(); }
-  void reset(uint64_t seed, Scalar* state) override {
-    const auto start = Clock::now();
-    inner_.reset(seed, state);
-    reset_seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
-  }
-  StepResult step(const Scalar* action, Scalar* next) override {
-    const auto start = Clock::now();
-    const StepResult r = inner_.step(action, next);
-    seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
-    return r;
-  }
-  double seconds() const { return seconds_ + reset_seconds_; }
-  double resetSeconds() const { return reset_seconds_; }
-
- private:
-  Environment& inner_;
-  double seconds_ = 0.0;
-  double reset_seconds_ = 0.0;
-};
-
 const char* kUsage =
     "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 300]\n"
     "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
@@ -241,18 +214,11 @@ int run(int argc, char** argv) {
   check.race.port = env.race.port + 10;
   check.spare_port = 0;
   std::vector<std::unique_ptr<TorcsEnvironment>> races;
-  std::vector<std::unique_ptr<TimedEnvironment>> timed;
   std::vector<Environment*> environments;
   for (const TorcsEnvironmentConfig& e : trainingRaces(env, s.envs)) {
     races.push_back(std::make_unique<TorcsEnvironment>(e));
-    timed.push_back(std::make_unique<TimedEnvironment>(*races.back()));
-    environments.push_back(timed.back().get());
+    environments.push_back(races.back().get());
   }
-  auto simulator_seconds = [&] {
-    double seconds = 0.0, starts = 0.0;
-    for (const auto& t : timed) seconds += t->seconds(), starts += t->resetSeconds();
-    return std::make_pair(seconds, starts);
-  };
   auto check_env = std::make_unique<TorcsEnvironment>(check);
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, kTorcsStateSize, kTorcsActionSize, c.ensemble.members, replaySeed(c.ensemble.seed));
@@ -294,6 +260,11 @@ int run(int argc, char** argv) {
 
   const int first_episode = training.state().episode;
   const double first_wall = training.elapsed();
+  // The training loop's time with the simulators: stepping and starting races.
+  auto simulator_seconds = [&] {
+    const TrainingProfile& p = training.profile();
+    return std::make_pair(p.environment_steps_s + p.race_starts_s, p.race_starts_s);
+  };
   training.run(
       [&](const EpisodeRecord& r) {
         // With a time budget the episode count is only a ceiling: show the budget instead.
@@ -327,12 +298,13 @@ int run(int argc, char** argv) {
       });
   const RunState& state = training.state();
   const double wall = training.elapsed();
-  const double session = std::max(wall - first_wall, 1e-9);
+  const double session = std::max(training.sessionSeconds(), 1e-9);
   const auto [simulator, race_starts] = simulator_seconds();
+  const std::string breakdown = training.timeBreakdown();
   races.clear();  // ends their races
   check_env.reset();
   std::printf("trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
-              "%.1f s inside the simulator, of which %.1f s starting races\n", state.episode,
+              "%.1f s with the simulators, of which %.1f s starting races\n", state.episode,
               state.episode - first_episode, state.total_steps, wall, simulator, 100.0 * simulator / session, session,
               race_starts);
   // The updates run on the worker threads while this thread steps the simulator: the share of
@@ -342,6 +314,7 @@ int run(int argc, char** argv) {
   // Learning, not waiting: the share of this process's time (lap checks included) with no update running.
   std::printf("time outside updates: %.1f%% of %.1f s (lap checks included)\n",
               100.0 * (1.0 - ensemble.learningSeconds() / session), session);
+  std::printf("where this process's time went (%s):\n%s", TrainingRun::kTimeBreakdown, breakdown.c_str());
   const CheckRecord* first = state.first_pass >= 0 ? &state.checks[static_cast<size_t>(state.first_pass)] : nullptr;
   if (first) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first->wall_seconds);
   std::ostringstream result;

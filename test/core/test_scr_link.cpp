@@ -159,6 +159,43 @@ TEST(ScrLink, AnswersEachPacketWithItsOwnCommandAndCountsTheRest) {
   EXPECT_EQ(c.link.sensor_packets, 2u);
 }
 
+TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
+  UdpPeer server(kPort);
+  ASSERT_TRUE(server.bound());
+  ScrLink link(linkConfig(true));
+  Recorder recorder;
+  std::thread thread([&] { link.run(recorder); });
+  identify(server);
+  ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
+  server.answer(packet(5.0));
+  ASSERT_TRUE(waitFor([&] { return recorder.snapshot().size() == 1; }));
+  DriveCommand held = command(1, 0, 0.3);
+  held.hold = 2;
+  EXPECT_EQ(link.offerCommand(held), CommandVerdict::kTaken);
+  EXPECT_DOUBLE_EQ(nextCommand(server).steer, 0.3);
+  // Steps 1 and 2 are answered with it at once, each with the gear of its own speed; step 3 waits
+  // for a command of its own (sync mode: the last one again after the command timeout).
+  const double speeds[] = {30.0, 40.0};
+  for (double speed : speeds) {
+    const auto asked = Clock::now();
+    server.answer(packet(speed));
+    const ScrCommand sent = nextCommand(server);
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 0.3) << "a held answer waited";
+    EXPECT_DOUBLE_EQ(sent.steer, 0.3);
+    EXPECT_EQ(sent.gear, automaticGear(speed));
+  }
+  const auto asked = Clock::now();
+  server.answer(packet(40.0));
+  nextCommand(server);
+  EXPECT_GE(std::chrono::duration<double>(Clock::now() - asked).count(), 0.45) << "step 3 was not held";
+  link.stop();
+  thread.join();
+  const ScrLinkCounters c = link.status().counters;
+  EXPECT_EQ(c.commands_sent, 3u);
+  EXPECT_EQ(c.held_commands, 2u);
+  EXPECT_EQ(c.late_commands, 1u);
+}
+
 TEST(ScrLink, OutsideTheAnswerWindowTheServerDrivesOn) {
   UdpPeer server(kPort);
   ScrLink link(linkConfig(false));

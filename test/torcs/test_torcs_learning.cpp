@@ -1,7 +1,8 @@
 // Learning against the real TORCS: a short seeded training with the default settings (each member
-// bound to its own race) must give an aggregate that completes a lap of Aalborg. Races in sync mode and training are deterministic, so
-// the run is the same on every machine and this cannot flake; a change that breaks learning (or
-// changes it) fails here.
+// bound to its own race) must give an aggregate that completes a lap of Aalborg. Races in sync
+// mode and training are deterministic, so the run is the same on every machine with the same
+// instruction set (CMakeLists.txt has the rounds per set) and this cannot flake; a change that
+// breaks learning (or changes it) fails here.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -20,6 +21,10 @@ constexpr int kEnvs = BAMDDPG_LEARNING_TEST_ENVS;  // config/train_torcs.yaml's 
 }  // namespace
 
 TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
+  if (kEpisodes == 0) {
+    GTEST_SKIP() << "no calibrated round count for the instruction set " << BAMDDPG_LEARNING_TEST_SIMD
+                 << " (CMakeLists.txt, test_torcs_learning)";
+  }
   TorcsExperimentConfig c = defaultTorcsExperiment();
   c.environment.race.race_script = BAMDDPG_TORCS_RACE;
   c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;

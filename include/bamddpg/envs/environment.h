@@ -26,6 +26,14 @@ class Environment {
   virtual void reset(uint64_t episode_seed, Scalar* state) = 0;
   // Applies an action in [-1, 1]^actionSize() (clipped by the environment) and writes the next state.
   virtual StepResult step(const Scalar* action, Scalar* next_state) = 0;
+  // True when reset() and step() mostly wait for another process (a simulator over UDP or ROS)
+  // and may run on another thread while other environments do: the training loop then steps
+  // several such environments side by side, so their simulators compute at the same time.
+  // Computations in this process (the arm) stay on the loop's thread, where they cost no hand-off.
+  virtual bool waitsOnASimulator() const { return false; }
+  // Whether reset() may run side by side with other environments' too (when they all wait on
+  // simulators).
+  virtual bool resetsSideBySide() const { return waitsOnASimulator(); }
 };
 
 }  // namespace bamddpg

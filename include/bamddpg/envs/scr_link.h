@@ -40,6 +40,7 @@ struct ScrLinkConfig {
 struct ScrLinkCounters {
   ScrClientCounters link;
   uint64_t commands_sent = 0;
+  uint64_t held_commands = 0;     // of those, sent again for a later packet (DriveCommand::hold)
   uint64_t late_commands = 0;     // packets whose command did not come within the window
   uint64_t stale_commands = 0;    // commands for another race than the one driven
   uint64_t invalid_commands = 0;  // NaN or infinite fields: refused
@@ -64,6 +65,9 @@ struct DriveCommand {
   double steer = 0.0;     // [-1, 1], left positive
   double throttle = 0.0;  // [0, 1]
   double brake = 0.0;     // [0, 1]
+  // The command also answers the next `hold` packets of the race, at once: a driver that repeats
+  // its action (TORCS training: 4 ticks per step) waits for one answer's round trip, not four.
+  uint32_t hold = 0;
 };
 
 enum class CommandVerdict { kTaken, kStale, kInvalid };

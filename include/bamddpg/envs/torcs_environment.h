@@ -34,6 +34,7 @@ class TorcsEnvironment : public Environment {
   // is not used). Throws std::runtime_error when TORCS does not start or identify in 3 attempts.
   void reset(uint64_t episode_seed, Scalar* state) override;
   StepResult step(const Scalar* action, Scalar* next_state) override;
+  bool waitsOnASimulator() const override { return true; }
 
   const ScrSensors& sensors() const { return task_.sensors(); }
   TorcsEpisodeEnd lastEnd() const { return task_.end(); }

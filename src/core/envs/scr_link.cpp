@@ -226,9 +226,12 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   const Clock::time_point deadline =
       arrived + seconds(config_.sync ? config_.command_timeout_s : config_.answer_window_s);
   std::unique_lock<std::mutex> lock(mutex_);
-  // Only the command answering this very packet is taken: an older one would steer by a state
-  // the car has left.
-  const auto answered = [&] { return restartPending() || stopping_ || (have_command_ && newest_.step == step); };
+  // Only the command answering this very packet is taken, or one that said to hold for it: any
+  // other older one would steer by a state the car has left.
+  const auto covers = [&] {
+    return have_command_ && newest_.step <= step && step <= uint64_t{newest_.step} + newest_.hold;
+  };
+  const auto answered = [&] { return restartPending() || stopping_ || covers(); };
   bool got = false;
   while (!got && Clock::now() < deadline && observer.keepRunning()) {
     got = changed_.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(100)), answered);
@@ -257,6 +260,7 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   last_command_.brake = std::clamp(newest_.brake, 0.0, 1.0);
   last_command_.gear = automaticGear(sensors.speed_x);
   ++counters_.commands_sent;
+  if (newest_.step != step) ++counters_.held_commands;
   lock.unlock();
   client().send(last_command_);
   const double latency = secondsSince(arrived);
