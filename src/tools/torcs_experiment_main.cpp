@@ -2,7 +2,6 @@
 // one race per episode), checks the aggregate on a lap of the training track every few episodes,
 // and at the end runs every subpolicy and the aggregate for one lap or the step limit on Aalborg,
 // CG1 and CG2: the Table 4 / Table 6 comparison.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,7 +22,6 @@
 
 using namespace bamddpg;
 using namespace bamddpg::tools;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
