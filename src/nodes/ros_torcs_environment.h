@@ -1,7 +1,7 @@
 // A TORCS car behind a torcs_bridge_node, seen through the core's Environment interface: reset()
 // asks the bridge for a new race, step() sends one command that the bridge holds for the step's
-// action_repeat ticks (CarCommand::hold) and reads every tick's state. Observation, reward and episode end are the core's TorcsTask, so training
-// over ROS and in-process learn the same task.
+// action_repeat ticks (CarCommand::hold) and reads every tick's state. Observation, reward and
+// episode end are the core's TorcsTask, so training over ROS and in-process learn the same task.
 #pragma once
 
 #include <ros/ros.h>
