@@ -155,9 +155,12 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   }
   const double all_params = info.parameters();
   if (all_params > kMaxEnsembleParameters) {
-    r.fail("the header's networks hold " + std::to_string(static_cast<long long>(all_params)) +
-           " parameters, more than this build loads (" + std::to_string(static_cast<long long>(kMaxEnsembleParameters)) +
-           "; damaged or crafted)");
+    // Printed as a double: a crafted header's count can exceed every integer type (found by
+    // fuzz_checkpoint: converting 1.2e19 to long long was undefined behaviour).
+    char count[32];
+    std::snprintf(count, sizeof(count), "%.0f", all_params);
+    r.fail(std::string("the header's networks hold ") + count + " parameters, more than this build loads (" +
+           std::to_string(static_cast<long long>(kMaxEnsembleParameters)) + "; damaged or crafted)");
   }
   return info;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <iterator>
 #include <zlib.h>
@@ -342,6 +343,38 @@ TEST_F(CheckpointTest, AnActorsOnlyHeaderCannotAskForHugeCriticsOrOtherEnds) {
   EXPECT_NE(refusalOf(actors, 8 + 4 + 4 + 4, 1 << 24).find("do not fit its state and action sizes"), std::string::npos);
   writeBytes(actors, original);
   EXPECT_NO_THROW(inspectCheckpoint(actors));
+  std::remove(actors.c_str());
+}
+
+// Found by fuzz_checkpoint: two critic layers 2^31 - 1 wide make a parameter count (over 9.2e18)
+// beyond every integer type; the refusal printed it through a conversion to long long, which was
+// undefined (UBSan) and, on x86-64, gave a negative count.
+TEST_F(CheckpointTest, AHeaderCountBeyondEveryIntegerIsRefusedWithItsCount) {
+  const std::string actors = path_ + ".actors";
+  saveActors(actors, trained_);
+  std::vector<uint8_t> bytes = readBytes(actors);
+  const size_t actor_count = 8 + 4 + 4 + 3 * 4;
+  int32_t layers = 0;
+  std::memcpy(&layers, bytes.data() + actor_count, 4);
+  const size_t critic_count = actor_count + 4 + 4 * static_cast<size_t>(layers) + 4;
+  int32_t critic_layers = 0;
+  std::memcpy(&critic_layers, bytes.data() + critic_count, 4);
+  ASSERT_GE(critic_layers, 4) << "the test needs two hidden critic layers";
+  const int32_t widest = std::numeric_limits<int32_t>::max();
+  std::memcpy(bytes.data() + critic_count + 8, &widest, 4);
+  std::memcpy(bytes.data() + critic_count + 12, &widest, 4);
+  fixChecksum(bytes);
+  writeBytes(actors, bytes);
+  try {
+    inspectCheckpoint(actors);
+    ADD_FAILURE() << "a header of 1e19 parameters was accepted";
+  } catch (const CheckpointError& e) {
+    const std::string why = e.what();
+    EXPECT_NE(why.find("more than this build loads"), std::string::npos) << why;
+    const size_t count = why.find("hold ");
+    ASSERT_NE(count, std::string::npos) << why;
+    EXPECT_GT(std::stod(why.substr(count + 5)), 9.2e18) << "not the header's count: " << why;
+  }
   std::remove(actors.c_str());
 }
 
