@@ -175,29 +175,37 @@ bool anyRunning(const std::vector<Rollout>& rollouts) {
   return std::any_of(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; });
 }
 
-// Runs body(k) for every environment: on a thread each when they all may (waitsOnASimulator or
-// resetsSideBySide), else in order on this thread. Each body touches only its own rollout, so the
-// order does not matter.
+// Runs body(k) for every environment, on a thread each when all of them allow it (steps:
+// waitsOnASimulator, resets: resetsSideBySide), else in order on this thread. Each body touches
+// only its own rollout, so the order does not matter. One set of threads serves both.
 class EnvironmentTurns {
  public:
-  EnvironmentTurns(const std::vector<Rollout>& rollouts, bool (Environment::*side_by_side)() const)
-      : count_(static_cast<int>(rollouts.size())) {
-    if (count_ > 1 && std::all_of(rollouts.begin(), rollouts.end(),
-                                  [&](const Rollout& r) { return (r.env->*side_by_side)(); })) {
-      threads_ = std::make_unique<LockstepThreads>(count_);
-    }
+  explicit EnvironmentTurns(const std::vector<Rollout>& rollouts)
+      : count_(static_cast<int>(rollouts.size())),
+        steps_together_(all(rollouts, &Environment::waitsOnASimulator)),
+        resets_together_(all(rollouts, &Environment::resetsSideBySide)) {
+    if (steps_together_ || resets_together_) threads_ = std::make_unique<LockstepThreads>(count_);
   }
-  bool onLoopThread(int k) const { return !threads_ || k == 0; }
-  void run(const std::function<void(int)>& body) {
-    if (threads_) {
+  void steps(const std::function<void(int)>& body) { run(body, steps_together_); }
+  void resets(const std::function<void(int)>& body) { run(body, resets_together_); }
+  // Whether steps() runs environment k on the loop's own thread.
+  bool stepsOnLoopThread(int k) const { return !steps_together_ || k == 0; }
+
+ private:
+  static bool all(const std::vector<Rollout>& rollouts, bool (Environment::*allows)() const) {
+    return rollouts.size() > 1 &&
+           std::all_of(rollouts.begin(), rollouts.end(), [&](const Rollout& r) { return (r.env->*allows)(); });
+  }
+  void run(const std::function<void(int)>& body, bool together) {
+    if (together) {
       threads_->run(body);
     } else {
       for (int k = 0; k < count_; ++k) body(k);
     }
   }
 
- private:
   int count_;
+  bool steps_together_, resets_together_;
   std::unique_ptr<LockstepThreads> threads_;
 };
 
@@ -217,8 +225,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
   const int n_env = static_cast<int>(environments.size());
   std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
   std::vector<StepResult> results(rollouts.size());
-  EnvironmentTurns turns(rollouts, &Environment::waitsOnASimulator);
-  EnvironmentTurns resets(rollouts, &Environment::resetsSideBySide);
+  EnvironmentTurns turns(rollouts);
   TrainingProfile unused;
   TrainingProfile& time = profile ? *profile : unused;
   long total_steps = 0;
@@ -227,7 +234,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
   for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
     Exploration exploration(config, ensemble.actionSize(), noise_scale, noise_seed, episode, rollouts.size());
     PartTimer timer;
-    resets.run([&](int k) {
+    turns.resets([&](int k) {
       beginEpisode(rollouts[static_cast<size_t>(k)], episode, ensemble.size(), n_env, noise_scale, config.seed);
     });
     timer.lap(time.race_starts_s);
@@ -240,10 +247,10 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       // The profile is the loop thread's view: the waits and actions of the environments it runs
       // itself; the rest of the phase is waiting for the environments.
       double waited = 0.0, acted = 0.0, phase = 0.0;
-      turns.run([&](int k) {
+      turns.steps([&](int k) {
         Rollout& r = rollouts[static_cast<size_t>(k)];
         if (!r.running) return;
-        const bool mine = turns.onLoopThread(k);
+        const bool mine = turns.stepsOnLoopThread(k);
         double unused_s = 0.0;
         PartTimer own;
         ensemble.waitForMember(r.record.member);
