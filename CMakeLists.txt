@@ -193,6 +193,7 @@ if(CATKIN_ENABLE_TESTING)
     test_checkpoint
     test_arm_task
     test_train
+    test_train_order
     test_ddpg_equations
     test_td3
     test_training_run

@@ -24,6 +24,15 @@ class BootstrapSampler {
   // says the slot held an older transition, which leaves every subsample it was in.
   void onInsert(Index slot, Index stored, bool overwrote);
 
+  // Inserts that can be taken back: between beginTentative() and commit() or rollBack() every
+  // change of the subsamples is logged, so that rollBack() restores them (lists in order, the
+  // generator) exactly as they were at beginTentative(). Lets the replay announce a round's
+  // transitions before the environments have returned them (CentralReplay::announce).
+  void beginTentative();
+  void commit();
+  void rollBack();
+  bool tentative() const { return tentative_; }
+
   // Subsample size for n stored transitions.
   Index subsampleSize(Index stored) const;
 
@@ -56,15 +65,30 @@ class BootstrapSampler {
     std::vector<uint8_t> member_of;  // 1: in S_i, 0: not, 2: slot not stored yet
   };
 
+  // One change of a subsample, enough to undo it: a removal (from `membership`'s list, at
+  // `position`) or an append.
+  struct Change {
+    int32_t member;
+    int32_t slot;
+    int32_t position;  // -1: an append
+    uint8_t membership;
+  };
+
   void removeSlot(Subsample& s, int32_t slot);
   void moveRandom(std::vector<int32_t>& from, Subsample& s, uint8_t to_membership);
   void append(Subsample& s, int32_t slot, uint8_t membership);
+  void log(const Subsample& s, int32_t slot, int32_t position, uint8_t membership);
+  void undo(const Change& change);
 
   double ratio_;
   Index capacity_;
   Index stored_ = 0;
   Rng rng_;
   std::vector<Subsample> subsamples_;
+  bool tentative_ = false;
+  std::vector<Change> changes_;
+  Rng rng_before_;
+  Index stored_before_ = 0;
 };
 
 }  // namespace bamddpg

@@ -24,6 +24,24 @@ class CentralReplay {
   // Stores one transition (throws std::invalid_argument on a non-finite value, storing nothing).
   Index store(const TransitionView& transition);
 
+  // A round's transitions announced before the environments have returned them: the subsamples
+  // take in `count` inserts now (tentatively), so that a member can draw its next minibatch while
+  // the environments still step. A draw that avoids every announced slot is the draw it would
+  // make after the round's stores, since the subsamples do not depend on what is stored. Ends
+  // with storeAnnounced(); store() is refused meanwhile.
+  void announce(int count);
+  // Whether one of the announced transitions will be stored in `slot` (replacing what it holds).
+  bool announced(Index slot) const;
+  // The number of stored transitions once the announced ones are stored.
+  Index announcedSize() const;
+  // Stores the announced transitions, in order, and returns true. When their number is not the
+  // announced one, or the buffer would refuse one of them (a NaN or inf), stores none, takes the
+  // announcement back (the subsamples exactly as before announce()) and returns false.
+  bool storeAnnounced(const std::vector<TransitionView>& transitions);
+  // Takes an announcement back, if there is one (a round that ended by an exception).
+  void withdrawAnnouncement();
+  bool hasAnnouncement() const { return sampler_.tentative(); }
+
   const ReplayBuffer& buffer() const { return buffer_; }
   const BootstrapSampler& sampler() const { return sampler_; }
   ReplayBuffer& buffer() { return buffer_; }
@@ -33,6 +51,8 @@ class CentralReplay {
  private:
   ReplayBuffer buffer_;
   BootstrapSampler sampler_;
+  Index announced_first_ = 0;
+  Index announced_count_ = 0;
 };
 
 }  // namespace bamddpg

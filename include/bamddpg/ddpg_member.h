@@ -5,6 +5,7 @@
 // the action (tanh: [-1, 1]).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -109,6 +110,11 @@ class DdpgMember {
   // allocates. learn() throws std::runtime_error, before changing any weight, when the TD loss
   // is not finite.
   void stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot);
+  // stage(), unless the minibatch draws a slot for which `pending(slot)` is true (a transition
+  // not stored yet): then it returns false and leaves the member's generator as it was, so that
+  // the next stage() draws the same minibatch.
+  bool stageAvoiding(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot,
+                     const std::function<bool(Index)>& pending);
   UpdateStats learn(int slot, LearnScratch& scratch);
   static constexpr int kStagingSlots = 2;
 
@@ -139,6 +145,8 @@ class DdpgMember {
   long updates() const { return critic_optimizer_.steps(); }
 
  private:
+  void checkReplay(const ReplayBuffer& replay, const BootstrapSampler& sampler) const;
+  void copyMinibatch(const ReplayBuffer& replay, int slot);
   void unpackMinibatch(const Matrix& records, LearnScratch& x);
   void criticStep(int slot, UpdateStats& stats, LearnScratch& x);
   void actorStep(UpdateStats& stats, LearnScratch& x);

@@ -70,6 +70,13 @@ class Ensemble {
   // Workers take the updates in the order submitted: `first` goes first (then first + 1, ...
   // wrapping around), so the member that will be waited for soonest is updated soonest.
   void updateAll(const CentralReplay& replay, int first = 0);
+  // Member i's part of updateAll(): stages its next update and submits it.
+  void update(int member, const CentralReplay& replay);
+  // update() while the replay's announced transitions are not stored yet: when member i's
+  // minibatch avoids their slots it is the one update() would draw after the stores, and the
+  // update is submitted now (true); otherwise nothing changes (false) and update() comes later.
+  // Safe from several threads at once for different members while the replay does not change.
+  bool updateAhead(int member, const CentralReplay& replay);
   // Waits for every submitted update; rethrows the first error.
   void synchronize() const;
   // Each member's statistics of its latest finished update (waits for the submitted ones).

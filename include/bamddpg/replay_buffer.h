@@ -27,6 +27,8 @@ class ReplayBuffer {
   // Stores a transition in the next slot, overwriting the oldest once full; returns the slot.
   // Throws std::invalid_argument (and stores nothing) when any value is not finite.
   Index add(const TransitionView& transition);
+  // Whether add() would store it: every value finite.
+  bool accepts(const TransitionView& transition) const;
 
   Index capacity() const { return capacity_; }
   Index size() const { return size_; }

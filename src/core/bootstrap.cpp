@@ -35,7 +35,13 @@ Index BootstrapSampler::subsampleSize(Index stored) const {
   return std::clamp<Index>(m, 1, stored);
 }
 
+void BootstrapSampler::log(const Subsample& s, int32_t slot, int32_t position, uint8_t membership) {
+  if (!tentative_) return;
+  changes_.push_back(Change{static_cast<int32_t>(&s - subsamples_.data()), slot, position, membership});
+}
+
 void BootstrapSampler::append(Subsample& s, int32_t slot, uint8_t membership) {
+  log(s, slot, -1, membership);
   std::vector<int32_t>& list = membership == kIn ? s.in : s.out;
   s.position[slot] = static_cast<int32_t>(list.size());
   s.member_of[slot] = membership;
@@ -43,6 +49,7 @@ void BootstrapSampler::append(Subsample& s, int32_t slot, uint8_t membership) {
 }
 
 void BootstrapSampler::removeSlot(Subsample& s, int32_t slot) {
+  log(s, slot, s.position[slot], s.member_of[slot]);
   std::vector<int32_t>& list = s.member_of[slot] == kIn ? s.in : s.out;
   const int32_t pos = s.position[slot];
   const int32_t last = list.back();
@@ -77,6 +84,50 @@ void BootstrapSampler::onInsert(Index slot_index, Index stored, bool overwrote) 
     append(s, slot, joins ? kIn : kOut);
   }
   stored_ = stored;
+}
+
+void BootstrapSampler::beginTentative() {
+  if (tentative_) throw std::logic_error("bootstrap: tentative inserts begun twice");
+  tentative_ = true;
+  changes_.clear();
+  rng_before_ = rng_;
+  stored_before_ = stored_;
+}
+
+void BootstrapSampler::commit() {
+  tentative_ = false;
+  changes_.clear();
+}
+
+// Inverts one change: an append by popping it again; a removal, which moved the list's last
+// slot into the removed one's position, by moving that slot back to the end.
+void BootstrapSampler::undo(const Change& change) {
+  Subsample& s = subsamples_[static_cast<size_t>(change.member)];
+  std::vector<int32_t>& list = change.membership == kIn ? s.in : s.out;
+  if (change.position < 0) {
+    list.pop_back();
+    s.member_of[change.slot] = kEmpty;
+    s.position[change.slot] = -1;
+    return;
+  }
+  if (change.position < static_cast<int32_t>(list.size())) {
+    const int32_t moved = list[change.position];
+    s.position[moved] = static_cast<int32_t>(list.size());
+    list.push_back(moved);
+    list[change.position] = change.slot;
+  } else {
+    list.push_back(change.slot);
+  }
+  s.position[change.slot] = change.position;
+  s.member_of[change.slot] = change.membership;
+}
+
+void BootstrapSampler::rollBack() {
+  if (!tentative_) throw std::logic_error("bootstrap: roll-back without tentative inserts");
+  for (auto change = changes_.rbegin(); change != changes_.rend(); ++change) undo(*change);
+  rng_ = rng_before_;
+  stored_ = stored_before_;
+  commit();
 }
 
 void BootstrapSampler::sample(int member, Rng& rng, int count, Index* slots) const {
@@ -114,6 +165,7 @@ void BootstrapSampler::restore(Index stored, const std::vector<std::vector<int32
   }
   subsamples_ = std::move(rebuilt);
   stored_ = stored;
+  commit();  // a restored state has no inserts to take back
 }
 
 }  // namespace bamddpg

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 
 #include "binary_io.h"
 
@@ -215,6 +216,9 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     w.putEngine(m.rng());
   }
   if (replay != nullptr) {
+    // Announced transitions are in the subsamples but not in the buffer yet: such a file would
+    // not load.
+    if (replay->hasAnnouncement()) throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
     const ReplayBuffer& buffer = replay->buffer();
     const BootstrapSampler& sampler = replay->sampler();
     w.put<int64_t>(buffer.capacity());

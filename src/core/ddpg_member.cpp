@@ -85,11 +85,33 @@ void DdpgMember::act(const Scalar* state, Scalar* action) {
 }
 
 void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot) {
+  checkReplay(replay, sampler);
+  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
+  copyMinibatch(replay, slot);
+}
+
+bool DdpgMember::stageAvoiding(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index,
+                               int slot, const std::function<bool(Index)>& pending) {
+  checkReplay(replay, sampler);
+  const Rng before = rng_;
+  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
+  if (std::any_of(slots_.begin(), slots_.end(), pending)) {
+    rng_ = before;
+    return false;
+  }
+  copyMinibatch(replay, slot);
+  return true;
+}
+
+void DdpgMember::checkReplay(const ReplayBuffer& replay, const BootstrapSampler& sampler) const {
   if (replay.stateSize() != config_.state_size || replay.actionSize() != config_.action_size) {
     throw std::invalid_argument("ddpg: replay buffer sizes do not match the member's networks");
   }
-  if (replay.size() == 0) throw std::logic_error("ddpg: update called on an empty replay buffer");
-  sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
+  if (sampler.stored() == 0) throw std::logic_error("ddpg: update called on an empty replay buffer");
+}
+
+// Copies the drawn slots' records into staging slot `slot` and draws their target policy noise.
+void DdpgMember::copyMinibatch(const ReplayBuffer& replay, int slot) {
   // Ask for every record's cache lines before copying any: the misses of a large buffer then
   // overlap instead of arriving one record at a time.
   const Index record_bytes = replay.recordSize() * static_cast<Index>(sizeof(Scalar));

@@ -114,12 +114,23 @@ void Ensemble::aggregateAct(const Scalar* state, Scalar* mean, Scalar* spread) {
 
 void Ensemble::updateAll(const CentralReplay& replay, int first) {
   checkMember(first);
-  for (int k = 0; k < size(); ++k) {
-    const int i = (first + k) % size();
-    const int slot = scheduler_->acquireSlot(i);
-    members_[static_cast<size_t>(i)]->stage(replay.buffer(), replay.sampler(), i, slot);
-    scheduler_->submit(i);
-  }
+  for (int k = 0; k < size(); ++k) update((first + k) % size(), replay);
+}
+
+void Ensemble::update(int member_index, const CentralReplay& replay) {
+  checkMember(member_index);
+  const int slot = scheduler_->acquireSlot(member_index);
+  members_[static_cast<size_t>(member_index)]->stage(replay.buffer(), replay.sampler(), member_index, slot);
+  scheduler_->submit(member_index);
+}
+
+bool Ensemble::updateAhead(int member_index, const CentralReplay& replay) {
+  checkMember(member_index);
+  const int slot = scheduler_->acquireSlot(member_index);
+  const bool staged = members_[static_cast<size_t>(member_index)]->stageAvoiding(
+      replay.buffer(), replay.sampler(), member_index, slot, [&replay](Index s) { return replay.announced(s); });
+  if (staged) scheduler_->submit(member_index);
+  return staged;
 }
 
 }  // namespace bamddpg

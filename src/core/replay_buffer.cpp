@@ -27,9 +27,13 @@ ReplayBuffer::ReplayBuffer(Index capacity, int state_size, int action_size)
   data_.assign(static_cast<size_t>(capacity_ * record_size_), Scalar(0));
 }
 
+bool ReplayBuffer::accepts(const TransitionView& t) const {
+  return allFinite(t.state, state_size_) && allFinite(t.action, action_size_) && std::isfinite(t.reward) &&
+         allFinite(t.next_state, state_size_);
+}
+
 Index ReplayBuffer::add(const TransitionView& t) {
-  if (!allFinite(t.state, state_size_) || !allFinite(t.action, action_size_) || !std::isfinite(t.reward) ||
-      !allFinite(t.next_state, state_size_)) {
+  if (!accepts(t)) {
     throw std::invalid_argument("replay buffer: refused a transition with a NaN or infinite value");
   }
   const Index slot = next_;

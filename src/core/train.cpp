@@ -142,12 +142,16 @@ void beginEpisode(Rollout& r, int episode, int members, int environments, double
   r.running = true;
 }
 
+TransitionView transitionOf(const Rollout& r, const StepResult& result) {
+  return TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal};
+}
+
 // Stores (s_t, a_t, r_t, s_t+1) in R. A simulator (or a message) that hands out NaN or inf must not
 // poison every member's critic through the shared buffer: such a transition is refused and the
 // episode cut there. Returns the step's result as the episode sees it.
 StepResult storeTransition(CentralReplay& replay, Rollout& r, StepResult result) {
   if (std::isfinite(result.reward) && r.next_state.allFinite()) {
-    replay.store(TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal});
+    replay.store(transitionOf(r, result));
     return result;
   }
   std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode ends there\n",
@@ -171,9 +175,62 @@ bool advance(Rollout& r, const StepResult& result, long total_steps, std::chrono
   return true;
 }
 
-bool anyRunning(const std::vector<Rollout>& rollouts) {
-  return std::any_of(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; });
+// Takes a round's announcement back when the round ends by an exception (a simulator that died, a
+// diverged update), so that the replay a run saves then is as it was before the round.
+class AnnouncementGuard {
+ public:
+  explicit AnnouncementGuard(CentralReplay& replay) : replay_(replay) {}
+  ~AnnouncementGuard() { replay_.withdrawAnnouncement(); }
+  AnnouncementGuard(const AnnouncementGuard&) = delete;
+  AnnouncementGuard& operator=(const AnnouncementGuard&) = delete;
+
+ private:
+  CentralReplay& replay_;
+};
+
+int countRunning(const std::vector<Rollout>& rollouts) {
+  return static_cast<int>(std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; }));
 }
+
+// A round's updates of every member (updates_per_step each), submitted as early as the replay's
+// announcement of the round's transitions allows: a member acting in this round right after its
+// action (the update changes the actor it acts with), the others at once. An update whose
+// minibatch draws one of the round's own transitions, and every later one of that member, waits
+// for the stores. Each member's updates are the ones of the sequential order, so the results are.
+class RoundUpdates {
+ public:
+  RoundUpdates(Ensemble& ensemble, const CentralReplay& replay, int per_member)
+      : ensemble_(ensemble), replay_(replay), per_member_(per_member), submitted_(static_cast<size_t>(ensemble.size())) {}
+
+  // A new round, whose updates run (the replay reaches the warm-up) or not.
+  void begin(bool learns) {
+    learns_ = learns;
+    std::fill(submitted_.begin(), submitted_.end(), 0);
+  }
+  // Member i's updates that can go ahead; threads may call it at once for different members.
+  void ahead(int member) {
+    if (!learns_) return;
+    int& submitted = submitted_[static_cast<size_t>(member)];
+    while (submitted < per_member_ && ensemble_.updateAhead(member, replay_)) ++submitted;
+  }
+  // After the stores: the rest, in the sequential order (`first`, the next member to act, first).
+  void rest(int first) {
+    if (!learns_) return;
+    for (int u = 0; u < per_member_; ++u) {
+      for (int k = 0; k < ensemble_.size(); ++k) {
+        const int i = (first + k) % ensemble_.size();
+        if (u >= submitted_[static_cast<size_t>(i)]) ensemble_.update(i, replay_);
+      }
+    }
+  }
+
+ private:
+  Ensemble& ensemble_;
+  const CentralReplay& replay_;
+  int per_member_;
+  std::vector<int> submitted_;
+  bool learns_ = false;
+};
 
 // Runs body(k) for every environment, on a thread each when all of them allow it (steps:
 // waitsOnASimulator, resets: resetsSideBySide), else in order on this thread. Each body touches
@@ -212,11 +269,15 @@ class EnvironmentTurns {
 }  // namespace
 
 // Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
-// to environment k. A round draws the noise of every running environment (in environment order),
-// lets each act and step (side by side when they wait on simulators), then stores the
-// transitions in environment order and submits the updates: the same replay, the same updates
-// as acting, stepping and storing one environment after another, since an environment's action
-// reads neither the replay nor the other environments, and a round's updates come after it.
+// to environment k. A round draws the noise of every running environment (in environment order)
+// and announces the round's transitions to the replay; then each environment acts and steps (side
+// by side when they wait on simulators), each member's update starting as soon as the member has
+// acted and its minibatch allows (RoundUpdates); the transitions are stored in environment order
+// and the remaining updates submitted. The replay, the minibatches and the updates are those of
+// acting, stepping, storing and updating one after another: an environment's action reads neither
+// the replay nor the other environments, and an update that goes ahead draws no transition of its
+// round. Only a round with a refused transition (NaN) differs: the updates that went ahead drew
+// from the subsamples as if it had been stored (from stored transitions all the same).
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
                   const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile) {
   checkArguments(ensemble, environments, config);
@@ -225,7 +286,11 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
   const int n_env = static_cast<int>(environments.size());
   std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
   std::vector<StepResult> results(rollouts.size());
+  std::vector<TransitionView> arrived;
+  std::vector<bool> acts(static_cast<size_t>(ensemble.size()));
   EnvironmentTurns turns(rollouts);
+  RoundUpdates updates(ensemble, replay, config.updates_per_step);
+  AnnouncementGuard withdraw_on_error(replay);
   TrainingProfile unused;
   TrainingProfile& time = profile ? *profile : unused;
   long total_steps = 0;
@@ -238,15 +303,28 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       beginEpisode(rollouts[static_cast<size_t>(k)], episode, ensemble.size(), n_env, noise_scale, config.seed);
     });
     timer.lap(time.race_starts_s);
-    while (anyRunning(rollouts)) {
+    while (countRunning(rollouts) > 0) {
+      std::fill(acts.begin(), acts.end(), false);
       for (Rollout& r : rollouts) {
-        if (r.running) exploration.draw(r);
+        if (!r.running) continue;
+        exploration.draw(r);
+        acts[static_cast<size_t>(r.record.member)] = true;
       }
       timer.lap(time.acting_s);
-      // Each environment acts as soon as its member's updates are done, and steps (r_t, s_t+1).
-      // The profile is the loop thread's view: the waits and actions of the environments it runs
-      // itself; the rest of the phase is waiting for the environments.
-      double waited = 0.0, acted = 0.0, phase = 0.0;
+      replay.announce(countRunning(rollouts));
+      timer.lap(time.storing_s);
+      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6): the members that do not
+      // act in this round may start now.
+      updates.begin(replay.announcedSize() >= config.warmup_transitions);
+      for (int i = 0; i < ensemble.size(); ++i) {
+        if (!acts[static_cast<size_t>(i)]) updates.ahead(i);
+      }
+      timer.lap(time.staging_s);
+      // Each environment acts as soon as its member's updates are done, submits the member's next
+      // update and steps (r_t, s_t+1). The profile is the loop thread's view: the waits, actions
+      // and updates submitted of the environments it runs itself; the rest of the phase is
+      // waiting for the environments.
+      double waited = 0.0, acted = 0.0, staged = 0.0, phase = 0.0;
       turns.steps([&](int k) {
         Rollout& r = rollouts[static_cast<size_t>(k)];
         if (!r.running) return;
@@ -257,25 +335,33 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
         own.lap(mine ? waited : unused_s);
         exploration.act(ensemble, r);  // a_t = mu_i(s_t) + N_t
         own.lap(mine ? acted : unused_s);
+        updates.ahead(r.record.member);
+        own.lap(mine ? staged : unused_s);
         results[static_cast<size_t>(k)] = r.env->step(r.action.data(), r.next_state.data());
       });
       timer.lap(phase);
       time.update_wait_s += waited;
       time.acting_s += acted;
-      time.environment_steps_s += phase - waited - acted;
+      time.staging_s += staged;
+      time.environment_steps_s += phase - waited - acted - staged;
+      arrived.clear();
+      for (const Rollout& r : rollouts) {
+        if (r.running) arrived.push_back(transitionOf(r, results[static_cast<size_t>(r.index)]));
+      }
+      // All of them, or (a refused one) one by one as storeTransition decides.
+      const bool stored = replay.storeAnnounced(arrived);
       std::vector<const Rollout*> finished;
       for (Rollout& r : rollouts) {
         if (!r.running) continue;
         ++time.steps;
-        if (advance(r, storeTransition(replay, r, results[static_cast<size_t>(r.index)]), ++total_steps, start)) {
+        const StepResult& result = results[static_cast<size_t>(r.index)];
+        if (advance(r, stored ? result : storeTransition(replay, r, result), ++total_steps, start)) {
           finished.push_back(&r);
         }
       }
       timer.lap(time.storing_s);
-      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6), the next to act first.
-      if (replay.size() >= config.warmup_transitions) {
-        for (int u = 0; u < config.updates_per_step; ++u) ensemble.updateAll(replay, rollouts.front().record.member);
-      }
+      if (replay.size() < config.warmup_transitions) updates.begin(false);
+      updates.rest(rollouts.front().record.member);
       timer.lap(time.staging_s);
       // After the step's updates: a checkpoint the callback saves after episode k then holds what
       // a run of k episodes ends with.

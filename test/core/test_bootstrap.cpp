@@ -133,3 +133,61 @@ TEST(Bootstrap, RejectsInvalidSettings) {
   EXPECT_THROW(BootstrapSampler(2, 10, 0.0, 1), std::invalid_argument);
   EXPECT_THROW(BootstrapSampler(2, 10, 1.5, 1), std::invalid_argument);
 }
+
+namespace {
+// Everything a later draw or insert reads: each member's two lists in order, and the generator.
+struct SamplerState {
+  std::vector<std::vector<int32_t>> in, out;
+  Rng rng;
+  Index stored;
+  bool operator==(const SamplerState& o) const { return in == o.in && out == o.out && rng == o.rng && stored == o.stored; }
+};
+SamplerState stateOf(const BootstrapSampler& sampler) {
+  SamplerState s{{}, {}, sampler.generator(), sampler.stored()};
+  for (int i = 0; i < sampler.members(); ++i) {
+    s.in.push_back(sampler.subsample(i));
+    s.out.push_back(sampler.complement(i));
+  }
+  return s;
+}
+}  // namespace
+
+// A round's inserts announced before its transitions exist and then taken back (one was refused)
+// must leave no trace: while filling, at the wrap and once full, where inserts overwrite.
+TEST(Bootstrap, RolledBackInsertsLeaveTheSubsamplesAsTheyWere) {
+  const Index capacity = 60;
+  for (int before : {0, 1, 25, 58, 59, 60, 143}) {
+    BootstrapSampler sampler(3, capacity, 0.5, 9);
+    fill(sampler, capacity, before);
+    const SamplerState saved = stateOf(sampler);
+    sampler.beginTentative();
+    EXPECT_TRUE(sampler.tentative());
+    for (int k = before; k < before + 3; ++k) {
+      sampler.onInsert(k % capacity, std::min<Index>(k + 1, capacity), k >= capacity);
+    }
+    sampler.rollBack();
+    EXPECT_FALSE(sampler.tentative());
+    EXPECT_TRUE(stateOf(sampler) == saved) << "after " << before << " inserts";
+    if (before > 0) expectConsistent(sampler, std::min<Index>(before, capacity));
+    // And it goes on as a sampler that never saw them.
+    BootstrapSampler untouched(3, capacity, 0.5, 9);
+    fill(untouched, capacity, before + 2);
+    for (int k = before; k < before + 2; ++k) {
+      sampler.onInsert(k % capacity, std::min<Index>(k + 1, capacity), k >= capacity);
+    }
+    EXPECT_TRUE(stateOf(sampler) == stateOf(untouched)) << "after " << before << " inserts";
+  }
+}
+
+TEST(Bootstrap, CommittedInsertsAreOrdinaryInserts) {
+  BootstrapSampler plain(2, 40, 0.5, 3), committed(2, 40, 0.5, 3);
+  fill(plain, 40, 57);
+  fill(committed, 40, 54);
+  committed.beginTentative();
+  for (int k = 54; k < 57; ++k) committed.onInsert(k % 40, 40, true);
+  committed.commit();
+  EXPECT_TRUE(stateOf(committed) == stateOf(plain));
+  EXPECT_THROW(committed.rollBack(), std::logic_error);
+  committed.beginTentative();
+  EXPECT_THROW(committed.beginTentative(), std::logic_error);
+}
