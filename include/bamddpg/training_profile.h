@@ -19,6 +19,8 @@ struct TrainingProfile {
   double validation_s = 0.0;         // validations after each chunk (TORCS: lap checks)
   double checkpoints_s = 0.0;        // checkpoints and actor files
   long steps = 0;                    // environment steps, over all environments
+  long updates_ahead = 0;            // member updates submitted while their round's races stepped
+  long updates_after_stores = 0;     // and those whose minibatch drew a transition of their round
 
   double accountedSeconds() const;
 };
@@ -45,7 +47,8 @@ struct WorkerTimes {
 };
 
 // `key: value` lines: steps, wall time, steps per second, each part's share of the wall time
-// (share_other: what no part accounts for), the time outside updates and the workers' busy share.
+// (share_other: what no part accounts for), the time outside updates, the workers' busy share and
+// the share of the updates that ran beside their round's steps.
 std::string profileKeyValues(const TrainingProfile& profile, double wall_s, const WorkerTimes& workers);
 
 }  // namespace bamddpg

@@ -214,12 +214,17 @@ class RoundUpdates {
     while (submitted < per_member_ && ensemble_.updateAhead(member, replay_)) ++submitted;
   }
   // After the stores: the rest, in the sequential order (`first`, the next member to act, first).
-  void rest(int first) {
+  void rest(int first, TrainingProfile& time) {
     if (!learns_) return;
     for (int u = 0; u < per_member_; ++u) {
       for (int k = 0; k < ensemble_.size(); ++k) {
         const int i = (first + k) % ensemble_.size();
-        if (u >= submitted_[static_cast<size_t>(i)]) ensemble_.update(i, replay_);
+        if (u < submitted_[static_cast<size_t>(i)]) {
+          ++time.updates_ahead;
+        } else {
+          ensemble_.update(i, replay_);
+          ++time.updates_after_stores;
+        }
       }
     }
   }
@@ -361,7 +366,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       }
       timer.lap(time.storing_s);
       if (replay.size() < config.warmup_transitions) updates.begin(false);
-      updates.rest(rollouts.front().record.member);
+      updates.rest(rollouts.front().record.member, time);
       timer.lap(time.staging_s);
       // After the step's updates: a checkpoint the callback saves after episode k then holds what
       // a run of k episodes ends with.

@@ -35,6 +35,8 @@ std::string profileKeyValues(const TrainingProfile& p, double wall_s, const Work
   for (const auto& [key, seconds] : parts) add(key, "%.4f", seconds / wall);
   add("time_outside_updates", "%.4f", std::max(0.0, 1.0 - workers.learning_s / wall));
   add("worker_busy", "%.4f", workers.busy_s / (wall * std::max(workers.workers, 1)));
+  const long updates = p.updates_ahead + p.updates_after_stores;
+  add("updates_ahead_share", "%.4f", updates > 0 ? static_cast<double>(p.updates_ahead) / updates : 0.0);
   return out;
 }
 
