@@ -116,16 +116,43 @@ DriveCommand command(uint32_t race, uint32_t step, double steer, double throttle
   return c;
 }
 
+// A link running against the test's fake server: the set-up every link test shares. `driver`,
+// when set, answers each packet the link hands on.
+class RunningLink {
+ public:
+  explicit RunningLink(bool sync, std::function<void(ScrLink&, const Seen&)> driver = nullptr) : link(linkConfig(sync)) {
+    if (driver) recorder.driver = [this, driver](const Seen& seen) { driver(link, seen); };
+    thread_ = std::thread([this] { link.run(recorder); });
+  }
+  ~RunningLink() { stop(); }
+  // The server's side of the identification, then until the link knows it.
+  void identified() {
+    identify(server);
+    ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
+  }
+  void stop() {
+    if (!thread_.joinable()) return;
+    link.stop();
+    thread_.join();
+  }
+
+  UdpPeer server{kPort};
+  ScrLink link;
+  Recorder recorder;
+
+ private:
+  std::thread thread_;
+};
+
 }  // namespace
 
 TEST(ScrLink, AnswersEachPacketWithItsOwnCommandAndCountsTheRest) {
-  UdpPeer server(kPort);
+  RunningLink running(true);
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
+  Recorder& recorder = running.recorder;
   ASSERT_TRUE(server.bound());
-  ScrLink link(linkConfig(true));
-  Recorder recorder;
-  std::thread thread([&] { link.run(recorder); });
-  identify(server);
-  ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
+  running.identified();
   EXPECT_EQ(link.status().race, 1u);
 
   server.answer(packet(20.0));
@@ -149,8 +176,7 @@ TEST(ScrLink, AnswersEachPacketWithItsOwnCommandAndCountsTheRest) {
   EXPECT_DOUBLE_EQ(sent.steer, 0.25);
   EXPECT_GE(recorder.repeats.load(), 3);
 
-  link.stop();
-  thread.join();
+  running.stop();
   const ScrLinkCounters c = link.status().counters;
   EXPECT_EQ(c.commands_sent, 1u);
   EXPECT_EQ(c.late_commands, 1u);
@@ -160,15 +186,13 @@ TEST(ScrLink, AnswersEachPacketWithItsOwnCommandAndCountsTheRest) {
 }
 
 TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
-  UdpPeer server(kPort);
+  RunningLink running(true);
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
   ASSERT_TRUE(server.bound());
-  ScrLink link(linkConfig(true));
-  Recorder recorder;
-  std::thread thread([&] { link.run(recorder); });
-  identify(server);
-  ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
+  running.identified();
   server.answer(packet(5.0));
-  ASSERT_TRUE(waitFor([&] { return recorder.snapshot().size() == 1; }));
+  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 1; }));
   DriveCommand held = command(1, 0, 0.3);
   held.hold = 2;
   EXPECT_EQ(link.offerCommand(held), CommandVerdict::kTaken);
@@ -188,8 +212,7 @@ TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
   server.answer(packet(40.0));
   nextCommand(server);
   EXPECT_GE(std::chrono::duration<double>(Clock::now() - asked).count(), 0.45) << "step 3 was not held";
-  link.stop();
-  thread.join();
+  running.stop();
   const ScrLinkCounters c = link.status().counters;
   EXPECT_EQ(c.commands_sent, 3u);
   EXPECT_EQ(c.held_commands, 2u);
@@ -197,30 +220,26 @@ TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
 }
 
 TEST(ScrLink, OutsideTheAnswerWindowTheServerDrivesOn) {
-  UdpPeer server(kPort);
-  ScrLink link(linkConfig(false));
-  Recorder recorder;
-  recorder.driver = [&](const Seen& s) {
+  RunningLink running(false, [](ScrLink& link, const Seen& s) {
     if (s.step == 0) link.offerCommand(command(s.race, s.step, -0.5));  // in time
-  };
-  std::thread thread([&] { link.run(recorder); });
+  });
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
   identify(server);
   server.answer(packet(10.0));
   EXPECT_DOUBLE_EQ(nextCommand(server).steer, -0.5);
   server.answer(packet(10.0));  // no driver for step 1: nothing is sent within the window
   ASSERT_TRUE(waitFor([&] { return link.status().counters.late_commands == 1; }));
-  EXPECT_EQ(recorder.repeats.load(), 0) << "only sync mode repeats states";
-  link.stop();
-  thread.join();
+  EXPECT_EQ(running.recorder.repeats.load(), 0) << "only sync mode repeats states";
+  running.stop();
   EXPECT_EQ(link.status().counters.commands_sent, 1u);
 }
 
 TEST(ScrLink, ARestartAsksTheServerAndIsServedByTheNextRace) {
-  UdpPeer server(kPort);
-  ScrLink link(linkConfig(true));
-  Recorder recorder;
-  recorder.driver = [&](const Seen& s) { link.offerCommand(command(s.race, s.step, 0.0)); };
-  std::thread thread([&] { link.run(recorder); });
+  RunningLink running(true, [](ScrLink& link, const Seen& s) { link.offerCommand(command(s.race, s.step, 0.0)); });
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
+  Recorder& recorder = running.recorder;
   identify(server);
   server.answer(packet(5.0, 1.00));
   nextCommand(server);
@@ -247,8 +266,7 @@ TEST(ScrLink, ARestartAsksTheServerAndIsServedByTheNextRace) {
   // A time running backwards is refused and counted; the clock goes on by a tick.
   server.answer(packet(0.0, -3.0));
   nextCommand(server);
-  link.stop();
-  thread.join();
+  running.stop();
   const std::vector<Seen> seen = recorder.snapshot();
   ASSERT_EQ(seen.size(), 5u);
   EXPECT_EQ(seen[2].race, 2u);
@@ -262,13 +280,11 @@ TEST(ScrLink, ARestartAsksTheServerAndIsServedByTheNextRace) {
 }
 
 TEST(ScrLink, StopEndsRunAndWaitingRestartsPromptlyUnderAFlood) {
-  UdpPeer server(kPort);
+  RunningLink running(true);
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
   UdpPeer stranger;
-  ScrLink link(linkConfig(true));
-  Recorder recorder;
-  std::thread thread([&] { link.run(recorder); });
-  identify(server);
-  ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
+  running.identified();
   const int link_port = server.senderPort();
   // Nobody identifies the restart's race: the request waits until the link stops.
   auto restart = std::async(std::launch::async, [&] { return link.requestRestart("", 60.0); });
@@ -284,8 +300,7 @@ TEST(ScrLink, StopEndsRunAndWaitingRestartsPromptlyUnderAFlood) {
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto stopped = Clock::now();
-  link.stop();
-  thread.join();
+  running.stop();
   const double run_ended_s = std::chrono::duration<double>(Clock::now() - stopped).count();
   const RestartOutcome outcome = restart.get();
   const double restart_ended_s = std::chrono::duration<double>(Clock::now() - stopped).count();
