@@ -27,11 +27,9 @@ class RosEnvironment : public Environment {
   virtual ros::Time stamp() const = 0;
   // Simulated seconds per step, for the episode summaries.
   virtual double stepSeconds() const = 0;
-  // The simulator is another node: steps side by side. Resets one after the other: with three
-  // trainer threads calling their bridges' restart_race at once, a call failed without an answer
-  // (roscpp's ServiceClient::call returned false) within 100 rounds, in each of two runs.
+  // The simulator is another node: steps and resets side by side (each environment calls its own
+  // bridge's restart_race).
   bool waitsOnASimulator() const override { return true; }
-  bool resetsSideBySide() const override { return false; }
 
  protected:
   void betweenSteps() {

@@ -66,7 +66,15 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   }
   RestartRace restart;
   restart.request.track = track_;
-  if (!restart_client_.call(restart) || !restart.response.success) {
+  // A call that failed in transport (call() false: no connection or no answer; seen once with
+  // three trainer threads calling their bridges at once) is made once more. Each request starts
+  // a new race, so a repeated one only replaces a race nobody drives yet.
+  bool answered = restart_client_.call(restart);
+  if (!answered && ros::ok()) {
+    ROS_WARN("%s: no answer; asking once more", restart_client_.getService().c_str());
+    answered = restart_client_.call(restart);
+  }
+  if (!answered || !restart.response.success) {
     if (!ros::ok()) throw Interrupted("ROS is shutting down");
     throw std::runtime_error(restart_client_.getService() + " failed: " + restart.response.message);
   }
