@@ -30,6 +30,7 @@ struct Car {
   std::unique_ptr<ScrServer> server;
   ScrCommand command;
   ScrSensors sensors;
+  int held = 0;  // ticks the command still holds for (ScrCommand::hold)
 };
 
 // A race nobody can drive ends at once instead of parking its car until the launcher's time limit:
@@ -66,6 +67,7 @@ void newRace(int index, tCarElt*, tSituation*) {
   Car& c = cars[index];
   c.command = ScrCommand{};
   c.command.gear = 0;  // neutral until the client answers
+  c.held = 0;
   try {
     c.server = std::make_unique<ScrServer>(ScrServerConfig::fromEnvironment(index));
   } catch (const std::exception& e) {
@@ -85,7 +87,22 @@ void drive(int index, tCarElt* car, tSituation* s) {
   Car& c = cars[index];
   if (!c.server->identified() && !c.server->waitForClient()) endUndrivableRace(index, "no client identified");
   bamddpg::torcs_robot::computeSensors(car, s, c.server->trackAngles(), c.command.focus, c.sensors);
-  c.server->exchange(c.sensors, c.command);
+  if (c.held > 0) {
+    // The client's last command holds for this tick: its packet goes out unanswered, and the
+    // gear is the one the client would have sent for it, from the packet's speed as the client
+    // reads it (km/h on the wire), so that holding changes nothing but the waiting.
+    --c.held;
+    const std::string packet = c.server->send(c.sensors);
+    ScrSensors seen;
+    try {
+      bamddpg::parseScrServerMessage(packet.data(), packet.size(), seen);
+    } catch (const bamddpg::ScrParseError&) {
+      seen.speed_x = c.sensors.speed_x;  // a packet the client refuses too: the car's own speed
+    }
+    c.command.gear = bamddpg::automaticGear(seen.speed_x);
+  } else if (c.server->exchange(c.sensors, c.command)) {
+    c.held = c.command.hold;
+  }
   if (c.command.meta) {
     c.server->sendRestart();
     reportLink(index);

@@ -134,9 +134,14 @@ bool ScrServer::waitForClient() {
   return false;
 }
 
-bool ScrServer::exchange(const ScrSensors& sensors, ScrCommand& command) {
-  const std::string packet = formatScrSensors(sensors);
+std::string ScrServer::send(const ScrSensors& sensors) {
+  std::string packet = formatScrSensors(sensors);
   sendText(packet);
+  return packet;
+}
+
+bool ScrServer::exchange(const ScrSensors& sensors, ScrCommand& command) {
+  const std::string packet = send(sensors);
   const auto start = Clock::now();
   // In sync mode a client that let the limit pass once is taken as gone: the race goes on with the
   // normal window (and its last command) instead of waiting the limit again every step.

@@ -48,6 +48,9 @@ class ScrServer {
   // comes). Returns true and fills `command` when an answer arrived in time; false keeps the
   // previous command (a time-out). A client's new init is answered and identifies it again.
   bool exchange(const ScrSensors& sensors, ScrCommand& command);
+  // Sends the sensors without waiting (a tick the client's last command holds for) and returns
+  // the packet as sent.
+  std::string send(const ScrSensors& sensors);
   void sendRestart();
   void sendShutdown();
   const std::array<double, kScrTrackSensors>& trackAngles() const { return angles_; }

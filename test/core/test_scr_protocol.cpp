@@ -179,6 +179,25 @@ TEST(ScrProtocol, CommandsAreClampedAndMissingFieldsTakeTheDefaults) {
   EXPECT_THROW(parseScrCommand("(accel", 6), ScrParseError);
 }
 
+// Our module's extension: sent only when a command holds, so other servers see the standard
+// command; read as a whole number of ticks within [0, kScrMaxHold].
+TEST(ScrProtocol, AHoldIsSentOnlyWhenThereIsOneAndReadWithinItsRange) {
+  ScrCommand c;
+  EXPECT_EQ(formatScrCommand(c).find("hold"), std::string::npos);
+  c.hold = 3;
+  const std::string text = formatScrCommand(c);
+  EXPECT_NE(text.find("(hold 3)"), std::string::npos) << text;
+  EXPECT_EQ(parseScrCommand(text.data(), text.size()).hold, 3);
+  const auto hold = [](const std::string& t) { return parseScrCommand(t.data(), t.size()).hold; };
+  EXPECT_EQ(hold("(accel 0.5)"), 0);
+  EXPECT_EQ(hold("(hold 2.6)"), 3);
+  EXPECT_EQ(hold("(hold -4)"), 0);
+  EXPECT_EQ(hold("(hold 1e8)"), kScrMaxHold);
+  EXPECT_THROW(hold("(hold x)"), ScrParseError);
+  c.hold = 5000;
+  EXPECT_NE(formatScrCommand(c).find("(hold 1000)"), std::string::npos);
+}
+
 TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {
   const auto angles = defaultScrTrackAngles();
   const std::string init = formatScrInit("SCR", angles);

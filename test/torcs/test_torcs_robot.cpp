@@ -216,6 +216,33 @@ TEST(TorcsRobot, AnotherSocketsInitTakesTheCarOnlyFromASilentClient) {
   endRace(race, "takeover");
 }
 
+// A command with hold N drives the next N ticks too: their packets come without answers, one
+// tick apart, and then the server waits again (sync mode) for a command of the client's.
+TEST(TorcsRobot, AHeldCommandDrivesTheNextTicksWithoutAnswers) {
+  auto race = startRace(3121, true, "hold");
+  ScrClient client = makeClient(3121);
+  ASSERT_TRUE(client.identify(60.0)) << race.output();
+  ScrSensors s;
+  ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors);
+  double last = s.sim_time;
+  const double start = s.dist_raced;
+  for (int step = 0; step < 150; ++step) {
+    ScrCommand held = steady(s);
+    held.hold = 3;
+    client.send(held);
+    for (int tick = 0; tick < 4; ++tick) {
+      ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << "step " << step << " tick " << tick;
+      // At the start signal TORCS skipped one call of its robots here (the clock went from -0.02 s
+      // to 0.02 s): ticks are checked once the race runs.
+      if (last > 0.0) EXPECT_NEAR(s.sim_time - last, 0.02, 0.0025) << "step " << step << " tick " << tick;
+      last = s.sim_time;
+    }
+  }
+  EXPECT_GT(s.dist_raced - start, 50.0) << "the held commands drove the car (12 s, 1 s of it before the start)";
+  EXPECT_EQ(client.receive(0.5, s), ScrClientEvent::kTimeout) << "after the held ticks the server waits";
+  endRace(race, "hold");
+}
+
 TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
   auto race = startRace(3113, false, "silent");
   ScrClient client = makeClient(3113);

@@ -22,6 +22,8 @@ constexpr std::size_t kScrMaxPacketBytes = 4096;
 // Larger magnitudes are refused: no sensor or command comes near it, and 1e300 would become inf
 // in a float. Numbers are read and written in the C locale's form whatever the process's locale.
 constexpr double kScrMaxMagnitude = 1e9;
+// A command holds for at most this many more ticks (ScrCommand::hold): 20 s of racing.
+constexpr int kScrMaxHold = 1000;
 // m: the reach of the track, focus and opponent range finders (a reading of 200: nothing within it).
 constexpr double kScrRayRange = 200.0;
 
@@ -60,7 +62,15 @@ struct ScrCommand {
   double clutch = 0;  // [0, 1]
   double focus = 0;   // degrees, [-90, 90]
   bool meta = false;  // true asks the server to restart the race
+  // Extension of our robot module (other servers skip the key; sent only when > 0): the server
+  // drives this many more ticks with this command itself, without waiting for an answer, each
+  // with the automatic gear of its own packet's speed, as a client repeating the command with
+  // automaticGear would. A client holding an action then waits for one packet per tick only.
+  int hold = 0;
 };
+
+// Gear for a speed (m/s), the usual thresholds 50/80/110/140/170 km/h: 1..6.
+int automaticGear(double speed);
 
 enum class ScrServerMessage { kSensors, kIdentified, kRestart, kShutdown };
 

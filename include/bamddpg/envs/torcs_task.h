@@ -134,9 +134,6 @@ class TorcsTask {
   StepResult result_;
 };
 
-// Gear for a speed (m/s), the usual thresholds 50/80/110/140/170 km/h: 1..6.
-int automaticGear(double speed);
-
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
 // `speed` (m/s) chooses the gear.
 ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake);

@@ -238,6 +238,7 @@ std::string formatScrCommand(const ScrCommand& c) {
   appendGroup(out, "clutch", std::clamp(c.clutch, 0.0, 1.0));
   appendGroup(out, "focus", std::clamp(c.focus, -90.0, 90.0));
   appendGroup(out, "meta", c.meta ? 1.0 : 0.0);
+  if (c.hold > 0) appendGroup(out, "hold", std::min(c.hold, kScrMaxHold));
   return out;
 }
 
@@ -277,7 +278,16 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
   c.clutch = one("clutch", 0.0);
   c.focus = one("focus", 0.0);
   c.meta = one("meta", 0.0) >= 0.5;
+  c.hold = static_cast<int>(std::clamp(std::lround(one("hold", 0.0)), 0L, static_cast<long>(kScrMaxHold)));
   return c;
+}
+
+int automaticGear(double speed) {
+  static constexpr double kUpKmh[] = {50, 80, 110, 140, 170};
+  const double speed_kmh = speed * kKmhPerMs;
+  int gear = 1;
+  for (double threshold : kUpKmh) gear += speed_kmh > threshold ? 1 : 0;
+  return gear;
 }
 
 std::string formatScrSensors(const ScrSensors& s) {

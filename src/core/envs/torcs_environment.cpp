@@ -69,10 +69,17 @@ std::string TorcsEnvironment::joinRace() {
   return "";
 }
 
+// One command per step: our robot module drives the step's other ticks with it itself
+// (ScrCommand::hold, the gear per tick as task_.command() would give it), so TORCS runs the
+// step's ticks without waiting for this process; every tick's packet is still read and judged.
+// An episode that ends before the step's last tick leaves the rest of the step's packets to the
+// race's next identification, which drops them.
 StepResult TorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
+  ScrCommand command = task_.command(action);
+  command.hold = task_.config().action_repeat - 1;
+  races_.client().send(command);
   for (bool step_over = false; !step_over;) {
     ScrClient& client = races_.client();
-    client.send(task_.command(action));
     const ScrClientEvent event = client.receive(config_.step_timeout_s, packet_);
     if (event != ScrClientEvent::kSensors) {
       // The race ended (all laps run, the car eliminated) or TORCS stopped answering: the episode

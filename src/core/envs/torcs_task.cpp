@@ -168,14 +168,6 @@ StepResult TorcsTask::finishStep(Scalar* next_state) {
   return result;
 }
 
-int automaticGear(double speed) {
-  static constexpr double kUpKmh[] = {50, 80, 110, 140, 170};
-  const double speed_kmh = speed * kKmhPerMs;
-  int gear = 1;
-  for (double threshold : kUpKmh) gear += speed_kmh > threshold ? 1 : 0;
-  return gear;
-}
-
 const char* brakeMappingName(BrakeMapping mapping) {
   return mapping == BrakeMapping::kAffine ? "affine" : "positive_part";
 }
