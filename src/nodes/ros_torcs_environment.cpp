@@ -66,7 +66,7 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   }
   RestartRace restart;
   restart.request.track = track_;
-  // A call that failed in transport (call() false: no connection or no answer; seen once with
+  // A call that failed in transport (call() false: no connection or no answer, as seen with
   // three trainer threads calling their bridges at once) is made once more. Each request starts
   // a new race, so a repeated one only replaces a race nobody drives yet.
   bool answered = restart_client_.call(restart);
