@@ -268,9 +268,9 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_LEARNING_TEST_SEED=4 BAMDDPG_LEARNING_TEST_EPISODES=${_learning_rounds} BAMDDPG_LEARNING_TEST_ENVS=3
       BAMDDPG_LEARNING_TEST_SIMD="${BAMDDPG_SIMD_CHOSEN}")
     add_dependencies(test_torcs_learning bamddpg_scr)
-    # The launcher SIGKILLed 200 times: nothing of its race outlives it.
+    # The launcher SIGKILLed 200 times, a TorcsRace's owner 100 times: nothing of a race outlives them.
     catkin_add_gtest(test_torcs_launcher_kills test/torcs/test_torcs_launcher_kills.cpp)
-    target_link_libraries(test_torcs_launcher_kills gtest_main)
+    target_link_libraries(test_torcs_launcher_kills bamddpg_core gtest_main)
     target_compile_definitions(test_torcs_launcher_kills PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")

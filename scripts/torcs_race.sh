@@ -4,12 +4,19 @@
 # (stock modules linked, our driver added) and a fresh local directory per run.
 #   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
 #                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR] [--address 127.0.0.1]
-#                 [--borders FILE]
+#                 [--borders FILE] [--serve]
 # DIR holds bamddpg_scr.so. --borders: the robot writes the track's borders to FILE (for rviz).
 # Exit status: 0 when the race ran and wrote results, 1 otherwise.
+# --serve (TorcsRace's mode, for a program that starts many races of one configuration): prepares
+# the race files once and, instead of racing, prints how to start torcs-bin, one item a line
+# ("dir D", "log F", "results D", "group G", "env NAME=VALUE", "arg A", then "ready"; a failure
+# prints its message and exits 1). The program then starts each race itself, in process group G
+# (no shell, no process but torcs-bin), and keeps this script's standard input open. Its end (the
+# program gone, SIGKILL included) makes the guard below kill group G and remove the race files.
+# --time-limit does not apply: the program that starts the races ends them.
 set -euo pipefail
 
-track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders=
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --driver-dir) driver_dir=$2; shift 2 ;;
@@ -23,6 +30,7 @@ while [ $# -gt 0 ]; do
     --work) work=$2; shift 2 ;;
     --address) address=$2; shift 2 ;;
     --borders) borders=$2; shift 2 ;;
+    --serve) serve=1; shift ;;
     *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -136,6 +144,40 @@ race=$work/race.xml
   echo '</section></params>'
 } > "$race"
 
+race_env=(BAMDDPG_SCR_ADDRESS="$address" BAMDDPG_SCR_TRACK_BORDERS="$borders" BAMDDPG_SCR_PORT="$port"
+  BAMDDPG_SCR_SYNC="$sync" BAMDDPG_SCR_TIMEOUT_MS="$timeout_ms" LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}")
+race_command=("$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race")
+
+if [ "$serve" = 1 ]; then
+  # Every race of this launcher runs in one process group, led by a placeholder from before the
+  # first race until the guard kills the group whole. A torcs-bin is in the group from its first
+  # instruction, so there is no moment at which the guard could miss it, and the group's number
+  # cannot pass to another process while the placeholder holds it. (With job control on, a
+  # background job gets a group of its own.)
+  set -m
+  (
+    tell_guard "group $BASHPID"
+    exec {guard_fd}>&- < /dev/null > /dev/null 2>&1
+    exec sleep infinity
+  ) &
+  holder=$!
+  set +m
+  spec=("dir $data" "log $work/torcs.log" "results $local/results" "group $holder")
+  for item in "${race_env[@]}"; do spec+=("env $item"); done
+  for item in "${race_command[@]}"; do spec+=("arg $item"); done
+  for item in "${spec[@]}"; do
+    case "$item" in *$'\n'*) echo "torcs_race: a path holds a line break: $item" >&2; exit 1 ;; esac
+  done
+  printf '%s\n' "${spec[@]}" ready
+  exec > /dev/null
+  trap 'exit 130' INT TERM
+  # Nothing is said on standard input: its end (the program gone, however) is the message.
+  while IFS= read -r _; do :; done
+  # Removed here, not left to the guard, so that the directory is gone once this script is.
+  [ "$temporary" = 0 ] || rm -rf -- "$work"
+  exit 0
+fi
+
 # torcs-bin must never outlive this script, nor run past the time limit. `timeout` enforces the
 # limit; both run in a process group of their own (setsid), which the cleanup here, or the
 # guard after a SIGKILL, kills whole. Not the script's own group: that is its caller's.
@@ -161,9 +203,8 @@ cd "$data"
 (
   tell_guard "group $BASHPID"
   exec {guard_fd}>&- < /dev/null
-  BAMDDPG_SCR_ADDRESS=$address BAMDDPG_SCR_TRACK_BORDERS=$borders BAMDDPG_SCR_PORT=$port BAMDDPG_SCR_SYNC=$sync \
-    BAMDDPG_SCR_TIMEOUT_MS=$timeout_ms LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
-    exec setsid timeout --signal=KILL "$time_limit" "$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race"
+  export "${race_env[@]}"
+  exec setsid timeout --signal=KILL "$time_limit" "${race_command[@]}"
 ) > "$work/torcs.log" 2>&1 &
 pid=$!
 status=0

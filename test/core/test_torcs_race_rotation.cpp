@@ -1,6 +1,8 @@
-// TorcsRaceRotation with a stand-in launcher: a script that logs its port and track, then waits
-// like a race would. No TORCS needed: what is tested is which slot starts which race, and when.
+// TorcsRaceRotation with a stand-in launcher: a script that serves a "race" which logs its port and
+// track, then waits like a race would. No TORCS needed: what is tested is which slot starts which
+// race, and when.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -24,15 +26,24 @@ class RotationTest : public ::testing::Test {
     dir_ = std::filesystem::temp_directory_path() / ("bamddpg_rotation_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
     std::ofstream(dir_ / "bamddpg_scr.so").put('\n');
-    std::ofstream script(dir_ / "race.sh");
-    // Arguments: --driver-dir D --track T --laps L --port P [--sync]
-    script << "echo \"$8 $4\" >> '" << (dir_ / "starts").string() << "'\nexec sleep 30\n";
-    script.close();
+    writeLauncher("exec sleep 30");
     race_.race_script = (dir_ / "race.sh").string();
     race_.driver_dir = dir_.string();
     race_.port = 5301;
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // A launcher whose races log "port track" and then run `then` (a shell command). Its races'
+  // process group is led by a `sleep`, which it ends when this test's TorcsRace ends it.
+  void writeLauncher(const std::string& then) {
+    std::ofstream script(dir_ / "race.sh");
+    // Arguments: --serve --driver-dir D --track T --laps L --port P [--sync]
+    script << "echo $$ > " << (dir_ / "launcher.pid").string() << "\n"
+           << "set -m\nsleep 30 < /dev/null > /dev/null 2>&1 &\nholder=$!\nset +m\necho $holder > " << (dir_ / "holder.pid").string() << "\ntrap 'kill $holder' EXIT\n"
+           << "printf '%s\\n' 'dir " << dir_.string() << "' 'log " << (dir_ / "race.log").string()
+           << "' \"group $holder\" 'arg /bin/sh' 'arg -c' \"arg echo '$9 $5' >> " << (dir_ / "starts").string()
+           << "; " << then << "\" ready\nwhile read -r line; do :; done\n";
+  }
 
   // The races started so far, "port track" each, once `count` have been logged (or after 5 s).
   std::vector<std::string> starts(size_t count) const {
@@ -98,7 +109,7 @@ TEST_F(RotationTest, RefusesASparePortEqualToTheRaces) {
 }
 
 TEST_F(RotationTest, AnEnvironmentWhoseRacesDieAtStartGivesUpAfterThreeQuickAttempts) {
-  std::ofstream(dir_ / "race.sh") << "echo \"$8 $4\" >> '" << (dir_ / "starts").string() << "'\nexit 1\n";
+  writeLauncher("exit 1");
   TorcsEnvironmentConfig config;
   config.race = race_;
   config.spare_port = 5302;
@@ -130,4 +141,55 @@ TEST(TorcsTrack, OnlyAnInstalledCategoryAndNameIsATrack) {
   EXPECT_FALSE(torcsTrackInstalled("road/aalborg/x", dir));
   EXPECT_FALSE(torcsTrackInstalled("road/../road", dir));
   EXPECT_FALSE(torcsTrackInstalled("", dir));
+}
+
+TEST(TorcsLaunchSpec, ReadsEachItemAndRefusesWhatIsNotARaceStart) {
+  const TorcsLaunchSpec spec = parseTorcsLaunchSpec(
+      "dir /data\nlog /w/torcs.log\nresults /w/local/results\ngroup 4242\nenv A=1\nenv B=\narg /bin/torcs-bin\narg -l\n"
+      "arg \n");
+  EXPECT_EQ(spec.dir, "/data");
+  EXPECT_EQ(spec.log, "/w/torcs.log");
+  EXPECT_EQ(spec.results, "/w/local/results");
+  EXPECT_EQ(spec.group, 4242);
+  EXPECT_EQ(spec.env, (std::vector<std::string>{"A=1", "B="}));
+  EXPECT_EQ(spec.args, (std::vector<std::string>{"/bin/torcs-bin", "-l", ""}));
+  const std::string whole = "dir /d\nlog /l\ngroup 77\narg x\n";
+  EXPECT_EQ(parseTorcsLaunchSpec(whole).args, std::vector<std::string>{"x"});
+  for (const std::string& bad : std::vector<std::string>{"", "dir /d\nlog /l\ngroup 77\n", "log /l\ngroup 77\narg x\n",
+                                "dir /d\ngroup 77\narg x\n", "dir /d\nlog /l\narg x\n", whole + "env NOVALUE\n",
+                                whole + "env =1\n", whole + "warning: disk full\n", "dir\n" + whole,
+                                "dir /d\nlog /l\ngroup 77\narg \n", whole + "group 1\n", whole + "group 12x\n",
+                                whole + "group 99999999999\n"}) {
+    EXPECT_THROW(parseTorcsLaunchSpec(bad), std::runtime_error) << bad;
+  }
+}
+
+TEST_F(RotationTest, ALauncherThatCannotPrepareTheRaceIsReportedWithItsMessage) {
+  std::ofstream(dir_ / "race.sh") << "echo 'torcs_race: no track road/nowhere' >&2\nexit 1\n";
+  TorcsRace race(race_);
+  try {
+    race.start();
+    FAIL() << "a race started without its files";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("could not prepare the race on port 5301: torcs_race: no track road/nowhere"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(race.running());
+}
+
+TEST_F(RotationTest, ALauncherKilledBetweenRacesIsReplacedAtTheNextStart) {
+  TorcsRace race(race_);
+  race.start();
+  ASSERT_EQ(starts(1).size(), 1u);
+  race.stop();
+  // As a real launcher's guard would, the group's placeholder goes with it.
+  int launcher = 0, holder = 0;
+  ASSERT_TRUE(std::ifstream(dir_ / "launcher.pid") >> launcher);
+  ASSERT_TRUE(std::ifstream(dir_ / "holder.pid") >> holder);
+  ASSERT_EQ(::kill(launcher, SIGKILL), 0);
+  ASSERT_EQ(::kill(holder, SIGKILL), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  race.start();
+  EXPECT_EQ(starts(2).size(), 2u);
+  EXPECT_TRUE(race.running());
 }

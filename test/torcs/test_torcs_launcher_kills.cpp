@@ -1,8 +1,9 @@
-// The race launcher SIGKILLed at 200 random moments (as the OOM killer would, or TorcsRace::stop
-// when SIGTERM was not enough): no trap of the launcher runs, yet neither its torcs-bin, nor its
-// `timeout`, nor its guard, nor a temporary directory, nor a half-made TORCS set-up may be left.
-// Every process of a launch carries the variable BAMDDPG_LAUNCH_UNDER_TEST=K, whoever started it,
-// which is how the test finds what is left of launch K.
+// SIGKILLs at random moments, as the OOM killer would send them: first to the race launcher run on
+// its own (a race by hand), then to a program whose TorcsRace starts race after race (a trainer).
+// No trap runs, yet neither a torcs-bin, nor a `timeout`, nor a launcher or its guard, nor a
+// temporary directory, nor a half-made TORCS set-up may be left. Every process of a launch carries
+// the variable BAMDDPG_LAUNCH_UNDER_TEST=K, whoever started it, which is how the test finds what
+// is left of launch K.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -17,6 +18,7 @@
 #include <thread>
 
 #include "../common/processes.h"
+#include "bamddpg/envs/torcs_race.h"
 
 namespace {
 
@@ -24,21 +26,52 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr int kKills = 200;
+constexpr int kOwnerKills = 100;
 constexpr int kPort = 3118;
 // Cleaning up after a kill must take less than this (the guard needs milliseconds).
 constexpr double kCleanLimitS = 5.0;
 
+// In a forked child: what every process of launch K inherits.
+void becomeLaunch(int launch, const fs::path& tmp, const fs::path& cache) {
+  ::setenv("BAMDDPG_LAUNCH_UNDER_TEST", std::to_string(launch).c_str(), 1);
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  ::setenv("XDG_CACHE_HOME", cache.c_str(), 1);
+  std::freopen("/dev/null", "w", stdout);
+  std::freopen("/dev/null", "w", stderr);
+}
+
 pid_t startLauncher(int launch, const fs::path& tmp, const fs::path& cache) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::setenv("BAMDDPG_LAUNCH_UNDER_TEST", std::to_string(launch).c_str(), 1);
-    ::setenv("TMPDIR", tmp.c_str(), 1);
-    ::setenv("XDG_CACHE_HOME", cache.c_str(), 1);
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    becomeLaunch(launch, tmp, cache);
     ::execlp("bash", "bash", BAMDDPG_TORCS_RACE, "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR, "--port",
              std::to_string(kPort).c_str(), "--sync", "--time-limit", "120", static_cast<char*>(nullptr));
     ::_exit(127);
+  }
+  return pid;
+}
+
+// A program that starts a race on its TorcsRace every 0-400 ms, until it is killed. (The test
+// process has one thread, so the child may do anything after fork.)
+pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    becomeLaunch(launch, tmp, cache);
+    bamddpg::TorcsRaceConfig config;
+    config.race_script = BAMDDPG_TORCS_RACE;
+    config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+    config.port = kPort;
+    std::mt19937 rng(static_cast<unsigned>(launch));
+    std::uniform_int_distribution<int> race_ms(0, 400);
+    try {
+      bamddpg::TorcsRace race(config);
+      while (true) {
+        race.start();
+        std::this_thread::sleep_for(std::chrono::milliseconds(race_ms(rng)));
+      }
+    } catch (...) {
+    }
+    ::_exit(1);
   }
   return pid;
 }
@@ -70,6 +103,28 @@ void killWhatIsLeft(int launch) {
   }
 }
 
+// Waits for what launch K left to go; false (a test failure, and what was left cleared away) when
+// something is still there after kCleanLimitS.
+bool cleanedUp(int launch, const fs::path& tmp, const fs::path& cache, double& slowest_clean_s) {
+  const auto killed = Clock::now();
+  while (true) {
+    const std::string what = leftovers(launch, tmp, cache);
+    const double waited = std::chrono::duration<double>(Clock::now() - killed).count();
+    if (what.empty()) {
+      slowest_clean_s = std::max(slowest_clean_s, waited);
+      return true;
+    }
+    if (waited > kCleanLimitS) {
+      ADD_FAILURE() << "launch " << launch << ": left after " << kCleanLimitS << " s: " << what;
+      killWhatIsLeft(launch);
+      fs::remove_all(tmp);
+      fs::create_directories(tmp);
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 }  // namespace
 
 TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
@@ -94,25 +149,7 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
     ::kill(launcher, SIGKILL);
     int status = 0;
     ::waitpid(launcher, &status, 0);
-    const auto killed = Clock::now();
-    std::string what;
-    while (true) {
-      what = leftovers(launch, tmp, cache);
-      const double waited = std::chrono::duration<double>(Clock::now() - killed).count();
-      if (what.empty()) {
-        slowest_clean_s = std::max(slowest_clean_s, waited);
-        break;
-      }
-      if (waited > kCleanLimitS) {
-        ++left;
-        ADD_FAILURE() << "launch " << launch << ": left after " << kCleanLimitS << " s: " << what;
-        killWhatIsLeft(launch);
-        fs::remove_all(tmp);
-        fs::create_directories(tmp);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    if (!cleanedUp(launch, tmp, cache, slowest_clean_s)) ++left;
   }
   std::printf("launcher kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left "
               "anything: %d; the slowest clean-up took %.3f s\n", kKills, with_torcs, left, slowest_clean_s);
@@ -120,6 +157,42 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
   // The schedule must reach both stages, or the test would show half of what it says.
   EXPECT_GE(with_torcs, kKills / 5);
   EXPECT_GE(kKills - with_torcs, kKills / 5);
+  EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
+  fs::remove_all(tmp);
+  fs::remove_all(cache);
+}
+
+// The trainer's way: one launcher per TorcsRace prepares the files and guards them, and each race
+// is a torcs-bin started directly. Kills land in the launcher's preparation (the first launches
+// also run TORCS's own set-up; later ones take about 20 ms), in torcs-bin's loading, and between
+// one race and the next.
+TEST(TorcsLauncher, NothingOutlivesARaceOwnerKilledAtRandomMoments) {
+  const fs::path tmp = "/tmp/bamddpg_owner_kills_tmp";
+  const fs::path cache = "/tmp/bamddpg_owner_kills_cache";
+  fs::remove_all(tmp);
+  fs::remove_all(cache);
+  fs::create_directories(tmp);
+  std::mt19937 rng(20261218);
+  std::uniform_int_distribution<int> setup_ms(0, 25), later_ms(100, 1500);
+  int with_torcs = 0;
+  int left = 0;
+  double slowest_clean_s = 0.0;
+  for (int launch = kKills; launch < kKills + kOwnerKills; ++launch) {
+    const pid_t owner = startRaceOwner(launch, tmp, cache);
+    ASSERT_GT(owner, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(launch % 2 == 0 ? setup_ms(rng) : later_ms(rng)));
+    if (torcsBinRuns(launch)) ++with_torcs;
+    ::kill(owner, SIGKILL);
+    int status = 0;
+    ::waitpid(owner, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status)) << "launch " << launch << ": the owner ended before its kill (a race failed to start)";
+    if (!cleanedUp(launch, tmp, cache, slowest_clean_s)) ++left;
+  }
+  std::printf("race owner kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; owners that left "
+              "anything: %d; the slowest clean-up took %.3f s\n", kOwnerKills, with_torcs, left, slowest_clean_s);
+  EXPECT_EQ(left, 0);
+  EXPECT_GE(with_torcs, kOwnerKills / 5);
+  EXPECT_GE(kOwnerKills - with_torcs, kOwnerKills / 5);
   EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
   fs::remove_all(tmp);
   fs::remove_all(cache);

@@ -1,11 +1,14 @@
-// One headless TORCS race as a child process: scripts/torcs_race.sh with our bamddpg_scr robot,
-// started again for every episode (TORCS cannot restart a race from the robot's side). ROS-free,
-// so the in-process environment, the bridge node and the tests start races the same way.
+// One headless TORCS race as a child process, started again for every episode (TORCS cannot
+// restart a race from the robot's side). scripts/torcs_race.sh --serve prepares the race files
+// once per TorcsRace and stays beside it as the guard that cleans up if this process is killed;
+// each race is then a torcs-bin started here directly, without a shell. ROS-free, so the
+// in-process environment, the bridge node and the tests start races the same way.
 #pragma once
 
 #include <sys/types.h>
 
 #include <string>
+#include <vector>
 
 namespace bamddpg {
 
@@ -16,7 +19,7 @@ struct TorcsRaceConfig {
   int laps = 1;
   int port = 3001;           // the car's SCR port
   bool sync = true;          // the simulator waits for every answer (training, tests)
-  std::string work_dir;      // race files; empty: a fresh temporary directory per race
+  std::string work_dir;      // race files; empty: a temporary directory for this TorcsRace
   std::string borders_file;  // the robot writes the track's borders here (empty: nowhere)
   // Throws std::invalid_argument naming the field (a missing script or robot module included).
   void validate() const;
@@ -28,6 +31,18 @@ constexpr const char* kTorcsTrackDir = "/usr/share/games/torcs/tracks";
 // leaves the track directory. A race for any other track could only fail after its start.
 bool torcsTrackInstalled(const std::string& track, const std::string& track_dir = kTorcsTrackDir);
 
+// How torcs_race.sh --serve says a race is started (the lines before its "ready").
+struct TorcsLaunchSpec {
+  std::string dir;                   // the working directory
+  std::string log;                   // standard output and error go here
+  std::string results;               // where TORCS writes a finished race's results
+  pid_t group = -1;                  // the process group every race runs in (the guard's)
+  std::vector<std::string> env;      // NAME=VALUE, over this process's own environment
+  std::vector<std::string> args;     // the program and its arguments
+};
+// Throws std::runtime_error for text that is not a whole specification.
+TorcsLaunchSpec parseTorcsLaunchSpec(const std::string& text);
+
 class TorcsRace {
  public:
   explicit TorcsRace(const TorcsRaceConfig& config);
@@ -35,19 +50,29 @@ class TorcsRace {
   TorcsRace(const TorcsRace&) = delete;
   TorcsRace& operator=(const TorcsRace&) = delete;
 
-  // Ends the race under way, if any, and launches a new one. Throws std::runtime_error when the
-  // launcher cannot be started.
+  // Ends the race under way, if any, and starts a new one. The first start prepares the race
+  // files (tens of milliseconds; TORCS's own set-up, half a second, once per machine). Throws
+  // std::runtime_error with the launcher's message when it cannot prepare them (no TORCS, say),
+  // or when torcs-bin cannot be started.
   void start();
-  // Ends the race: SIGTERM lets the launcher take its torcs-bin down (SIGINT may be ignored in a
-  // background job), SIGKILL if it has not ended within 10 s. Never leaves a process behind.
+  // Ends the race at once (SIGKILL: a race keeps nothing worth saving).
   void stop();
-  // Whether the launcher is still running (a race ends on its own after its laps).
+  // Whether torcs-bin is still running (a race ends on its own after its laps).
   bool running();
   const TorcsRaceConfig& config() const { return config_; }
 
  private:
+  void startLauncher();
+  void endLauncher();
+  bool launcherRunning();
+  pid_t spawnTorcs();
+
   TorcsRaceConfig config_;
-  pid_t launcher_ = -1;
+  pid_t launcher_ = -1;    // torcs_race.sh --serve: the race files and their guard
+  int guard_fd_ = -1;      // its standard input, kept open while this TorcsRace lives
+  TorcsLaunchSpec spec_;
+  std::vector<std::string> environment_;  // torcs-bin's, built once per launcher
+  pid_t torcs_ = -1;
 };
 
 }  // namespace bamddpg

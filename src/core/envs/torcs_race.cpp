@@ -1,16 +1,24 @@
 #include "bamddpg/envs/torcs_race.h"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+extern char** environ;
 
 namespace bamddpg {
 
@@ -36,60 +44,267 @@ void TorcsRaceConfig::validate() const {
 
 TorcsRace::TorcsRace(const TorcsRaceConfig& config) : config_((config.validate(), config)) {}
 
-TorcsRace::~TorcsRace() { stop(); }
+TorcsRace::~TorcsRace() { endLauncher(); }
+
+namespace {
+
+// posix_spawn's argument and environment arrays, pointing into `strings`.
+std::vector<char*> pointersTo(std::vector<std::string>& strings) {
+  std::vector<char*> pointers;
+  for (std::string& s : strings) pointers.push_back(s.data());
+  pointers.push_back(nullptr);
+  return pointers;
+}
+
+// A child starts with every signal at its default and none blocked: this process may block or
+// ignore some in its threads, and a torcs-bin that ignored SIGTERM would outlast a user's kill.
+void resetSignals(posix_spawnattr_t& attributes, short flags) {
+  sigset_t none, all;
+  sigemptyset(&none);
+  sigfillset(&all);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setsigdefault(&attributes, &all);
+  posix_spawnattr_setflags(&attributes, static_cast<short>(flags | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF));
+}
+
+void reap(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+}
+
+// Waits up to `seconds` for `pid` to end; true when it did (and was reaped).
+bool reapWithin(pid_t pid, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+// What the launcher printed up to its "ready" line, without it; `ready` tells whether it came.
+std::string readUntilReady(int fd, double seconds, bool& ready) {
+  std::string text;
+  ready = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  char buffer[4096];
+  while (std::chrono::steady_clock::now() < deadline) {
+    const size_t end = text.size() >= 6 ? text.rfind("\nready\n") : std::string::npos;
+    if (text == "ready\n" || (end != std::string::npos && end + 7 == text.size())) {
+      text.resize(text == "ready\n" ? 0 : end + 1);
+      ready = true;
+      return text;
+    }
+    pollfd readable{fd, POLLIN, 0};
+    if (::poll(&readable, 1, 100) < 0 && errno != EINTR) break;
+    if ((readable.revents & (POLLIN | POLLHUP)) == 0) continue;
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the launcher ended
+    text.append(buffer, static_cast<size_t>(n));
+  }
+  return text;
+}
+
+std::string withoutTrailingNewlines(std::string text) {
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
+}
+
+}  // namespace
+
+TorcsLaunchSpec parseTorcsLaunchSpec(const std::string& text) {
+  TorcsLaunchSpec spec;
+  size_t begin = 0;
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(begin, end - begin);
+    begin = end + 1;
+    const size_t space = line.find(' ');
+    const std::string key = line.substr(0, space);
+    const std::string value = space == std::string::npos ? "" : line.substr(space + 1);
+    if (space == std::string::npos || (value.empty() && key != "arg")) {
+      throw std::runtime_error("torcs race: the launcher's line '" + line + "' is not 'key value'");
+    }
+    if (key == "dir") {
+      spec.dir = value;
+    } else if (key == "log") {
+      spec.log = value;
+    } else if (key == "results") {
+      spec.results = value;
+    } else if (key == "group") {
+      char* end = nullptr;
+      const long group = std::strtol(value.c_str(), &end, 10);
+      if (*end != '\0' || group <= 1 || group > std::numeric_limits<pid_t>::max()) {
+        throw std::runtime_error("torcs race: the launcher's process group '" + value + "' is not a process number");
+      }
+      spec.group = static_cast<pid_t>(group);
+    } else if (key == "env") {
+      if (value.find('=') == std::string::npos || value.front() == '=') {
+        throw std::runtime_error("torcs race: the launcher's variable '" + value + "' is not NAME=VALUE");
+      }
+      spec.env.push_back(value);
+    } else if (key == "arg") {
+      spec.args.push_back(value);
+    } else {
+      throw std::runtime_error("torcs race: the launcher said '" + line + "', which is not part of a race's start");
+    }
+  }
+  if (spec.dir.empty() || spec.log.empty() || spec.group <= 0 || spec.args.empty() || spec.args.front().empty()) {
+    throw std::runtime_error("torcs race: the launcher's specification lacks a directory, a log, a group or a program");
+  }
+  return spec;
+}
+
+void TorcsRace::startLauncher() {
+  int guard[2], output[2];
+  if (::pipe2(guard, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("torcs race: cannot make the launcher's pipe: ") + std::strerror(errno));
+  }
+  if (::pipe2(output, O_CLOEXEC) != 0) {
+    ::close(guard[0]);
+    ::close(guard[1]);
+    throw std::runtime_error(std::string("torcs race: cannot make the launcher's pipe: ") + std::strerror(errno));
+  }
+  std::vector<std::string> args = {"bash", config_.race_script, "--serve", "--driver-dir", config_.driver_dir,
+                                   "--track", config_.track, "--laps", std::to_string(config_.laps), "--port",
+                                   std::to_string(config_.port)};
+  if (config_.sync) args.push_back("--sync");
+  if (!config_.work_dir.empty()) args.insert(args.end(), {"--work", config_.work_dir});
+  if (!config_.borders_file.empty()) args.insert(args.end(), {"--borders", config_.borders_file});
+  std::vector<char*> argv = pointersTo(args);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_adddup2(&files, guard[0], 0);
+  posix_spawn_file_actions_adddup2(&files, output[1], 1);
+  posix_spawn_file_actions_adddup2(&files, output[1], 2);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  // A group of its own: a Ctrl-C at the terminal goes to this program, which ends its races; the
+  // launcher must not clean up under races still being driven.
+  posix_spawnattr_setpgroup(&attributes, 0);
+  resetSignals(attributes, POSIX_SPAWN_SETPGROUP);
+  const int failed = ::posix_spawnp(&launcher_, argv[0], &files, &attributes, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attributes);
+  ::close(guard[0]);
+  ::close(output[1]);
+  if (failed != 0) {
+    launcher_ = -1;
+    ::close(guard[1]);
+    ::close(output[0]);
+    throw std::runtime_error(std::string("torcs race: cannot start the race launcher: ") + std::strerror(failed));
+  }
+  guard_fd_ = guard[1];
+  bool ready = false;
+  // TORCS's own set-up, the first time on a machine, takes half a second; far longer under load.
+  const std::string text = readUntilReady(output[0], 120.0, ready);
+  ::close(output[0]);
+  try {
+    if (!ready) {
+      throw std::runtime_error("torcs race: the launcher could not prepare the race on port " +
+                               std::to_string(config_.port) + ": " + withoutTrailingNewlines(text));
+    }
+    spec_ = parseTorcsLaunchSpec(text);
+  } catch (...) {
+    endLauncher();
+    throw;
+  }
+  environment_.clear();
+  for (char** variable = environ; *variable != nullptr; ++variable) {
+    const std::string entry = *variable;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const std::string& set : spec_.env) replaced = replaced || set.compare(0, name.size(), name) == 0;
+    if (!replaced) environment_.push_back(entry);
+  }
+  environment_.insert(environment_.end(), spec_.env.begin(), spec_.env.end());
+}
+
+bool TorcsRace::launcherRunning() {
+  if (launcher_ <= 0) return false;
+  int status = 0;
+  if (::waitpid(launcher_, &status, WNOHANG) == 0) return true;
+  // Gone (killed by hand): its guard has killed the races' group.
+  launcher_ = -1;
+  ::close(guard_fd_);
+  guard_fd_ = -1;
+  return false;
+}
+
+void TorcsRace::endLauncher() {
+  stop();
+  if (launcher_ <= 0) return;
+  ::close(guard_fd_);  // the end of its input: it removes the race files and ends
+  guard_fd_ = -1;
+  if (!reapWithin(launcher_, 10.0)) {
+    ::kill(launcher_, SIGKILL);  // its guard still removes the files
+    reap(launcher_);
+  }
+  launcher_ = -1;
+}
+
+pid_t TorcsRace::spawnTorcs() {
+  std::vector<std::string> args = spec_.args, environment = environment_;
+  std::vector<char*> argv = pointersTo(args), envp = pointersTo(environment);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&files, 1, spec_.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&files, 1, 2);
+  posix_spawn_file_actions_addchdir_np(&files, spec_.dir.c_str());
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  // The launcher's group, which its guard kills if this process dies: a race is never without a
+  // guard. Not this program's group either, so a Ctrl-C reaches only the program.
+  posix_spawnattr_setpgroup(&attributes, spec_.group);
+  resetSignals(attributes, POSIX_SPAWN_SETPGROUP);
+  pid_t pid = -1;
+  const int failed = ::posix_spawn(&pid, argv[0], &files, &attributes, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attributes);
+  if (failed != 0) {
+    throw std::runtime_error("torcs race: cannot start " + spec_.args.front() + " in " + spec_.dir + ": " +
+                             std::strerror(failed));
+  }
+  return pid;
+}
 
 void TorcsRace::start() {
   stop();
-  std::vector<std::string> args = {"bash", config_.race_script, "--driver-dir", config_.driver_dir, "--track",
-                                   config_.track, "--laps", std::to_string(config_.laps), "--port",
-                                   std::to_string(config_.port)};
-  if (config_.sync) args.push_back("--sync");
-  if (!config_.work_dir.empty()) {
-    args.push_back("--work");
-    args.push_back(config_.work_dir);
-  }
-  if (!config_.borders_file.empty()) {
-    args.push_back("--borders");
-    args.push_back(config_.borders_file);
-  }
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  launcher_ = ::fork();
-  if (launcher_ < 0) throw std::runtime_error("torcs race: cannot start the race launcher");
-  if (launcher_ == 0) {
-    // A parent killed without a chance to stop() (SIGKILL, a crash) still takes its race along:
-    // the launcher gets SIGTERM and ends torcs-bin; a stale race would hold the port.
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(1);  // the parent died before prctl
-    ::execvp(argv[0], argv.data());
-    ::_exit(127);
+  const bool fresh_launcher = !launcherRunning();
+  if (fresh_launcher) startLauncher();
+  std::error_code ignored;
+  // Only a race that ran its laps writes results: they would pile up over thousands of races.
+  if (!spec_.results.empty()) std::filesystem::remove_all(spec_.results, ignored);
+  try {
+    torcs_ = spawnTorcs();
+  } catch (const std::runtime_error&) {
+    if (fresh_launcher) throw;
+    // The group's placeholder may have been killed by hand (its group is then gone): a new
+    // launcher makes another.
+    endLauncher();
+    startLauncher();
+    torcs_ = spawnTorcs();
   }
 }
 
 bool TorcsRace::running() {
-  if (launcher_ <= 0) return false;
+  if (torcs_ <= 0) return false;
   int status = 0;
-  if (::waitpid(launcher_, &status, WNOHANG) == 0) return true;
-  launcher_ = -1;
+  if (::waitpid(torcs_, &status, WNOHANG) == 0) return true;
+  torcs_ = -1;
   return false;
 }
 
 void TorcsRace::stop() {
-  if (launcher_ <= 0) return;
-  ::kill(launcher_, SIGTERM);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  int status = 0;
-  while (::waitpid(launcher_, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(launcher_, SIGKILL);
-      ::waitpid(launcher_, &status, 0);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  launcher_ = -1;
+  if (torcs_ <= 0) return;
+  ::kill(torcs_, SIGKILL);
+  reap(torcs_);
+  torcs_ = -1;
 }
 
 }  // namespace bamddpg
