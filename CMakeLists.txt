@@ -154,6 +154,7 @@ set(BAMDDPG_TORCS_DRIVER_DIR "${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}/torcs_d
 if(BAMDDPG_TORCS_HEADERS AND EXISTS "${BAMDDPG_TORCS_HEADERS}/robot.h" AND EXISTS "${BAMDDPG_TORCS_LIBDIR}/librobottools.so")
   add_library(bamddpg_scr MODULE
     src/torcs_robot/bamddpg_scr.cpp
+    src/torcs_robot/race_zygote.cpp
     src/torcs_robot/scr_sensors.cpp
     src/torcs_robot/scr_server.cpp
     src/torcs_robot/track_sampling.cpp

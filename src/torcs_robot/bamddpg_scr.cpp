@@ -2,9 +2,9 @@
 //
 // Up to 10 cars, car k on port BAMDDPG_SCR_PORT + k (see scr_server.h for the settings). Each
 // simulation step (0.02 s) sends every sensor and applies the client's answer. A client's meta=1
-// asks for a restart: the module answers ***restart*** and ends the TORCS process, which the race
-// launcher then starts again for the next episode (a race restart inside TORCS is not offered to
-// robots). At the end of the race the client gets ***shutdown***.
+// asks for a restart: the module answers ***restart*** and ends the TORCS process: the next episode
+// is another race (a race restart inside TORCS is not offered to robots), which a race zygote forks
+// (race_zygote.h) or the race launcher starts. At the end of the race the client gets ***shutdown***.
 #include <robot.h>
 #include <tgf.h>
 
@@ -13,6 +13,7 @@
 #include <cstring>
 #include <memory>
 
+#include "race_zygote.h"
 #include "scr_sensors.h"
 #include "scr_server.h"
 #include "track_sampling.h"
@@ -64,6 +65,14 @@ void newTrack(int, tTrack* track, void*, void** car_settings, tSituation*) {
 }
 
 void newRace(int index, tCarElt*, tSituation*) {
+  // The first car's newRace is the last moment shared by every race of this torcs-bin: a zygote
+  // forks each race from here.
+  static bool forked = false;
+  if (!forked) {
+    forked = true;
+    const int zygote = bamddpg::torcs_robot::zygoteSocketFromEnvironment();
+    if (zygote >= 0) bamddpg::torcs_robot::forkRacesOnRequest(zygote);
+  }
   Car& c = cars[index];
   c.command = ScrCommand{};
   c.command.gear = 0;  // neutral until the client answers

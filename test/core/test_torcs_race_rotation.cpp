@@ -26,23 +26,33 @@ class RotationTest : public ::testing::Test {
     dir_ = std::filesystem::temp_directory_path() / ("bamddpg_rotation_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
     std::ofstream(dir_ / "bamddpg_scr.so").put('\n');
-    writeLauncher("exec sleep 30");
+    writeLauncher(loggingZygote());
     race_.race_script = (dir_ / "race.sh").string();
     race_.driver_dir = dir_.string();
     race_.port = 5301;
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  // A launcher whose races log "port track" and then run `then` (a shell command). Its races'
-  // process group is led by a `sleep`, which it ends when this test's TorcsRace ends it.
-  void writeLauncher(const std::string& then) {
+  // A launcher whose zygote runs `zygote`, a bash command line that gets "port track" as $0 and
+  // the zygote's socket as descriptor 3. The races' process group is led by a `sleep`, which the
+  // launcher ends when this test's TorcsRace ends it.
+  void writeLauncher(const std::string& zygote) {
     std::ofstream script(dir_ / "race.sh");
     // Arguments: --serve --driver-dir D --track T --laps L --port P [--sync]
     script << "echo $$ > " << (dir_ / "launcher.pid").string() << "\n"
-           << "set -m\nsleep 30 < /dev/null > /dev/null 2>&1 &\nholder=$!\nset +m\necho $holder > " << (dir_ / "holder.pid").string() << "\ntrap 'kill $holder' EXIT\n"
+           << "set -m\nsleep 30 < /dev/null > /dev/null 2>&1 &\nholder=$!\nset +m\necho $holder > "
+           << (dir_ / "holder.pid").string() << "\ntrap 'kill $holder' EXIT\n"
+           << "zygote='" << zygote << "'\n"
            << "printf '%s\\n' 'dir " << dir_.string() << "' 'log " << (dir_ / "race.log").string()
-           << "' \"group $holder\" 'arg /bin/sh' 'arg -c' \"arg echo '$9 $5' >> " << (dir_ / "starts").string()
-           << "; " << then << "\" ready\nwhile read -r line; do :; done\n";
+           << "' \"group $holder\" 'arg /bin/bash' 'arg -c' \"arg $zygote\" \"arg $9 $5\" ready\n"
+           << "while read -r line; do :; done\n";
+  }
+  // A zygote whose races log "port track" and wait like a race would.
+  std::string loggingZygote() const {
+    const std::string starts = (dir_ / "starts").string();
+    return "while read -r -n 1 request <&3; do if [ \"$request\" = s ]; then (echo \"$0\" >> " + starts +
+           "; exec sleep 30) & race=$!; echo \"s $race\" >&3; else kill -9 $race; wait $race; echo \"e $race 9\" >&3; "
+           "fi; done; kill -9 $race";
   }
 
   // The races started so far, "port track" each, once `count` have been logged (or after 5 s).
@@ -109,7 +119,8 @@ TEST_F(RotationTest, RefusesASparePortEqualToTheRaces) {
 }
 
 TEST_F(RotationTest, AnEnvironmentWhoseRacesDieAtStartGivesUpAfterThreeQuickAttempts) {
-  writeLauncher("exit 1");
+  // As a torcs-bin that dies while it loads.
+  writeLauncher("echo \"$0\" >> " + (dir_ / "starts").string() + "; exit 1");
   TorcsEnvironmentConfig config;
   config.race = race_;
   config.spare_port = 5302;

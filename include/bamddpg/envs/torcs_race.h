@@ -1,8 +1,9 @@
-// One headless TORCS race as a child process, started again for every episode (TORCS cannot
-// restart a race from the robot's side). scripts/torcs_race.sh --serve prepares the race files
-// once per TorcsRace and stays beside it as the guard that cleans up if this process is killed;
-// each race is then a torcs-bin started here directly, without a shell. ROS-free, so the
-// in-process environment, the bridge node and the tests start races the same way.
+// One headless TORCS race at a time, a new one for every episode (TORCS cannot restart a race from
+// the robot's side). scripts/torcs_race.sh --serve prepares the race files once per TorcsRace and
+// stays beside it as the guard that cleans up if this process is killed. A torcs-bin started from
+// here loads TORCS once and then, as a race zygote (src/torcs_robot/race_zygote.h), forks each
+// race on request. ROS-free, so the in-process environment, the bridge node and the tests start
+// races the same way.
 #pragma once
 
 #include <sys/types.h>
@@ -50,14 +51,16 @@ class TorcsRace {
   TorcsRace(const TorcsRace&) = delete;
   TorcsRace& operator=(const TorcsRace&) = delete;
 
-  // Ends the race under way, if any, and starts a new one. The first start prepares the race
-  // files (tens of milliseconds; TORCS's own set-up, half a second, once per machine). Throws
+  // Ends the race under way, if any, and starts a new one without waiting for it. The first start
+  // prepares the race files (tens of milliseconds; TORCS's own set-up, half a second, once per
+  // machine) and starts the zygote, which loads for about 0.1 s before its first race. Throws
   // std::runtime_error with the launcher's message when it cannot prepare them (no TORCS, say),
   // or when torcs-bin cannot be started.
   void start();
-  // Ends the race at once (SIGKILL: a race keeps nothing worth saving).
+  // Ends the race at once (SIGKILL: a race keeps nothing worth saving) and waits until it has.
   void stop();
-  // Whether torcs-bin is still running (a race ends on its own after its laps).
+  // Whether the race is starting or running (a race ends on its own after its laps, or when our
+  // robot ends it).
   bool running();
   const TorcsRaceConfig& config() const { return config_; }
 
@@ -65,14 +68,24 @@ class TorcsRace {
   void startLauncher();
   void endLauncher();
   bool launcherRunning();
-  pid_t spawnTorcs();
+  void startZygote();
+  void endZygote();
+  bool zygoteRunning();
+  // Takes one answer of the zygote, waiting up to `wait_s` for it; false when none came.
+  bool readZygote(double wait_s);
+
+  // Where torcs-bin finds the zygote's socket.
+  static constexpr int kZygoteFd = 3;
+  enum class RaceState { kNone, kStarting, kRunning };
 
   TorcsRaceConfig config_;
   pid_t launcher_ = -1;    // torcs_race.sh --serve: the race files and their guard
   int guard_fd_ = -1;      // its standard input, kept open while this TorcsRace lives
   TorcsLaunchSpec spec_;
   std::vector<std::string> environment_;  // torcs-bin's, built once per launcher
-  pid_t torcs_ = -1;
+  pid_t zygote_ = -1;
+  int zygote_socket_ = -1;
+  RaceState race_ = RaceState::kNone;
 };
 
 }  // namespace bamddpg

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -236,7 +237,7 @@ bool TorcsRace::launcherRunning() {
 }
 
 void TorcsRace::endLauncher() {
-  stop();
+  endZygote();
   if (launcher_ <= 0) return;
   ::close(guard_fd_);  // the end of its input: it removes the race files and ends
   guard_fd_ = -1;
@@ -247,14 +248,28 @@ void TorcsRace::endLauncher() {
   launcher_ = -1;
 }
 
-pid_t TorcsRace::spawnTorcs() {
+void TorcsRace::startZygote() {
+  int sockets[2];
+  if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sockets) != 0) {
+    throw std::runtime_error(std::string("torcs race: cannot make the zygote's socket: ") + std::strerror(errno));
+  }
+  // torcs-bin's end goes to descriptor 3; from a number of its own, since a dup2 onto itself would
+  // keep the close-on-exec flag.
+  const int theirs = ::fcntl(sockets[1], F_DUPFD_CLOEXEC, 10);
+  ::close(sockets[1]);
+  if (theirs < 0) {
+    ::close(sockets[0]);
+    throw std::runtime_error(std::string("torcs race: cannot make the zygote's socket: ") + std::strerror(errno));
+  }
   std::vector<std::string> args = spec_.args, environment = environment_;
+  environment.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(kZygoteFd));
   std::vector<char*> argv = pointersTo(args), envp = pointersTo(environment);
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&files, 1, spec_.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&files, 1, 2);
+  posix_spawn_file_actions_adddup2(&files, theirs, kZygoteFd);
   posix_spawn_file_actions_addchdir_np(&files, spec_.dir.c_str());
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
@@ -262,49 +277,90 @@ pid_t TorcsRace::spawnTorcs() {
   // guard. Not this program's group either, so a Ctrl-C reaches only the program.
   posix_spawnattr_setpgroup(&attributes, spec_.group);
   resetSignals(attributes, POSIX_SPAWN_SETPGROUP);
-  pid_t pid = -1;
-  const int failed = ::posix_spawn(&pid, argv[0], &files, &attributes, argv.data(), envp.data());
+  const int failed = ::posix_spawn(&zygote_, argv[0], &files, &attributes, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&files);
   posix_spawnattr_destroy(&attributes);
+  ::close(theirs);
   if (failed != 0) {
+    zygote_ = -1;
+    ::close(sockets[0]);
     throw std::runtime_error("torcs race: cannot start " + spec_.args.front() + " in " + spec_.dir + ": " +
                              std::strerror(failed));
   }
-  return pid;
+  zygote_socket_ = sockets[0];
+}
+
+bool TorcsRace::zygoteRunning() {
+  if (zygote_ <= 0) return false;
+  int status = 0;
+  if (::waitpid(zygote_, &status, WNOHANG) == 0) return true;
+  zygote_ = -1;  // its race died with it
+  ::close(zygote_socket_);
+  zygote_socket_ = -1;
+  race_ = RaceState::kNone;
+  return false;
+}
+
+void TorcsRace::endZygote() {
+  if (zygote_ <= 0) return;
+  ::close(zygote_socket_);  // the end of its socket: it kills its race and exits
+  zygote_socket_ = -1;
+  if (!reapWithin(zygote_, 10.0)) {
+    ::kill(zygote_, SIGKILL);  // its race dies with it
+    reap(zygote_);
+  }
+  zygote_ = -1;
+  race_ = RaceState::kNone;
+}
+
+bool TorcsRace::readZygote(double wait_s) {
+  char message[64];
+  const int wait_ms = static_cast<int>(wait_s * 1000.0);
+  pollfd readable{zygote_socket_, POLLIN, 0};
+  if (::poll(&readable, 1, wait_ms) <= 0) return false;
+  const ssize_t n = ::recv(zygote_socket_, message, sizeof(message) - 1, MSG_DONTWAIT);
+  if (n <= 0) return false;  // its end: zygoteRunning() notices once it has exited
+  message[n] = '\0';
+  // "s PID": the requested race runs; "e PID STATUS": the race is over.
+  if (message[0] == 's') race_ = RaceState::kRunning;
+  if (message[0] == 'e') race_ = RaceState::kNone;
+  return true;
 }
 
 void TorcsRace::start() {
   stop();
-  const bool fresh_launcher = !launcherRunning();
-  if (fresh_launcher) startLauncher();
+  if (!launcherRunning()) {
+    endZygote();  // the launcher's guard has killed it, or is about to
+    startLauncher();
+  }
   std::error_code ignored;
   // Only a race that ran its laps writes results: they would pile up over thousands of races.
   if (!spec_.results.empty()) std::filesystem::remove_all(spec_.results, ignored);
-  try {
-    torcs_ = spawnTorcs();
-  } catch (const std::runtime_error&) {
-    if (fresh_launcher) throw;
-    // The group's placeholder may have been killed by hand (its group is then gone): a new
-    // launcher makes another.
-    endLauncher();
-    startLauncher();
-    torcs_ = spawnTorcs();
-  }
+  if (!zygoteRunning()) startZygote();
+  const char request = 's';
+  // A zygote that has just died takes none: the race then ends at once, as a race that died
+  // while loading does, and the caller starts another.
+  race_ = ::send(zygote_socket_, &request, 1, MSG_NOSIGNAL) == 1 ? RaceState::kStarting : RaceState::kNone;
 }
 
 bool TorcsRace::running() {
-  if (torcs_ <= 0) return false;
-  int status = 0;
-  if (::waitpid(torcs_, &status, WNOHANG) == 0) return true;
-  torcs_ = -1;
-  return false;
+  if (race_ == RaceState::kNone || !zygoteRunning()) return false;
+  while (readZygote(0.0)) {
+  }
+  return race_ != RaceState::kNone;
 }
 
 void TorcsRace::stop() {
-  if (torcs_ <= 0) return;
-  ::kill(torcs_, SIGKILL);
-  reap(torcs_);
-  torcs_ = -1;
+  if (race_ == RaceState::kNone || !zygoteRunning()) return;
+  const char request = 'k';
+  if (::send(zygote_socket_, &request, 1, MSG_NOSIGNAL) == 1) {
+    // A race still starting is first started, then killed: the zygote answers in order.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (race_ != RaceState::kNone && zygoteRunning() && std::chrono::steady_clock::now() < deadline) {
+      readZygote(0.1);
+    }
+  }
+  if (race_ != RaceState::kNone) endZygote();  // no answer: the race goes with its zygote
 }
 
 }  // namespace bamddpg
