@@ -190,6 +190,7 @@ if(CATKIN_ENABLE_TESTING)
     test_ensemble
     test_parallel_for
     test_lockstep_threads
+    test_update_scheduler
     test_text_file
     test_checkpoint
     test_arm_task

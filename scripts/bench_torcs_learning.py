@@ -57,7 +57,7 @@ def in_process_command(args, out):
 # Process names in `perf sched timehist -s`, by kind. The threads of the training process carry
 # names of their own (UpdateScheduler and LockstepThreads name theirs).
 def cpu_kind(comm):
-    if comm == "torcs-bin":
+    if comm == "torcs-bin":  # the race zygotes and the races they fork
         return "torcs_bin"
     if comm.startswith("bamddpg_update"):
         return "update_workers"
@@ -65,7 +65,7 @@ def cpu_kind(comm):
         return "environment_threads"
     if comm.startswith("bamddpg_torcs_e"):
         return "training_loop"
-    if comm in ("bash", "rm", "mkdir", "ln", "cp", "timeout", "stat", "mktemp", "setsid", "cat", "sh"):
+    if comm in ("bash", "rm", "mkdir", "ln", "cp", "timeout", "stat", "mktemp", "setsid", "cat", "sh", "sleep"):
         return "race_launcher"
     return "other"
 

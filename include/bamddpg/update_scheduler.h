@@ -11,6 +11,7 @@
 // update at once, in order, whatever the number of threads.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
@@ -23,6 +24,12 @@ namespace bamddpg {
 
 class UpdateScheduler {
  public:
+  // The workers run this much nicer than the thread that made them (README, "Learning
+  // throughput": on TORCS with two cores, no slower, and updates running 92 % of the time instead
+  // of 85 %). Results do not depend on it.
+  static constexpr int kWorkerNice = 10;
+  static int workerNice(int creator_nice) { return std::min(creator_nice + kWorkerNice, 19); }
+
   // `learn(member, slot, worker)` runs one staged update on worker thread `worker`; `depth`
   // batches per member may wait in line.
   UpdateScheduler(int workers, int members, int depth, std::function<void(int, int, int)> learn);

@@ -1,6 +1,8 @@
 #include "bamddpg/update_scheduler.h"
 
 #include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <stdexcept>
@@ -84,6 +86,13 @@ double UpdateScheduler::learningSeconds() {
 void UpdateScheduler::workerLoop(int worker) {
   // Named for top -H and perf: which thread of a training process does what.
   pthread_setname_np(pthread_self(), ("bamddpg_update" + std::to_string(worker)).c_str());
+  // Below the threads the training waits on (the loop, the environments, a simulator such as
+  // torcs-bin): a core they want is theirs at once, and the updates take what is left of the
+  // step, which they have until the member acts again. With the cores shared, the updates then
+  // run through the step instead of in a burst at its start that leaves the cores to the
+  // simulator alone after it. A higher nice value needs no privilege; Linux sets it per thread.
+  const id_t self = static_cast<id_t>(::gettid());
+  ::setpriority(PRIO_PROCESS, self, workerNice(::getpriority(PRIO_PROCESS, self)));
   const int members = static_cast<int>(queues_.size());
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
