@@ -65,6 +65,7 @@ add_library(bamddpg_core
   src/core/envs/scr_link.cpp
   src/core/envs/scr_protocol.cpp
   src/core/envs/torcs_environment.cpp
+  src/core/envs/torcs_launch_spec.cpp
   src/core/envs/torcs_race.cpp
   src/core/envs/torcs_race_rotation.cpp
   src/core/envs/torcs_task.cpp

@@ -134,10 +134,10 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
   fs::remove_all(cache);
   fs::create_directories(tmp);
   std::mt19937 rng(20261217);
-  // Half the kills in the launcher's set-up (it takes about 0.1 s to start torcs-bin, longer on a
-  // loaded machine), half from then through torcs-bin's loading (about 0.5 s) and its wait for a
-  // client.
-  std::uniform_int_distribution<int> setup_ms(0, 60), later_ms(100, 1500);
+  // Half the kills in the launcher's set-up (torcs-bin starts after about 25 ms on an idle machine
+  // of 2026, after 0.1 s on a loaded one: 0-60 ms found it running in 62 of 100 kills once), half
+  // from then through torcs-bin's loading and its wait for a client.
+  std::uniform_int_distribution<int> setup_ms(0, 15), later_ms(100, 1500);
   int with_torcs = 0;
   int left = 0;
   double slowest_clean_s = 0.0;

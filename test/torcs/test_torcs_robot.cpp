@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -234,7 +235,9 @@ TEST(TorcsRobot, AHeldCommandDrivesTheNextTicksWithoutAnswers) {
       ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << "step " << step << " tick " << tick;
       // At the start signal TORCS skipped one call of its robots here (the clock went from -0.02 s
       // to 0.02 s): ticks are checked once the race runs.
-      if (last > 0.0) EXPECT_NEAR(s.sim_time - last, 0.02, 0.0025) << "step " << step << " tick " << tick;
+      if (last > 0.0) {
+        EXPECT_NEAR(s.sim_time - last, 0.02, 0.0025) << "step " << step << " tick " << tick;
+      }
       last = s.sim_time;
     }
   }
@@ -361,24 +364,24 @@ TEST(ScrLinkWithTorcs, APortInUseIsReportedAfterThreeStarts) {
   config.client.identify_resend_s = 0.05;
   config.launch_races = true;
   config.race = testRaces(3129, 0, "taken_link").race;
-  ScrLink link(config);
-  std::thread thread([&] { link.run(logs); });
+  auto link = std::make_unique<ScrLink>(config);
+  std::thread thread([&] { link->run(logs); });
   const auto start = std::chrono::steady_clock::now();
-  while (link.status().failed_starts < kScrLinkFailedStartsReported &&
+  while (link->status().failed_starts < kScrLinkFailedStartsReported &&
          std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
     ::usleep(50000);
   }
   ::usleep(200000);
-  link.stop();
+  link->stop();
   thread.join();
-  EXPECT_GE(link.status().failed_starts, kScrLinkFailedStartsReported);
-  EXPECT_EQ(link.status().race, 0u);
+  EXPECT_GE(link->status().failed_starts, kScrLinkFailedStartsReported);
+  EXPECT_EQ(link->status().race, 0u);
   bool named = false;
   for (const std::string& line : logs.lines) {
     named = named || (line.find("port 3129") != std::string::npos && line.find("another program") != std::string::npos);
   }
   EXPECT_TRUE(named) << "no log line names the taken port";
-  ::usleep(200000);
+  link.reset();  // its races' zygote goes with it
   EXPECT_TRUE(noTorcsLeft("taken_link"));
 }
 

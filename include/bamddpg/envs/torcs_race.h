@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "bamddpg/envs/torcs_launch_spec.h"
+
 namespace bamddpg {
 
 struct TorcsRaceConfig {
@@ -31,18 +33,6 @@ constexpr const char* kTorcsTrackDir = "/usr/share/games/torcs/tracks";
 // Whether `track` ("road/aalborg") is an installed track: a category and a name, nothing that
 // leaves the track directory. A race for any other track could only fail after its start.
 bool torcsTrackInstalled(const std::string& track, const std::string& track_dir = kTorcsTrackDir);
-
-// How torcs_race.sh --serve says a race is started (the lines before its "ready").
-struct TorcsLaunchSpec {
-  std::string dir;                   // the working directory
-  std::string log;                   // standard output and error go here
-  std::string results;               // where TORCS writes a finished race's results
-  pid_t group = -1;                  // the process group every race runs in (the guard's)
-  std::vector<std::string> env;      // NAME=VALUE, over this process's own environment
-  std::vector<std::string> args;     // the program and its arguments
-};
-// Throws std::runtime_error for text that is not a whole specification.
-TorcsLaunchSpec parseTorcsLaunchSpec(const std::string& text);
 
 class TorcsRace {
  public:
