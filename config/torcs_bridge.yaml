@@ -18,7 +18,7 @@ base_frame: base_link
 publish_odometry: true      # odom and the transform (only from servers that send the pose extension)
 publish_scans: true         # track_scan and focus_scan: the rays as sensor_msgs/LaserScan in base_frame
 publish_track: true         # launch_races: track_markers, the track and the car for rviz (latched, once per track)
-# The bridge can start the races itself: one headless TORCS per race, a new one when it ends.
+# The bridge can start the races itself: a headless race at a time, a new one when it ends.
 launch_races: true
 race_script: ""             # set by the launch files: $(find bamddpg)/scripts/torcs_race.sh
 driver_dir: ""              # directory of bamddpg_scr.so; empty: the one built beside this node
