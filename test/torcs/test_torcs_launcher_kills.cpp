@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 #include <thread>
@@ -125,75 +126,56 @@ bool cleanedUp(int launch, const fs::path& tmp, const fs::path& cache, double& s
   }
 }
 
-}  // namespace
-
-TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
-  const fs::path tmp = "/tmp/bamddpg_launcher_kills_tmp";
-  const fs::path cache = "/tmp/bamddpg_launcher_kills_cache";  // empty: the first launches set TORCS up
+// Starts `kills` launches (numbered from `first_launch`) with `start` and SIGKILLs each after a
+// seeded random time: the even ones within `setup_max_ms`, the odd ones 0.1-1.5 s in. Nothing
+// may be left of any of them, and the schedule must reach both stages (with and without a
+// torcs-bin running), or the test would show half of what it says.
+void killAtRandomMoments(const std::string& what, int first_launch, int kills, unsigned seed, int setup_max_ms,
+                         const std::function<pid_t(int, const fs::path&, const fs::path&)>& start) {
+  const fs::path tmp = "/tmp/bamddpg_" + what + "_kills_tmp";
+  const fs::path cache = "/tmp/bamddpg_" + what + "_kills_cache";  // empty: the first launches set TORCS up
   fs::remove_all(tmp);
   fs::remove_all(cache);
   fs::create_directories(tmp);
-  std::mt19937 rng(20261217);
-  // Half the kills in the launcher's set-up (torcs-bin starts after about 25 ms on an idle machine
-  // of 2026, after 0.1 s on a loaded one: 0-60 ms found it running in 62 of 100 kills once), half
-  // from then through torcs-bin's loading and its wait for a client.
-  std::uniform_int_distribution<int> setup_ms(0, 15), later_ms(100, 1500);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> setup_ms(0, setup_max_ms), later_ms(100, 1500);
   int with_torcs = 0;
   int left = 0;
   double slowest_clean_s = 0.0;
-  for (int launch = 0; launch < kKills; ++launch) {
-    const pid_t launcher = startLauncher(launch, tmp, cache);
-    ASSERT_GT(launcher, 0);
+  for (int launch = first_launch; launch < first_launch + kills; ++launch) {
+    const pid_t victim = start(launch, tmp, cache);
+    ASSERT_GT(victim, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(launch % 2 == 0 ? setup_ms(rng) : later_ms(rng)));
     if (torcsBinRuns(launch)) ++with_torcs;
-    ::kill(launcher, SIGKILL);
+    ::kill(victim, SIGKILL);
     int status = 0;
-    ::waitpid(launcher, &status, 0);
+    ::waitpid(victim, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status)) << "launch " << launch << ": it ended before its kill";
     if (!cleanedUp(launch, tmp, cache, slowest_clean_s)) ++left;
   }
-  std::printf("launcher kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left "
-              "anything: %d; the slowest clean-up took %.3f s\n", kKills, with_torcs, left, slowest_clean_s);
+  std::printf("%s kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left anything: "
+              "%d; the slowest clean-up took %.3f s\n", what.c_str(), kills, with_torcs, left, slowest_clean_s);
   EXPECT_EQ(left, 0);
-  // The schedule must reach both stages, or the test would show half of what it says.
-  EXPECT_GE(with_torcs, kKills / 5);
-  EXPECT_GE(kKills - with_torcs, kKills / 5);
+  EXPECT_GE(with_torcs, kills / 5);
+  EXPECT_GE(kills - with_torcs, kills / 5);
   EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
   fs::remove_all(tmp);
   fs::remove_all(cache);
 }
 
-// The trainer's way: one launcher per TorcsRace prepares the files and guards them, and each race
-// is a torcs-bin started directly. Kills land in the launcher's preparation (the first launches
-// also run TORCS's own set-up; later ones take about 20 ms), in torcs-bin's loading, and between
-// one race and the next.
+}  // namespace
+
+// Half the kills in the launcher's set-up (torcs-bin starts after about 25 ms on an idle machine
+// of 2026, after 0.1 s on a loaded one: 0-60 ms found it running in 62 of 100 kills once), half
+// from then through torcs-bin's loading and its wait for a client.
+TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
+  killAtRandomMoments("launcher", 0, kKills, 20261217, 15, startLauncher);
+}
+
+// The trainer's way: one launcher per TorcsRace prepares the files and guards them, and a
+// torcs-bin started directly forks each race as a race zygote. Kills land in the launcher's
+// preparation (the first launches also run TORCS's own set-up; later ones take about 20 ms), in
+// the zygote's loading, and between one race and the next.
 TEST(TorcsLauncher, NothingOutlivesARaceOwnerKilledAtRandomMoments) {
-  const fs::path tmp = "/tmp/bamddpg_owner_kills_tmp";
-  const fs::path cache = "/tmp/bamddpg_owner_kills_cache";
-  fs::remove_all(tmp);
-  fs::remove_all(cache);
-  fs::create_directories(tmp);
-  std::mt19937 rng(20261218);
-  std::uniform_int_distribution<int> setup_ms(0, 25), later_ms(100, 1500);
-  int with_torcs = 0;
-  int left = 0;
-  double slowest_clean_s = 0.0;
-  for (int launch = kKills; launch < kKills + kOwnerKills; ++launch) {
-    const pid_t owner = startRaceOwner(launch, tmp, cache);
-    ASSERT_GT(owner, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(launch % 2 == 0 ? setup_ms(rng) : later_ms(rng)));
-    if (torcsBinRuns(launch)) ++with_torcs;
-    ::kill(owner, SIGKILL);
-    int status = 0;
-    ::waitpid(owner, &status, 0);
-    EXPECT_TRUE(WIFSIGNALED(status)) << "launch " << launch << ": the owner ended before its kill (a race failed to start)";
-    if (!cleanedUp(launch, tmp, cache, slowest_clean_s)) ++left;
-  }
-  std::printf("race owner kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; owners that left "
-              "anything: %d; the slowest clean-up took %.3f s\n", kOwnerKills, with_torcs, left, slowest_clean_s);
-  EXPECT_EQ(left, 0);
-  EXPECT_GE(with_torcs, kOwnerKills / 5);
-  EXPECT_GE(kOwnerKills - with_torcs, kOwnerKills / 5);
-  EXPECT_TRUE(fs::exists(cache / "bamddpg")) << "no launch got as far as TORCS's set-up";
-  fs::remove_all(tmp);
-  fs::remove_all(cache);
+  killAtRandomMoments("race_owner", kKills, kOwnerKills, 20261218, 25, startRaceOwner);
 }
