@@ -254,11 +254,12 @@ if(CATKIN_ENABLE_TESTING)
     # A short training with the default settings whose aggregate must lap Aalborg (deterministic).
     # Deterministic for one instruction set: another sums the products' terms in another order and
     # so learns another run. Seed 4's first lap-completing check (bamddpg_torcs_experiment --seed 4
-    # --check-every 9 --stop-on-lap) comes after 81 rounds with AVX-512, after 72 with AVX2; for the
-    # baseline set none was measured (0: the test skips, saying so).
+    # --check-every 9 --stop-on-lap) comes after 81 rounds with AVX-512, after 72 with AVX2 and
+    # after 72 with the x86-64 baseline (BAMDDPG_SIMD=portable: another run, which laps at the
+    # same check by chance). Another instruction set gets 0: the test skips, saying so.
     if(BAMDDPG_SIMD_CHOSEN STREQUAL "avx512")
       set(_learning_rounds 81)
-    elseif(BAMDDPG_SIMD_CHOSEN STREQUAL "avx2")
+    elseif(BAMDDPG_SIMD_CHOSEN STREQUAL "avx2" OR BAMDDPG_SIMD_CHOSEN STREQUAL "portable")
       set(_learning_rounds 72)
     else()
       set(_learning_rounds 0)
