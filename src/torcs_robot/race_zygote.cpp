@@ -42,7 +42,7 @@ void reap(int socket, Race& race) {
   race = Race{};
 }
 
-void kill(int socket, Race& race) {
+void killRace(int socket, Race& race) {
   if (race.pid <= 0) return;
   ::kill(race.pid, SIGKILL);
   reap(socket, race);
@@ -81,13 +81,13 @@ void forkRacesOnRequest(int socket) {
     const ssize_t n = ::recv(socket, &request, 1, 0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {  // the owner is gone
-      kill(socket, race);
+      killRace(socket, race);
       std::_Exit(0);
     }
     if (request == 'k') {
-      kill(socket, race);
+      killRace(socket, race);
     } else if (request == 's') {
-      kill(socket, race);
+      killRace(socket, race);
       int alive[2];
       if (::pipe(alive) != 0) fail("pipe");
       std::fflush(nullptr);  // or each race would write the zygote's buffered output again
