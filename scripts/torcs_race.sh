@@ -204,6 +204,7 @@ cd "$data"
   tell_guard "group $BASHPID"
   exec {guard_fd}>&- < /dev/null
   export "${race_env[@]}"
+  unset BAMDDPG_SCR_ZYGOTE_FD  # this torcs-bin drives its one race itself
   exec setsid timeout --signal=KILL "$time_limit" "${race_command[@]}"
 ) > "$work/torcs.log" 2>&1 &
 pid=$!

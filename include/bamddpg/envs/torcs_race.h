@@ -72,7 +72,7 @@ class TorcsRace {
   pid_t launcher_ = -1;    // torcs_race.sh --serve: the race files and their guard
   int guard_fd_ = -1;      // its standard input, kept open while this TorcsRace lives
   TorcsLaunchSpec spec_;
-  std::vector<std::string> environment_;  // torcs-bin's, built once per launcher
+  std::vector<std::string> environment_;  // the zygote's, built once per launcher
   pid_t zygote_ = -1;
   int zygote_socket_ = -1;
   RaceState race_ = RaceState::kNone;

@@ -169,15 +169,19 @@ void TorcsRace::startLauncher() {
     endLauncher();
     throw;
   }
+  // This process's environment with the launcher's variables and the zygote's socket set anew
+  // (an inherited BAMDDPG_SCR_ZYGOTE_FD would name a descriptor of some other process).
+  std::vector<std::string> set = spec_.env;
+  set.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(kZygoteFd));
   environment_.clear();
   for (char** variable = environ; *variable != nullptr; ++variable) {
     const std::string entry = *variable;
     const std::string name = entry.substr(0, entry.find('=') + 1);
     bool replaced = false;
-    for (const std::string& set : spec_.env) replaced = replaced || set.compare(0, name.size(), name) == 0;
+    for (const std::string& ours : set) replaced = replaced || ours.compare(0, name.size(), name) == 0;
     if (!replaced) environment_.push_back(entry);
   }
-  environment_.insert(environment_.end(), spec_.env.begin(), spec_.env.end());
+  environment_.insert(environment_.end(), set.begin(), set.end());
 }
 
 bool TorcsRace::launcherRunning() {
@@ -217,7 +221,6 @@ void TorcsRace::startZygote() {
     throw std::runtime_error(std::string("torcs race: cannot make the zygote's socket: ") + std::strerror(errno));
   }
   std::vector<std::string> args = spec_.args, environment = environment_;
-  environment.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(kZygoteFd));
   std::vector<char*> argv = pointersTo(args), envp = pointersTo(environment);
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
