@@ -494,3 +494,27 @@ TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
   EXPECT_TRUE(std::filesystem::is_empty(tmp)) << "temporary race directories left in " << tmp;
   EXPECT_TRUE(noTorcsLeft("tmpdir"));  // its races ran in /tmp/bamddpg_torcs_test_tmpdir/...
 }
+
+// A BAMDDPG_SCR_ZYGOTE_FD inherited from whoever started this process names no socket of ours:
+// TorcsRace sets its own, and a race started by hand drops it, so both races identify instead
+// of ending with "not a packet socket".
+TEST(TorcsRace, AnInheritedZygoteVariableIsNotObeyed) {
+  ::setenv("BAMDDPG_SCR_ZYGOTE_FD", "7", 1);
+  {
+    TorcsRaceConfig config;
+    config.race_script = BAMDDPG_TORCS_RACE;
+    config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+    config.port = 3116;
+    config.work_dir = "/tmp/bamddpg_torcs_test_zygote_variable";
+    TorcsRace race(config);
+    race.start();
+    ScrClient client = makeClient(3116);
+    EXPECT_TRUE(client.identify(30.0)) << "TorcsRace's race";
+  }
+  auto by_hand = startRace(3116, true, "zygote_variable_by_hand");
+  ScrClient client = makeClient(3116);
+  EXPECT_TRUE(client.identify(30.0)) << "torcs_race.sh's race";
+  endRace(by_hand, "zygote_variable_by_hand");
+  ::unsetenv("BAMDDPG_SCR_ZYGOTE_FD");
+  EXPECT_TRUE(noTorcsLeft("zygote_variable"));
+}
