@@ -66,7 +66,6 @@ class TorcsRace {
 
   // Where torcs-bin finds the zygote's socket.
   static constexpr int kZygoteFd = 3;
-  enum class RaceState { kNone, kStarting, kRunning };
 
   TorcsRaceConfig config_;
   pid_t launcher_ = -1;    // torcs_race.sh --serve: the race files and their guard
@@ -75,7 +74,7 @@ class TorcsRace {
   std::vector<std::string> environment_;  // the zygote's, built once per launcher
   pid_t zygote_ = -1;
   int zygote_socket_ = -1;
-  RaceState race_ = RaceState::kNone;
+  bool race_requested_ = false;  // a race was asked for and the zygote has not said it ended
 };
 
 }  // namespace bamddpg

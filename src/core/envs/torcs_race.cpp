@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -90,10 +91,12 @@ std::string readUntilReady(int fd, double seconds, bool& ready) {
   ready = false;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   char buffer[4096];
+  const std::string marker = "ready\n";
   while (std::chrono::steady_clock::now() < deadline) {
-    const size_t end = text.size() >= 6 ? text.rfind("\nready\n") : std::string::npos;
-    if (text == "ready\n" || (end != std::string::npos && end + 7 == text.size())) {
-      text.resize(text == "ready\n" ? 0 : end + 1);
+    // "ready" on a line of its own, last: what comes before it is the specification.
+    const size_t before = text.size() - std::min(text.size(), marker.size());
+    if (text.compare(before, std::string::npos, marker) == 0 && (before == 0 || text[before - 1] == '\n')) {
+      text.resize(before);
       ready = true;
       return text;
     }
@@ -255,7 +258,7 @@ bool TorcsRace::zygoteRunning() {
   zygote_ = -1;  // its race died with it
   ::close(zygote_socket_);
   zygote_socket_ = -1;
-  race_ = RaceState::kNone;
+  race_requested_ = false;
   return false;
 }
 
@@ -268,7 +271,7 @@ void TorcsRace::endZygote() {
     reap(zygote_);
   }
   zygote_ = -1;
-  race_ = RaceState::kNone;
+  race_requested_ = false;
 }
 
 bool TorcsRace::readZygote(double wait_s) {
@@ -279,9 +282,8 @@ bool TorcsRace::readZygote(double wait_s) {
   const ssize_t n = ::recv(zygote_socket_, message, sizeof(message) - 1, MSG_DONTWAIT);
   if (n <= 0) return false;  // its end: zygoteRunning() notices once it has exited
   message[n] = '\0';
-  // "s PID": the requested race runs; "e PID STATUS": the race is over.
-  if (message[0] == 's') race_ = RaceState::kRunning;
-  if (message[0] == 'e') race_ = RaceState::kNone;
+  // "s PID" (the requested race runs) changes nothing here; "e PID STATUS": the race is over.
+  if (message[0] == 'e') race_requested_ = false;
   return true;
 }
 
@@ -298,27 +300,27 @@ void TorcsRace::start() {
   const char request = 's';
   // A zygote that has just died takes none: the race then ends at once, as a race that died
   // while loading does, and the caller starts another.
-  race_ = ::send(zygote_socket_, &request, 1, MSG_NOSIGNAL) == 1 ? RaceState::kStarting : RaceState::kNone;
+  race_requested_ = ::send(zygote_socket_, &request, 1, MSG_NOSIGNAL) == 1;
 }
 
 bool TorcsRace::running() {
-  if (race_ == RaceState::kNone || !zygoteRunning()) return false;
+  if (!race_requested_ || !zygoteRunning()) return false;
   while (readZygote(0.0)) {
   }
-  return race_ != RaceState::kNone;
+  return race_requested_;
 }
 
 void TorcsRace::stop() {
-  if (race_ == RaceState::kNone || !zygoteRunning()) return;
+  if (!race_requested_ || !zygoteRunning()) return;
   const char request = 'k';
   if (::send(zygote_socket_, &request, 1, MSG_NOSIGNAL) == 1) {
     // A race still starting is first started, then killed: the zygote answers in order.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (race_ != RaceState::kNone && zygoteRunning() && std::chrono::steady_clock::now() < deadline) {
+    while (race_requested_ && zygoteRunning() && std::chrono::steady_clock::now() < deadline) {
       readZygote(0.1);
     }
   }
-  if (race_ != RaceState::kNone) endZygote();  // no answer: the race goes with its zygote
+  if (race_requested_) endZygote();  // no answer: the race goes with its zygote
 }
 
 }  // namespace bamddpg
