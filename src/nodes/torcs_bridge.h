@@ -1,9 +1,9 @@
 // torcs_bridge_node: one TORCS car over the SCR protocol, as ROS topics. Every sensor packet is
 // published as a CarState; the car_command answering that packet (same race and step) is sent
 // back within the answer window, with automatic gears. Optionally the bridge starts the races
-// itself (TorcsRace: headless races forked from one loaded TORCS) and starts a new one when a race ends or on the
-// restart_race service, so one node is one complete environment; with a spare port the next race
-// loads while this one is driven. Its own races also give the track's borders (our robot module
+// itself (TorcsRace: headless races forked from one loaded TORCS) and starts a new one when a
+// race ends or on the restart_race service, so one node is one complete environment; with a spare
+// port the next race loads while this one is driven. Its own races also give the track's borders (our robot module
 // writes them), which it latches as rviz markers. The link itself is the core's ScrLink (unit-
 // tested without ROS); this node is its ROS adapter.
 #pragma once
