@@ -10,6 +10,7 @@
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
   <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="rviz" default="false" doc="true: open rviz on the car, the track and its rays (rviz/torcs.rviz; Debian's rviz package)"/>
@@ -24,6 +25,7 @@
   </include>
   <node pkg="bamddpg" type="torcs_inference_node" name="driver" ns="env0" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>

@@ -7,6 +7,7 @@
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
   <arg name="brake_mapping" default="positive_part" doc="positive_part (policies trained since it became the default) or affine"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
   <arg name="port" default="3001" doc="UDP port of the races"/>
   <!-- 5000 steps (400 s of simulated time) never run out of a 15-lap race -->
@@ -16,6 +17,7 @@
   <node pkg="bamddpg" type="evaluator_node" name="evaluator" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="output_dir" value="$(arg out)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>

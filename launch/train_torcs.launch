@@ -19,6 +19,7 @@
   <arg name="port" default="3001" doc="UDP port of env0; env k races on port + k"/>  <!-- env k races on port + k -->
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
   <arg name="spare_races" default="true" doc="true: each environment's next race loads on port + k + 100 while one is driven"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml is the racing configuration"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
@@ -44,6 +45,7 @@
   <node pkg="bamddpg" type="trainer_node" name="trainer" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="members" value="$(arg members)"/>
     <param name="episodes" value="$(arg episodes)"/>
     <param name="envs" value="$(arg envs)"/>

@@ -4,8 +4,9 @@
 # (stock modules linked, our driver added) and a fresh local directory per run.
 #   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
 #                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR] [--address 127.0.0.1]
-#                 [--borders FILE] [--serve]
-# DIR holds bamddpg_scr.so. --borders: the robot writes the track's borders to FILE (for rviz).
+#                 [--borders FILE] [--serve] [--robot MODULE:INDEX]
+# DIR holds bamddpg_scr.so. --robot: the race's one car is TORCS's own robot MODULE (berniw, bt,
+# inferno, ...) driving its car INDEX, no SCR client (scripts/robot_laps.py); no --driver-dir needed. --borders: the robot writes the track's borders to FILE (for rviz).
 # Exit status: 0 when the race ran and wrote results, 1 otherwise.
 # --serve (TorcsRace's mode, for a program that starts many races of one configuration): prepares
 # the race files once and, instead of racing, prints how to start torcs-bin, one item a line
@@ -16,7 +17,7 @@
 # --time-limit does not apply: the program that starts the races ends them.
 set -euo pipefail
 
-track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0 robot=
 while [ $# -gt 0 ]; do
   case "$1" in
     --driver-dir) driver_dir=$2; shift 2 ;;
@@ -31,13 +32,24 @@ while [ $# -gt 0 ]; do
     --address) address=$2; shift 2 ;;
     --borders) borders=$2; shift 2 ;;
     --serve) serve=1; shift ;;
+    --robot) robot=$2; shift 2 ;;
     *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
   esac
 done
 data=/usr/share/games/torcs
 stock=/usr/lib/x86_64-linux-gnu/torcs
 [ -x "$stock/torcs-bin" ] || { echo "torcs_race: TORCS is not installed ($stock/torcs-bin)" >&2; exit 1; }
-[ -f "$driver_dir/bamddpg_scr.so" ] || { echo "torcs_race: no bamddpg_scr.so in --driver-dir '$driver_dir'" >&2; exit 1; }
+robot_module= robot_index=
+if [ -n "$robot" ]; then
+  robot_module=${robot%%:*} robot_index=${robot#*:}
+  [[ "$robot_module" =~ ^[a-z0-9_]+$ && "$robot_index" =~ ^[0-9]$ ]] \
+    || { echo "torcs_race: --robot must be MODULE:INDEX (berniw:3), not '$robot'" >&2; exit 1; }
+  [ -f "$stock/drivers/$robot_module/$robot_module.so" ] \
+    || { echo "torcs_race: no TORCS robot $robot_module in $stock/drivers" >&2; exit 1; }
+  [ "$serve" = 0 ] || { echo "torcs_race: --robot races are not served (--serve)" >&2; exit 1; }
+else
+  [ -f "$driver_dir/bamddpg_scr.so" ] || { echo "torcs_race: no bamddpg_scr.so in --driver-dir '$driver_dir'" >&2; exit 1; }
+fi
 [ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
 [ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
 
@@ -90,11 +102,15 @@ lib=$work/lib local=$work/local
 [ "$temporary" = 1 ] || rm -rf "$lib" "$local"
 mkdir -p "$lib/drivers" "$local/drivers/bamddpg_scr"
 ln -s "$stock/modules" "$stock/lib" "$lib/"
-case "$driver_dir" in
-  /*) driver_path=$driver_dir ;;
-  *) driver_path=$PWD/$driver_dir ;;
-esac
-ln -s "$driver_path" "$lib/drivers/bamddpg_scr"
+if [ -n "$robot_module" ]; then
+  ln -s "$stock/drivers/$robot_module" "$lib/drivers/$robot_module"
+else
+  case "$driver_dir" in
+    /*) driver_path=$driver_dir ;;
+    *) driver_path=$PWD/$driver_dir ;;
+  esac
+  ln -s "$driver_path" "$lib/drivers/bamddpg_scr"
+fi
 # TORCS's own set-up of a local directory takes half a second, more than the rest of a race start:
 # it runs once into a cache, and every race copies the result (milliseconds). A set-up that did
 # not write the Quick Race configuration is not cached: the next race tries again.
@@ -138,9 +154,13 @@ race=$work/race.xml
   echo '<attnum name="distance between columns" val="20"/><attnum name="offset within a column" val="10"/>'
   echo '<attnum name="initial speed" val="0"/><attnum name="initial height" val="0.2"/></section></section>'
   echo '<section name="Drivers"><attnum name="maximum number" val="40"/>'
-  for ((i = 0; i < cars; i++)); do
-    echo "<section name=\"$((i + 1))\"><attnum name=\"idx\" val=\"$i\"/><attstr name=\"module\" val=\"bamddpg_scr\"/></section>"
-  done
+  if [ -n "$robot_module" ]; then
+    echo "<section name=\"1\"><attnum name=\"idx\" val=\"$robot_index\"/><attstr name=\"module\" val=\"$robot_module\"/></section>"
+  else
+    for ((i = 0; i < cars; i++)); do
+      echo "<section name=\"$((i + 1))\"><attnum name=\"idx\" val=\"$i\"/><attstr name=\"module\" val=\"bamddpg_scr\"/></section>"
+    done
+  fi
   echo '</section></params>'
 } > "$race"
 

@@ -1,5 +1,7 @@
 #include "bamddpg/run_settings.h"
 
+#include <algorithm>
+
 namespace bamddpg {
 
 namespace {
@@ -17,6 +19,12 @@ OuParams readNoise(const SettingsReader& settings, const std::string& prefix, do
 std::string sizes(const std::vector<int>& layers) {
   std::string out = "[";
   for (size_t i = 0; i < layers.size(); ++i) out += (i ? ", " : "") + std::to_string(layers[i]);
+  return out + "]";
+}
+
+std::string speeds(const UpshiftSpeeds& upshifts) {
+  std::string out = "[";
+  for (size_t i = 0; i < upshifts.size(); ++i) out += (i ? ", " : "") + settingText(upshifts[i]);
   return out + "]";
 }
 
@@ -83,10 +91,24 @@ BrakeMapping readBrakeMapping(const SettingsReader& settings) {
   return brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
 }
 
+UpshiftSpeeds readUpshifts(const SettingsReader& settings) {
+  const auto values = settings.get<std::vector<double>>(
+      "gear_upshift_kmh", [](const std::vector<double>& v) { return v.size() == kScrUpshifts; }, "a list of 5 speeds");
+  UpshiftSpeeds upshifts{};
+  std::copy(values.begin(), values.end(), upshifts.begin());
+  if (!upshiftsValid(upshifts)) {
+    throw SettingsError(settings.source().describe("gear_upshift_kmh") + " must be finite, positive and ascending");
+  }
+  return upshifts;
+}
+
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
   TorcsTaskConfig t = defaultTorcsExperiment().environment.task;
   t.action_repeat = settings.positiveInt("action_repeat");
   t.brake_mapping = readBrakeMapping(settings);
+  t.upshifts = readUpshifts(settings);
+  t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress"}));
+  t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
   t.reward_scale = settings.positive("reward_scale");
   t.reward.alpha = settings.positive("reward_alpha");
   t.reward.beta = settings.nonNegative("reward_beta");
@@ -132,6 +154,8 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
   }
   const TorcsTaskConfig& task = c.environment.task;
   s.insert(s.end(), {{"brake_keep_probability", settingText(c.train.gate_keep_probability)},
+                     {"reward", torcsRewardKindName(task.reward.kind)},
+                     {"reward_center_penalty", settingText(task.reward.center_penalty)},
                      {"reward_scale", settingText(task.reward_scale)},
                      {"reward_alpha", settingText(task.reward.alpha)},
                      {"reward_beta", settingText(task.reward.beta)},
@@ -140,6 +164,7 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"min_progress", settingText(task.episode.min_progress)},
                      {"action_repeat", std::to_string(task.action_repeat)},
                      {"brake_mapping", brakeMappingName(task.brake_mapping)},
+                     {"gear_upshift_kmh", speeds(task.upshifts)},
                      {"track", c.environment.race.track}});
   return s;
 }

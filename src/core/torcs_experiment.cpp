@@ -75,6 +75,7 @@ namespace {
 // that configurations with other training rules are compared on the same drives.
 TorcsTaskConfig judgedAsEvaluation(const TorcsTaskConfig& training) {
   TorcsTaskConfig t = training;
+  t.reward.kind = TorcsRewardKind::kEq14;  // drives are compared by eq. 14 and lap times, whatever was learnt
   t.reward_scale = 1.0;
   t.episode.no_progress_steps = 100;
   t.episode.min_progress = 2.0;

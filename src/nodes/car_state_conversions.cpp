@@ -70,6 +70,7 @@ CarCommand toCommand(const ScrCommand& command, const CarState& answering) {
   c.steer = command.steer;
   c.throttle = command.accel;
   c.brake = command.brake;
+  if (command.upshifts != kStandardUpshifts) c.upshift_kmh.assign(command.upshifts.begin(), command.upshifts.end());
   return c;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "car_state_conversions.h"
 #include "param_reader.h"
@@ -146,8 +147,16 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   drive.throttle = command->throttle;
   drive.brake = command->brake;
   drive.hold = command->hold;
+  if (!command->upshift_kmh.empty()) {
+    // A wrong count is as unusable as a NaN: the link refuses and counts both.
+    drive.upshifts.fill(std::numeric_limits<double>::quiet_NaN());
+    if (command->upshift_kmh.size() == drive.upshifts.size()) {
+      std::copy(command->upshift_kmh.begin(), command->upshift_kmh.end(), drive.upshifts.begin());
+    }
+  }
   if (link_->offerCommand(drive) == CommandVerdict::kInvalid) {
-    ROS_ERROR_THROTTLE(1.0, "torcs_bridge: refused %lu car_commands with NaN or infinite fields",
+    ROS_ERROR_THROTTLE(1.0, "torcs_bridge: refused %lu car_commands with NaN or infinite fields, or upshift_kmh "
+                       "not 5 ascending speeds",
                        static_cast<unsigned long>(link_->status().counters.invalid_commands));
   }
 }

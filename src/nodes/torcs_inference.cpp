@@ -16,6 +16,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   const std::string path = params.get<std::string>("checkpoint");
   action_repeat_ = params.positiveInt("action_repeat");
   brake_mapping_ = readBrakeMapping(params);
+  upshifts_ = readUpshifts(params);
   ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
   state_ = Vector::Zero(kTorcsStateSize);
   mean_ = Vector::Zero(kTorcsActionSize);
@@ -58,7 +59,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_), *state);
+  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, upshifts_), *state);
   command_pub_.publish(command);
   if (refused) {
     diagnostics_->refused();

@@ -35,7 +35,8 @@ const char* kUsage =
     "         [--brake-mapping positive_part|affine] [--noise-mu 0,0,0] [--noise-sigma 0.3,0.1,0.05]\n"
     "         [--no-progress-steps 25] [--min-progress 2] [--twin-critics 1] [--target-noise 0.2]\n"
     "         [--target-noise-clip 0.5] [--policy-delay 2] [--keep-rule most_members|latest|fastest]\n"
-    "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper] [--config-dir DIR] [--KEY VALUE]\n"
+    "         [--out DIR] [--force] [--keep-checks] [--no-eval] [--paper] [--config-dir DIR]\n"
+    "         [--settings FILE] [--KEY VALUE]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "       bamddpg_torcs_experiment --evaluate ACTORS.ckpt [--out DIR] [--port P] [--eval-steps N]\n"
     "Settings: config/train_torcs.yaml and config/torcs_policy.yaml (the files trainer_node reads;\n"
@@ -57,6 +58,8 @@ const char* kUsage =
     "  --twin-critics, --target-noise, --policy-delay  TD3's clipped double Q, target policy\n"
     "                    smoothing and delayed actor steps, per member\n"
     "  --paper           start from the paper-faithful settings (none of this package's additions)\n"
+    "  --settings FILE   a YAML file of settings over the defaults (and --paper), under the flags:\n"
+    "                    config/racing.yaml is the racing configuration (docs/racing.md)\n"
     "  --force           start over in an --out that holds a run (else refused)\n"
     "  --keep-checks     keep every lap check's actors in OUT/checks/ (to compare what to keep)\n"
     "  --resume DIR      go on from DIR's last checkpoint (every --check-every episodes) with DIR's\n"
@@ -119,6 +122,9 @@ TextSettings resolveSettings(tools::Flags& flags, const std::string& resume) {
     settings.set("envs", "1", "--paper");
     settings.set("keep_rule", "latest", "--paper");
   }
+  // A resumed run's settings.yaml already holds what its overlay said.
+  const std::string overlay = flags.text("settings", "");
+  if (!overlay.empty() && resume.empty()) loadYamlFile(overlay, settings);
   applySettingFlags(flags, settings, kAliases);
   return settings;
 }

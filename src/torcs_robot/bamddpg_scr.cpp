@@ -108,7 +108,7 @@ void drive(int index, tCarElt* car, tSituation* s) {
     } catch (const bamddpg::ScrParseError&) {
       seen.speed_x = c.sensors.speed_x;  // a packet the client refuses too: the car's own speed
     }
-    c.command.gear = bamddpg::automaticGear(seen.speed_x);
+    c.command.gear = bamddpg::automaticGear(seen.speed_x, c.command.upshifts);
   } else if (c.server->exchange(c.sensors, c.command)) {
     c.held = c.command.hold;
   }

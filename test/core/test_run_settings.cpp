@@ -37,6 +37,9 @@ std::string changed(const std::string& key, const std::string& value) {
   if (value == "false") return "true";
   if (value == "positive_part") return "affine";
   if (value == "affine") return "positive_part";
+  if (value == "eq14") return "progress";
+  if (value == "progress") return "eq14";
+  if (key == "gear_upshift_kmh") return "[83, 131, 178, 227, 277]";
   if (value.front() == '[') return "[48, 24, 12]";
   const bool fraction = key.find("_mu") != std::string::npos || key.find("probability") != std::string::npos;
   if (value.find_first_of(".e") == std::string::npos && !fraction) {
@@ -127,6 +130,10 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("twin_critics", "maybe", "not true or false");
   expectRefused("actor_hidden", "[128, x]", "not a list of integers");
   expectRefused("actor_hidden", "[]", "must be a non-empty list");
+  expectRefused("reward", "speed", "must be eq14 or progress");
+  expectRefused("gear_upshift_kmh", "[50, 80, 110]", "must be a list of 5 speeds");
+  expectRefused("gear_upshift_kmh", "[50, 80, 70, 140, 170]", "must be finite, positive and ascending");
+  expectRefused("reward_center_penalty", "-1", "setting reward_center_penalty (from --flag)");
   expectRefused("brake_mapping", "linear", "must be affine or positive_part");
   expectRefused("replay_capacity", "10", "(10) must be at least batch_size (64)");
   auto missing = std::make_shared<TextSettings>();

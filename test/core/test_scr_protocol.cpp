@@ -5,6 +5,7 @@
 #include <clocale>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 #include "bamddpg/envs/scr_protocol.h"
@@ -196,6 +197,40 @@ TEST(ScrProtocol, AHoldIsSentOnlyWhenThereIsOneAndReadWithinItsRange) {
   EXPECT_THROW(hold("(hold x)"), ScrParseError);
   c.hold = 5000;
   EXPECT_NE(formatScrCommand(c).find("(hold 1000)"), std::string::npos);
+}
+
+// The held ticks' gearbox travels with the hold, and only when it is not the standard one.
+TEST(ScrProtocol, UpshiftSpeedsTravelWithAHoldAndAreRefusedUnlessAscending) {
+  ScrCommand c;
+  c.upshifts = kCar1Trb1RpmUpshifts;
+  EXPECT_EQ(formatScrCommand(c).find("upshift"), std::string::npos) << "no hold, no extension";
+  c.hold = 3;
+  const std::string text = formatScrCommand(c);
+  EXPECT_NE(text.find("(upshift 83 131 178 227 277)"), std::string::npos) << text;
+  EXPECT_EQ(parseScrCommand(text.data(), text.size()).upshifts, kCar1Trb1RpmUpshifts);
+  c.upshifts = kStandardUpshifts;
+  EXPECT_EQ(formatScrCommand(c).find("upshift"), std::string::npos);
+  EXPECT_EQ(parseScrCommand("(hold 3)", 8).upshifts, kStandardUpshifts);
+  const auto parse = [](const std::string& t) { return parseScrCommand(t.data(), t.size()); };
+  EXPECT_THROW(parse("(hold 3)(upshift 50 80 110 140)"), ScrParseError);
+  EXPECT_THROW(parse("(hold 3)(upshift 50 80 70 140 170)"), ScrParseError);
+  EXPECT_THROW(parse("(hold 3)(upshift 0 80 110 140 170)"), ScrParseError);
+  EXPECT_THROW(parse("(hold 3)(upshift 50 80 110 140 x)"), ScrParseError);
+}
+
+TEST(ScrProtocol, AutomaticGearsShiftAtTheGivenSpeeds) {
+  const double kmh = 1.0 / kKmhPerMs;
+  EXPECT_EQ(automaticGear(0.0), 1);
+  EXPECT_EQ(automaticGear(60 * kmh), 2);
+  EXPECT_EQ(automaticGear(60 * kmh, kCar1Trb1RpmUpshifts), 1);
+  EXPECT_EQ(automaticGear(100 * kmh), 3);
+  EXPECT_EQ(automaticGear(100 * kmh, kCar1Trb1RpmUpshifts), 2);
+  EXPECT_EQ(automaticGear(200 * kmh), 6);
+  EXPECT_EQ(automaticGear(200 * kmh, kCar1Trb1RpmUpshifts), 4);
+  EXPECT_EQ(automaticGear(300 * kmh, kCar1Trb1RpmUpshifts), 6);
+  EXPECT_TRUE(upshiftsValid(kCar1Trb1RpmUpshifts));
+  EXPECT_FALSE(upshiftsValid({50, 80, 110, 140, std::numeric_limits<double>::infinity()}));
+  EXPECT_FALSE(upshiftsValid({50, 50, 110, 140, 170}));
 }
 
 TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {

@@ -73,6 +73,35 @@ TEST(TorcsReward, TurnSpeedTermPeaksAt90Point5KmH) {
   EXPECT_GT(at(90.5), at(150.0));
 }
 
+// The progress reward: the speed along the axis, no cap, less the centre penalty.
+TEST(TorcsReward, ProgressPaysTheSpeedAlongTheTrackWithoutACap) {
+  ScrSensors s;
+  s.track.fill(5.0);  // a turn just ahead: eq. 14 would pay the parabola's value and scale it down
+  s.speed_x = 200.0 / kKmhPerMs;
+  s.angle = 0.3;
+  s.track_pos = 0.5;
+  TorcsRewardConfig progress;
+  progress.kind = TorcsRewardKind::kProgress;
+  EXPECT_NEAR(torcsReward(s, progress), 200.0 * std::cos(0.3), 1e-9);
+  progress.center_penalty = 0.4;
+  EXPECT_NEAR(torcsReward(s, progress), 200.0 * std::cos(0.3) - 0.4 * 200.0 * 0.5, 1e-9);
+  EXPECT_EQ(torcsReward(s, TorcsRewardConfig{}), torcsEq14Reward(s, progress));
+  EXPECT_EQ(torcsRewardKindFromName(torcsRewardKindName(TorcsRewardKind::kProgress)), TorcsRewardKind::kProgress);
+  EXPECT_THROW(torcsRewardKindFromName("speed"), std::invalid_argument);
+  progress.center_penalty = -1.0;
+  EXPECT_THROW(progress.validate(), std::invalid_argument);
+}
+
+// However the car learnt, its drives are scored by eq. 14 (and lap times).
+TEST(TorcsExperiment, EvaluationsScoreByEquationFourteenWhateverTheTrainingReward) {
+  TorcsTaskConfig training = defaultTorcsExperiment().environment.task;
+  training.reward.kind = TorcsRewardKind::kProgress;
+  training.upshifts = kCar1Trb1RpmUpshifts;
+  EXPECT_EQ(lapCheckTask(training).reward.kind, TorcsRewardKind::kEq14);
+  EXPECT_EQ(drivingTask(training, 100).reward.kind, TorcsRewardKind::kEq14);
+  EXPECT_EQ(drivingTask(training, 100).upshifts, kCar1Trb1RpmUpshifts) << "the gearbox is how the policy acts";
+}
+
 TEST(TorcsObservation, ScalesThe29Values) {
   ScrSensors s = straight(150);
   s.angle = M_PI / 2;
@@ -165,6 +194,9 @@ TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
   EXPECT_DOUBLE_EQ(c.accel, 1.0);
   EXPECT_DOUBLE_EQ(c.brake, 0.0);
   EXPECT_EQ(c.gear, 3);
+  const ScrCommand rpm = torcsCommand(action, 90 / kKmhPerMs, BrakeMapping::kAffine, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(rpm.gear, 2) << "car1-trb1 holds second gear to 131 km/h";
+  EXPECT_EQ(rpm.upshifts, kCar1Trb1RpmUpshifts) << "the held ticks shift alike";
   const float centre[3] = {0.0f, 0.0f, 0.0f};
   EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, BrakeMapping::kAffine).accel, 0.5);
   // An actor output of 0: half brake as the paper's affine map has it, released as the positive part.

@@ -54,6 +54,21 @@ struct ScrSensors {
   double sim_time = 0;
 };
 
+// Speeds (km/h) above which the automatic gearbox shifts from gear k + 1 to k + 2, ascending.
+constexpr int kScrUpshifts = 5;
+using UpshiftSpeeds = std::array<double, kScrUpshifts>;
+// The usual client's thresholds: 50/80/110/140/170 km/h, whatever the car. In car1-trb1 they
+// shift at 5000-5700 rpm, where its engine gives about half its power (it peaks near 9000).
+constexpr UpshiftSpeeds kStandardUpshifts{50, 80, 110, 140, 170};
+// car1-trb1's speeds at 9000 rpm, just under its 9152 rpm limiter, in gears 1-5 (ratios 3.0, 1.9,
+// 1.4, 1.1, 0.9; final drive 4.5; 0.331 m wheels): each gear is used up to where the next one
+// gives more power (its torque peaks at 8000 rpm and falls only 14 % by 9000).
+constexpr UpshiftSpeeds kCar1Trb1RpmUpshifts{83, 131, 178, 227, 277};
+// True when the speeds are finite, positive and ascending; validateUpshifts throws
+// std::invalid_argument otherwise.
+bool upshiftsValid(const UpshiftSpeeds& upshifts);
+void validateUpshifts(const UpshiftSpeeds& upshifts);
+
 struct ScrCommand {
   double accel = 0;   // [0, 1]
   double brake = 0;   // [0, 1]
@@ -67,10 +82,13 @@ struct ScrCommand {
   // with the automatic gear of its own packet's speed, as a client repeating the command with
   // automaticGear would. A client holding an action then waits for one packet per tick only.
   int hold = 0;
+  // Extension, sent with `hold` when not the standard ones: the thresholds those held ticks'
+  // automatic gears use.
+  UpshiftSpeeds upshifts = kStandardUpshifts;
 };
 
-// Gear for a speed (m/s), the usual thresholds 50/80/110/140/170 km/h: 1..6.
-int automaticGear(double speed);
+// Gear for a speed (m/s): 1, plus one for each threshold the speed is above (1..6).
+int automaticGear(double speed, const UpshiftSpeeds& upshifts = kStandardUpshifts);
 
 enum class ScrServerMessage { kSensors, kIdentified, kRestart, kShutdown };
 

@@ -36,7 +36,18 @@ const char* brakeMappingName(BrakeMapping mapping);
 // "affine" or "positive_part"; throws std::invalid_argument naming the value otherwise.
 BrakeMapping brakeMappingFromName(const std::string& name);
 
+// kEq14: the paper's reward (below), which pays at most 90.5 km/h wherever the edge straight ahead
+//   is nearer than 10 m and scales the pay down near turns: a cautious driver's.
+// kProgress: the speed along the track axis, v cos(phi) in km/h, less center_penalty * v * |d2|.
+//   No speed is capped: leaving the track (terminal) is what a too-fast turn costs.
+enum class TorcsRewardKind { kEq14, kProgress };
+const char* torcsRewardKindName(TorcsRewardKind kind);
+// "eq14" or "progress"; throws std::invalid_argument naming the value otherwise.
+TorcsRewardKind torcsRewardKindFromName(const std::string& name);
+
 struct TorcsRewardConfig {
+  TorcsRewardKind kind = TorcsRewardKind::kEq14;
+  double center_penalty = 0.0;   // kProgress only
   double alpha = 120.0;          // eq. 15 scale
   double beta = 180.0;           // eq. 15: best turn speed (1 + beta) / 2 km/h
   double turn_distance = 10.0;   // m: edge ahead closer than this means a turn (eq. 15)
@@ -51,7 +62,9 @@ struct TorcsRewardConfig {
 // As printed, eq. 15 reads v (1 - |v - beta|) / alpha, which has a minimum, not a maximum, near
 // 90 km/h; the text and Fig. 7 (maximum 90.5 km/h for alpha 120, beta 180) describe the parabola
 // v (1 + beta - v) / alpha, whose vertex is (1 + beta) / 2 = 90.5. We use that one.
+// The kind's reward; evaluations always report eq. 14 (torcsEq14Reward) beside lap times.
 double torcsReward(const ScrSensors& sensors, const TorcsRewardConfig& config);
+double torcsEq14Reward(const ScrSensors& sensors, const TorcsRewardConfig& config);
 
 enum class TorcsEpisodeEnd { kRunning, kOffTrack, kBackwards, kNoProgress, kStepLimit, kLapComplete };
 const char* torcsEpisodeEndName(TorcsEpisodeEnd end);
@@ -97,6 +110,7 @@ struct TorcsTaskConfig {
   // of order 1 (eq. 14 is about the speed in km/h per tick); evaluation reports eq. 14 unscaled.
   double reward_scale = 1.0;
   BrakeMapping brake_mapping = BrakeMapping::kAffine;
+  UpshiftSpeeds upshifts = kStandardUpshifts;  // the automatic gearbox
   void validate() const;
 };
 
@@ -135,8 +149,10 @@ class TorcsTask {
 };
 
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
-// `speed` (m/s) chooses the gear.
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake);
+// `speed` (m/s) chooses the gear, shifting up at `upshifts`, which the command carries for the
+// ticks it holds for.
+ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake,
+                        const UpshiftSpeeds& upshifts = kStandardUpshifts);
 
 // A fixed hand-written driver for checks and timing: steers back to the track axis and along it,
 // and holds `target_kmh` with throttle and brake; gears automatic.

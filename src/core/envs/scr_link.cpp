@@ -88,7 +88,8 @@ void ScrLink::stop() {
 CommandVerdict ScrLink::offerCommand(const DriveCommand& command) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!std::isfinite(command.steer) || !std::isfinite(command.throttle) || !std::isfinite(command.brake)) {
+    if (!std::isfinite(command.steer) || !std::isfinite(command.throttle) || !std::isfinite(command.brake) ||
+        !upshiftsValid(command.upshifts)) {
       ++counters_.invalid_commands;
       return CommandVerdict::kInvalid;
     }
@@ -258,7 +259,7 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   last_command_.steer = std::clamp(newest_.steer, -1.0, 1.0);
   last_command_.accel = std::clamp(newest_.throttle, 0.0, 1.0);
   last_command_.brake = std::clamp(newest_.brake, 0.0, 1.0);
-  last_command_.gear = automaticGear(sensors.speed_x);
+  last_command_.gear = automaticGear(sensors.speed_x, newest_.upshifts);
   ++counters_.commands_sent;
   if (newest_.step != step) ++counters_.held_commands;
   lock.unlock();

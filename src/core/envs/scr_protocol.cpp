@@ -238,7 +238,10 @@ std::string formatScrCommand(const ScrCommand& c) {
   appendGroup(out, "clutch", std::clamp(c.clutch, 0.0, 1.0));
   appendGroup(out, "focus", std::clamp(c.focus, -90.0, 90.0));
   appendGroup(out, "meta", c.meta ? 1.0 : 0.0);
-  if (c.hold > 0) appendGroup(out, "hold", std::min(c.hold, kScrMaxHold));
+  if (c.hold > 0) {
+    appendGroup(out, "hold", std::min(c.hold, kScrMaxHold));
+    if (c.upshifts != kStandardUpshifts) appendGroup(out, "upshift", c.upshifts.data(), c.upshifts.size());
+  }
   return out;
 }
 
@@ -279,14 +282,35 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
   c.focus = one("focus", 0.0);
   c.meta = one("meta", 0.0) >= 0.5;
   c.hold = static_cast<int>(std::clamp(std::lround(one("hold", 0.0)), 0L, static_cast<long>(kScrMaxHold)));
+  const auto upshift = g.find("upshift");
+  if (upshift != g.end()) {
+    const std::vector<double>& values = numbersOf("upshift", upshift->second);
+    if (values.size() != c.upshifts.size()) throw ScrParseError("'upshift' needs 5 speeds");
+    std::copy(values.begin(), values.end(), c.upshifts.begin());
+    if (!upshiftsValid(c.upshifts)) throw ScrParseError("'upshift' speeds are not positive and ascending");
+  }
   return c;
 }
 
-int automaticGear(double speed) {
-  static constexpr double kUpKmh[] = {50, 80, 110, 140, 170};
+bool upshiftsValid(const UpshiftSpeeds& upshifts) {
+  double below = 0.0;
+  for (double speed : upshifts) {
+    if (!std::isfinite(speed) || !(speed > below)) return false;
+    below = speed;
+  }
+  return true;
+}
+
+void validateUpshifts(const UpshiftSpeeds& upshifts) {
+  if (!upshiftsValid(upshifts)) {
+    throw std::invalid_argument("upshift speeds must be 5 finite, positive, ascending speeds (km/h)");
+  }
+}
+
+int automaticGear(double speed, const UpshiftSpeeds& upshifts) {
   const double speed_kmh = speed * kKmhPerMs;
   int gear = 1;
-  for (double threshold : kUpKmh) gear += speed_kmh > threshold ? 1 : 0;
+  for (double threshold : upshifts) gear += speed_kmh > threshold ? 1 : 0;
   return gear;
 }
 

@@ -22,7 +22,20 @@ void torcsObservation(const ScrSensors& s, Scalar* state) {
   state[k++] = static_cast<Scalar>(s.rpm / 10000.0);
 }
 
+const char* torcsRewardKindName(TorcsRewardKind kind) {
+  return kind == TorcsRewardKind::kEq14 ? "eq14" : "progress";
+}
+
+TorcsRewardKind torcsRewardKindFromName(const std::string& name) {
+  if (name == "eq14") return TorcsRewardKind::kEq14;
+  if (name == "progress") return TorcsRewardKind::kProgress;
+  throw std::invalid_argument("torcs reward '" + name + "' is neither eq14 nor progress");
+}
+
 void TorcsRewardConfig::validate() const {
+  if (!(center_penalty >= 0.0) || !std::isfinite(center_penalty)) {
+    throw std::invalid_argument("torcs reward: center_penalty must be a finite number >= 0");
+  }
   if (!(alpha > 0.0)) throw std::invalid_argument("torcs reward: alpha must be > 0");
   if (!(turn_distance > 0.0 && look_ahead > 0.0)) throw std::invalid_argument("torcs reward: distances must be > 0");
   if (ahead_sensor < 0 || ahead_sensor >= kScrTrackSensors) {
@@ -31,6 +44,12 @@ void TorcsRewardConfig::validate() const {
 }
 
 double torcsReward(const ScrSensors& s, const TorcsRewardConfig& c) {
+  if (c.kind == TorcsRewardKind::kEq14) return torcsEq14Reward(s, c);
+  const double v = s.speed_x * kKmhPerMs;
+  return v * std::cos(s.angle) - c.center_penalty * v * std::abs(s.track_pos);
+}
+
+double torcsEq14Reward(const ScrSensors& s, const TorcsRewardConfig& c) {
   const double v = s.speed_x * kKmhPerMs;  // eq. 14's alpha and beta are in km/h
   const double phi = s.angle;
   const double d1 = std::abs(s.track[static_cast<size_t>(c.ahead_sensor)]);
@@ -104,6 +123,7 @@ TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
 void TorcsTaskConfig::validate() const {
   reward.validate();
   episode.validate();
+  validateUpshifts(upshifts);
   if (action_repeat < 1) throw std::invalid_argument("torcs task: action_repeat must be >= 1");
   if (!(reward_scale > 0.0) || !std::isfinite(reward_scale)) {
     throw std::invalid_argument("torcs task: reward_scale must be a finite number > 0");
@@ -138,7 +158,7 @@ ScrCommand TorcsTask::command(const Scalar* action) const {
   for (int i = 0; i < kTorcsActionSize; ++i) {
     if (!std::isfinite(action[i])) throw std::invalid_argument("torcs task: action is not finite");
   }
-  return torcsCommand(action, sensors_.speed_x, config_.brake_mapping);
+  return torcsCommand(action, sensors_.speed_x, config_.brake_mapping, config_.upshifts);
 }
 
 bool TorcsTask::tick(const ScrSensors& sensors) {
@@ -178,13 +198,14 @@ BrakeMapping brakeMappingFromName(const std::string& name) {
   throw std::invalid_argument("brake mapping '" + name + "' is neither affine nor positive_part");
 }
 
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake) {
+ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const UpshiftSpeeds& upshifts) {
   ScrCommand c;
   c.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
   c.accel = std::clamp((static_cast<double>(action[1]) + 1.0) / 2.0, 0.0, 1.0);
   const double b = static_cast<double>(action[2]);
   c.brake = std::clamp(brake == BrakeMapping::kAffine ? (b + 1.0) / 2.0 : b, 0.0, 1.0);
-  c.gear = automaticGear(speed);
+  c.gear = automaticGear(speed, upshifts);
+  c.upshifts = upshifts;
   return c;
 }
 
