@@ -39,12 +39,20 @@ std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& 
 
 // Tables 4-6: a policy drives `steps` control steps without noise, on past its first lap (a race
 // of enough laps that it does not end first); eq. 14 unscaled. Leaving the track still ends it.
-TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps);
-TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps);
+// With `laps` > 0 the drive ends once it completed that many (a drive measured in laps; `steps`
+// is then its time limit).
+TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps,
+                                   int laps = 0);
+TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps, int laps = 0);
 constexpr int kPaperDrivingSteps = 5000;
 
 // The paper's training track and its two generalisation tracks (CG1, CG2).
 std::vector<std::string> paperTracks();
+// Every track of `category` under the TORCS track directory, as category/name, sorted.
+std::vector<std::string> installedTracks(const std::string& category, const std::string& track_dir = kTorcsTrackDir);
+// A list of tracks: `paper`, `road` (every road track installed), or category/name items,
+// comma-separated. Throws std::invalid_argument naming a track that is not installed.
+std::vector<std::string> expandTracks(const std::string& list, const std::string& track_dir = kTorcsTrackDir);
 
 // A TORCS car as an evaluation sees it: the environment to drive and the task that judges it
 // (laps, lap times, why the episode ended).
@@ -61,6 +69,7 @@ struct DriveResult {
   int laps = 0;
   double total_reward = 0.0;    // eq. 14, unscaled
   double first_lap_time = 0.0;  // s of simulated time, 0 without a lap
+  double best_lap_time = 0.0;   // the fastest completed lap, 0 without one
   TorcsEpisodeEnd end = TorcsEpisodeEnd::kRunning;
   // The paper's "pass": at least one lap without leaving the track (leaving it ends the drive).
   bool pass() const { return laps >= 1; }

@@ -1,8 +1,10 @@
 #include "bamddpg/torcs_experiment.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <system_error>
 
 #include "bamddpg/text_file.h"
 
@@ -85,7 +87,7 @@ TorcsTaskConfig judgedAsEvaluation(const TorcsTaskConfig& training) {
 
 TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training) {
   TorcsTaskConfig t = judgedAsEvaluation(training);
-  t.episode.end_on_lap = true;
+  t.episode.lap_limit = 1;
   return t;
 }
 
@@ -108,23 +110,55 @@ std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& 
   return races;
 }
 
-TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps) {
+TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps, int laps) {
   TorcsTaskConfig t = judgedAsEvaluation(training);
-  t.episode.end_on_lap = false;
+  t.episode.lap_limit = laps;
   t.episode.max_steps = steps;
   return t;
 }
 
-TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps) {
+TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps,
+                                   int laps) {
   TorcsEnvironmentConfig e = training;
   e.race.track = track;
-  // A lap takes well over 300 ticks on these tracks: the race outlasts the drive.
-  e.race.laps = std::max(1, steps * training.task.action_repeat / 300);
-  e.task = drivingTask(training.task, steps);
+  // A lap takes well over 300 ticks on every road track: the race outlasts the drive. One lap
+  // more than a drive in laps needs, so the race is still on when the last one completes.
+  e.race.laps = std::max({1, steps * training.task.action_repeat / 300, laps + 1});
+  e.task = drivingTask(training.task, steps, laps);
   return e;
 }
 
 std::vector<std::string> paperTracks() { return {"road/aalborg", "road/g-track-1", "road/g-track-2"}; }
+
+std::vector<std::string> installedTracks(const std::string& category, const std::string& track_dir) {
+  std::vector<std::string> tracks;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(track_dir + "/" + category, error)) {
+    const std::string track = category + "/" + entry.path().filename().string();
+    if (torcsTrackInstalled(track, track_dir)) tracks.push_back(track);
+  }
+  std::sort(tracks.begin(), tracks.end());
+  return tracks;
+}
+
+std::vector<std::string> expandTracks(const std::string& list, const std::string& track_dir) {
+  std::vector<std::string> tracks;
+  std::stringstream items(list);
+  for (std::string item; std::getline(items, item, ',');) {
+    std::vector<std::string> these{item};
+    if (item == "paper") these = paperTracks();
+    if (item == "road") these = installedTracks("road", track_dir);
+    if (these.empty()) throw std::invalid_argument("no road tracks under " + track_dir);
+    for (const std::string& track : these) {
+      if (!torcsTrackInstalled(track, track_dir)) {
+        throw std::invalid_argument("track '" + track + "' is not installed under " + track_dir);
+      }
+      if (std::find(tracks.begin(), tracks.end(), track) == tracks.end()) tracks.push_back(track);
+    }
+  }
+  if (tracks.empty()) throw std::invalid_argument("an empty list of tracks");
+  return tracks;
+}
 
 namespace {
 
@@ -138,6 +172,7 @@ DriveResult drive(Ensemble& ensemble, int policy, const std::string& track, Torc
   r.total_reward = score.total_reward;
   r.laps = car.task.laps();
   r.first_lap_time = car.task.firstLapTime();
+  r.best_lap_time = car.task.bestLapTime();
   r.end = car.task.end();
   return r;
 }
@@ -166,15 +201,15 @@ std::string writeDriveTables(const std::vector<DriveResult>& results, const std:
 std::string driveTableMarkdown(const std::vector<DriveResult>& results) {
   std::ostringstream out;
   out << std::fixed;
-  out << "| track | policy | steps | laps | total reward | first lap (s) | ended | pass |\n"
-         "| --- | --- | ---: | ---: | ---: | ---: | --- | --- |\n";
+  out << "| track | policy | steps | laps | total reward | first lap (s) | best lap (s) | ended | pass |\n"
+         "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- |\n";
   for (const DriveResult& r : results) {
     out << "| " << r.track << " | " << r.policy << " | " << r.steps << " | " << r.laps << " | " << std::setprecision(1)
         << r.total_reward << " | ";
     if (r.laps > 0) {
-      out << std::setprecision(2) << r.first_lap_time;
+      out << std::setprecision(2) << r.first_lap_time << " | " << r.best_lap_time;
     } else {
-      out << "-";
+      out << "- | -";
     }
     out << " | " << torcsEpisodeEndName(r.end) << " | " << (r.pass() ? "yes" : "no") << " |\n";
   }
@@ -188,7 +223,8 @@ std::string driveTableJson(const std::vector<DriveResult>& results) {
     const DriveResult& r = results[i];
     out << (i ? ",\n " : "") << "{\"track\": \"" << r.track << "\", \"policy\": \"" << r.policy
         << "\", \"steps\": " << r.steps << ", \"laps\": " << r.laps << ", \"total_reward\": " << r.total_reward
-        << ", \"first_lap_time\": " << r.first_lap_time << ", \"ended\": \"" << torcsEpisodeEndName(r.end)
+        << ", \"first_lap_time\": " << r.first_lap_time << ", \"best_lap_time\": " << r.best_lap_time
+        << ", \"ended\": \"" << torcsEpisodeEndName(r.end)
         << "\", \"pass\": " << (r.pass() ? "true" : "false") << "}";
   }
   out << "]\n";

@@ -39,6 +39,7 @@ const char* kUsage =
     "         [--settings FILE] [--KEY VALUE]\n"
     "       bamddpg_torcs_experiment --resume DIR [--port P]\n"
     "       bamddpg_torcs_experiment --evaluate ACTORS.ckpt [--out DIR] [--port P] [--eval-steps N]\n"
+    "         [--eval-tracks paper|road|LIST] [--eval-laps K] [--settings FILE]\n"
     "Settings: config/train_torcs.yaml and config/torcs_policy.yaml (the files trainer_node reads;\n"
     "  --config-dir DIR for others), then the flags: every key there also works as a flag,\n"
     "  --key-with-dashes VALUE (--replay-capacity 1000000); the short flags above are aliases.\n"
@@ -54,6 +55,9 @@ const char* kUsage =
     "  --subsample-ratio R  m/n of the m-out-of-n bootstrap (1: every member learns from all data)\n"
     "  --brake-keep P    exploring, the actor's brake is applied in this share of steps (1: always)\n"
     "  --eval-steps N    the final evaluation drives N steps per policy and track (Tables 4-6)\n"
+    "  --eval-tracks L   its tracks: paper (Aalborg, CG1, CG2; the default), road (all 21), or a\n"
+    "                    comma-separated list of category/name\n"
+    "  --eval-laps K     each drive ends after K laps (0: it drives all --eval-steps steps)\n"
     "  --noise-mu, --noise-sigma  the OU process of steer, throttle and brake (actor's [-1, 1])\n"
     "  --twin-critics, --target-noise, --policy-delay  TD3's clipped double Q, target policy\n"
     "                    smoothing and delayed actor steps, per member\n"
@@ -76,6 +80,8 @@ const std::set<std::string> kSwitches{"help", "no-eval", "stop-on-lap", "paper",
 struct Settings {
   TorcsExperimentConfig c;
   int eval_steps = 0;
+  std::vector<std::string> eval_tracks;  // the drives after training (or of --evaluate)
+  int eval_laps = 0;                     // > 0: each drive ends after this many laps
   double minutes = 0.0;
   int check_every = 0;
   int envs = 0;  // 1: members take turns; N = members: member k drives environment k
@@ -154,6 +160,9 @@ Settings parseSettings(tools::Flags& flags, const std::string& resume) {
   s.force = flags.flag("force");
   s.keep_checks = flags.flag("keep-checks");
   s.evaluate_only = flags.text("evaluate", "");
+  s.eval_tracks = expandTracks(flags.text("eval-tracks", "paper"));
+  s.eval_laps = flags.number("eval-laps", 0);
+  if (s.eval_laps < 0) throw std::invalid_argument("--eval-laps must be >= 0");
   if (!s.evaluate_only.empty() && !flags.has("out")) {
     s.out = std::filesystem::path(s.evaluate_only).parent_path().string();
     if (s.out.empty()) s.out = ".";
@@ -168,12 +177,13 @@ Settings parseSettings(tools::Flags& flags, const std::string& resume) {
 // The Tables 4-6 drives of one ensemble, written to OUT/NAME/table4.{md,json}; returns the JSON.
 std::string driveTables(Ensemble& ensemble, const Settings& s, const std::string& name) {
   std::unique_ptr<TorcsEnvironment> race;
-  const std::vector<DriveResult> drives = evaluateDrives(ensemble, paperTracks(), [&](const std::string& track) {
+  const std::vector<DriveResult> drives = evaluateDrives(ensemble, s.eval_tracks, [&](const std::string& track) {
     race.reset();  // its ports are the next one's
-    race = std::make_unique<TorcsEnvironment>(drivingRace(s.c.environment, track, s.eval_steps));
+    race = std::make_unique<TorcsEnvironment>(drivingRace(s.c.environment, track, s.eval_steps, s.eval_laps));
     return TorcsCar{*race, race->task()};
   });
-  std::cout << "\nTables 4-6, " << name << " (" << s.eval_steps << " steps, no noise):\n"
+  const std::string limit = s.eval_laps > 0 ? std::to_string(s.eval_laps) + " laps within " : "";
+  std::cout << "\nTables 4-6, " << name << " (" << limit << s.eval_steps << " steps, no noise):\n"
             << writeDriveTables(drives, s.out + "/" + name);
   return driveTableJson(drives);
 }

@@ -168,7 +168,7 @@ TEST(TorcsEpisode, EndsOffTrackBackwardsWithoutProgressOrAtTheLimit) {
 
 TEST(TorcsEpisode, CountsLapsAndEndsOnOneWhenEvaluating) {
   TorcsEpisodeConfig config;
-  config.end_on_lap = true;
+  config.lap_limit = 1;
   TorcsEpisodeJudge judge(config);
   ScrSensors s = straight(100);
   s.dist_raced = 10;

@@ -300,6 +300,34 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
   EXPECT_TRUE(noTorcsLeft("env")) << "the environment ends its race when destroyed";
 }
 
+// The gearbox travels with a held command: every tick of a step, the ones our robot module
+// drives alone included, shifts at the task's upshift speeds. car1-trb1 holds second gear to
+// 131 km/h with the racing gearbox, where the standard one is in third from 80.
+TEST(TorcsEnvironment, HeldTicksShiftAtTheTasksUpshiftSpeeds) {
+  TorcsEnvironmentConfig config = testRaces(3130, 0, "gears");
+  config.task.action_repeat = 4;
+  config.task.brake_mapping = BrakeMapping::kPositivePart;
+  config.task.upshifts = kCar1Trb1RpmUpshifts;
+  TorcsEnvironment env(config);
+  float state[kTorcsStateSize], next[kTorcsStateSize];
+  env.reset(0, state);
+  int second_gear_steps = 0;
+  for (int steps = 0; steps < 600; ++steps) {
+    const ScrCommand target = followTrackAxis(env.sensors(), 115.0);
+    const float action[3] = {static_cast<float>(target.steer), static_cast<float>(2.0 * target.accel - 1.0),
+                             static_cast<float>(target.brake)};
+    const double speed_kmh = env.sensors().speed_x * kKmhPerMs;
+    if (env.step(action, next).done()) break;
+    // The packet that ends a step shows the gear of the step's held ticks (TORCS takes 0.15 s to
+    // shift, so the speeds start well above the 83 km/h upshift).
+    if (speed_kmh > 95.0 && speed_kmh < 125.0) {
+      EXPECT_EQ(env.sensors().gear, 2) << "at " << speed_kmh << " km/h, step " << steps;
+      ++second_gear_steps;
+    }
+  }
+  EXPECT_GT(second_gear_steps, 20) << "the car never held 95-125 km/h";
+}
+
 // A spare race whose wait for a client runs out (an episode before it outlasted the wait) ends
 // itself, and the next reset starts it again instead of trying to identify with a parked car until
 // the launcher's time limit. The robot's wait is cut to 2 s for the test.

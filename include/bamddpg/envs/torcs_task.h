@@ -74,7 +74,7 @@ struct TorcsEpisodeConfig {
   int no_progress_steps = 100;  // end when distRaced grew less than min_progress within this many
                                 // steps after the start signal
   double min_progress = 2.0;    // m
-  bool end_on_lap = false;      // evaluation: a completed lap ends the episode
+  int lap_limit = 0;            // > 0: completing this many laps ends the episode (evaluations)
   void validate() const;
 };
 
@@ -88,6 +88,7 @@ class TorcsEpisodeJudge {
   int steps() const { return steps_; }
   int laps() const { return laps_; }
   double firstLapTime() const { return first_lap_time_; }  // s of simulated time; 0 before a lap
+  double bestLapTime() const { return best_lap_time_; }    // the fastest completed lap; 0 before one
 
  private:
   TorcsEpisodeConfig config_;
@@ -96,6 +97,7 @@ class TorcsEpisodeJudge {
   int laps_ = 0;
   double last_lap_time_ = 0.0;
   double first_lap_time_ = 0.0;
+  double best_lap_time_ = 0.0;
   std::vector<double> raced_;  // distRaced of the last no_progress_steps steps (ring)
 };
 
@@ -137,6 +139,7 @@ class TorcsTask {
   TorcsEpisodeEnd end() const { return end_; }
   int laps() const { return judge_.laps(); }
   double firstLapTime() const { return judge_.firstLapTime(); }
+  double bestLapTime() const { return judge_.bestLapTime(); }
 
  private:
   TorcsTaskConfig config_;

@@ -75,6 +75,7 @@ void TorcsEpisodeConfig::validate() const {
   if (max_steps < 1) throw std::invalid_argument("torcs episode: max_steps must be >= 1");
   if (no_progress_steps < 1) throw std::invalid_argument("torcs episode: no_progress_steps must be >= 1");
   if (!(min_progress >= 0.0)) throw std::invalid_argument("torcs episode: min_progress must be >= 0");
+  if (lap_limit < 0) throw std::invalid_argument("torcs episode: lap_limit must be >= 0");
 }
 
 TorcsEpisodeJudge::TorcsEpisodeJudge(const TorcsEpisodeConfig& config) : config_(config) {
@@ -88,6 +89,7 @@ void TorcsEpisodeJudge::reset() {
   laps_ = 0;
   last_lap_time_ = 0.0;
   first_lap_time_ = 0.0;
+  best_lap_time_ = 0.0;
   raced_.assign(static_cast<size_t>(config_.no_progress_steps), 0.0);
 }
 
@@ -97,8 +99,9 @@ TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
   if (s.last_lap_time > 0.0 && s.last_lap_time != last_lap_time_) {
     last_lap_time_ = s.last_lap_time;
     if (laps_ == 0) first_lap_time_ = s.last_lap_time;
+    if (laps_ == 0 || s.last_lap_time < best_lap_time_) best_lap_time_ = s.last_lap_time;
     ++laps_;
-    if (config_.end_on_lap) return TorcsEpisodeEnd::kLapComplete;
+    if (config_.lap_limit > 0 && laps_ >= config_.lap_limit) return TorcsEpisodeEnd::kLapComplete;
   }
   if (std::abs(s.track_pos) > 1.0) return TorcsEpisodeEnd::kOffTrack;
   if (std::cos(s.angle) < 0.0) return TorcsEpisodeEnd::kBackwards;
