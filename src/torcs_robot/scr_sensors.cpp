@@ -1,5 +1,7 @@
 #include "scr_sensors.h"
 
+#include "angles.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -41,11 +43,6 @@ double edgeDistance(tTrackSeg* seg, double x, double y, double heading) {
   return kSensorRange;
 }
 
-double normalisedAngle(double a) {
-  while (a > M_PI) a -= 2.0 * M_PI;
-  while (a < -M_PI) a += 2.0 * M_PI;
-  return a;
-}
 
 }  // namespace
 

@@ -23,16 +23,18 @@ std::string environment(const char* name, const char* fallback) {
   return value != nullptr && *value != '\0' ? value : fallback;
 }
 
-// A number from the environment, in [low, high], read in the C locale's form; anything else is
-// an error naming the variable (atoi would bind port 0 for "abc" and wrap ports above 65535).
+// A number from the environment, in [low, high] (or (0, high] when low is 0 and `positive`),
+// read in the C locale's form; anything else is an error naming the variable (atoi would bind
+// port 0 for "abc" and wrap ports above 65535; a zero wait would break every race).
 template <typename T>
-T numberFromEnvironment(const char* name, const char* fallback, T low, T high) {
+T numberFromEnvironment(const char* name, const char* fallback, T low, T high, bool positive = false) {
   const std::string text = environment(name, fallback);
   T value{};
   const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (result.ec != std::errc() || result.ptr != text.data() + text.size() || !(value >= low && value <= high)) {
-    throw std::runtime_error("bamddpg_scr: " + std::string(name) + "='" + text + "' is not a number in [" +
-                             std::to_string(low) + ", " + std::to_string(high) + "]");
+  const bool in_range = value >= low && value <= high && (!positive || value > T{0});
+  if (result.ec != std::errc() || result.ptr != text.data() + text.size() || !in_range) {
+    throw std::runtime_error("bamddpg_scr: " + std::string(name) + "='" + text + "' is not a number in " +
+                             (positive ? "(" : "[") + std::to_string(low) + ", " + std::to_string(high) + "]");
   }
   return value;
 }
@@ -46,12 +48,12 @@ ScrServerConfig ScrServerConfig::fromEnvironment(int car_index) {
   c.port = numberFromEnvironment<int>("BAMDDPG_SCR_PORT", "3001", 1, 65535 - car_index) + car_index;
   c.id = environment("BAMDDPG_SCR_ID", "SCR");
   // Bounded so that poll()'s int milliseconds cannot overflow.
-  c.timeout_s = numberFromEnvironment<double>("BAMDDPG_SCR_TIMEOUT_MS", "10", 0.0, 600000.0) / 1000.0;
+  c.timeout_s = numberFromEnvironment<double>("BAMDDPG_SCR_TIMEOUT_MS", "10", 0.0, 600000.0, true) / 1000.0;
   const std::string sync = environment("BAMDDPG_SCR_SYNC", "0");
   if (sync != "0" && sync != "1") throw std::runtime_error("bamddpg_scr: BAMDDPG_SCR_SYNC='" + sync + "' is not 0 or 1");
   c.sync = sync == "1";
-  c.sync_limit_s = numberFromEnvironment<double>("BAMDDPG_SCR_SYNC_LIMIT_S", "30", 0.0, 86400.0);
-  c.identify_s = numberFromEnvironment<double>("BAMDDPG_SCR_IDENTIFY_S", "60", 0.0, 86400.0);
+  c.sync_limit_s = numberFromEnvironment<double>("BAMDDPG_SCR_SYNC_LIMIT_S", "30", 0.0, 86400.0, true);
+  c.identify_s = numberFromEnvironment<double>("BAMDDPG_SCR_IDENTIFY_S", "60", 0.0, 86400.0, true);
   return c;
 }
 

@@ -3,9 +3,12 @@
 // "abc" and wrapped ports above 65535; a huge timeout overflowed poll's int milliseconds).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
+#include "angles.h"
 #include "scr_server.h"
 
 using bamddpg::torcs_robot::ScrServerConfig;
@@ -58,4 +61,24 @@ TEST_F(Environment, ValuesOutsideTheirRangeAreErrorsNamingTheVariable) {
   expectRefused("BAMDDPG_SCR_SYNC", "yes");
   expectRefused("BAMDDPG_SCR_SYNC_LIMIT_S", "nan");
   expectRefused("BAMDDPG_SCR_IDENTIFY_S", "-1");
+  // A zero wait breaks every race: no client could ever identify or answer in time.
+  expectRefused("BAMDDPG_SCR_TIMEOUT_MS", "0");
+  expectRefused("BAMDDPG_SCR_IDENTIFY_S", "0");
+  expectRefused("BAMDDPG_SCR_SYNC_LIMIT_S", "0");
+}
+
+TEST(NormalisedAngle, IsTotalOverEveryDouble) {
+  using bamddpg::torcs_robot::normalisedAngle;
+  EXPECT_EQ(normalisedAngle(0.5), 0.5);
+  EXPECT_EQ(normalisedAngle(M_PI + 0.5), M_PI + 0.5 - 2.0 * M_PI);
+  EXPECT_EQ(normalisedAngle(-M_PI - 0.5), -M_PI - 0.5 + 2.0 * M_PI);
+  EXPECT_NEAR(normalisedAngle(7.0 * M_PI + 0.25), -M_PI + 0.25, 1e-12);
+  for (double a : {-1e300, 1e300, 123456789.0, -4e9, std::numeric_limits<double>::max()}) {
+    const double n = normalisedAngle(a);
+    EXPECT_GE(n, -M_PI) << a;
+    EXPECT_LE(n, M_PI) << a;
+  }
+  EXPECT_TRUE(std::isnan(normalisedAngle(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(normalisedAngle(-std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(normalisedAngle(std::nan(""))));
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "bamddpg/envs/torcs_task.h"
 #include "bamddpg/torcs_experiment.h"
@@ -90,6 +91,18 @@ TEST(TorcsReward, ProgressPaysTheSpeedAlongTheTrackWithoutACap) {
   EXPECT_THROW(torcsRewardKindFromName("speed"), std::invalid_argument);
   progress.center_penalty = -1.0;
   EXPECT_THROW(progress.validate(), std::invalid_argument);
+}
+
+TEST(TorcsTask, LimitsWhoseTicksOverflowAnIntAreRefused) {
+  TorcsTaskConfig config;
+  config.action_repeat = 4;
+  config.episode.max_steps = std::numeric_limits<int>::max() / 4;
+  EXPECT_NO_THROW(config.validate());
+  config.episode.max_steps += 1;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config.episode.max_steps = 5000;
+  config.episode.no_progress_steps = std::numeric_limits<int>::max() / 2;
+  EXPECT_THROW(TorcsTask{config}, std::invalid_argument);
 }
 
 // However the car learnt, its drives are scored by eq. 14 (and lap times).

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace bamddpg {
 
@@ -128,6 +130,12 @@ void TorcsTaskConfig::validate() const {
   episode.validate();
   validateUpshifts(upshifts);
   if (action_repeat < 1) throw std::invalid_argument("torcs task: action_repeat must be >= 1");
+  // The judge counts ticks: the limits times the repeat must stay ints.
+  const long long ticks = static_cast<long long>(std::max(episode.max_steps, episode.no_progress_steps)) * action_repeat;
+  if (ticks > std::numeric_limits<int>::max()) {
+    throw std::invalid_argument("torcs task: max_steps and no_progress_steps times action_repeat must be at most " +
+                                std::to_string(std::numeric_limits<int>::max()) + " ticks");
+  }
   if (!(reward_scale > 0.0) || !std::isfinite(reward_scale)) {
     throw std::invalid_argument("torcs task: reward_scale must be a finite number > 0");
   }
