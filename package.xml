@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <package format="3">
   <name>bamddpg</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>
     Bootstrapped aggregated multi-DDPG (BAMDDPG): an ensemble of DDPG actor-critic pairs sharing
     one replay buffer, each learning from its own m-out-of-n bootstrap subsample, whose mean action

@@ -1,6 +1,6 @@
 # trainer_node / evaluator_node on TORCS (with config/torcs_policy.yaml). Equal to
 # defaultTorcsExperiment() in src/core/torcs_experiment.cpp, which bamddpg_torcs_experiment uses
-# (a rostest checks they agree). The README says how these were chosen.
+# (a rostest checks they agree). docs/design.md says how these were chosen.
 task: torcs              # the environments: torcs_bridge_node per namespace
 members: 3
 envs: 3                  # 1: members take turns per episode; N = members: member k drives env k
@@ -15,7 +15,7 @@ gamma: 0.99
 tau: 0.005
 batch_size: 64
 actor_preactivation_penalty: 0.01 # x mean |z|^2 in the actor's loss, z before tanh (keeps it from saturating)
-# TD3's additions per member (README: what helped): two critics and the smaller target value,
+# TD3's additions per member (docs/experiments/seed_sweeps.md: what helped): two critics and the smaller target value,
 # N(0, target_noise) clipped to +-target_noise_clip on the target action, the actor stepping once
 # per policy_delay critic steps.
 twin_critics: true

@@ -18,7 +18,7 @@ struct ArmExperimentConfig {
   uint64_t eval_seed = 12345;
 };
 
-// The settings this package uses for the arm (the README lists them and how they were chosen).
+// The settings this package uses for the arm (docs/design.md lists them and how they were chosen).
 ArmExperimentConfig defaultArmExperiment();
 
 }  // namespace bamddpg

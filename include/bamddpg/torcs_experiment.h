@@ -20,7 +20,7 @@ struct TorcsExperimentConfig {
   TorcsEnvironmentConfig environment;
 };
 
-// The settings this package uses for TORCS (the README lists them and how they were chosen).
+// The settings this package uses for TORCS (docs/design.md lists them and how they were chosen).
 // race_script and driver_dir are left empty: they depend on the installation.
 TorcsExperimentConfig defaultTorcsExperiment();
 // The same without this package's additions to the paper: no pre-activation penalty, the affine

@@ -23,7 +23,7 @@ namespace bamddpg {
 enum class KeepRule {
   kFastest,      // the fewest steps (the fastest lap, the quickest reach)
   // The most recent: the most training, the least chance to have drifted since. The default: on
-  // the TORCS sweep it generalised best (README, "which lap check to keep").
+  // the TORCS sweep it generalised best (docs/experiments/seed_sweeps.md, "which lap check to keep").
   kLatest,
   kMostMembers,  // the most subpolicies passing as well; of equals the most recent
 };

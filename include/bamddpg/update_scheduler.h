@@ -24,7 +24,7 @@ namespace bamddpg {
 
 class UpdateScheduler {
  public:
-  // The workers run this much nicer than the thread that made them (README, "Learning
+  // The workers run this much nicer than the thread that made them (docs/experiments/speed.md, "Learning
   // throughput": on TORCS with two cores, no slower, and updates running 92 % of the time instead
   // of 85 %). Results do not depend on it.
   static constexpr int kWorkerNice = 10;

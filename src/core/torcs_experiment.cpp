@@ -26,7 +26,7 @@ TorcsExperimentConfig defaultTorcsExperiment() {
   m.batch_size = 64;
   // Without it members drift into saturated actions (every tanh output at +-1) and never return.
   m.actor_preactivation_penalty = 0.01;
-  // TD3's three additions per member. Measured on 10 seeds (README): the members' critics no
+  // TD3's three additions per member. Measured on 10 seeds (docs/experiments/seed_sweeps.md): the members' critics no
   // longer reward what they overestimate, and every member learns to drive, not just one.
   m.twin_critics = true;
   m.target_noise = 0.2;

@@ -468,8 +468,8 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   EXPECT_GE(cut, 1) << "no kill cut an episode under way";
 }
 
-// The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in the
-// README) drives the real TORCS: its aggregate completes a lap of Aalborg, and of CG1 and CG2,
+// The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in
+// docs/experiments/seed_sweeps.md) drives the real TORCS: its aggregate completes a lap of Aalborg, and of CG1 and CG2,
 // which it never trained on. Races in sync mode are deterministic, so this cannot flake.
 TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
   const CheckpointInfo info = inspectCheckpoint(BAMDDPG_SHIPPED_POLICY);
