@@ -10,6 +10,9 @@
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
   <arg name="port" default="3001" doc="UDP port of the races"/>
+  <arg name="tracks" default="[road/aalborg, road/g-track-1, road/g-track-2]" doc="the tracks to drive, a YAML list"/>
+  <arg name="steps" default="5000" doc="control steps per drive (0.08 s each): Tables 4-6's 5000, or a drive's time limit"/>
+  <arg name="laps" default="0" doc="each drive ends after this many laps (0: it drives all the steps)"/>
   <!-- 5000 steps (400 s of simulated time) never run out of a 15-lap race -->
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="port" value="$(arg port)"/><arg name="laps" value="15"/>
@@ -20,6 +23,9 @@
     <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="output_dir" value="$(arg out)"/>
+    <rosparam param="eval_tracks" subst_value="true">$(arg tracks)</rosparam>
+    <param name="eval_steps" value="$(arg steps)"/>
+    <param name="eval_laps" value="$(arg laps)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
 </launch>

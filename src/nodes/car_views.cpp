@@ -94,11 +94,17 @@ visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& bor
   visualization_msgs::Marker right = left;
   right.id = 2;
   left.scale.x = right.scale.x = 0.6;  // line width, m
+  // The track's axis, which trackPos measures from: the line a driver keeping to it would drive,
+  // beside the line the car does drive (the bridge's driven_path).
+  visualization_msgs::Marker middle = marker(frames.odom, 4, visualization_msgs::Marker::LINE_STRIP, 0.6f, 0.6f, 0.6f);
+  middle.ns = "middle";
+  middle.scale.x = 0.25;
   // Just above the surface, so that the lines are not hidden in it.
   for (size_t k = 0; k <= borders.size(); ++k) {
     const BorderPoint& p = borders[k % borders.size()];
     left.points.push_back(point(p.left_x, p.left_y, 0.05));
     right.points.push_back(point(p.right_x, p.right_y, 0.05));
+    middle.points.push_back(point((p.left_x + p.right_x) / 2, (p.left_y + p.right_y) / 2, 0.05));
     if (k == 0) continue;
     const BorderPoint& q = borders[k - 1];
     for (const auto& corner : {point(q.left_x, q.left_y), point(q.right_x, q.right_y), point(p.left_x, p.left_y),
@@ -113,8 +119,36 @@ visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& bor
   car.scale.y = kCarWidth;
   car.scale.z = kCarHeight;
   car.pose.position.z = kCarHeight / 2;
-  array.markers = {surface, left, right, car};
+  array.markers = {surface, left, right, car, middle};
   return array;
+}
+
+DrivenPath::DrivenPath(const CarFrames& frames, double spacing_s, size_t capacity)
+    : spacing_s_(spacing_s), capacity_(capacity) {
+  if (!(spacing_s > 0.0) || capacity < 2) throw std::invalid_argument("driven path: spacing must be > 0, capacity >= 2");
+  path_.header.frame_id = frames.odom;
+}
+
+bool DrivenPath::add(const CarState& state) {
+  if (!state.has_pose) return false;
+  const double stamp_s = state.header.stamp.toSec();
+  if (state.race != race_ || path_.poses.empty()) {
+    race_ = state.race;
+    path_.poses.clear();
+  } else if (stamp_s - last_stamp_s_ < spacing_s_) {
+    return false;
+  }
+  last_stamp_s_ = stamp_s;
+  if (path_.poses.size() >= capacity_) path_.poses.erase(path_.poses.begin());
+  geometry_msgs::PoseStamped pose;
+  pose.header.frame_id = path_.header.frame_id;
+  pose.header.stamp = state.header.stamp;
+  pose.pose.position = point(state.x, state.y, 0.1);
+  pose.pose.orientation.z = std::sin(state.yaw / 2);
+  pose.pose.orientation.w = std::cos(state.yaw / 2);
+  path_.poses.push_back(pose);
+  path_.header.stamp = state.header.stamp;
+  return true;
 }
 
 RayLayout::RayLayout(const std::vector<double>& clockwise_deg) {

@@ -4,6 +4,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
 #include <sensor_msgs/LaserScan.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -49,10 +50,28 @@ class RayLayout {
   std::vector<size_t> bin_of_ray_;
 };
 
-// The track for rviz: its surface (triangles) and its two borders (closed lines) in
+// The track for rviz: its surface (triangles), its two borders and its middle (closed lines) in
 // `frames.odom`, and the car as a box in `frames.base`, which rviz moves with tf. Latched once
-// per track, so the stamps are 0: rviz takes the newest transform.
+// per track, so the stamps are 0: rviz takes the newest transform. Markers: surface, left,
+// right, car, middle.
 visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& borders, const CarFrames& frames);
+
+// The line a car drives: its poses in `frames.odom`, one per `spacing_s` of simulated time,
+// from the start of the race it is in, at most `capacity` (the oldest go first).
+class DrivenPath {
+ public:
+  DrivenPath(const CarFrames& frames, double spacing_s, size_t capacity);
+  // True when the state added a pose (a new race starts the path again).
+  bool add(const CarState& state);
+  const nav_msgs::Path& path() const { return path_; }
+
+ private:
+  double spacing_s_;
+  size_t capacity_;
+  uint32_t race_ = 0;
+  double last_stamp_s_ = -1.0;
+  nav_msgs::Path path_;
+};
 
 // The angles of the five focus rays around `focus_deg` (SCR: focus - 2 .. focus + 2, clockwise).
 std::vector<double> focusAngles(double focus_deg);

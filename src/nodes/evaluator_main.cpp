@@ -1,6 +1,7 @@
 // evaluator_node: runs a checkpoint's subpolicies and their aggregate without noise and prints
 // the paper's comparison. task arm: the same episodes of the arm simulator in env0/ (Table 1);
-// task torcs: one lap of each of eval_tracks through the bridge in env0/ (Tables 4 and 6).
+// task torcs: eval_steps steps (or eval_laps laps) of each of eval_tracks through the bridge in
+// env0/ (Tables 4 and 6).
 
 #include "bamddpg/envs/arm_task.h"
 #include "bamddpg/text_file.h"
@@ -40,13 +41,15 @@ int evaluateTorcs(ros::NodeHandle& nh, const nodes::ParamReader& params, const s
   const auto tracks = params.get<std::vector<std::string>>(
       "eval_tracks", [](const std::vector<std::string>& v) { return !v.empty(); }, "a non-empty list of tracks");
   const double timeout = params.positive("step_timeout");
+  const int steps = params.positiveInt("eval_steps");
+  const int laps = params.nonNegativeInt("eval_laps");
   const std::unique_ptr<Ensemble> ensemble =
       nodes::loadPolicy(checkpoint, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  const std::string table = nodes::evaluateTorcsDrives(*ensemble, nh, task, tracks, timeout, output);
-  ROS_INFO("evaluator: %s, one lap or %d steps per policy and track (no noise), Tables 4 and 6:\n%s",
-           checkpoint.c_str(), task.episode.max_steps, table.c_str());
+  const std::string table = nodes::evaluateTorcsDrives(*ensemble, nh, task, tracks, timeout, output, steps, laps);
+  ROS_INFO("evaluator: %s, %d steps%s per policy and track (no noise), Tables 4 and 6:\n%s", checkpoint.c_str(), steps,
+           laps > 0 ? (" or " + std::to_string(laps) + " laps").c_str() : "", table.c_str());
   return 0;
 }
 

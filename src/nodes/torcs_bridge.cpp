@@ -86,6 +86,9 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   if (publish_odometry_) {
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+    // A pose every 0.2 s of racing: a lap of the longest road track fits in the 5000 kept.
+    driven_path_ = std::make_unique<DrivenPath>(frames_, 0.2, 5000);
+    path_pub_ = nh_.advertise<nav_msgs::Path>("driven_path", 1, true);
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   }
   if (publish_scans_) {
@@ -235,6 +238,7 @@ void TorcsBridge::publishViews() {
     last_yaw_stamp_s_ = stamp_s;
     odom_pub_.publish(toOdometry(state_, frames_, yaw_rate));
     tf_broadcaster_->sendTransform(toTransform(state_, frames_));
+    if (driven_path_->add(state_)) path_pub_.publish(driven_path_->path());
   }
   if (publish_scans_) {
     track_scan_pub_.publish(track_rays_->scan(state_.track.data(), state_.header, kScrRayRange));

@@ -61,7 +61,7 @@ class TorcsBridge : private ScrLinkObserver {
   std::unique_ptr<ScrLink> link_;
 
   ros::NodeHandle nh_;
-  ros::Publisher state_pub_, clock_pub_, odom_pub_, track_scan_pub_, focus_scan_pub_, track_pub_;
+  ros::Publisher state_pub_, clock_pub_, odom_pub_, path_pub_, track_scan_pub_, focus_scan_pub_, track_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Subscriber command_sub_;
   // The restart service waits for its race: on a queue and thread of its own, so that commands
@@ -77,6 +77,7 @@ class TorcsBridge : private ScrLinkObserver {
   std::string track_shown_;  // the track whose markers track_pub_ holds
   double last_yaw_ = 0.0;  // the previous packet's heading and stamp, for the odometry's yaw rate
   double last_yaw_stamp_s_ = -1.0;
+  std::unique_ptr<DrivenPath> driven_path_;  // with publish_odometry
 };
 
 }  // namespace nodes

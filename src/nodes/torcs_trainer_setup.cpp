@@ -8,15 +8,16 @@ namespace nodes {
 
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
                               const std::vector<std::string>& tracks, double step_timeout_s,
-                              const std::string& output_dir) {
-  RosTorcsEnvironment env(nh, "env0", drivingTask(task, kPaperDrivingSteps), step_timeout_s, 60.0);
+                              const std::string& output_dir, int steps, int laps) {
+  RosTorcsEnvironment env(nh, "env0", drivingTask(task, steps, laps), step_timeout_s, 60.0);
   const std::vector<DriveResult> drives = evaluateDrives(ensemble, tracks, [&env](const std::string& track) {
     env.setTrack(track);
     return TorcsCar{env, env.task()};
   });
   for (const DriveResult& r : drives) {
-    ROS_INFO("evaluation: %s, %s: %d steps, %d laps, eq. 14 total %.1f, %s", r.track.c_str(), r.policy.c_str(),
-             r.steps, r.laps, r.total_reward, r.pass() ? "pass" : "no pass");
+    ROS_INFO("evaluation: %s, %s: %d steps, %d laps (first %.2f s, best %.2f s), eq. 14 total %.1f, %s",
+             r.track.c_str(), r.policy.c_str(), r.steps, r.laps, r.first_lap_time, r.best_lap_time, r.total_reward,
+             r.pass() ? "pass" : "no pass");
   }
   return writeDriveTables(drives, output_dir);
 }

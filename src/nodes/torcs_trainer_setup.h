@@ -12,11 +12,12 @@
 namespace bamddpg {
 namespace nodes {
 
-// Every subpolicy and the aggregate drive 5000 steps (Tables 4-6) of each track through the bridge in env0;
-// writes table4.md / table4.json into `output_dir` (when not empty) and returns the Markdown.
+// Every subpolicy and the aggregate drive `steps` steps (Tables 4-6: 5000) of each track through
+// the bridge in env0, or `laps` laps within them (0: the steps alone); writes table4.md /
+// table4.json into `output_dir` (when not empty) and returns the Markdown.
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
                               const std::vector<std::string>& tracks, double step_timeout_s,
-                              const std::string& output_dir);
+                              const std::string& output_dir, int steps = kPaperDrivingSteps, int laps = 0);
 
 }  // namespace nodes
 }  // namespace bamddpg

@@ -97,15 +97,49 @@ TEST(CarViews, FocusRaysAndBadLayouts) {
   EXPECT_THROW(RayLayout({-90.0, -89.99, 90.0}), std::invalid_argument) << "18001 bins";
 }
 
+// One pose per 0.2 s of the race, from the race's start; a new race starts the line again.
+TEST(CarViews, TheDrivenPathKeepsAPosePerSpacingOfTheCurrentRace) {
+  DrivenPath path(CarFrames{"env1/odom", "env1/base_link"}, 0.2, 3);
+  CarState state;
+  state.has_pose = true;
+  state.race = 1;
+  for (int step = 0; step < 30; ++step) {
+    state.step = static_cast<uint32_t>(step);
+    state.header.stamp = ros::Time(0.02 * step);
+    state.x = step;
+    state.yaw = M_PI / 2;
+    path.add(state);
+  }
+  ASSERT_EQ(path.path().poses.size(), 3u) << "at most the capacity, the oldest gone";
+  EXPECT_EQ(path.path().header.frame_id, "env1/odom");
+  EXPECT_NEAR(path.path().poses.back().pose.position.x - path.path().poses.front().pose.position.x, 20.0, 1.01);
+  EXPECT_NEAR(path.path().poses.back().pose.orientation.z, std::sqrt(0.5), 1e-9);
+  state.race = 2;
+  state.header.stamp = ros::Time(0.62);
+  EXPECT_TRUE(path.add(state));
+  EXPECT_EQ(path.path().poses.size(), 1u);
+  state.has_pose = false;
+  state.header.stamp = ros::Time(5.0);
+  EXPECT_FALSE(path.add(state)) << "a server without the pose extension draws no line";
+  EXPECT_THROW(DrivenPath(CarFrames{}, 0.0, 10), std::invalid_argument);
+}
+
 TEST(CarViews, TheTrackMarkersCloseBothBordersAndTileTheSurfaceBetweenThem) {
   const CarFrames frames{"env2/odom", "env2/base_link"};
   const std::vector<BorderPoint> borders = {{0, 5, 0, -5}, {100, 5, 100, -5}, {100, 105, 90, 105}};
   const visualization_msgs::MarkerArray array = trackMarkers(borders, frames);
-  ASSERT_EQ(array.markers.size(), 4u);
+  ASSERT_EQ(array.markers.size(), 5u);
   const auto& surface = array.markers[0];
   const auto& left = array.markers[1];
   const auto& right = array.markers[2];
   const auto& car = array.markers[3];
+  const auto& middle = array.markers[4];
+  EXPECT_EQ(middle.header.frame_id, "env2/odom");
+  ASSERT_EQ(middle.points.size(), 4u) << "the loop closed";
+  EXPECT_EQ(middle.points[1].x, 100.0);
+  EXPECT_EQ(middle.points[1].y, 0.0);
+  EXPECT_EQ(middle.points[2].x, 95.0);
+  EXPECT_EQ(middle.points[2].y, 105.0);
   for (const auto* m : {&surface, &left, &right}) EXPECT_EQ(m->header.frame_id, "env2/odom");
   EXPECT_EQ(surface.type, visualization_msgs::Marker::TRIANGLE_LIST);
   ASSERT_EQ(surface.points.size(), 3u * 6u) << "two triangles between each pair of samples, the loop closed";

@@ -204,7 +204,7 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   ros::WallDuration(0.5).sleep();
   const std::vector<visualization_msgs::MarkerArray> markers = marker_log.messages();
   EXPECT_EQ(markers.size(), 1u) << "the markers are published once per track";
-  ASSERT_EQ(markers[0].markers.size(), 4u);
+  ASSERT_EQ(markers[0].markers.size(), 5u);
   const auto& left = markers[0].markers[1].points;
   const auto& right = markers[0].markers[2].points;
   EXPECT_EQ(markers[0].markers[1].header.frame_id, "odom");
