@@ -2,19 +2,21 @@
 # A picture of what a user sees: drive_torcs.launch rviz:=true in a real rviz window on a virtual
 # X display (Debian's xvfb), captured after a few seconds of driving into a PNG.
 #   rviz_screenshot.sh [--out docs/rviz_torcs.png] [--seconds 40] [--track road/aalborg]
-#                      [--checkpoint FILE] [--port 3061]
+#                      [--checkpoint FILE] [--settings FILE] [--port 3061]
+# --settings: the YAML the policy was trained with (config/racing.yaml: its gearbox).
 # Needs the packages rviz, xvfb, x11-apps (xwd) and netpbm (xwdtopnm, pnmtopng); builds nothing.
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-out=$repo_root/docs/rviz_torcs.png seconds=40 track=road/aalborg checkpoint= port=3061
+out=$repo_root/docs/rviz_torcs.png seconds=40 track=road/aalborg checkpoint= settings= port=3061
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --seconds) seconds=$2; shift 2 ;;
     --track) track=$2; shift 2 ;;
     --checkpoint) checkpoint=$2; shift 2 ;;
+    --settings) settings=$(realpath "$2"); shift 2 ;;
     --port) port=$2; shift 2 ;;
     *) echo "rviz_screenshot: unknown option $1 (see the header of this script)" >&2; exit 2 ;;
   esac
@@ -47,6 +49,7 @@ export DISPLAY=:$display
 sleep 2
 launch_args=(track:="$track" port:="$port" rviz:=true laps:=3 diagnostics:=false)
 [ -n "$checkpoint" ] && launch_args+=(checkpoint:="$checkpoint")
+[ -n "$settings" ] && launch_args+=(settings:="$settings")
 roslaunch bamddpg drive_torcs.launch "${launch_args[@]}" > "$work/launch.log" 2>&1 &
 pids+=($!)
 sleep "$seconds"

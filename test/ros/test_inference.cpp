@@ -127,6 +127,9 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   for (int i = 0; i < ensemble.size(); ++i) ensemble.member(i).actor().params() *= 20.0f;  // commands well apart
   const std::string path = "/tmp/bamddpg_torcs_inference_test.ckpt";
   bamddpg::saveActors(path, ensemble);
+  // A list cannot be given on a node's command line: the racing gearbox goes on the server first.
+  ros::param::set("/torcs_inference/gear_upshift_kmh",
+                  std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
   auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference",
                                    "_checkpoint:=" + path, "_action_repeat:=2", "_brake_mapping:=positive_part",
                                    "car_state:=/tinf/car_state", "car_command:=/tinf/car_command",
@@ -166,7 +169,8 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     float observation[bamddpg::kTorcsStateSize], mean[bamddpg::kTorcsActionSize], spread[bamddpg::kTorcsActionSize];
     bamddpg::torcsObservation(bamddpg::nodes::fromMessage(acted_on), observation);
     ensemble.aggregateAct(observation, mean, spread);
-    return bamddpg::nodes::toCommand(bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart), answering);
+    return bamddpg::nodes::toCommand(
+        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts), answering);
   };
   // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
   const std::vector<size_t> acted_on = {0, 0, 0, 3, 3};
@@ -179,7 +183,9 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     EXPECT_NEAR(commands[k].steer, want.steer, 1e-6) << "step " << k;
     EXPECT_NEAR(commands[k].throttle, want.throttle, 1e-6) << "step " << k;
     EXPECT_NEAR(commands[k].brake, want.brake, 1e-6) << "step " << k;
+    EXPECT_EQ(commands[k].upshift_kmh, want.upshift_kmh) << "the policy's gearbox, for the bridge";
   }
+  EXPECT_EQ(commands[0].upshift_kmh.size(), 5u);
   EXPECT_GT(std::abs(commands[3].steer - commands[0].steer), 1e-3) << "the members must act differently on new sensors";
   EXPECT_TRUE(waitUntil([&] { return diagnostics.value("packets refused") == "1"; }, 5));
   EXPECT_EQ(diagnostics.value("packets answered"), "4");

@@ -1,0 +1,162 @@
+#!/usr/bin/python3
+"""A seed sweep's race pace: every seed's kept ensemble (or another checkpoint of each run) on a
+list of road tracks against TORCS's own robots (scripts/road_table.py), then the figures the
+race pace targets ask for, per seed and over the seeds (median and worst).
+
+  scripts/pace_sweep.py SWEEP_DIR [--checkpoint best_actors.ckpt|actors.ckpt|fastest] [--settings FILE]
+                        [--tracks road] [--laps 2] [--robots out/robot_laps] [--out DIR]
+
+SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's table goes to
+OUT/seed_N/ (default OUT: SWEEP_DIR/pace_CHECKPOINT), driven once: a rerun goes on where it
+stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
+
+
+def seed_dirs(sweep):
+    found = []
+    for name in os.listdir(sweep):
+        m = re.fullmatch(r"seed_(\d+)", name)
+        if m and os.path.isdir(os.path.join(sweep, name)):
+            found.append((int(m.group(1)), os.path.join(sweep, name)))
+    return sorted(found)
+
+
+def fastest_check(run_dir):
+    """The actors of the lapping lap check with the fastest lap (of equals the latest): what the
+    `fastest` keep rule would have kept; needs the run's checks/ (--keep-checks)."""
+    best = None
+    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
+        header = f.readline().strip().split(",")
+        for line in f:
+            r = dict(zip(header, line.strip().split(",")))
+            if r.get("passed") == "1" and (best is None or int(r["steps"]) <= int(best["steps"])):
+                best = r
+    if best is None:
+        return None
+    path = os.path.join(run_dir, "checks", "actors_%s.ckpt" % best["episode"])
+    return path if os.path.exists(path) else None
+
+
+def checkpoint_of(run_dir, name):
+    return fastest_check(run_dir) if name == "fastest" else os.path.join(run_dir, name)
+
+
+def row(rows, track, policy):
+    for r in rows:
+        if r["track"] == track and r["policy"] == policy:
+            return r
+    return None
+
+
+def seed_figures(seed, run_dir, table):
+    rows = table["rows"]
+    agg = {t: row(rows, t, "aggregated") for t in PAPER}
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    subs = [p for p in policies if p != "aggregated"]
+    aal = agg["road/aalborg"]
+    sub_laps = [row(rows, "road/aalborg", p) for p in subs]
+    beats = aal is not None and aal["first_lap"] is not None and all(
+        s is None or s["first_lap"] is None or aal["first_lap"] < s["first_lap"] for s in sub_laps)
+    summary = {s["policy"]: s for s in table["summary"]}["aggregated"]
+    result = json.load(open(os.path.join(run_dir, "result.json")))
+    first = result.get("first_lap") or {}
+    return {"seed": seed, "pace": {t: (agg[t] or {}).get("pace_first") for t in PAPER},
+            "passed": summary["passed"], "tracks": summary["tracks"], "median_pace": summary["median_pace"],
+            "worst_pace": summary["worst_pace"], "beats_every_subpolicy_on_aalborg": beats,
+            "lapped_aalborg_in_training": bool(first), "first_lap_wall_s": first.get("wall_time"),
+            "training_wall_s": result.get("wall_time"), "episodes": result.get("episodes")}
+
+
+def cell(v, digits=2):
+    if v is None:
+        return "-"
+    return "x" if math.isinf(v) else "%.*f" % (digits, v)
+
+
+def spread(values):
+    known = [v for v in values if v is not None]
+    missing = len(values) - len(known)
+    if not known:
+        return "x / x" if values else "-"
+    worst = "x" if missing else cell(max(known))  # a seed that did not lap is the worst
+    return "%s / %s" % (cell(statistics.median(known + [float("inf")] * missing)), worst)
+
+
+def markdown(figures, checkpoint, laps):
+    lines = ["%d seeds, each run's `%s`, %d laps per track without noise; pace = our first lap over the "
+             "fastest TORCS robot's, `x` where the aggregate did not complete a lap." % (len(figures), checkpoint, laps),
+             "", "| seed | Aalborg | CG1 | CG2 | road tracks passed | median pace (passed tracks) | worst pace | "
+             "aggregate faster than every subpolicy on Aalborg | lapped Aalborg in training (s) | training (s) |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |"]
+    for f in figures:
+        lines.append("| %d | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s |" % (
+            f["seed"], *[cell(f["pace"][t]) if f["pace"][t] else "x" for t in PAPER], f["passed"], f["tracks"],
+            cell(f["median_pace"]), cell(f["worst_pace"]), "yes" if f["beats_every_subpolicy_on_aalborg"] else "no",
+            cell(f["first_lap_wall_s"], 0) if f["lapped_aalborg_in_training"] else "no", cell(f["training_wall_s"], 0)))
+    lines += ["", "| over the seeds | median / worst |", "| --- | ---: |"]
+    for t, name in zip(PAPER, ["Aalborg", "CG1", "CG2"]):
+        lines.append("| %s pace | %s |" % (name, spread([f["pace"][t] for f in figures])))
+    passed = sorted(f["passed"] for f in figures)
+    lines.append("| road tracks passed | %s / %d |" % (cell(statistics.median(passed), 1), passed[0]))
+    lines.append("| median pace over the road tracks | %s |" % spread([f["median_pace"] for f in figures]))
+    lines.append("| aggregate faster than every subpolicy on Aalborg | %d of %d seeds |" % (
+        sum(f["beats_every_subpolicy_on_aalborg"] for f in figures), len(figures)))
+    lines.append("| lapped Aalborg in training | %d of %d seeds |" % (
+        sum(f["lapped_aalborg_in_training"] for f in figures), len(figures)))
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("sweep")
+    parser.add_argument("--checkpoint", default="best_actors.ckpt",
+                        help="a file of each run directory, or `fastest`: the fastest lapping lap check's actors")
+    parser.add_argument("--settings", default="")
+    parser.add_argument("--tracks", default="road")
+    parser.add_argument("--laps", type=int, default=2)
+    parser.add_argument("--robots", default=os.path.join(os.path.dirname(HERE), "out", "robot_laps"))
+    parser.add_argument("--port", type=int, default=3451)
+    parser.add_argument("--out", default="")
+    args = parser.parse_args()
+    out = args.out or os.path.join(args.sweep, "pace_" + os.path.splitext(args.checkpoint)[0])
+    os.makedirs(out, exist_ok=True)
+    figures = []
+    for seed, run_dir in seed_dirs(args.sweep):
+        checkpoint = checkpoint_of(run_dir, args.checkpoint)
+        if not os.path.exists(os.path.join(run_dir, "result.json")) or not checkpoint or not os.path.exists(checkpoint):
+            print("pace_sweep: seed %d has not finished; left out" % seed, flush=True)
+            continue
+        seed_out = os.path.join(out, "seed_%d" % seed)
+        command = [sys.executable, os.path.join(HERE, "road_table.py"), "--checkpoint", checkpoint, "--tracks",
+                   args.tracks, "--laps", str(args.laps), "--robots", args.robots, "--port", str(args.port),
+                   "--out", seed_out]
+        if args.settings:
+            command += ["--settings", args.settings]
+        print("pace_sweep: seed %d" % seed, flush=True)
+        if subprocess.run(command, stdout=subprocess.DEVNULL).returncode != 0:
+            raise SystemExit("pace_sweep: road_table.py failed for seed %d (%s)" % (seed, seed_out))
+        figures.append(seed_figures(seed, run_dir, json.load(open(os.path.join(seed_out, "road_table.json")))))
+    if not figures:
+        raise SystemExit("pace_sweep: no finished seed in %s" % args.sweep)
+    with open(os.path.join(out, "pace_sweep.json"), "w") as f:
+        json.dump(figures, f, indent=1)
+    table = markdown(figures, args.checkpoint, args.laps)
+    with open(os.path.join(out, "pace_sweep.md"), "w") as f:
+        f.write(table)
+    print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
