@@ -76,6 +76,7 @@ add_library(bamddpg_core
   src/core/torcs_experiment.cpp
   src/core/train.cpp
   src/core/training_run.cpp
+  src/core/run_lock.cpp
   src/core/parallel_for.cpp
   src/core/lockstep_threads.cpp
   src/core/training_profile.cpp

@@ -14,6 +14,7 @@
 
 #include "bamddpg/central_replay.h"
 #include "bamddpg/ensemble.h"
+#include "bamddpg/run_lock.h"
 #include "bamddpg/train.h"
 #include "bamddpg/training_profile.h"
 
@@ -134,6 +135,7 @@ class TrainingRun {
   void saveActorsOrWarn(const std::string& file);
   void afterChunk(const std::function<void(const CheckRecord&)>& on_check);
 
+  RunDirectoryLock lock_;  // first: taken before any file of the directory is touched
   Ensemble& ensemble_;
   CentralReplay& replay_;
   std::vector<Environment*> environments_;

@@ -152,7 +152,8 @@ void cutCsv(const std::string& path, int limit) {
 
 TrainingRun::TrainingRun(Ensemble& ensemble, CentralReplay& replay, std::vector<Environment*> environments,
                          TrainConfig train, TrainingRunConfig config, Validator validator, CurveColumns columns)
-    : ensemble_(ensemble),
+    : lock_((config.validate(), config.directory)),
+      ensemble_(ensemble),
       replay_(replay),
       environments_(std::move(environments)),
       train_(std::move(train)),

@@ -5,7 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <limits>
 
 #include "car_state_conversions.h"
@@ -65,10 +69,14 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     link.race.laps = params.positiveInt("laps");
     link.race.port = client.server_port;
     link.race.sync = link.sync;
-    // One file for this bridge's races (active and spare race the same track): each writes it whole.
+    // One file for this bridge's races (active and spare race the same track): each writes it
+    // whole. In a directory of the bridge's own, made with a name no other user can foresee: a
+    // fixed name in /tmp could be a symlink planted to make the race write elsewhere.
     if (publish_track_) {
-      link.race.borders_file = "/tmp/bamddpg_track_borders_" + std::to_string(::getpid()) + "_" +
-                               std::to_string(link.race.port) + ".txt";
+      char dir[] = "/tmp/bamddpg_bridge_XXXXXX";
+      if (::mkdtemp(dir) == nullptr) throw ParamError(std::string("cannot make a directory in /tmp: ") + std::strerror(errno));
+      borders_dir_ = dir;
+      link.race.borders_file = borders_dir_ + "/track_borders.txt";
     }
     // The next race loads there while this one is driven (0: each race starts when needed).
     link.spare_port = params.nonNegativeInt("spare_port");
@@ -117,8 +125,9 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
 }
 
 TorcsBridge::~TorcsBridge() {
-  const std::string& borders = link_->config().race.borders_file;
-  if (!borders.empty()) std::remove(borders.c_str());
+  if (borders_dir_.empty()) return;
+  std::error_code error;  // a race's partial file included
+  std::filesystem::remove_all(borders_dir_, error);
 }
 
 void TorcsBridge::onIdentified(uint32_t /*race*/, const std::string& track) { publishTrack(track); }

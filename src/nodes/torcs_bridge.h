@@ -78,6 +78,7 @@ class TorcsBridge : private ScrLinkObserver {
   double last_yaw_ = 0.0;  // the previous packet's heading and stamp, for the odometry's yaw rate
   double last_yaw_stamp_s_ = -1.0;
   std::unique_ptr<DrivenPath> driven_path_;  // with publish_odometry
+  std::string borders_dir_;                  // with publish_track: this bridge's own, removed with it
 };
 
 }  // namespace nodes

@@ -3,15 +3,20 @@
 // best validation's actors are kept; a directory holding a run is never silently overwritten; a
 // damaged checkpoint is refused.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "bamddpg/arm_experiment.h"
 #include "bamddpg/checkpoint.h"
+#include "bamddpg/run_lock.h"
 #include "bamddpg/text_file.h"
 #include "bamddpg/training_run.h"
 
@@ -190,6 +195,52 @@ TEST(TrainingRun, ADirectoryHoldingARunIsNotOverwrittenSilently) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("holds a run already"), std::string::npos) << e.what();
   }
+}
+
+// One process per run directory: a second one (a resume beside a run still training) is refused
+// with the holder's pid and touches none of its files; the lock dies with its holder, SIGKILL
+// included.
+TEST(TrainingRun, ARunDirectoryInUseIsRefusedNamingItsHolderUntilItIsGone) {
+  const std::string dir = tempDir("locked");
+  trainFor(dir, false, 4);
+  const std::string curve = readTextFile(dir + "/learning_curve.csv");
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t holder = ::fork();
+  ASSERT_GE(holder, 0);
+  if (holder == 0) {
+    // Only async-signal-safe calls after fork: lock as RunDirectoryLock does, say so, wait.
+    const std::string path = dir + "/" + RunDirectoryLock::kFile;
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd < 0 || ::flock(fd, LOCK_EX) != 0) ::_exit(1);
+    char byte = 1;
+    if (::write(ready[1], &byte, 1) != 1) ::_exit(1);
+    for (;;) ::pause();
+  }
+  char byte = 0;
+  ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+  ::close(ready[0]);
+  ::close(ready[1]);
+  try {
+    trainFor(dir, true, 8);
+    ADD_FAILURE() << "a second process trained in a run directory in use";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is in use by"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(readTextFile(dir + "/learning_curve.csv"), curve) << "the refused process wrote into the run";
+  ::kill(holder, SIGKILL);
+  ::waitpid(holder, nullptr, 0);
+  EXPECT_NO_THROW(trainFor(dir, true, 8)) << "the lock outlived its holder";
+  {
+    RunDirectoryLock first(dir + "/again");
+    try {
+      RunDirectoryLock second(dir + "/again");
+      ADD_FAILURE() << "two locks on one directory";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("process " + std::to_string(::getpid())), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(RunDirectoryLock(dir + "/again")) << "released when its holder is destroyed";
 }
 
 TEST(TrainingRun, AResumeFromADamagedOrMissingCheckpointIsRefusedAndStaleTemporariesGo) {
