@@ -96,17 +96,21 @@ visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& bor
   left.scale.x = right.scale.x = 0.6;  // line width, m
   // The track's axis, which trackPos measures from: the line a driver keeping to it would drive,
   // beside the line the car does drive (the bridge's driven_path).
-  visualization_msgs::Marker middle = marker(frames.odom, 4, visualization_msgs::Marker::LINE_STRIP, 0.6f, 0.6f, 0.6f);
+  // Dashed like a road's centre line: every other gap between samples (about 5 m each).
+  visualization_msgs::Marker middle = marker(frames.odom, 4, visualization_msgs::Marker::LINE_LIST, 1.0f, 1.0f, 1.0f);
   middle.ns = "middle";
-  middle.scale.x = 0.25;
+  middle.scale.x = 0.3;
   // Just above the surface, so that the lines are not hidden in it.
   for (size_t k = 0; k <= borders.size(); ++k) {
     const BorderPoint& p = borders[k % borders.size()];
     left.points.push_back(point(p.left_x, p.left_y, 0.05));
     right.points.push_back(point(p.right_x, p.right_y, 0.05));
-    middle.points.push_back(point((p.left_x + p.right_x) / 2, (p.left_y + p.right_y) / 2, 0.05));
     if (k == 0) continue;
     const BorderPoint& q = borders[k - 1];
+    if (k % 2 == 1) {
+      middle.points.push_back(point((q.left_x + q.right_x) / 2, (q.left_y + q.right_y) / 2, 0.05));
+      middle.points.push_back(point((p.left_x + p.right_x) / 2, (p.left_y + p.right_y) / 2, 0.05));
+    }
     for (const auto& corner : {point(q.left_x, q.left_y), point(q.right_x, q.right_y), point(p.left_x, p.left_y),
                                point(p.left_x, p.left_y), point(q.right_x, q.right_y), point(p.right_x, p.right_y)}) {
       surface.points.push_back(corner);

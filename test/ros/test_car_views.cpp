@@ -135,11 +135,14 @@ TEST(CarViews, TheTrackMarkersCloseBothBordersAndTileTheSurfaceBetweenThem) {
   const auto& car = array.markers[3];
   const auto& middle = array.markers[4];
   EXPECT_EQ(middle.header.frame_id, "env2/odom");
-  ASSERT_EQ(middle.points.size(), 4u) << "the loop closed";
+  EXPECT_EQ(middle.type, visualization_msgs::Marker::LINE_LIST);
+  ASSERT_EQ(middle.points.size(), 4u) << "dashes: samples 0-1 and 2-0, the loop closed";
+  EXPECT_EQ(middle.points[0].x, 0.0);
   EXPECT_EQ(middle.points[1].x, 100.0);
   EXPECT_EQ(middle.points[1].y, 0.0);
   EXPECT_EQ(middle.points[2].x, 95.0);
   EXPECT_EQ(middle.points[2].y, 105.0);
+  EXPECT_EQ(middle.points[3].x, 0.0);
   for (const auto* m : {&surface, &left, &right}) EXPECT_EQ(m->header.frame_id, "env2/odom");
   EXPECT_EQ(surface.type, visualization_msgs::Marker::TRIANGLE_LIST);
   ASSERT_EQ(surface.points.size(), 3u * 6u) << "two triangles between each pair of samples, the loop closed";
