@@ -1,6 +1,7 @@
 #include "ros_torcs_environment.h"
 
 #include "bamddpg/RestartRace.h"
+#include "bamddpg/envs/torcs_task.h"
 #include "car_state_conversions.h"
 
 namespace bamddpg {
@@ -58,7 +59,7 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   return true;
 }
 
-void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
+void RosTorcsEnvironment::restartRace() {
   if (!ros::ok()) throw Interrupted("ROS is shutting down");
   if (!restart_client_.waitForExistence(ros::Duration(restart_timeout_s_))) {
     if (!ros::ok()) throw Interrupted("ROS is shutting down");
@@ -81,6 +82,22 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   if (!waitFor(restart.response.race, 0, nullptr, last_)) {
     throw std::runtime_error(nh_.resolveName("car_state") + ": race " + std::to_string(restart.response.race) +
                              " ended before its first packet");
+  }
+}
+
+void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
+  // A first state that is not finite (a broken publisher on car_state) starts another race, a
+  // few times, rather than ending the training run.
+  constexpr int kAttempts = 3;
+  for (int attempt = 1;; ++attempt) {
+    restartRace();
+    if (torcsSensorsFinite(fromMessage(last_))) break;
+    if (attempt == kAttempts) {
+      throw std::runtime_error(nh_.resolveName("car_state") + ": the first state of " + std::to_string(kAttempts) +
+                               " races in a row was not finite");
+    }
+    ROS_WARN("%s: race %u's first state is not finite; starting another", nh_.resolveName("car_state").c_str(),
+             last_.race);
   }
   task_.begin(fromMessage(last_), state);
 }

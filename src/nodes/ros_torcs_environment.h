@@ -41,6 +41,8 @@ class RosTorcsEnvironment : public RosEnvironment {
 
  private:
   void onState(const CarState::ConstPtr& state);
+  // A new race through restart_race, its first state in last_.
+  void restartRace();
   // The packet (race, step), publishing `resend` again while it is missing; false when the race
   // ended first (the bridge moved on to another race). Earlier packets are dropped.
   bool waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state);

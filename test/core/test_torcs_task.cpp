@@ -93,6 +93,31 @@ TEST(TorcsReward, ProgressPaysTheSpeedAlongTheTrackWithoutACap) {
   EXPECT_THROW(progress.validate(), std::invalid_argument);
 }
 
+// NaN anywhere ends the episode, never the run: a first state that is not finite is refused (the
+// caller starts another race), a later one cuts the step there as a truncation.
+TEST(TorcsTask, SensorsThatAreNotFiniteEndTheEpisodeNotTheRun) {
+  TorcsTaskConfig config;
+  config.action_repeat = 4;
+  TorcsTask task(config);
+  Scalar state[kTorcsStateSize], next[kTorcsStateSize];
+  ScrSensors bad = straight(100);
+  bad.track[3] = std::nan("");
+  EXPECT_FALSE(torcsSensorsFinite(bad));
+  EXPECT_THROW(task.begin(bad, state), std::invalid_argument);
+  task.begin(straight(100), state);
+  EXPECT_FALSE(task.tick(straight(100)));
+  bad = straight(100);
+  bad.speed_x = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(task.tick(bad)) << "the step ends at the broken tick";
+  EXPECT_EQ(task.end(), TorcsEpisodeEnd::kBadSensors);
+  const StepResult r = task.finishStep(next);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.terminal);
+  EXPECT_TRUE(std::isfinite(r.reward));
+  for (float v : next) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_STREQ(torcsEpisodeEndName(TorcsEpisodeEnd::kBadSensors), "sensors not finite");
+}
+
 TEST(TorcsTask, LimitsWhoseTicksOverflowAnIntAreRefused) {
   TorcsTaskConfig config;
   config.action_repeat = 4;

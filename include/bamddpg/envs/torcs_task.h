@@ -66,7 +66,7 @@ struct TorcsRewardConfig {
 double torcsReward(const ScrSensors& sensors, const TorcsRewardConfig& config);
 double torcsEq14Reward(const ScrSensors& sensors, const TorcsRewardConfig& config);
 
-enum class TorcsEpisodeEnd { kRunning, kOffTrack, kBackwards, kNoProgress, kStepLimit, kLapComplete };
+enum class TorcsEpisodeEnd { kRunning, kOffTrack, kBackwards, kNoProgress, kStepLimit, kLapComplete, kBadSensors };
 const char* torcsEpisodeEndName(TorcsEpisodeEnd end);
 
 struct TorcsEpisodeConfig {
@@ -116,14 +116,20 @@ struct TorcsTaskConfig {
   void validate() const;
 };
 
+// True when every sensor the task reads is finite. Our SCR client refuses such packets already;
+// a CarState over ROS may come from any publisher.
+bool torcsSensorsFinite(const ScrSensors& sensors);
+
 // Turns the simulator's ticks into the learning task's steps, whoever carries the packets (the
 // in-process SCR client or the ROS bridge): holds each action for action_repeat ticks, sums the
-// reward and judges every tick.
+// reward and judges every tick. A tick whose sensors are not finite ends the episode there
+// (kBadSensors, a truncation: nothing is learnt from it), never the run.
 class TorcsTask {
  public:
   explicit TorcsTask(const TorcsTaskConfig& config);
   const TorcsTaskConfig& config() const { return config_; }
-  // A new episode from its first sensor packet.
+  // A new episode from its first sensor packet. Throws std::invalid_argument when it is not
+  // finite (torcsSensorsFinite): the caller starts another race.
   void begin(const ScrSensors& first, Scalar* state);
   // The command for the next tick while `action` is held (gears follow the latest speed).
   // Throws std::invalid_argument when the action is not finite.

@@ -69,6 +69,7 @@ const char* torcsEpisodeEndName(TorcsEpisodeEnd end) {
     case TorcsEpisodeEnd::kNoProgress: return "no progress";
     case TorcsEpisodeEnd::kStepLimit: return "step limit";
     case TorcsEpisodeEnd::kLapComplete: return "lap complete";
+    case TorcsEpisodeEnd::kBadSensors: return "sensors not finite";
   }
   return "unknown";
 }
@@ -155,7 +156,18 @@ TorcsEpisodeConfig perTick(TorcsEpisodeConfig episode, int action_repeat) {
 TorcsTask::TorcsTask(const TorcsTaskConfig& config)
     : config_((config.validate(), config)), judge_(perTick(config.episode, config.action_repeat)) {}
 
+bool torcsSensorsFinite(const ScrSensors& s) {
+  const auto finite = [](const auto& values) {
+    return std::all_of(std::begin(values), std::end(values), [](double v) { return std::isfinite(v); });
+  };
+  return std::isfinite(s.angle) && std::isfinite(s.track_pos) && std::isfinite(s.speed_x) && std::isfinite(s.speed_y) &&
+         std::isfinite(s.speed_z) && std::isfinite(s.rpm) && std::isfinite(s.dist_raced) &&
+         std::isfinite(s.cur_lap_time) && std::isfinite(s.last_lap_time) && finite(s.track) &&
+         finite(s.wheel_spin_vel);
+}
+
 void TorcsTask::begin(const ScrSensors& first, Scalar* state) {
+  if (!torcsSensorsFinite(first)) throw std::invalid_argument("torcs task: the race's first sensors are not finite");
   judge_.reset();
   sensors_ = first;
   end_ = TorcsEpisodeEnd::kRunning;
@@ -173,6 +185,15 @@ ScrCommand TorcsTask::command(const Scalar* action) const {
 }
 
 bool TorcsTask::tick(const ScrSensors& sensors) {
+  if (!torcsSensorsFinite(sensors)) {
+    // The state before stays the step's next state: the transition is cut there, unlearnt.
+    end_ = TorcsEpisodeEnd::kBadSensors;
+    ++ticks_;
+    result_.terminal = false;
+    result_.success = false;
+    result_.truncated = true;
+    return true;
+  }
   sensors_ = sensors;
   reward_ += torcsReward(sensors_, config_.reward);
   ++ticks_;
