@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
 # The main job, driving: installs, builds, then
-#   1. evaluates the shipped policy (policies/aalborg_actors.ckpt) over ROS: every subpolicy and
-#      the aggregate drive up to 5000 steps of Aalborg, CG1 and CG2 in the real TORCS (Tables 4-6);
+#   1. evaluates the shipped policy over ROS: every subpolicy and the aggregate drive up to 5000
+#      steps of Aalborg, CG1 and CG2 in the real TORCS (Tables 4-6);
 #   2. trains a fresh ensemble on a track for a wall-time budget, showing every episode and a lap
 #      check of the aggregate every few episodes, and evaluates the best lap check's ensemble and
 #      the one it ended with the same way.
+#   --config racing|eq14 (racing: config/racing.yaml and policies/racing_actors.ckpt; eq14: the
+#   package's eq. 14 defaults and policies/aalborg_actors.ckpt)
 #   --minutes M (default 15)  --track T (road/aalborg)  --seed N (4)  --members N (3)  --out DIR (out/)
 #   --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-minutes=15 track=road/aalborg seed=4 members=3 out="$repo_root/out" shipped=1 training=1
+minutes=15 track=road/aalborg seed=4 members=3 out="$repo_root/out" shipped=1 training=1 config=racing
 while [ $# -gt 0 ]; do
   case "$1" in
+    --config) config=$2; shift 2 ;;
     --minutes) minutes=$2; shift 2 ;;
     --track) track=$2; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
@@ -25,6 +28,11 @@ while [ $# -gt 0 ]; do
   esac
 done
 
+case "$config" in
+  racing) policy=$repo_root/policies/racing_actors.ckpt settings=$repo_root/config/racing.yaml ;;
+  eq14) policy=$repo_root/policies/aalborg_actors.ckpt settings= ;;
+  *) echo "main.sh: --config must be racing or eq14" >&2; exit 2 ;;
+esac
 bash "$here/install_deps.sh"
 mkdir -p "$out"
 echo "building (log: $out/build.log)"
@@ -35,16 +43,16 @@ set -u
 lib="$workspace/devel/lib/bamddpg"
 
 if [ "$shipped" = 1 ]; then
-  echo "== 1. The shipped policy, 5000 steps of each track (roslaunch bamddpg eval_torcs.launch)"
+  echo "== 1. The shipped policy ($(basename "$policy")), 5000 steps of each track (roslaunch bamddpg eval_torcs.launch)"
   mkdir -p "$out/shipped"
-  roslaunch bamddpg eval_torcs.launch checkpoint:="$repo_root/policies/aalborg_actors.ckpt" out:="$out/shipped" \
+  roslaunch bamddpg eval_torcs.launch checkpoint:="$policy" settings:="$settings" out:="$out/shipped" \
     port:=3081 > "$out/shipped/eval.log" 2>&1 || { tail -n 30 "$out/shipped/eval.log" >&2; exit 1; }
   cat "$out/shipped/table4.md"
 fi
 
 if [ "$training" = 1 ]; then
   echo
-  echo "== 2. A fresh ensemble: $members members, seed $seed, $minutes minutes on $track"
+  echo "== 2. A fresh ensemble ($config): $members members, seed $seed, $minutes minutes on $track"
   # An interrupted run of this seed goes on from its last checkpoint; a finished one is kept and
   # the new run gets the next free directory.
   run="$out/torcs_seed$seed"
@@ -60,11 +68,11 @@ if [ "$training" = 1 ]; then
     envs=$members; [ "$members" -le 5 ] || envs=1
     "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
       --members "$members" --envs "$envs" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 \
-      --port 3001 --out "$run" --force
+      --port 3001 --out "$run" --force ${settings:+--settings "$settings"}
   fi
   /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
   echo "Learning curves: $run/learning_curves.png"
   echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the kept lap check),"
   echo "  actors.ckpt (the last); to drive one:"
-  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$run/best_actors.ckpt"
+  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$run/best_actors.ckpt${settings:+ settings:=$settings}"
 fi

@@ -468,16 +468,19 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   EXPECT_GE(cut, 1) << "no kill cut an episode under way";
 }
 
-// The policy in the repository (policies/aalborg_actors.ckpt, trained by the command in
-// docs/experiments/seed_sweeps.md) drives the real TORCS: its aggregate completes a lap of Aalborg, and of CG1 and CG2,
-// which it never trained on. Races in sync mode are deterministic, so this cannot flake.
-TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
-  const CheckpointInfo info = inspectCheckpoint(BAMDDPG_SHIPPED_POLICY);
+namespace {
+
+// A policy in the repository drives the real TORCS: its aggregate completes a lap of Aalborg, and
+// of CG1 and CG2, which it never trained on. Races in sync mode are deterministic, so this
+// cannot flake.
+void expectTheAggregateLapsThePaperTracks(const std::string& path, const UpshiftSpeeds& upshifts) {
+  const CheckpointInfo info = inspectCheckpoint(path);
   EXPECT_TRUE(info.actors_only);
   EXPECT_EQ(info.members, 3);
   Ensemble policy(ensembleConfigFor(info));
-  loadCheckpoint(BAMDDPG_SHIPPED_POLICY, policy);
-  const TorcsEnvironmentConfig defaults = defaultTorcsExperiment().environment;
+  loadCheckpoint(path, policy);
+  TorcsEnvironmentConfig defaults = defaultTorcsExperiment().environment;
+  defaults.task.upshifts = upshifts;
   const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
   for (const std::string& track : paperTracks()) {
     TorcsEnvironment env(lapCheckRace(training, track));
@@ -490,6 +493,18 @@ TEST(ShippedPolicy, TheAggregateLapsAalborgCg1AndCg2) {
   }
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("shipped"));
+}
+
+}  // namespace
+
+// policies/aalborg_actors.ckpt: eq. 14, the standard gearbox (docs/experiments/seed_sweeps.md).
+TEST(ShippedPolicy, TheEquation14AggregateLapsAalborgCg1AndCg2) {
+  expectTheAggregateLapsThePaperTracks(BAMDDPG_SHIPPED_POLICY, kStandardUpshifts);
+}
+
+// policies/racing_actors.ckpt: the racing configuration, its gearbox (docs/racing.md).
+TEST(ShippedPolicy, TheRacingAggregateLapsAalborgCg1AndCg2) {
+  expectTheAggregateLapsThePaperTracks(BAMDDPG_RACING_POLICY, kCar1Trb1RpmUpshifts);
 }
 
 // Stopping a race (SIGTERM to the launcher, as TorcsRace does) leaves neither a torcs-bin nor the
