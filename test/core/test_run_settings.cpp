@@ -83,6 +83,21 @@ TEST(RunSettings, TheShippedTorcsYamlIsTheInProcessDefault) {
   }
 }
 
+// config/racing.yaml over the defaults: the progress reward and car1-trb1's 9000 rpm gearbox,
+// which the code names too (kCar1Trb1RpmUpshifts); the paper's settings stay as they were.
+TEST(RunSettings, TheRacingYamlSetsTheRewardAndTheGearboxAndNothingElseOfTheTask) {
+  const auto racing = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing.yaml"});
+  const TorcsExperimentConfig read = readTorcsExperiment(SettingsReader(racing));
+  EXPECT_EQ(read.environment.task.reward.kind, TorcsRewardKind::kProgress);
+  EXPECT_EQ(read.environment.task.upshifts, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(racing->unread(), std::vector<std::string>({"check_every", "envs", "eval_tracks", "force", "keep_rule",
+                                                        "minutes", "publish_transitions", "resume", "step_timeout",
+                                                        "task", "wait_for_recorder"}));
+  const TorcsTaskConfig paper = paperTorcsExperiment().environment.task;
+  EXPECT_EQ(paper.reward.kind, TorcsRewardKind::kEq14);
+  EXPECT_EQ(paper.upshifts, kStandardUpshifts);
+}
+
 TEST(RunSettings, TheShippedArmYamlIsTheInProcessDefault) {
   const auto yaml = yamlFiles({"train_arm.yaml"});
   const ArmExperimentConfig read = readArmExperiment(SettingsReader(yaml));
