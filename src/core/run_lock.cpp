@@ -42,11 +42,10 @@ RunDirectoryLock::RunDirectoryLock(const std::string& directory) {
     }
     throw std::runtime_error("run directory " + directory + ": cannot lock " + path + ": " + std::strerror(why));
   }
-  // The holder's pid, for the message a second process prints; the lock is the flock, not this.
+  // The holder's pid, for the message a second process prints. The lock is the flock: without
+  // the note, that message names "another process".
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-    // The lock holds without the note; a second process then names "another process".
-  }
+  if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, pid.data(), pid.size(), 0);
 }
 
 RunDirectoryLock::~RunDirectoryLock() {

@@ -48,8 +48,9 @@ int evaluateTorcs(ros::NodeHandle& nh, const nodes::ParamReader& params, const s
   ros::AsyncSpinner spinner(1);
   spinner.start();
   const std::string table = nodes::evaluateTorcsDrives(*ensemble, nh, task, tracks, timeout, output, steps, laps);
+  const std::string in_laps = laps > 0 ? " or " + std::to_string(laps) + " laps" : "";
   ROS_INFO("evaluator: %s, %d steps%s per policy and track (no noise), Tables 4 and 6:\n%s", checkpoint.c_str(), steps,
-           laps > 0 ? (" or " + std::to_string(laps) + " laps").c_str() : "", table.c_str());
+           in_laps.c_str(), table.c_str());
   return 0;
 }
 

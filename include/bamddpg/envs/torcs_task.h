@@ -123,7 +123,7 @@ bool torcsSensorsFinite(const ScrSensors& sensors);
 // Turns the simulator's ticks into the learning task's steps, whoever carries the packets (the
 // in-process SCR client or the ROS bridge): holds each action for action_repeat ticks, sums the
 // reward and judges every tick. A tick whose sensors are not finite ends the episode there
-// (kBadSensors, a truncation: nothing is learnt from it), never the run.
+// (kBadSensors, a truncation from the last finite state), never the run.
 class TorcsTask {
  public:
   explicit TorcsTask(const TorcsTaskConfig& config);

@@ -186,7 +186,7 @@ ScrCommand TorcsTask::command(const Scalar* action) const {
 
 bool TorcsTask::tick(const ScrSensors& sensors) {
   if (!torcsSensorsFinite(sensors)) {
-    // The state before stays the step's next state: the transition is cut there, unlearnt.
+    // The last finite state stays the step's next state; the step ends there as a truncation.
     end_ = TorcsEpisodeEnd::kBadSensors;
     ++ticks_;
     result_.terminal = false;
