@@ -33,14 +33,15 @@ def seed_dirs(sweep):
 
 
 def fastest_check(run_dir):
-    """The actors of the lapping lap check with the fastest lap (of equals the latest): what the
-    `fastest` keep rule would have kept; needs the run's checks/ (--keep-checks)."""
+    """The actors of the lapping lap check with the fastest lap (of equals the earliest, as
+    replacesBest in training_run.cpp): what the `fastest` keep rule would have kept; needs the
+    run's checks/ (--keep-checks)."""
     best = None
     with open(os.path.join(run_dir, "lap_checks.csv")) as f:
         header = f.readline().strip().split(",")
         for line in f:
             r = dict(zip(header, line.strip().split(",")))
-            if r.get("passed") == "1" and (best is None or int(r["steps"]) <= int(best["steps"])):
+            if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
                 best = r
     if best is None:
         return None
