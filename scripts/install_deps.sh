@@ -27,6 +27,8 @@ packages=(
   torcs libplib-dev
   # tests; the fuzzers (scripts/fuzz.sh: libFuzzer, ASan, UBSan)
   libgtest-dev googletest clang-14 libclang-rt-14-dev
+  # the C++ style check (scripts/check_format.sh)
+  clang-format-14
   # learning-curve plots (scripts/plot_runs.py); a German locale for the SCR locale test
   python3-matplotlib locales
 )

@@ -23,6 +23,11 @@ else
   junit_one_case "$results/bamddpg/fuzz_replay.xml" fuzz_replay build failed "the fuzzers did not build"
 fi
 
+# The C++ tree against .clang-format (clang-format-14).
+failure=$(bash "$here/check_format.sh" 2>&1) && failure=
+echo "${failure:-check_format: the tree matches .clang-format}" | head -5
+junit_one_case "$results/bamddpg/style.xml" style clang_format "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
+
 # package.xml against Debian's own rosdep data (offline).
 bash "$here/rosdep_check.sh" --xml "$results/bamddpg/rosdep_check.xml"
 

@@ -6,9 +6,9 @@
 // the second critic, its target and Adam state, and the minibatch generator (actors-only flag:
 // the actor alone); with the replay flag the buffer's records in use (version 3: until the buffer
 // is full only its first `size` slots; before, every slot), ring position, bootstrap subsamples
-// and their generator; with the run-state flag a length-prefixed text; last the zlib crc32 of everything before it. Written to a temporary file that
-// is renamed over the target (and the directory synced), so a crash mid-write never leaves a
-// half-written checkpoint.
+// and their generator; with the run-state flag a length-prefixed text; last the zlib crc32 of everything before it.
+// Written to a temporary file that is renamed over the target (and the directory synced), so a crash mid-write never
+// leaves a half-written checkpoint.
 #pragma once
 
 #include <stdexcept>

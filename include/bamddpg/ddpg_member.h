@@ -52,8 +52,8 @@ struct DdpgConfig {
 };
 
 struct UpdateStats {
-  double critic_loss = 0.0;  // mean squared TD error before the step
-  double mean_q = 0.0;       // mean Q(s, a) of the minibatch before the step
+  double critic_loss = 0.0;    // mean squared TD error before the step
+  double mean_q = 0.0;         // mean Q(s, a) of the minibatch before the step
   bool actor_stepped = false;  // false on the critic-only steps of a policy delay
   double actor_q = 0.0;        // the actor's objective: mean Q(s, mu(s)) before its step
 };
@@ -164,8 +164,8 @@ class DdpgMember {
 
   Net::Workspace act_ws_;  // batch of one, for acting
   std::vector<Index> slots_;
-  std::vector<Matrix> staged_;  // kStagingSlots minibatches of raw replay records, one per column
-  std::vector<Matrix> staged_noise_;  // their target policy noise, action x batch (target_noise > 0)
+  std::vector<Matrix> staged_;                 // kStagingSlots minibatches of raw replay records, one per column
+  std::vector<Matrix> staged_noise_;           // their target policy noise, action x batch (target_noise > 0)
   std::unique_ptr<LearnScratch> own_scratch_;  // for update(), made on first use
 };
 

@@ -98,9 +98,9 @@ class Ensemble {
   EnsembleConfig config_;
   std::vector<std::unique_ptr<DdpgMember>> members_;
   std::vector<UpdateStats> stats_;
-  std::vector<UpdateTotals> totals_;  // per member, written by the worker updating it
+  std::vector<UpdateTotals> totals_;               // per member, written by the worker updating it
   std::vector<DdpgMember::LearnScratch> scratch_;  // one per worker thread
-  Matrix member_actions_;  // action x members, for aggregation
+  Matrix member_actions_;                          // action x members, for aggregation
   std::unique_ptr<ParallelFor> act_team_;
   std::unique_ptr<UpdateScheduler> scheduler_;  // last: its workers use the members
 };

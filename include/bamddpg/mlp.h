@@ -20,7 +20,7 @@ const char* activationName(Activation activation);
 Activation activationFromName(const std::string& name);
 
 struct MlpShape {
-  std::vector<int> layer_sizes;  // input, hidden..., output
+  std::vector<int> layer_sizes;                        // input, hidden..., output
   Activation output_activation = Activation::kLinear;  // hidden layers are always ReLU
 
   int inputSize() const { return layer_sizes.front(); }

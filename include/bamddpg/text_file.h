@@ -1,4 +1,5 @@
-// Result files (tables, summaries, a run's logs): written and read whole, with their directory created, or a clear error.
+// Result files (tables, summaries, a run's logs): written and read whole, with their directory created, or a clear
+// error.
 #pragma once
 
 #include <string>

@@ -47,8 +47,8 @@ struct EpisodeRecord {
   int steps = 0;
   double total_reward = 0.0;
   bool success = false;
-  long total_steps = 0;  // environment steps so far, over all environments
-  double noise_scale = 1.0;  // the episode's sigma as a share of the configured one
+  long total_steps = 0;       // environment steps so far, over all environments
+  double noise_scale = 1.0;   // the episode's sigma as a share of the configured one
   double wall_seconds = 0.0;  // since training started
 };
 

@@ -22,7 +22,7 @@ namespace bamddpg {
 
 // Which passed validation a run keeps as its best (best_actors.ckpt).
 enum class KeepRule {
-  kFastest,      // the fewest steps (the fastest lap, the quickest reach)
+  kFastest,  // the fewest steps (the fastest lap, the quickest reach)
   // The most recent: the most training, the least chance to have drifted since. The default: on
   // the TORCS sweep it generalised best (docs/experiments/seed_sweeps.md, "which lap check to keep").
   kLatest,
@@ -35,9 +35,9 @@ struct TrainingRunConfig {
   std::string directory;
   // Episodes per chunk: after each, a validation and a checkpoint (0: one chunk, no validation).
   int chunk_episodes = 9;
-  double minutes = 0.0;        // wall-time budget over all resumes (0: none)
-  bool stop_on_pass = false;   // stop after the first passed validation
-  bool resume = false;         // go on from the directory's checkpoint
+  double minutes = 0.0;       // wall-time budget over all resumes (0: none)
+  bool stop_on_pass = false;  // stop after the first passed validation
+  bool resume = false;        // go on from the directory's checkpoint
   // Without resume, a directory that already holds a run is refused unless this is set.
   bool overwrite = false;
   std::string checks_file = "checks.csv";  // the validations, one line each

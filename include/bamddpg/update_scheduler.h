@@ -51,8 +51,8 @@ class UpdateScheduler {
 
  private:
   struct Queue {
-    int head = 0;      // slot of the oldest queued batch
-    int queued = 0;    // batches waiting or running
+    int head = 0;    // slot of the oldest queued batch
+    int queued = 0;  // batches waiting or running
     bool running = false;
     std::vector<long> tickets;  // submission number of the batch in each slot
     std::exception_ptr error;
@@ -66,7 +66,7 @@ class UpdateScheduler {
   long next_ticket_ = 0;
   bool stopping_ = false;
   double busy_seconds_ = 0.0;
-  int running_ = 0;  // updates in progress
+  int running_ = 0;                                       // updates in progress
   std::chrono::steady_clock::time_point learning_since_;  // when running_ last rose from 0
   double learning_seconds_ = 0.0;
   std::mutex mutex_;

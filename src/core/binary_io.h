@@ -105,9 +105,7 @@ class Reader {
     if (!text) fail("a random generator state is unreadable");
     return engine;
   }
-  [[noreturn]] void fail(const std::string& what) const {
-    throw CheckpointError("checkpoint " + path_ + ": " + what);
-  }
+  [[noreturn]] void fail(const std::string& what) const { throw CheckpointError("checkpoint " + path_ + ": " + what); }
 
  private:
   void need(size_t n) const {

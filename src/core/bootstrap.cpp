@@ -15,7 +15,8 @@ constexpr uint8_t kEmpty = 2;
 
 BootstrapSampler::BootstrapSampler(int members, Index capacity, double ratio, uint64_t seed)
     : ratio_(ratio), capacity_(capacity), rng_(seed) {
-  if (members < 1) throw std::invalid_argument("bootstrap: number of members " + std::to_string(members) + " is below 1");
+  if (members < 1)
+    throw std::invalid_argument("bootstrap: number of members " + std::to_string(members) + " is below 1");
   if (capacity < 1) throw std::invalid_argument("bootstrap: capacity " + std::to_string(capacity) + " is below 1");
   if (!(ratio > 0.0 && ratio <= 1.0)) {
     throw std::invalid_argument("bootstrap: subsample ratio m/n = " + std::to_string(ratio) + " must be in (0, 1]");

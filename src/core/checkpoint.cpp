@@ -16,9 +16,9 @@ namespace bamddpg {
 
 namespace {
 
+using binary_io::crcOf;
 using binary_io::Reader;
 using binary_io::Writer;
-using binary_io::crcOf;
 
 constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
 constexpr uint32_t kFlagReplay = 1u;
@@ -105,7 +105,8 @@ double parameterCount(const MlpShape& shape) {
 // Checks magic, checksum and version, and reads the header.
 CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const std::string& path) {
   const size_t minimum = sizeof(kMagic) + 2 * sizeof(uint32_t) + sizeof(uint32_t);
-  if (bytes.size() < minimum) throw CheckpointError("checkpoint " + path + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.size() < minimum)
+    throw CheckpointError("checkpoint " + path + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
   if (std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
     throw CheckpointError("checkpoint " + path + ": not a bamddpg checkpoint (bad magic)");
   }
@@ -218,7 +219,8 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
   if (replay != nullptr) {
     // Announced transitions are in the subsamples but not in the buffer yet: such a file would
     // not load.
-    if (replay->hasAnnouncement()) throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
+    if (replay->hasAnnouncement())
+      throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
     const ReplayBuffer& buffer = replay->buffer();
     const BootstrapSampler& sampler = replay->sampler();
     w.put<int64_t>(buffer.capacity());
@@ -356,7 +358,8 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
              std::to_string(replay->buffer().capacity()));
     }
     staged_replay.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
-    const size_t stored = staged_replay.records.size(), every = static_cast<size_t>(staged_replay.capacity * record_size);
+    const size_t stored = staged_replay.records.size(),
+                 every = static_cast<size_t>(staged_replay.capacity * record_size);
     if (staged_replay.size < 0 || staged_replay.size > staged_replay.capacity ||
         (stored != every && stored != static_cast<size_t>(staged_replay.size * record_size))) {
       r.fail("replay records do not match its size");

@@ -73,8 +73,8 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
   if (config_.twin_critics) {
     Net twin = makeInitialised(config_.criticShape(), rng_);
     Net target = twin;
-    twin_ = std::make_unique<Critic>(Critic{std::move(twin), std::move(target),
-                                            Adam<Scalar>(critic_.numParams(), config_.critic_optimizer)});
+    twin_ = std::make_unique<Critic>(
+        Critic{std::move(twin), std::move(target), Adam<Scalar>(critic_.numParams(), config_.critic_optimizer)});
   }
 }
 
@@ -90,8 +90,8 @@ void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampl
   copyMinibatch(replay, slot);
 }
 
-bool DdpgMember::stageAvoiding(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index,
-                               int slot, const std::function<bool(Index)>& pending) {
+bool DdpgMember::stageAvoiding(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot,
+                               const std::function<bool(Index)>& pending) {
   checkReplay(replay, sampler);
   const Rng before = rng_;
   sampler.sample(member_index, rng_, config_.batch_size, slots_.data());
@@ -130,7 +130,8 @@ void DdpgMember::copyMinibatch(const ReplayBuffer& replay, int slot) {
     Matrix& noise = staged_noise_[static_cast<size_t>(slot)];
     for (Index j = 0; j < noise.cols(); ++j) {
       for (Index d = 0; d < noise.rows(); ++d) {
-        noise(d, j) = static_cast<Scalar>(std::clamp(normal(rng_), -config_.target_noise_clip, config_.target_noise_clip));
+        noise(d, j) =
+            static_cast<Scalar>(std::clamp(normal(rng_), -config_.target_noise_clip, config_.target_noise_clip));
       }
     }
   }

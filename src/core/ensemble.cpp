@@ -39,7 +39,8 @@ Ensemble::Ensemble(const EnsembleConfig& config)
   config_.validate();
   const int workers = threadCount(config_.threads, config_.members);
   for (int i = 0; i < config_.members; ++i) {
-    members_.push_back(std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
+    members_.push_back(
+        std::make_unique<DdpgMember>(config_.member, deriveSeed(config_.seed, static_cast<uint64_t>(i))));
   }
   for (int w = 0; w < workers; ++w) scratch_.push_back(members_.front()->makeLearnScratch());
   scheduler_ = std::make_unique<UpdateScheduler>(

@@ -7,10 +7,14 @@ namespace bamddpg {
 
 const char* activationName(Activation activation) {
   switch (activation) {
-    case Activation::kRelu: return "relu";
-    case Activation::kTanh: return "tanh";
-    case Activation::kSigmoid: return "sigmoid";
-    case Activation::kLinear: return "linear";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kTanh:
+      return "tanh";
+    case Activation::kSigmoid:
+      return "sigmoid";
+    case Activation::kLinear:
+      return "linear";
   }
   return "unknown";
 }
@@ -44,10 +48,17 @@ template <typename MatrixT>
 void applyActivation(Activation activation, MatrixT& x) {
   using T = typename MatrixT::Scalar;
   switch (activation) {
-    case Activation::kRelu: x = x.cwiseMax(T(0)); break;
-    case Activation::kTanh: x = x.array().tanh().matrix(); break;
-    case Activation::kSigmoid: x = (T(1) + (-x.array()).exp()).inverse().matrix(); break;
-    case Activation::kLinear: break;
+    case Activation::kRelu:
+      x = x.cwiseMax(T(0));
+      break;
+    case Activation::kTanh:
+      x = x.array().tanh().matrix();
+      break;
+    case Activation::kSigmoid:
+      x = (T(1) + (-x.array()).exp()).inverse().matrix();
+      break;
+    case Activation::kLinear:
+      break;
   }
 }
 
@@ -56,10 +67,18 @@ template <typename MatrixT>
 void activationGradient(Activation activation, const MatrixT& y, const MatrixT& grad, MatrixT& delta) {
   using T = typename MatrixT::Scalar;
   switch (activation) {
-    case Activation::kRelu: delta = (y.array() > T(0)).select(grad, T(0)); break;
-    case Activation::kTanh: delta = (grad.array() * (T(1) - y.array().square())).matrix(); break;
-    case Activation::kSigmoid: delta = (grad.array() * y.array() * (T(1) - y.array())).matrix(); break;
-    case Activation::kLinear: delta = grad; break;
+    case Activation::kRelu:
+      delta = (y.array() > T(0)).select(grad, T(0));
+      break;
+    case Activation::kTanh:
+      delta = (grad.array() * (T(1) - y.array().square())).matrix();
+      break;
+    case Activation::kSigmoid:
+      delta = (grad.array() * y.array() * (T(1) - y.array())).matrix();
+      break;
+    case Activation::kLinear:
+      delta = grad;
+      break;
   }
 }
 
@@ -103,8 +122,7 @@ typename Mlp<T>::MatrixMap Mlp<T>::weight(VectorT& flat, int layer) const {
 
 template <typename T>
 typename Mlp<T>::ConstMatrixMap Mlp<T>::weight(const VectorT& flat, int layer) const {
-  return ConstMatrixMap(flat.data() + weight_offsets_[layer], shape_.layer_sizes[layer + 1],
-                        shape_.layer_sizes[layer]);
+  return ConstMatrixMap(flat.data() + weight_offsets_[layer], shape_.layer_sizes[layer + 1], shape_.layer_sizes[layer]);
 }
 
 template <typename T>

@@ -20,7 +20,8 @@ ParallelFor::~ParallelFor() {
 }
 
 void ParallelFor::take(const std::function<void(int)>& body, int n) {
-  for (int i = next_.fetch_add(1, std::memory_order_relaxed); i < n; i = next_.fetch_add(1, std::memory_order_relaxed)) {
+  for (int i = next_.fetch_add(1, std::memory_order_relaxed); i < n;
+       i = next_.fetch_add(1, std::memory_order_relaxed)) {
     try {
       body(i);
     } catch (...) {

@@ -49,8 +49,8 @@ Index ReplayBuffer::add(const TransitionView& t) {
 }
 
 void ReplayBuffer::restore(std::vector<Scalar> records, Index size, Index next_slot) {
-  if (static_cast<Index>(records.size()) != capacity_ * record_size_ || size < 0 || size > capacity_ ||
-      next_slot < 0 || next_slot >= capacity_ || (size < capacity_ && next_slot != size)) {
+  if (static_cast<Index>(records.size()) != capacity_ * record_size_ || size < 0 || size > capacity_ || next_slot < 0 ||
+      next_slot >= capacity_ || (size < capacity_ && next_slot != size)) {
     throw std::invalid_argument("replay buffer: restored contents do not fit capacity " + std::to_string(capacity_));
   }
   data_ = std::move(records);

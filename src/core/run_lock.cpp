@@ -30,7 +30,8 @@ RunDirectoryLock::RunDirectoryLock(const std::string& directory) {
   const std::string path = directory + "/" + kFile;
   // O_CLOEXEC: a race or a zygote started by this process must not hold the lock after it.
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
-  if (fd_ < 0) throw std::runtime_error("run directory " + directory + ": cannot open " + path + ": " + std::strerror(errno));
+  if (fd_ < 0)
+    throw std::runtime_error("run directory " + directory + ": cannot open " + path + ": " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int why = errno;
     const std::string holder = holderOf(fd_);

@@ -32,49 +32,56 @@ std::string settingText(double v) {
 }
 
 int SettingsReader::positiveInt(const std::string& key) const {
-  return get<int>(key, [](const int& v) { return v > 0; }, "a positive integer");
+  return get<int>(
+      key, [](const int& v) { return v > 0; }, "a positive integer");
 }
 
 int SettingsReader::nonNegativeInt(const std::string& key) const {
-  return get<int>(key, [](const int& v) { return v >= 0; }, "an integer >= 0");
+  return get<int>(
+      key, [](const int& v) { return v >= 0; }, "an integer >= 0");
 }
 
 double SettingsReader::positive(const std::string& key) const {
-  return get<double>(key, [](const double& v) { return v > 0.0 && std::isfinite(v); }, "> 0");
+  return get<double>(
+      key, [](const double& v) { return v > 0.0 && std::isfinite(v); }, "> 0");
 }
 
 double SettingsReader::nonNegative(const std::string& key) const {
-  return get<double>(key, [](const double& v) { return v >= 0.0 && std::isfinite(v); }, ">= 0");
+  return get<double>(
+      key, [](const double& v) { return v >= 0.0 && std::isfinite(v); }, ">= 0");
 }
 
 double SettingsReader::inRange(const std::string& key, double low, double high) const {
-  return get<double>(key, [=](const double& v) { return v >= low && v <= high; },
-                     "in [" + settingText(low) + ", " + settingText(high) + "]");
+  return get<double>(
+      key, [=](const double& v) { return v >= low && v <= high; },
+      "in [" + settingText(low) + ", " + settingText(high) + "]");
 }
 
 std::vector<int> SettingsReader::layerSizes(const std::string& key) const {
-  return get<std::vector<int>>(key,
-                               [](const std::vector<int>& v) {
-                                 if (v.empty()) return false;
-                                 for (int s : v) {
-                                   if (s < 1) return false;
-                                 }
-                                 return true;
-                               },
-                               "a non-empty list of positive layer sizes");
+  return get<std::vector<int>>(
+      key,
+      [](const std::vector<int>& v) {
+        if (v.empty()) return false;
+        for (int s : v) {
+          if (s < 1) return false;
+        }
+        return true;
+      },
+      "a non-empty list of positive layer sizes");
 }
 
 std::string SettingsReader::oneOf(const std::string& key, const std::vector<std::string>& names) const {
   std::string rule;
   for (size_t i = 0; i < names.size(); ++i) rule += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-  return get<std::string>(key,
-                          [&](const std::string& v) {
-                            for (const std::string& name : names) {
-                              if (v == name) return true;
-                            }
-                            return false;
-                          },
-                          rule);
+  return get<std::string>(
+      key,
+      [&](const std::string& v) {
+        for (const std::string& name : names) {
+          if (v == name) return true;
+        }
+        return false;
+      },
+      rule);
 }
 
 void TextSettings::set(const std::string& key, const std::string& text, const std::string& origin) {

@@ -50,7 +50,7 @@ TorcsExperimentConfig defaultTorcsExperiment() {
   e.race.track = "road/aalborg";
   e.race.laps = 10;  // the step limit ends a training episode, not the race
   e.task.action_repeat = 4;
-  e.task.reward_scale = 0.0025;  // about 1 per step at 100 km/h along the axis
+  e.task.reward_scale = 0.0025;                        // about 1 per step at 100 km/h along the axis
   e.task.brake_mapping = BrakeMapping::kPositivePart;  // an actor output of 0 releases the brake
   e.task.episode.max_steps = 5000;
   // A car that stopped ends its episode after 2 s (25 steps): its value is then pinned at 0 by
@@ -224,8 +224,7 @@ std::string driveTableJson(const std::vector<DriveResult>& results) {
     out << (i ? ",\n " : "") << "{\"track\": \"" << r.track << "\", \"policy\": \"" << r.policy
         << "\", \"steps\": " << r.steps << ", \"laps\": " << r.laps << ", \"total_reward\": " << r.total_reward
         << ", \"first_lap_time\": " << r.first_lap_time << ", \"best_lap_time\": " << r.best_lap_time
-        << ", \"ended\": \"" << torcsEpisodeEndName(r.end)
-        << "\", \"pass\": " << (r.pass() ? "true" : "false") << "}";
+        << ", \"ended\": \"" << torcsEpisodeEndName(r.end) << "\", \"pass\": " << (r.pass() ? "true" : "false") << "}";
   }
   out << "]\n";
   return out.str();

@@ -55,11 +55,12 @@ void checkArguments(const Ensemble& ensemble, const std::vector<Environment*>& e
   if (n_env < 1) throw std::invalid_argument("train: no environment");
   if (n_env > 1 && static_cast<int>(n_env) != ensemble.size()) {
     throw std::invalid_argument("train: " + std::to_string(n_env) + " environments for " +
-                                std::to_string(ensemble.size()) + " members (several environments need one per member)");
+                                std::to_string(ensemble.size()) +
+                                " members (several environments need one per member)");
   }
   if (config.noise.size() != 1 && static_cast<int>(config.noise.size()) != ensemble.actionSize()) {
-    throw std::invalid_argument("train: noise has " + std::to_string(config.noise.size()) +
-                                " parameter sets for " + std::to_string(ensemble.actionSize()) + " action dimensions");
+    throw std::invalid_argument("train: noise has " + std::to_string(config.noise.size()) + " parameter sets for " +
+                                std::to_string(ensemble.actionSize()) + " action dimensions");
   }
   if (config.gated_dimension >= ensemble.actionSize()) {
     throw std::invalid_argument("train: gated_dimension " + std::to_string(config.gated_dimension) +
@@ -77,7 +78,7 @@ struct Rollout {
   int index = 0;  // the environment's
   Environment* env = nullptr;
   Vector state, action, next_state;
-  Vector noise;                // N_t of the next action
+  Vector noise;                 // N_t of the next action
   bool brake_released = false;  // the gate of the next action is open
   EpisodeRecord record;
   bool running = false;
@@ -138,7 +139,8 @@ void beginEpisode(Rollout& r, int episode, int members, int environments, double
   r.record.environment = r.index;
   r.record.member = actingMember(episode, r.index, members, environments);
   r.record.noise_scale = noise_scale;
-  r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)), r.state.data());
+  r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)),
+               r.state.data());
   r.running = true;
 }
 
@@ -200,7 +202,10 @@ int countRunning(const std::vector<Rollout>& rollouts) {
 class RoundUpdates {
  public:
   RoundUpdates(Ensemble& ensemble, const CentralReplay& replay, int per_member)
-      : ensemble_(ensemble), replay_(replay), per_member_(per_member), submitted_(static_cast<size_t>(ensemble.size())) {}
+      : ensemble_(ensemble),
+        replay_(replay),
+        per_member_(per_member),
+        submitted_(static_cast<size_t>(ensemble.size())) {}
 
   // A new round, whose updates run (the replay reaches the warm-up) or not.
   void begin(bool learns) {
@@ -381,7 +386,8 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
 
 PolicyScore evaluatePolicy(Ensemble& ensemble, Environment& environment, int policy, int episodes, uint64_t seed) {
   if (episodes < 1) throw std::invalid_argument("evaluate: episodes must be >= 1");
-  if (policy < 0 || policy > ensemble.size()) throw std::invalid_argument("evaluate: no policy " + std::to_string(policy));
+  if (policy < 0 || policy > ensemble.size())
+    throw std::invalid_argument("evaluate: no policy " + std::to_string(policy));
   const bool aggregate = policy == ensemble.size();
   Vector state(ensemble.stateSize()), next(ensemble.stateSize()), action(ensemble.actionSize());
   PolicyScore score;

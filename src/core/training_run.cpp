@@ -21,9 +21,12 @@ KeepRule keepRuleFromName(const std::string& name) {
 
 const char* keepRuleName(KeepRule rule) {
   switch (rule) {
-    case KeepRule::kFastest: return "fastest";
-    case KeepRule::kLatest: return "latest";
-    case KeepRule::kMostMembers: return "most_members";
+    case KeepRule::kFastest:
+      return "fastest";
+    case KeepRule::kLatest:
+      return "latest";
+    case KeepRule::kMostMembers:
+      return "most_members";
   }
   return "?";
 }
@@ -44,9 +47,12 @@ bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* 
   if (!candidate.passed) return false;
   if (best == nullptr) return true;
   switch (rule) {
-    case KeepRule::kFastest: return candidate.steps < best->steps;
-    case KeepRule::kLatest: return true;
-    case KeepRule::kMostMembers: return candidate.members_passed >= best->members_passed;
+    case KeepRule::kFastest:
+      return candidate.steps < best->steps;
+    case KeepRule::kLatest:
+      return true;
+    case KeepRule::kMostMembers:
+      return candidate.members_passed >= best->members_passed;
   }
   return false;
 }
@@ -61,8 +67,8 @@ void TrainingRunConfig::validate() const {
 std::string RunState::serialize() const {
   std::ostringstream out;
   out << std::setprecision(17);
-  out << "episode " << episode << "\ntotal_steps " << total_steps << "\nupdates " << updates
-      << "\nwall_seconds " << wall_seconds << "\nfirst_pass " << first_pass << "\nbest " << best << "\n";
+  out << "episode " << episode << "\ntotal_steps " << total_steps << "\nupdates " << updates << "\nwall_seconds "
+      << wall_seconds << "\nfirst_pass " << first_pass << "\nbest " << best << "\n";
   for (const CheckRecord& c : checks) {
     out << "check " << c.episode << " " << c.total_steps << " " << (c.result.passed ? 1 : 0) << " " << c.result.steps
         << " " << c.result.total_reward << " " << c.wall_seconds << " " << c.result.members_passed << " "
@@ -78,12 +84,12 @@ RunState RunState::parse(const std::string& text) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("run state: " + what); };
   for (const char* expected : {"episode", "total_steps", "updates", "wall_seconds", "first_pass", "best"}) {
     if (!(in >> key) || key != expected) fail(std::string("expected '") + expected + "'");
-    const bool read = key == "episode"       ? static_cast<bool>(in >> s.episode)
-                      : key == "total_steps" ? static_cast<bool>(in >> s.total_steps)
-                      : key == "updates"     ? static_cast<bool>(in >> s.updates)
+    const bool read = key == "episode"        ? static_cast<bool>(in >> s.episode)
+                      : key == "total_steps"  ? static_cast<bool>(in >> s.total_steps)
+                      : key == "updates"      ? static_cast<bool>(in >> s.updates)
                       : key == "wall_seconds" ? static_cast<bool>(in >> s.wall_seconds)
-                      : key == "first_pass"  ? static_cast<bool>(in >> s.first_pass)
-                                             : static_cast<bool>(in >> s.best);
+                      : key == "first_pass"   ? static_cast<bool>(in >> s.first_pass)
+                                              : static_cast<bool>(in >> s.best);
     if (!read) fail("no value for '" + key + "'");
   }
   // One check per line; a line of six fields is a run state written before members were validated.
@@ -95,7 +101,8 @@ RunState RunState::parse(const std::string& text) {
     if (key != "check") fail("unexpected '" + key + "'");
     CheckRecord c;
     int passed = 0;
-    if (!(fields >> c.episode >> c.total_steps >> passed >> c.result.steps >> c.result.total_reward >> c.wall_seconds)) {
+    if (!(fields >> c.episode >> c.total_steps >> passed >> c.result.steps >> c.result.total_reward >>
+          c.wall_seconds)) {
       fail("a malformed check");
     }
     if (!(fields >> c.result.members_passed)) {
@@ -279,22 +286,26 @@ void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<voi
     TrainConfig part = train_;
     part.first_episode = state_.episode;
     part.episodes = std::min(chunk, train_.episodes - state_.episode);
-    trainBamddpg(ensemble_, replay_, environments_, part, [&](const EpisodeRecord& r) {
-      state_.total_steps += r.steps;
-      EpisodeRecord record = r;
-      record.total_steps = state_.total_steps;
-      record.wall_seconds = elapsed();
-      // The members' updates during this episode (with several environments, since the last one ended).
-      episode_learning_ = ensemble_.takeUpdateTotals();
-      const UpdateTotals& learning = episode_learning_;
-      state_.updates += learning.critic_steps;
-      curve_ << record.episode << "," << record.environment << "," << record.member << "," << record.steps << ","
-             << record.total_reward << "," << (record.success ? 1 : 0)
-             << (columns_.values ? columns_.values(record) : std::string()) << "," << learning.meanCriticLoss() << ","
-             << learning.meanQ() << "," << learning.meanActorQ() << "," << record.noise_scale << "," << replay_.size()
-             << "," << state_.updates << "," << record.total_steps << "," << record.wall_seconds << std::endl;
-      if (on_episode) on_episode(record);
-    }, &profile_);
+    trainBamddpg(
+        ensemble_, replay_, environments_, part,
+        [&](const EpisodeRecord& r) {
+          state_.total_steps += r.steps;
+          EpisodeRecord record = r;
+          record.total_steps = state_.total_steps;
+          record.wall_seconds = elapsed();
+          // The members' updates during this episode (with several environments, since the last one ended).
+          episode_learning_ = ensemble_.takeUpdateTotals();
+          const UpdateTotals& learning = episode_learning_;
+          state_.updates += learning.critic_steps;
+          curve_ << record.episode << "," << record.environment << "," << record.member << "," << record.steps << ","
+                 << record.total_reward << "," << (record.success ? 1 : 0)
+                 << (columns_.values ? columns_.values(record) : std::string()) << "," << learning.meanCriticLoss()
+                 << "," << learning.meanQ() << "," << learning.meanActorQ() << "," << record.noise_scale << ","
+                 << replay_.size() << "," << state_.updates << "," << record.total_steps << "," << record.wall_seconds
+                 << std::endl;
+          if (on_episode) on_episode(record);
+        },
+        &profile_);
     PartTimer timer;
     ensemble_.synchronize();
     timer.lap(profile_.update_wait_s);

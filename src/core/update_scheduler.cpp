@@ -79,7 +79,8 @@ double UpdateScheduler::busySeconds() {
 double UpdateScheduler::learningSeconds() {
   std::lock_guard<std::mutex> lock(mutex_);
   double seconds = learning_seconds_;
-  if (running_ > 0) seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - learning_since_).count();
+  if (running_ > 0)
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - learning_since_).count();
   return seconds;
 }
 

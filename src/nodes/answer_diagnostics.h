@@ -20,7 +20,8 @@ class AnswerDiagnostics {
     updater_.setHardwareID("none");
     updater_.add(task, this, &AnswerDiagnostics::diagnose);
     // force_update: update() waits on ros::Time, which stands still between lockstep steps.
-    timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+    timer_ =
+        nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
   }
 
   // One answer, `seconds` after its message arrived (negative: not timed).

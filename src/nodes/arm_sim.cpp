@@ -71,9 +71,9 @@ ArmSimNode::ArmSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(n
     // rostopic) see a valid time instead of waiting for the next step.
     clock_timer_ = nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { publishClock(); });
   }
-  ROS_INFO("arm_sim: links %.3f m and %.3f m from the URDF, %s mode, dt %.3f s%s",
-           task_->geometry().link1_length, task_->geometry().link2_length, real_time_ ? "real-time" : "lockstep",
-           config.dt, publish_clock_ ? ", publishing /clock" : "");
+  ROS_INFO("arm_sim: links %.3f m and %.3f m from the URDF, %s mode, dt %.3f s%s", task_->geometry().link1_length,
+           task_->geometry().link2_length, real_time_ ? "real-time" : "lockstep", config.dt,
+           publish_clock_ ? ", publishing /clock" : "");
 }
 
 void ArmSimNode::startEpisode(uint64_t seed) {
@@ -165,9 +165,11 @@ void ArmSimNode::onCommand(const ArmCommand::ConstPtr& command) {
   if (observation_.done || command->step != observation_.step) {
     ++stale_commands_;
     diagnostics_->refused();
-    ROS_WARN_THROTTLE(1.0, "arm_sim: ignored %lu commands that did not answer the current observation "
-                      "(episode %u, step %u%s)", static_cast<unsigned long>(stale_commands_), observation_.episode,
-                      observation_.step, observation_.done ? ", episode over: call reset" : "");
+    ROS_WARN_THROTTLE(1.0,
+                      "arm_sim: ignored %lu commands that did not answer the current observation "
+                      "(episode %u, step %u%s)",
+                      static_cast<unsigned long>(stale_commands_), observation_.episode, observation_.step,
+                      observation_.done ? ", episode over: call reset" : "");
     return;
   }
   stepWith(command->action.data());

@@ -15,8 +15,8 @@ TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, con
   setup.replay = c.replay;
   setup.train = c.train;
   for (int k = 0; k < envs.count; ++k) {
-    setup.environments.push_back(std::make_unique<RosArmEnvironment>(nh, "env" + std::to_string(k), k,
-                                                                     envs.step_timeout_s, envs.publish_transitions, dt));
+    setup.environments.push_back(std::make_unique<RosArmEnvironment>(
+        nh, "env" + std::to_string(k), k, envs.step_timeout_s, envs.publish_transitions, dt));
   }
   RosEnvironment* first = setup.environments.front().get();
   const int check_episodes = params.positiveInt("check_episodes");

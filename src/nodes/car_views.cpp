@@ -89,7 +89,8 @@ geometry_msgs::TransformStamped toTransform(const CarState& state, const CarFram
 
 visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& borders, const CarFrames& frames) {
   visualization_msgs::MarkerArray array;
-  visualization_msgs::Marker surface = marker(frames.odom, 0, visualization_msgs::Marker::TRIANGLE_LIST, 0.3f, 0.3f, 0.3f);
+  visualization_msgs::Marker surface =
+      marker(frames.odom, 0, visualization_msgs::Marker::TRIANGLE_LIST, 0.3f, 0.3f, 0.3f);
   visualization_msgs::Marker left = marker(frames.odom, 1, visualization_msgs::Marker::LINE_STRIP, 1.0f, 1.0f, 1.0f);
   visualization_msgs::Marker right = left;
   right.id = 2;
@@ -129,7 +130,8 @@ visualization_msgs::MarkerArray trackMarkers(const std::vector<BorderPoint>& bor
 
 DrivenPath::DrivenPath(const CarFrames& frames, double spacing_s, size_t capacity)
     : spacing_s_(spacing_s), capacity_(capacity) {
-  if (!(spacing_s > 0.0) || capacity < 2) throw std::invalid_argument("driven path: spacing must be > 0, capacity >= 2");
+  if (!(spacing_s > 0.0) || capacity < 2)
+    throw std::invalid_argument("driven path: spacing must be > 0, capacity >= 2");
   path_.header.frame_id = frames.odom;
 }
 

@@ -20,7 +20,8 @@ int evaluateArm(ros::NodeHandle& nh, const nodes::ParamReader& params, const std
   const int episodes = params.positiveInt("eval_episodes");
   const auto seed = static_cast<uint64_t>(params.nonNegativeInt("eval_seed"));
   const double timeout = params.positive("step_timeout");
-  const std::unique_ptr<Ensemble> ensemble = nodes::loadPolicy(checkpoint, ArmTask::kStateSize, ArmTask::kActionSize, "the arm");
+  const std::unique_ptr<Ensemble> ensemble =
+      nodes::loadPolicy(checkpoint, ArmTask::kStateSize, ArmTask::kActionSize, "the arm");
   nodes::RosArmEnvironment env(nh, "env0", 0, timeout, false, 0.1);
   ros::AsyncSpinner spinner(1);
   spinner.start();

@@ -20,8 +20,8 @@ InferenceNode::InferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   command_pub_ = nh.advertise<ArmCommand>("command", 10);
   spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
   diagnostics_ = std::make_unique<AnswerDiagnostics>(private_nh, "Inference", "observations");
-  observation_sub_ = nh.subscribe("observation", 10, &InferenceNode::onObservation, this,
-                                  ros::TransportHints().tcpNoDelay());
+  observation_sub_ =
+      nh.subscribe("observation", 10, &InferenceNode::onObservation, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO("inference: %d members from %s", ensemble_->size(), path.c_str());
 }
 

@@ -5,7 +5,8 @@
 namespace bamddpg {
 namespace nodes {
 
-std::unique_ptr<Ensemble> loadPolicy(const std::string& path, int state_size, int action_size, const std::string& task) {
+std::unique_ptr<Ensemble> loadPolicy(const std::string& path, int state_size, int action_size,
+                                     const std::string& task) {
   const CheckpointInfo info = inspectCheckpoint(path);
   if (info.state_size != state_size || info.action_size != action_size) {
     throw CheckpointError("checkpoint " + path + " was trained for state " + std::to_string(info.state_size) +

@@ -13,8 +13,8 @@ RosArmEnvironment::RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns,
     : index_(index), timeout_(timeout_s), publish_transitions_(publish_transitions), dt_(dt), nh_(nh, ns) {
   command_pub_ = nh_.advertise<ArmCommand>("command", 10);
   if (publish_transitions_) transition_pub_ = nh_.advertise<Transition>("transition", 100);
-  observation_sub_ = nh_.subscribe("observation", 10, &RosArmEnvironment::onObservation, this,
-                                   ros::TransportHints().tcpNoDelay());
+  observation_sub_ =
+      nh_.subscribe("observation", 10, &RosArmEnvironment::onObservation, this, ros::TransportHints().tcpNoDelay());
   reset_client_ = nh_.serviceClient<ResetEpisode>("reset", true);
   command_.action.resize(2);
 }
@@ -29,9 +29,7 @@ void RosArmEnvironment::onObservation(const ArmObservation::ConstPtr& observatio
 
 ArmObservation RosArmEnvironment::waitFor(uint32_t episode, uint32_t step, const ArmCommand* resend) {
   std::unique_lock<std::mutex> lock(mutex_);
-  const auto matches = [&] {
-    return !ros::ok() || (newest_ && newest_->episode == episode && newest_->step == step);
-  };
+  const auto matches = [&] { return !ros::ok() || (newest_ && newest_->episode == episode && newest_->step == step); };
   // Wake up every 100 ms to notice a shutdown (which does not notify this condition) and to send
   // the command again: a message published before the connection is up is lost, and arm_sim
   // ignores a repeated command once it has stepped, so resending is safe.

@@ -19,8 +19,8 @@ class RosArmEnvironment : public RosEnvironment {
  public:
   // `ns` is the environment's namespace (env0, env1, ...). Callbacks must be served by another
   // thread (an AsyncSpinner) while reset() and step() wait.
-  RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns, int index, double timeout_s,
-                    bool publish_transitions, double dt);
+  RosArmEnvironment(ros::NodeHandle& nh, const std::string& ns, int index, double timeout_s, bool publish_transitions,
+                    double dt);
 
   int stateSize() const override { return 7; }
   int actionSize() const override { return 2; }

@@ -22,8 +22,8 @@ void RosTorcsEnvironment::onState(const CarState::ConstPtr& state) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     // The bridge publishes a state again while its command is missing: keep it once.
-    const bool again = !arrivals_.empty() && arrivals_.back()->race == state->race &&
-                       arrivals_.back()->step == state->step;
+    const bool again =
+        !arrivals_.empty() && arrivals_.back()->race == state->race && arrivals_.back()->step == state->step;
     if (!again) arrivals_.push_back(state);
     if (arrivals_.size() > kMaxUnread) arrivals_.pop_front();
   }
@@ -34,8 +34,8 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   std::unique_lock<std::mutex> lock(mutex_);
   // Packets of earlier races or steps are late arrivals and dropped; a later race means this one is over.
   const auto settled = [&] {
-    while (!arrivals_.empty() && (arrivals_.front()->race < race ||
-                                  (arrivals_.front()->race == race && arrivals_.front()->step < step))) {
+    while (!arrivals_.empty() &&
+           (arrivals_.front()->race < race || (arrivals_.front()->race == race && arrivals_.front()->step < step))) {
       arrivals_.pop_front();
     }
     return !ros::ok() || !arrivals_.empty();

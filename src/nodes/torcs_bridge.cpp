@@ -4,13 +4,13 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <system_error>
 #include <limits>
+#include <system_error>
 
 #include "car_state_conversions.h"
 #include "param_reader.h"
@@ -36,8 +36,10 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   ScrLinkConfig link;
   ScrClientConfig& client = link.client;
   client.server_address = params.get<std::string>("server_address");
-  client.server_port = params.get<int>("port", [](const int& v) { return v >= 1 && v <= 65535; }, "a UDP port (1..65535)");
-  client.id = params.get<std::string>("client_id", [](const std::string& v) { return !v.empty(); }, "non-empty");
+  client.server_port = params.get<int>(
+      "port", [](const int& v) { return v >= 1 && v <= 65535; }, "a UDP port (1..65535)");
+  client.id = params.get<std::string>(
+      "client_id", [](const std::string& v) { return !v.empty(); }, "non-empty");
   const auto angles = params.get<std::vector<double>>(
       "track_angles", [](const std::vector<double>& v) { return v.size() == kScrTrackSensors; },
       "a list of 19 angles in degrees");
@@ -49,8 +51,10 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   link.identify_timeout_s = params.positive("identify_timeout");
   min_rate_hz_ = params.positive("min_packet_rate");
   publish_clock_ = params.get<bool>("publish_clock");
-  frames_.odom = params.get<std::string>("odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
-  frames_.base = params.get<std::string>("base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  frames_.odom = params.get<std::string>(
+      "odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  frames_.base = params.get<std::string>(
+      "base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
   publish_odometry_ = params.get<bool>("publish_odometry");
   publish_scans_ = params.get<bool>("publish_scans");
   publish_track_ = params.get<bool>("publish_track");
@@ -74,14 +78,16 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     // fixed name in /tmp could be a symlink planted to make the race write elsewhere.
     if (publish_track_) {
       char dir[] = "/tmp/bamddpg_bridge_XXXXXX";
-      if (::mkdtemp(dir) == nullptr) throw ParamError(std::string("cannot make a directory in /tmp: ") + std::strerror(errno));
+      if (::mkdtemp(dir) == nullptr)
+        throw ParamError(std::string("cannot make a directory in /tmp: ") + std::strerror(errno));
       borders_dir_ = dir;
       link.race.borders_file = borders_dir_ + "/track_borders.txt";
     }
     // The next race loads there while this one is driven (0: each race starts when needed).
     link.spare_port = params.nonNegativeInt("spare_port");
     if (link.spare_port == link.race.port || link.spare_port > 65535) {
-      throw ParamError("parameter " + private_nh.resolveName("spare_port") + " must be 0 or a UDP port other than port");
+      throw ParamError("parameter " + private_nh.resolveName("spare_port") +
+                       " must be 0 or a UDP port other than port");
     }
   }
   try {
@@ -109,9 +115,8 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
   ros::AdvertiseServiceOptions restart_options;
   restart_options.init<RestartRace::Request, RestartRace::Response>(
-      "restart_race", [this](RestartRace::Request& request, RestartRace::Response& response) {
-        return onRestart(request, response);
-      });
+      "restart_race",
+      [this](RestartRace::Request& request, RestartRace::Response& response) { return onRestart(request, response); });
   restart_options.callback_queue = &restart_queue_;
   restart_srv_ = nh_.advertiseService(restart_options);
   updater_.setHardwareIDf("scr:%s:%d", client.server_address.c_str(), client.server_port);
@@ -119,9 +124,11 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   // The packet rate: car_state over the last 5 s, a warning below min_packet_rate.
   rate_ = std::make_unique<diagnostic_updater::HeaderlessTopicDiagnostic>(
       "SCR link car_state", updater_, diagnostic_updater::FrequencyStatusParam(&min_rate_hz_, &max_rate_hz_, 0.0, 5));
-  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+  diagnostics_timer_ =
+      nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
   ROS_INFO("torcs_bridge: SCR server %s:%d, %s%s", client.server_address.c_str(), client.server_port,
-           link.sync ? "synchronous" : "answer window", link.launch_races ? (", racing on " + link.race.track).c_str() : "");
+           link.sync ? "synchronous" : "answer window",
+           link.launch_races ? (", racing on " + link.race.track).c_str() : "");
 }
 
 TorcsBridge::~TorcsBridge() {
@@ -134,9 +141,15 @@ void TorcsBridge::onIdentified(uint32_t /*race*/, const std::string& track) { pu
 
 void TorcsBridge::onLog(ScrLinkLogLevel level, const std::string& text) {
   switch (level) {
-    case ScrLinkLogLevel::kInfo: ROS_INFO("torcs_bridge: %s", text.c_str()); break;
-    case ScrLinkLogLevel::kWarn: ROS_WARN("torcs_bridge: %s", text.c_str()); break;
-    case ScrLinkLogLevel::kError: ROS_ERROR("torcs_bridge: %s", text.c_str()); break;
+    case ScrLinkLogLevel::kInfo:
+      ROS_INFO("torcs_bridge: %s", text.c_str());
+      break;
+    case ScrLinkLogLevel::kWarn:
+      ROS_WARN("torcs_bridge: %s", text.c_str());
+      break;
+    case ScrLinkLogLevel::kError:
+      ROS_ERROR("torcs_bridge: %s", text.c_str());
+      break;
   }
 }
 
@@ -167,7 +180,8 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
     }
   }
   if (link_->offerCommand(drive) == CommandVerdict::kInvalid) {
-    ROS_ERROR_THROTTLE(1.0, "torcs_bridge: refused %lu car_commands with NaN or infinite fields, or upshift_kmh "
+    ROS_ERROR_THROTTLE(1.0,
+                       "torcs_bridge: refused %lu car_commands with NaN or infinite fields, or upshift_kmh "
                        "not 5 ascending speeds",
                        static_cast<unsigned long>(link_->status().counters.invalid_commands));
   }

@@ -8,9 +8,9 @@
 
 #include <memory>
 
+#include "answer_diagnostics.h"
 #include "bamddpg/CarState.h"
 #include "bamddpg/ensemble.h"
-#include "answer_diagnostics.h"
 #include "bamddpg/envs/torcs_task.h"
 
 namespace bamddpg {

@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
   return bamddpg::nodes::runNode("torcs_loop_bench", [](ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     const bamddpg::nodes::ParamReader params(private_nh);
     const double seconds = params.positive("seconds");
-    const double warmup = params.get<double>("warmup", [](const double& v) { return v >= 0.0; }, ">= 0");
+    const double warmup = params.get<double>(
+        "warmup", [](const double& v) { return v >= 0.0; }, ">= 0");
     const bool answer = params.get<bool>("answer");
     std::atomic<long> packets{0};
     std::mutex mutex;

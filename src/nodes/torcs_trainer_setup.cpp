@@ -7,8 +7,8 @@ namespace bamddpg {
 namespace nodes {
 
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
-                              const std::vector<std::string>& tracks, double step_timeout_s,
-                              const std::string& output_dir, int steps, int laps) {
+                                const std::vector<std::string>& tracks, double step_timeout_s,
+                                const std::string& output_dir, int steps, int laps) {
   RosTorcsEnvironment env(nh, "env0", drivingTask(task, steps, laps), step_timeout_s, 60.0);
   const std::vector<DriveResult> drives = evaluateDrives(ensemble, tracks, [&env](const std::string& track) {
     env.setTrack(track);
@@ -31,16 +31,14 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   setup.replay = c.replay;
   setup.train = c.train;
   for (int k = 0; k < envs.count; ++k) {
-    setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k), c.environment.task,
-                                                                       envs.step_timeout_s, 60.0));
+    setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k),
+                                                                       c.environment.task, envs.step_timeout_s, 60.0));
   }
   // The lap check races on env0 between chunks, when no training episode is running; races are
   // told apart by number, so the training environment there ignores its packets.
-  auto lap = std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s,
-                                                   60.0);
-  setup.validate = [lap](Ensemble& ensemble, bool members) {
-    return validateBySuccess(ensemble, *lap, 1, 1, members);
-  };
+  auto lap =
+      std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s, 60.0);
+  setup.validate = [lap](Ensemble& ensemble, bool members) { return validateBySuccess(ensemble, *lap, 1, 1, members); };
   setup.checks_file = "lap_checks.csv";
   if (!tracks.empty()) {
     const TorcsTaskConfig task = c.environment.task;

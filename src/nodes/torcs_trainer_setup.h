@@ -16,8 +16,8 @@ namespace nodes {
 // the bridge in env0, or `laps` laps within them (0: the steps alone); writes table4.md /
 // table4.json into `output_dir` (when not empty) and returns the Markdown.
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
-                              const std::vector<std::string>& tracks, double step_timeout_s,
-                              const std::string& output_dir, int steps = kPaperDrivingSteps, int laps = 0);
+                                const std::vector<std::string>& tracks, double step_timeout_s,
+                                const std::string& output_dir, int steps = kPaperDrivingSteps, int laps = 0);
 
 }  // namespace nodes
 }  // namespace bamddpg

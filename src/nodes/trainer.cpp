@@ -14,8 +14,10 @@ namespace {
 
 std::string yamlValue(XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v) ? "true" : "false";
-    case XmlRpc::XmlRpcValue::TypeInt: return std::to_string(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return static_cast<bool>(v) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return std::to_string(static_cast<int>(v));
     case XmlRpc::XmlRpcValue::TypeDouble: {
       char buffer[64];
       const auto end = std::to_chars(buffer, buffer + sizeof(buffer), static_cast<double>(v)).ptr;
@@ -23,7 +25,8 @@ std::string yamlValue(XmlRpc::XmlRpcValue& v) {
     }
     case XmlRpc::XmlRpcValue::TypeString: {
       std::string quoted = "\"";
-      for (char c : static_cast<std::string>(v)) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      for (char c : static_cast<std::string>(v))
+        quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
       return quoted + "\"";
     }
     case XmlRpc::XmlRpcValue::TypeArray: {
@@ -31,7 +34,8 @@ std::string yamlValue(XmlRpc::XmlRpcValue& v) {
       for (int i = 0; i < v.size(); ++i) out += (i ? ", " : "") + yamlValue(v[i]);
       return out + "]";
     }
-    default: return "null";  // nothing the trainer reads
+    default:
+      return "null";  // nothing the trainer reads
   }
 }
 
@@ -48,8 +52,8 @@ std::string parametersYaml(const ros::NodeHandle& private_nh) {
 
 TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : updater_(nh, private_nh) {
   const ParamReader params(private_nh);
-  const std::string task =
-      params.get<std::string>("task", [](const std::string& v) { return v == "arm" || v == "torcs"; }, "arm or torcs");
+  const std::string task = params.get<std::string>(
+      "task", [](const std::string& v) { return v == "arm" || v == "torcs"; }, "arm or torcs");
   EnvironmentParams envs;
   envs.count = params.positiveInt("envs");
   envs.step_timeout_s = params.positive("step_timeout");
@@ -60,13 +64,15 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : upd
     throw ParamError("parameter envs (" + std::to_string(envs.count) + ") must be 1 or equal to members (" +
                      std::to_string(members) + "): several environments bind one member each");
   }
-  output_dir_ = params.get<std::string>("output_dir", [](const std::string& v) { return !v.empty(); }, "a directory");
+  output_dir_ = params.get<std::string>(
+      "output_dir", [](const std::string& v) { return !v.empty(); }, "a directory");
   wait_for_recorder_ = params.get<bool>("wait_for_recorder");
 
   TrainingRunConfig run;
   run.directory = output_dir_;
   run.chunk_episodes = params.nonNegativeInt("check_every");
-  run.minutes = params.get<double>("minutes", [](const double& v) { return v >= 0.0; }, ">= 0 (0: no budget)");
+  run.minutes = params.get<double>(
+      "minutes", [](const double& v) { return v >= 0.0; }, ">= 0 (0: no budget)");
   run.keep_rule = keepRuleFromName(params.get<std::string>(
       "keep_rule",
       [](const std::string& v) {
@@ -108,7 +114,8 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : upd
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
   updater_.setHardwareID("trainer");
   updater_.add("Training", this, &TrainerNode::diagnose);
-  diagnostics_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+  diagnostics_timer_ =
+      nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
   ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s%s", task.c_str(), members,
            envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str(),
            training_run_->resumed() ? " (resumed)" : "");
@@ -190,8 +197,10 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   const double eta = r.wall_seconds / done * (setup_.train.episodes - done);
   // The share of the wall time with an update running: what is left went to the environments.
   const double learning = 100.0 * ensemble_->learningSeconds() / std::max(r.wall_seconds, 1e-9);
-  ROS_INFO_THROTTLE(2.0, "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
-                    "ETA %.0f s", done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
+  ROS_INFO_THROTTLE(2.0,
+                    "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
+                    "ETA %.0f s",
+                    done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
                     r.success ? " (success)" : "", rate, learning, eta);
 }
 

@@ -58,8 +58,8 @@ const std::vector<FlagAlias> kAliases{
 };
 
 // Keys of config/train_arm.yaml that only trainer_node reads.
-const std::vector<std::string> kNodeKeys{"task", "resume", "force", "step_timeout", "publish_transitions",
-                                         "wait_for_recorder", "env_dt"};
+const std::vector<std::string> kNodeKeys{
+    "task", "resume", "force", "step_timeout", "publish_transitions", "wait_for_recorder", "env_dt"};
 constexpr int kPaperEvalEpisodes = 20;
 
 std::string formatDuration(double seconds) {
@@ -153,10 +153,11 @@ int run(int argc, char** argv) {
         for (bool success : recent) successes += success;
         const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
         const double eta = r.wall_seconds / (r.episode + 1) * (c.train.episodes - r.episode - 1);
-        std::printf("episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
-                    "%6.0f steps/s  ETA %s\n",
-                    r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
-                    recent.size(), training.episodeLearning().meanCriticLoss(), rate, formatDuration(eta).c_str());
+        std::printf(
+            "episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
+            "%6.0f steps/s  ETA %s\n",
+            r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
+            recent.size(), training.episodeLearning().meanCriticLoss(), rate, formatDuration(eta).c_str());
         std::fflush(stdout);
       },
       [&](const CheckRecord& k) {

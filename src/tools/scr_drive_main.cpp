@@ -27,7 +27,8 @@ int run(int argc, char** argv) {
   const int restart_after = flags.number("restart-after", 0);
   flags.rejectUnknown();
   ScrClient client(config);
-  if (!client.identify(30.0)) throw std::runtime_error("no SCR server answered on port " + std::to_string(config.server_port));
+  if (!client.identify(30.0))
+    throw std::runtime_error("no SCR server answered on port " + std::to_string(config.server_port));
 
   TorcsEpisodeConfig episode;
   episode.max_steps = max_steps;
@@ -63,7 +64,8 @@ int run(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("steps: %d\nsteps_per_s: %.0f\nlaps: %d\ndist_raced_m: %.1f\nlast_speed_kmh: %.1f\nending: %s\n", steps,
-              steps / std::max(wall, 1e-9), judge.laps(), sensors.dist_raced, sensors.speed_x * kKmhPerMs, ending.c_str());
+              steps / std::max(wall, 1e-9), judge.laps(), sensors.dist_raced, sensors.speed_x * kKmhPerMs,
+              ending.c_str());
   std::printf("bad_packets: %lu\nforeign_packets: %lu\n", static_cast<unsigned long>(client.counters().bad_packets),
               static_cast<unsigned long>(client.counters().foreign_packets));
   return 0;

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <iomanip>
+#include <iostream>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -107,8 +107,8 @@ const std::vector<FlagAlias> kAliases{
 };
 
 // Keys of config/train_torcs.yaml that only trainer_node reads.
-const std::vector<std::string> kNodeKeys{"task", "eval_tracks", "resume", "force", "step_timeout",
-                                         "publish_transitions", "wait_for_recorder"};
+const std::vector<std::string> kNodeKeys{"task",         "eval_tracks",         "resume",           "force",
+                                         "step_timeout", "publish_transitions", "wait_for_recorder"};
 
 // config/train_torcs.yaml and torcs_policy.yaml (a resumed run: the settings.yaml it wrote), then
 // --paper's values, then the flags.
@@ -290,20 +290,21 @@ int run(int argc, char** argv) {
           std::snprintf(progress, sizeof(progress), "episode %d/%d", r.episode + 1, c.train.episodes);
         }
         const double session = std::max(r.wall_seconds - first_wall, 1e-9);  // this process's share
-        std::printf("%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
-                    "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
-                    progress, r.member + 1, r.steps, r.total_reward, races[static_cast<size_t>(r.environment)]->laps(),
-                    torcsEpisodeEndName(races[static_cast<size_t>(r.environment)]->lastEnd()),
-                    r.total_steps / std::max(r.wall_seconds, 1e-9), 100.0 * simulator_seconds().first / session,
-                    100.0 * simulator_seconds().second / session,
-                    100.0 * ensemble.learningSeconds() / session);
+        std::printf(
+            "%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
+            "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
+            progress, r.member + 1, r.steps, r.total_reward, races[static_cast<size_t>(r.environment)]->laps(),
+            torcsEpisodeEndName(races[static_cast<size_t>(r.environment)]->lastEnd()),
+            r.total_steps / std::max(r.wall_seconds, 1e-9), 100.0 * simulator_seconds().first / session,
+            100.0 * simulator_seconds().second / session, 100.0 * ensemble.learningSeconds() / session);
         std::fflush(stdout);
       },
       [&](const CheckRecord& k) {
-        std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)",
-                    k.episode, k.result.passed ? "COMPLETED the lap" : "did not complete the lap", k.result.steps,
+        std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)", k.episode,
+                    k.result.passed ? "COMPLETED the lap" : "did not complete the lap", k.result.steps,
                     k.result.total_reward, k.wall_seconds);
-        if (k.result.members > 0) std::printf("; %d of %d subpolicies lapped alone", k.result.members_passed, k.result.members);
+        if (k.result.members > 0)
+          std::printf("; %d of %d subpolicies lapped alone", k.result.members_passed, k.result.members);
         std::printf("\n");
         if (training.state().first_pass + 1 == static_cast<int>(training.state().checks.size())) {
           std::printf("first lap-completing aggregate after %d episodes, %.1f s (%.1f min) of training\n", k.episode,
@@ -317,10 +318,11 @@ int run(int argc, char** argv) {
   const std::string breakdown = training.timeBreakdown();
   races.clear();  // ends their races
   check_env.reset();
-  std::printf("trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
-              "%.1f s with the simulators, of which %.1f s starting races\n", state.episode,
-              state.episode - first_episode, state.total_steps, wall, simulator, 100.0 * simulator / session, session,
-              race_starts);
+  std::printf(
+      "trained %d episodes (%d in this process), %ld steps in %.1f s; %.1f s (%.0f%%) of this process's "
+      "%.1f s with the simulators, of which %.1f s starting races\n",
+      state.episode, state.episode - first_episode, state.total_steps, wall, simulator, 100.0 * simulator / session,
+      session, race_starts);
   // The updates run on the worker threads while this thread steps the simulator: the share of
   // the workers' time spent updating says how much of the machine went to learning.
   std::printf("member updates kept the %d worker threads busy %.0f%% of the wall time\n", ensemble.threads(),
@@ -333,9 +335,9 @@ int run(int argc, char** argv) {
   if (first) std::printf("wall time to the first lap-completing aggregate: %.1f s\n", first->wall_seconds);
   std::ostringstream result;
   result << std::setprecision(10) << "{\"seed\": " << c.ensemble.seed << ", \"members\": " << c.ensemble.members
-         << ", \"track\": \"" << env.race.track << "\", \"minutes\": " << s.minutes << ", \"episodes\": "
-         << state.episode << ", \"total_steps\": " << state.total_steps << ", \"wall_time\": " << wall
-         << ",\n\"first_lap\": ";
+         << ", \"track\": \"" << env.race.track << "\", \"minutes\": " << s.minutes
+         << ", \"episodes\": " << state.episode << ", \"total_steps\": " << state.total_steps
+         << ", \"wall_time\": " << wall << ",\n\"first_lap\": ";
   if (first) {
     result << "{\"episode\": " << first->episode << ", \"total_steps\": " << first->total_steps
            << ", \"wall_time\": " << first->wall_seconds << "}";

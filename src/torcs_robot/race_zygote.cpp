@@ -98,7 +98,7 @@ void forkRacesOnRequest(int socket) {
         ::close(socket);
         ::prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (::getppid() != zygote) std::_Exit(5);  // the zygote died before prctl
-        return;  // the race: TORCS goes on from its newRace()
+        return;                                    // the race: TORCS goes on from its newRace()
       }
       ::close(alive[1]);
       race.pid = pid;

@@ -43,12 +43,10 @@ double edgeDistance(tTrackSeg* seg, double x, double y, double heading) {
   return kSensorRange;
 }
 
-
 }  // namespace
 
 void computeSensors(const tCarElt* const_car, const tSituation* situation,
-                    const std::array<double, kScrTrackSensors>& track_angles_deg, double focus_deg,
-                    ScrSensors& s) {
+                    const std::array<double, kScrTrackSensors>& track_angles_deg, double focus_deg, ScrSensors& s) {
   // TORCS's accessors take non-const pointers; nothing below writes through them.
   tCarElt* car = const_cast<tCarElt*>(const_car);
   tTrkLocPos pos = car->_trkPos;
@@ -66,7 +64,7 @@ void computeSensors(const tCarElt* const_car, const tSituation* situation,
   s.last_lap_time = car->_lastLapTime;
   s.race_pos = car->_pos;
   s.rpm = car->_enginerpm * 30.0 / M_PI;  // rad/s to revolutions per minute
-  s.speed_x = car->_speed_x;  // m/s along the car's axes; the packet carries km/h
+  s.speed_x = car->_speed_x;              // m/s along the car's axes; the packet carries km/h
   s.speed_y = car->_speed_y;
   s.speed_z = car->_speed_z;
   s.track_pos = pos.toMiddle / (seg->width / 2.0);

@@ -1,8 +1,8 @@
 // The SCR sensors of a car, computed from the simulator's state (inside TORCS).
 #pragma once
 
-#include <robottools.h>
 #include <raceman.h>
+#include <robottools.h>
 
 #include <array>
 

@@ -50,7 +50,8 @@ ScrServerConfig ScrServerConfig::fromEnvironment(int car_index) {
   // Bounded so that poll()'s int milliseconds cannot overflow.
   c.timeout_s = numberFromEnvironment<double>("BAMDDPG_SCR_TIMEOUT_MS", "10", 0.0, 600000.0, true) / 1000.0;
   const std::string sync = environment("BAMDDPG_SCR_SYNC", "0");
-  if (sync != "0" && sync != "1") throw std::runtime_error("bamddpg_scr: BAMDDPG_SCR_SYNC='" + sync + "' is not 0 or 1");
+  if (sync != "0" && sync != "1")
+    throw std::runtime_error("bamddpg_scr: BAMDDPG_SCR_SYNC='" + sync + "' is not 0 or 1");
   c.sync = sync == "1";
   c.sync_limit_s = numberFromEnvironment<double>("BAMDDPG_SCR_SYNC_LIMIT_S", "30", 0.0, 86400.0, true);
   c.identify_s = numberFromEnvironment<double>("BAMDDPG_SCR_IDENTIFY_S", "60", 0.0, 86400.0, true);
@@ -96,7 +97,8 @@ ScrServer::Received ScrServer::receive(double timeout_s, ScrCommand& command) {
     // (it would take the repeat for the next step and answer every step one step late).
     if (identified_ && from.sin_addr.s_addr == client_.sin_addr.s_addr && from.sin_port == client_.sin_port) {
       last_heard_ = Clock::now();
-      ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
+      ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_),
+               sizeof(client_));
       return Received::kOther;
     }
     // Another socket: it takes the car only from no client, or from one that has gone silent (it
@@ -111,7 +113,8 @@ ScrServer::Received ScrServer::receive(double timeout_s, ScrCommand& command) {
     last_heard_ = Clock::now();
     identified_ = true;
     angles_ = angles;
-    ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_), sizeof(client_));
+    ::sendto(socket_, kIdentified, sizeof(kIdentified), 0, reinterpret_cast<const sockaddr*>(&client_),
+             sizeof(client_));
     return Received::kInit;
   }
   if (!identified_ || from.sin_addr.s_addr != client_.sin_addr.s_addr || from.sin_port != client_.sin_port) {
@@ -150,10 +153,17 @@ bool ScrServer::exchange(const ScrSensors& sensors, ScrCommand& command) {
   const double window = config_.sync && !client_silent_ ? config_.sync_limit_s : config_.timeout_s;
   for (double left = window; left > 0.0; left = window - seconds(start)) {
     switch (receive(left, command)) {
-      case Received::kCommand: client_silent_ = false; return true;
-      case Received::kInit: sendText(packet); break;  // re-identified: it still needs this step
-      case Received::kNothing: left = 0.0; break;
-      case Received::kOther: break;
+      case Received::kCommand:
+        client_silent_ = false;
+        return true;
+      case Received::kInit:
+        sendText(packet);
+        break;  // re-identified: it still needs this step
+      case Received::kNothing:
+        left = 0.0;
+        break;
+      case Received::kOther:
+        break;
     }
     if (left <= 0.0) break;
   }

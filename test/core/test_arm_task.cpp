@@ -16,7 +16,9 @@ ArmTask makeTask() { return ArmTask(armGeometryFromUrdfFile(kUrdf), ArmTaskConfi
 std::string chain(const std::string& joint2_type, const std::string& finger_joint) {
   return "<robot name='r'><link name='base'/><link name='l1'/><link name='l2'/><link name='tip'/>"
          "<joint name='j1' type='continuous'><parent link='base'/><child link='l1'/><axis xyz='0 0 1'/></joint>"
-         "<joint name='j2' type='" + joint2_type + "'><parent link='l1'/><child link='l2'/>"
+         "<joint name='j2' type='" +
+         joint2_type +
+         "'><parent link='l1'/><child link='l2'/>"
          "<origin xyz='0.6 0.8 0'/><axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint>" +
          finger_joint + "</robot>";
 }

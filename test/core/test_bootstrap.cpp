@@ -140,7 +140,9 @@ struct SamplerState {
   std::vector<std::vector<int32_t>> in, out;
   Rng rng;
   Index stored;
-  bool operator==(const SamplerState& o) const { return in == o.in && out == o.out && rng == o.rng && stored == o.stored; }
+  bool operator==(const SamplerState& o) const {
+    return in == o.in && out == o.out && rng == o.rng && stored == o.stored;
+  }
 };
 SamplerState stateOf(const BootstrapSampler& sampler) {
   SamplerState s{{}, {}, sampler.generator(), sampler.stored()};

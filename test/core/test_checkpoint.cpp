@@ -1,12 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <zlib.h>
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <fstream>
 #include <iterator>
-#include <zlib.h>
+#include <limits>
 
 #include "bamddpg/checkpoint.h"
 
@@ -55,7 +55,8 @@ void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
 
 // An edited file with a valid checksum again, so that only the edit is wrong.
 void fixChecksum(std::vector<uint8_t>& bytes) {
-  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
+  const uint32_t crc =
+      static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size() - 4)));
   std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
 }
 
@@ -180,8 +181,8 @@ TEST_F(CheckpointTest, ActorsOnlyFilesAreSmallAndActLikeTheEnsemble) {
 
 TEST_F(CheckpointTest, RejectsTruncatedFilesAtEveryLength) {
   const std::vector<uint8_t> bytes = readBytes(path_);
-  for (size_t length : {size_t(0), size_t(5), size_t(12), bytes.size() / 3, bytes.size() / 2, bytes.size() - 4,
-                        bytes.size() - 1}) {
+  for (size_t length :
+       {size_t(0), size_t(5), size_t(12), bytes.size() / 3, bytes.size() / 2, bytes.size() - 4, bytes.size() - 1}) {
     SCOPED_TRACE(length);
     const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(length));
     // Too short for a header: "truncated"; otherwise the checksum no longer matches.
@@ -253,7 +254,8 @@ TEST_F(CheckpointTest, TwinCriticsRoundTripAndTrainOnIdentically) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(trained.member(i).twinCritic().params(), loaded.member(i).twinCritic().params());
     EXPECT_EQ(trained.member(i).twinCriticTarget().params(), loaded.member(i).twinCriticTarget().params());
-    EXPECT_EQ(trained.member(i).twinCriticOptimizer().secondMoment(), loaded.member(i).twinCriticOptimizer().secondMoment());
+    EXPECT_EQ(trained.member(i).twinCriticOptimizer().secondMoment(),
+              loaded.member(i).twinCriticOptimizer().secondMoment());
   }
   fill(replay_, 3);
   fill(loaded_replay, 3);

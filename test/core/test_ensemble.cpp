@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <algorithm>
 #include <memory>
 #include <thread>
 #include <utility>
@@ -130,7 +130,8 @@ TEST(Ensemble, OverlappingUpdatesEqualPlainSequentialOnesWhileTheBufferChanges) 
   const EnsembleConfig config = smallConfig(3, 2);
   Ensemble ensemble(config);
   std::vector<std::unique_ptr<DdpgMember>> reference;
-  for (int i = 0; i < 3; ++i) reference.push_back(std::make_unique<DdpgMember>(config.member, deriveSeed(config.seed, i)));
+  for (int i = 0; i < 3; ++i)
+    reference.push_back(std::make_unique<DdpgMember>(config.member, deriveSeed(config.seed, i)));
   ReplayConfig rc;
   rc.capacity = 64;
   CentralReplay replay_a(rc, 3, 2, 3, 5), replay_b(rc, 3, 2, 3, 5);

@@ -81,6 +81,7 @@ TEST(PlotRuns, GroupsSideBySideAndPerMember) {
   EXPECT_EQ(runPlot("--compare A=" + dir + "/a B=" + dir + "/b --by-member --out " + png, dir + "/log.txt"), 0)
       << readTextFile(dir + "/log.txt");
   EXPECT_TRUE(isPng(png, 10000)) << png;
-  EXPECT_NE(runPlot("--compare " + dir + "/a --out " + dir + "/bad.png", dir + "/log2.txt"), 0) << "a group needs a label";
+  EXPECT_NE(runPlot("--compare " + dir + "/a --out " + dir + "/bad.png", dir + "/log2.txt"), 0)
+      << "a group needs a label";
   EXPECT_NE(readTextFile(dir + "/log2.txt").find("LABEL=DIR"), std::string::npos) << readTextFile(dir + "/log2.txt");
 }

@@ -90,9 +90,9 @@ TEST(RunSettings, TheRacingYamlSetsTheRewardAndTheGearboxAndNothingElseOfTheTask
   const TorcsExperimentConfig read = readTorcsExperiment(SettingsReader(racing));
   EXPECT_EQ(read.environment.task.reward.kind, TorcsRewardKind::kProgress);
   EXPECT_EQ(read.environment.task.upshifts, kCar1Trb1RpmUpshifts);
-  EXPECT_EQ(racing->unread(), std::vector<std::string>({"check_every", "envs", "eval_tracks", "force", "keep_rule",
-                                                        "minutes", "publish_transitions", "resume", "step_timeout",
-                                                        "task", "wait_for_recorder"}));
+  EXPECT_EQ(racing->unread(),
+            std::vector<std::string>({"check_every", "envs", "eval_tracks", "force", "keep_rule", "minutes",
+                                      "publish_transitions", "resume", "step_timeout", "task", "wait_for_recorder"}));
   const TorcsTaskConfig paper = paperTorcsExperiment().environment.task;
   EXPECT_EQ(paper.reward.kind, TorcsRewardKind::kEq14);
   EXPECT_EQ(paper.upshifts, kStandardUpshifts);

@@ -120,7 +120,8 @@ DriveCommand command(uint32_t race, uint32_t step, double steer, double throttle
 // when set, answers each packet the link hands on.
 class RunningLink {
  public:
-  explicit RunningLink(bool sync, std::function<void(ScrLink&, const Seen&)> driver = nullptr) : link(linkConfig(sync)) {
+  explicit RunningLink(bool sync, std::function<void(ScrLink&, const Seen&)> driver = nullptr)
+      : link(linkConfig(sync)) {
     if (driver) recorder.driver = [this, driver](const Seen& seen) { driver(link, seen); };
     thread_ = std::thread([this] { link.run(recorder); });
   }
@@ -293,7 +294,7 @@ TEST(ScrLink, StopEndsRunAndWaitingRestartsPromptlyUnderAFlood) {
   std::thread flood([&] {
     const std::string garbage = packet(1.0);
     while (flooding) {
-      stranger.sendTo(link_port, garbage);  // foreign
+      stranger.sendTo(link_port, garbage);          // foreign
       server.sendTo(link_port, "(((not a packet");  // the server's own address, unparsable
       sent += 2;
     }
@@ -307,9 +308,11 @@ TEST(ScrLink, StopEndsRunAndWaitingRestartsPromptlyUnderAFlood) {
   flooding = false;
   flood.join();
   const ScrLinkCounters c = link.status().counters;
-  std::printf("flood: %ld datagrams sent, %lu foreign and %lu bad counted; run() ended %.3f s after stop(), the "
-              "waiting restart %.3f s\n", sent.load(), static_cast<unsigned long>(c.link.foreign_packets),
-              static_cast<unsigned long>(c.link.bad_packets), run_ended_s, restart_ended_s);
+  std::printf(
+      "flood: %ld datagrams sent, %lu foreign and %lu bad counted; run() ended %.3f s after stop(), the "
+      "waiting restart %.3f s\n",
+      sent.load(), static_cast<unsigned long>(c.link.foreign_packets), static_cast<unsigned long>(c.link.bad_packets),
+      run_ended_s, restart_ended_s);
   EXPECT_GT(c.link.foreign_packets + c.link.bad_packets, 1000u) << "the flood did not reach the link";
   // Half a second of polling, with room for a loaded machine.
   EXPECT_LT(run_ended_s, 1.5);

@@ -38,7 +38,9 @@ ScrSensors sampleSensors() {
   return s;
 }
 
-ScrServerMessage parse(const std::string& text, ScrSensors& s) { return parseScrServerMessage(text.data(), text.size(), s); }
+ScrServerMessage parse(const std::string& text, ScrSensors& s) {
+  return parseScrServerMessage(text.data(), text.size(), s);
+}
 
 void expectRejected(const std::string& packet, const std::string& reason) {
   ScrSensors s = sampleSensors();
@@ -143,9 +145,15 @@ TEST(ScrProtocol, RandomlyDamagedPacketsAreParsedOrRefusedNeverCrash) {
     for (int e = 0; e < edits; ++e) {
       const size_t at = rng() % packet.size();
       switch (rng() % 3) {
-        case 0: packet[at] = static_cast<char>(byte(rng)); break;
-        case 1: packet.erase(at, 1 + rng() % 20); break;
-        default: packet.insert(at, 1, "()-. 0123e"[rng() % 10]); break;
+        case 0:
+          packet[at] = static_cast<char>(byte(rng));
+          break;
+        case 1:
+          packet.erase(at, 1 + rng() % 20);
+          break;
+        default:
+          packet.insert(at, 1, "()-. 0123e"[rng() % 10]);
+          break;
       }
       if (packet.empty()) packet = "(";
     }
@@ -253,8 +261,9 @@ TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {
 TEST(ScrProtocol, CommandsAreReadAsTheReferenceServerReadsThem) {
   // What public SCR clients send: five focus angles, a gear written "1.000", keys in their own
   // order, keys of their own, a key without a value.
-  const std::string packet = "(meta 0)(gear 1.000)(steer -0.25)(focus -90 -45 0 45 90)(accel 0.75)(brake)"
-                             "(clutch 0.5)(note hello world)(+x 1)";
+  const std::string packet =
+      "(meta 0)(gear 1.000)(steer -0.25)(focus -90 -45 0 45 90)(accel 0.75)(brake)"
+      "(clutch 0.5)(note hello world)(+x 1)";
   const ScrCommand c = parseScrCommand(packet.data(), packet.size());
   EXPECT_EQ(c.gear, 1);
   EXPECT_EQ(c.steer, -0.25);

@@ -106,7 +106,7 @@ TEST_F(RotationTest, WithoutASpareEveryRaceStartsWhenItIsNeeded) {
   TorcsRaceRotation races(race_, 0, ScrClientConfig{});
   EXPECT_FALSE(races.hasSpare());
   races.next();
-  races.startSpare();  // no spare slot: nothing happens
+  races.startSpare();               // no spare slot: nothing happens
   ASSERT_EQ(starts(1).size(), 1u);  // (a race stopped before its launcher ran would log nothing)
   races.next();
   EXPECT_EQ(starts(2), (std::vector<std::string>{"5301 road/aalborg", "5301 road/aalborg"}));
@@ -166,11 +166,11 @@ TEST(TorcsLaunchSpec, ReadsEachItemAndRefusesWhatIsNotARaceStart) {
   EXPECT_EQ(spec.args, (std::vector<std::string>{"/bin/torcs-bin", "-l", ""}));
   const std::string whole = "dir /d\nlog /l\ngroup 77\narg x\n";
   EXPECT_EQ(parseTorcsLaunchSpec(whole).args, std::vector<std::string>{"x"});
-  for (const std::string& bad : std::vector<std::string>{"", "dir /d\nlog /l\ngroup 77\n", "log /l\ngroup 77\narg x\n",
-                                "dir /d\ngroup 77\narg x\n", "dir /d\nlog /l\narg x\n", whole + "env NOVALUE\n",
-                                whole + "env =1\n", whole + "warning: disk full\n", "dir\n" + whole,
-                                "dir /d\nlog /l\ngroup 77\narg \n", whole + "group 1\n", whole + "group 12x\n",
-                                whole + "group 99999999999\n"}) {
+  for (const std::string& bad : std::vector<std::string>{
+           "", "dir /d\nlog /l\ngroup 77\n", "log /l\ngroup 77\narg x\n", "dir /d\ngroup 77\narg x\n",
+           "dir /d\nlog /l\narg x\n", whole + "env NOVALUE\n", whole + "env =1\n", whole + "warning: disk full\n",
+           "dir\n" + whole, "dir /d\nlog /l\ngroup 77\narg \n", whole + "group 1\n", whole + "group 12x\n",
+           whole + "group 99999999999\n"}) {
     EXPECT_THROW(parseTorcsLaunchSpec(bad), std::runtime_error) << bad;
   }
 }
@@ -183,7 +183,8 @@ TEST_F(RotationTest, ALauncherThatCannotPrepareTheRaceIsReportedWithItsMessage) 
     FAIL() << "a race started without its files";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("could not prepare the race on port 5301: torcs_race: no track road/nowhere"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
   EXPECT_FALSE(race.running());
 }

@@ -93,7 +93,8 @@ TEST(Train, ARunInChunksLearnsExactlyAsOneRun) {
   config.episodes = 5;
   config.warmup_transitions = 5;
   std::vector<EpisodeRecord> whole, chunked;
-  trainBamddpg(whole_ensemble, whole_replay, {&whole_task}, config, [&](const EpisodeRecord& r) { whole.push_back(r); });
+  trainBamddpg(whole_ensemble, whole_replay, {&whole_task}, config,
+               [&](const EpisodeRecord& r) { whole.push_back(r); });
   for (int first : {0, 2}) {
     TrainConfig chunk = config;
     chunk.first_episode = first;

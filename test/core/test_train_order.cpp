@@ -115,8 +115,8 @@ void sequentialAlgorithm1(Ensemble& ensemble, CentralReplay& replay, const std::
       if (!any) break;
       for (int k = 0; k < n; ++k) {
         if (!running[k]) continue;
-        replay.store(TransitionView{state[k].data(), action[k].data(), result[k].reward, next[k].data(),
-                                    result[k].terminal});
+        replay.store(
+            TransitionView{state[k].data(), action[k].data(), result[k].reward, next[k].data(), result[k].terminal});
         std::swap(state[k], next[k]);
         running[k] = !result[k].done();
       }
@@ -161,7 +161,8 @@ TEST(TrainOrder, TrainingEndsWithTheWeightsOfAlgorithm1StepByStep) {
       EXPECT_EQ(trained.member(i).rng(), reference.member(i).rng()) << "member " << i;
     }
     EXPECT_EQ(trained_replay.buffer().records(), reference_replay.buffer().records());
-    for (int i = 0; i < 3; ++i) EXPECT_EQ(trained_replay.sampler().subsample(i), reference_replay.sampler().subsample(i));
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(trained_replay.sampler().subsample(i), reference_replay.sampler().subsample(i));
   }
 }
 

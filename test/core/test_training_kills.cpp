@@ -26,8 +26,9 @@ using namespace bamddpg;
 namespace {
 
 const std::vector<std::string> kSettings = {
-    "--members", "2", "--hidden", "32,32", "--episodes", "400", "--threads", "1",  "--check-every", "10",
-    "--check-episodes", "3", "--eval-episodes", "3", "--seed", "3", "--quiet", "--urdf", BAMDDPG_TEST_ARM_URDF};
+    "--members",     "2",      "--hidden",           "32,32", "--episodes",      "400", "--threads", "1",
+    "--check-every", "10",     "--check-episodes",   "3",     "--eval-episodes", "3",   "--seed",    "3",
+    "--quiet",       "--urdf", BAMDDPG_TEST_ARM_URDF};
 
 std::string tempDir(const std::string& name) {
   return ::testing::TempDir() + "bamddpg_kills_" + name + "_" + std::to_string(::getpid());
@@ -111,8 +112,10 @@ TEST(TrainingKills, TwentySigkillsAndResumesEndWithTheUninterruptedActors) {
   }
   auto last = start(args, dir + ".log.last");
   ASSERT_EQ(last.wait(300.0), 0) << last.output();
-  std::printf("faults injected: %d, resumed from a checkpoint: %d, checkpoints lost: %d (runs restarted because "
-              "they finished first: %d)\n", injected, recovered, lost, restarts);
+  std::printf(
+      "faults injected: %d, resumed from a checkpoint: %d, checkpoints lost: %d (runs restarted because "
+      "they finished first: %d)\n",
+      injected, recovered, lost, restarts);
   EXPECT_EQ(lost, 0);
   EXPECT_GE(recovered, 10) << "too few kills landed after a checkpoint to show resuming";
 
@@ -154,12 +157,16 @@ TEST(TrainingFaults, AFullDiskIsReportedTrainingGoesOnAndTheLastCheckpointLoads)
   std::system(("umount " + dir).c_str());
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("write failed: No space left on device; training goes on, the previous checkpoint stays"),
-            std::string::npos) << out;
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("Table 1"), std::string::npos) << "training and evaluation went on to the end";
   EXPECT_GT(saved, 0) << "an early checkpoint fitted";
   EXPECT_LT(saved, 400) << "the disk was to fill up before the end";
   size_t refused = 0;
-  for (size_t at = out.find("No space left"); at != std::string::npos; at = out.find("No space left", at + 1)) ++refused;
-  std::printf("faults injected: a full disk; writes refused and reported: %zu; training went on: %s; the last whole "
-              "checkpoint holds %d episodes\n", refused, code == 0 ? "yes" : "no", saved);
+  for (size_t at = out.find("No space left"); at != std::string::npos; at = out.find("No space left", at + 1))
+    ++refused;
+  std::printf(
+      "faults injected: a full disk; writes refused and reported: %zu; training went on: %s; the last whole "
+      "checkpoint holds %d episodes\n",
+      refused, code == 0 ? "yes" : "no", saved);
 }

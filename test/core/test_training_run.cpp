@@ -2,8 +2,8 @@
 // that never stopped, bit for bit, and its learning curve holds every episode exactly once; the
 // best validation's actors are kept; a directory holding a run is never silently overwritten; a
 // damaged checkpoint is refused.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -280,10 +280,12 @@ TEST(TrainingRun, TheFirstTheBestAndOnRequestEveryValidationsActorsAreKept) {
     loadCheckpoint(dir + "/checks/actors_" + std::to_string(4 * (check + 1)) + ".ckpt", kept);
     EXPECT_EQ(kept.member(1).actor().params(), seen[static_cast<size_t>(check)][1]) << "check " << check;
   }
-  for (const auto& [file, check] : {std::make_pair(TrainingRun::kBestActors, 3), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
+  for (const auto& [file, check] :
+       {std::make_pair(TrainingRun::kBestActors, 3), std::make_pair(TrainingRun::kFirstPassActors, 1)}) {
     Ensemble kept(c.ensemble);
     loadCheckpoint(dir + "/" + file, kept);
-    for (int i = 0; i < kept.size(); ++i) EXPECT_EQ(kept.member(i).actor().params(), seen[check][static_cast<size_t>(i)]) << file;
+    for (int i = 0; i < kept.size(); ++i)
+      EXPECT_EQ(kept.member(i).actor().params(), seen[check][static_cast<size_t>(i)]) << file;
   }
 }
 
@@ -306,8 +308,9 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
   EXPECT_THROW(RunState::parse(s.serialize() + "check 27 5000 1 1400 3e5 20 4 3\n"), std::invalid_argument)
       << "more subpolicies passed than were validated";
   // A run state written before members were validated has six fields a check.
-  const RunState old = RunState::parse("episode 9\ntotal_steps 2000\nupdates 0\nwall_seconds 6\nfirst_pass 0\n"
-                                       "best 0\ncheck 9 2000 1 1402 312345 6\n");
+  const RunState old = RunState::parse(
+      "episode 9\ntotal_steps 2000\nupdates 0\nwall_seconds 6\nfirst_pass 0\n"
+      "best 0\ncheck 9 2000 1 1402 312345 6\n");
   ASSERT_EQ(old.checks.size(), 1u);
   EXPECT_TRUE(old.checks[0].result.passed);
   EXPECT_EQ(old.checks[0].result.members, 0);
@@ -318,11 +321,13 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
 TEST(TrainingRun, EachKeepRulePicksItsValidation) {
   // Validated in this order: a failure, then passes in 60 steps with 1 of 3 subpolicies, in 50
   // steps with 2 of 3, in 70 steps with 2 of 3.
-  const std::vector<Validation> checks{{false, 40, -1, 0, 0}, {true, 60, 5, 1, 3}, {true, 50, 6, 2, 3}, {true, 70, 4, 2, 3}};
+  const std::vector<Validation> checks{
+      {false, 40, -1, 0, 0}, {true, 60, 5, 1, 3}, {true, 50, 6, 2, 3}, {true, 70, 4, 2, 3}};
   auto kept = [&](KeepRule rule) {
     int best = -1;
     for (int k = 0; k < static_cast<int>(checks.size()); ++k) {
-      if (replacesBest(rule, checks[static_cast<size_t>(k)], best < 0 ? nullptr : &checks[static_cast<size_t>(best)])) best = k;
+      if (replacesBest(rule, checks[static_cast<size_t>(k)], best < 0 ? nullptr : &checks[static_cast<size_t>(best)]))
+        best = k;
     }
     return best;
   };

@@ -50,9 +50,8 @@ TEST(UpdateScheduler, AnUpdatesExceptionComesBackAtItsMembersWait) {
 TEST(UpdateScheduler, WorkersRunAtTheirNiceValue) {
   std::atomic<int> seen_nice{-100};
   const int own_nice = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()));
-  UpdateScheduler scheduler(1, 1, 1, [&](int, int, int) {
-    seen_nice = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()));
-  });
+  UpdateScheduler scheduler(
+      1, 1, 1, [&](int, int, int) { seen_nice = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())); });
   scheduler.acquireSlot(0);
   scheduler.submit(0);
   scheduler.waitAll();

@@ -59,7 +59,8 @@ class ArmSimTest : public ::testing::Test {
     command_pub_ = nh_.advertise<bamddpg::ArmCommand>("/env0/command", 10);
     reset_ = nh_.serviceClient<bamddpg::ResetEpisode>("/env0/reset");
     ASSERT_TRUE(reset_.waitForExistence(ros::Duration(20.0)));
-    ASSERT_TRUE(waitUntil([&] { return command_pub_.getNumSubscribers() > 0 && clock_sub_.getNumPublishers() > 0; }, 10));
+    ASSERT_TRUE(
+        waitUntil([&] { return command_pub_.getNumSubscribers() > 0 && clock_sub_.getNumPublishers() > 0; }, 10));
   }
 
   bamddpg::ArmObservation resetWith(uint64_t seed) {
@@ -67,10 +68,12 @@ class ArmSimTest : public ::testing::Test {
     srv.request.seed = seed;
     EXPECT_TRUE(reset_.call(srv));
     const uint32_t episode = srv.response.observation.episode;
-    EXPECT_TRUE(waitUntil([&] {
-      std::lock_guard<std::mutex> lock(rec_.mutex);
-      return !rec_.observations.empty() && rec_.observations.back().episode == episode;
-    }, 5));
+    EXPECT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(rec_.mutex);
+          return !rec_.observations.empty() && rec_.observations.back().episode == episode;
+        },
+        5));
     return srv.response.observation;
   }
 
@@ -80,10 +83,13 @@ class ArmSimTest : public ::testing::Test {
     command.step = step;
     command.action = {a0, a1};
     command_pub_.publish(command);
-    EXPECT_TRUE(waitUntil([&] {
-      std::lock_guard<std::mutex> lock(rec_.mutex);
-      return rec_.observations.back().step == step + 1;
-    }, 5)) << "no observation for step " << step + 1;
+    EXPECT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(rec_.mutex);
+          return rec_.observations.back().step == step + 1;
+        },
+        5))
+        << "no observation for step " << step + 1;
     std::lock_guard<std::mutex> lock(rec_.mutex);
     return rec_.observations.back();
   }
@@ -148,15 +154,21 @@ TEST_F(ArmSimTest, JointStatesAndTfAgreeWithTheObservation) {
   bool available = false;
   for (uint32_t step = 0; step < 100 && !available; ++step) {
     obs = stepWith(step, 0.3f, 0.8f);
-    available = waitUntil([&] { return buffer.canTransform("env0/base_link", "env0/finger", obs.header.stamp) &&
-                                       buffer.canTransform("env0/base_link", "env0/goal", obs.header.stamp); }, 0.05);
+    available = waitUntil(
+        [&] {
+          return buffer.canTransform("env0/base_link", "env0/finger", obs.header.stamp) &&
+                 buffer.canTransform("env0/base_link", "env0/goal", obs.header.stamp);
+        },
+        0.05);
   }
   ASSERT_TRUE(available) << "no tf frames arrived";
   EXPECT_EQ(obs.header.frame_id, "env0/base_link") << "arm_env.launch prefixes the frames with the namespace";
-  ASSERT_TRUE(waitUntil([&] {
-    std::lock_guard<std::mutex> lock(rec_.mutex);
-    return !rec_.joints.empty() && rec_.joints.back().header.stamp == obs.header.stamp;
-  }, 2));
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(rec_.mutex);
+        return !rec_.joints.empty() && rec_.joints.back().header.stamp == obs.header.stamp;
+      },
+      2));
   sensor_msgs::JointState joints;
   {
     std::lock_guard<std::mutex> lock(rec_.mutex);
@@ -187,10 +199,13 @@ TEST_F(ArmSimTest, ClockAdvancesByDtPerStep) {
   const bamddpg::ArmObservation start = resetWith(1);
   for (uint32_t step = 0; step < 10; ++step) stepWith(step, 0, 0);
   const ros::Time end = start.header.stamp + ros::Duration(1.0);
-  ASSERT_TRUE(waitUntil([&] {
-    std::lock_guard<std::mutex> lock(rec_.mutex);
-    return !rec_.clocks.empty() && rec_.clocks.back() == end;
-  }, 5)) << "/clock did not reach 10 steps of 0.1 s after the reset";
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(rec_.mutex);
+        return !rec_.clocks.empty() && rec_.clocks.back() == end;
+      },
+      5))
+      << "/clock did not reach 10 steps of 0.1 s after the reset";
   std::lock_guard<std::mutex> lock(rec_.mutex);
   // Between steps the same time is repeated; every change is one step of dt, never backwards.
   std::vector<ros::Time> distinct;

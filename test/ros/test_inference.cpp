@@ -9,6 +9,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "../../src/nodes/car_state_conversions.h"
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
@@ -16,7 +17,6 @@
 #include "bamddpg/CarState.h"
 #include "bamddpg/checkpoint.h"
 #include "bamddpg/envs/torcs_task.h"
-#include "../../src/nodes/car_state_conversions.h"
 #include "test_helpers.h"
 
 namespace {
@@ -44,10 +44,10 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
   const std::string path = "/tmp/bamddpg_inference_test.ckpt";
   bamddpg::saveCheckpoint(path, ensemble);
 
-  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/inference_node", "__name:=inference",
-                                   "_checkpoint:=" + path, "observation:=/inf/observation", "command:=/inf/command",
-                                   "spread:=/inf/spread"},
-                                  "/tmp/bamddpg_inference_test.log");
+  auto node = bamddpg_test::spawn(
+      {std::string(BAMDDPG_NODE_DIR) + "/inference_node", "__name:=inference", "_checkpoint:=" + path,
+       "observation:=/inf/observation", "command:=/inf/command", "spread:=/inf/spread"},
+      "/tmp/bamddpg_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "inference: Inference");
   bamddpg_test::DiagnosticsWatch aggregated(nh, "/Driving/inference: Inference", "/diagnostics_agg");
@@ -60,14 +60,19 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
     std::lock_guard<std::mutex> lock(mutex);
     commands.push_back(*m);
   });
-  auto spread_sub = nh.subscribe<bamddpg::ActionSpread>("/inf/spread", 10, [&](const bamddpg::ActionSpread::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    spreads.push_back(*m);
-  });
+  auto spread_sub =
+      nh.subscribe<bamddpg::ActionSpread>("/inf/spread", 10, [&](const bamddpg::ActionSpread::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        spreads.push_back(*m);
+      });
   auto obs_pub = nh.advertise<bamddpg::ArmObservation>("/inf/observation", 10);
-  ASSERT_TRUE(waitUntil([&] {
-    return obs_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0 && spread_sub.getNumPublishers() > 0;
-  }, 20)) << node.output();
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        return obs_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0 &&
+               spread_sub.getNumPublishers() > 0;
+      },
+      20))
+      << node.output();
 
   const std::vector<std::vector<float>> states = {{0, 0.1f, -0.2f, 0.3f, 0.4f, -0.5f, 0.25f},
                                                   {1, -0.3f, 0.2f, 0.0f, -0.1f, 0.2f, -0.4f}};
@@ -76,10 +81,12 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
     obs.state = states[k];
     obs.step = static_cast<uint32_t>(10 + k);
     obs_pub.publish(obs);
-    ASSERT_TRUE(waitUntil([&] {
-      std::lock_guard<std::mutex> lock(mutex);
-      return commands.size() > k && spreads.size() > k;
-    }, 5));
+    ASSERT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          return commands.size() > k && spreads.size() > k;
+        },
+        5));
   }
   // A malformed observation is refused, not answered.
   bamddpg::ArmObservation bad;
@@ -130,19 +137,20 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   // A list cannot be given on a node's command line: the racing gearbox goes on the server first.
   ros::param::set("/torcs_inference/gear_upshift_kmh",
                   std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
-  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference",
-                                   "_checkpoint:=" + path, "_action_repeat:=2", "_brake_mapping:=positive_part",
-                                   "car_state:=/tinf/car_state", "car_command:=/tinf/car_command",
-                                   "spread:=/tinf/spread"},
-                                  "/tmp/bamddpg_torcs_inference_test.log");
+  auto node =
+      bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference",
+                           "_checkpoint:=" + path, "_action_repeat:=2", "_brake_mapping:=positive_part",
+                           "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
+                          "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
   std::mutex mutex;
   std::vector<bamddpg::CarCommand> commands;
-  auto command_sub = nh.subscribe<bamddpg::CarCommand>("/tinf/car_command", 20, [&](const bamddpg::CarCommand::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    commands.push_back(*m);
-  });
+  auto command_sub =
+      nh.subscribe<bamddpg::CarCommand>("/tinf/car_command", 20, [&](const bamddpg::CarCommand::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        commands.push_back(*m);
+      });
   auto state_pub = nh.advertise<bamddpg::CarState>("/tinf/car_state", 20);
   ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
       << node.output();
@@ -162,7 +170,12 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   }
   for (size_t k = 0; k < states.size(); ++k) {
     state_pub.publish(states[k]);
-    ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(mutex); return commands.size() > k; }, 5))
+    ASSERT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          return commands.size() > k;
+        },
+        5))
         << "no answer to step " << k;
   }
   const auto expected = [&](const bamddpg::CarState& acted_on, const bamddpg::CarState& answering) {
@@ -170,7 +183,8 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     bamddpg::torcsObservation(bamddpg::nodes::fromMessage(acted_on), observation);
     ensemble.aggregateAct(observation, mean, spread);
     return bamddpg::nodes::toCommand(
-        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts), answering);
+        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts),
+        answering);
   };
   // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
   const std::vector<size_t> acted_on = {0, 0, 0, 3, 3};

@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <functional>
+#include <iterator>
 
 #include "../../src/nodes/torcs_trainer_setup.h"
 #include "bamddpg/checkpoint.h"
@@ -73,7 +73,8 @@ TEST(ArmSimParams, RejectsWrongValuesAndAMissingOrBrokenUrdf) {
 TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_members:=0"}, "/members must be a positive integer");
   expectRejected("trainer_node", "trainer", {"_replay_capacity:=0"}, "replay_capacity must be a positive integer");
-  expectRejected("trainer_node", "trainer", {"_replay_capacity:=10"}, "replay_capacity (10) must be at least batch_size");
+  expectRejected("trainer_node", "trainer", {"_replay_capacity:=10"},
+                 "replay_capacity (10) must be at least batch_size");
   expectRejected("trainer_node", "trainer", {"_subsample_ratio:=1.5"}, "subsample_ratio must be in (0, 1]");
   expectRejected("trainer_node", "trainer", {"_tau:=0.0"}, "tau must be in (0, 1]");
   expectRejected("trainer_node", "trainer", {"_updates_per_step:=0"}, "/updates_per_step must be a positive integer");
@@ -94,7 +95,8 @@ TEST(TrainerParams, RejectsWrongValues) {
 TEST(TrainerParams, NeverOverwritesAnEarlierRunAndResumesOnlyFromACheckpoint) {
   // A directory holding a run's learning curve: refused without resume or force.
   const std::string held = "/tmp/bamddpg_param_test_held_run";
-  std::system(("rm -rf " + held + " && mkdir -p " + held + " && echo episode > " + held + "/learning_curve.csv").c_str());
+  std::system(
+      ("rm -rf " + held + " && mkdir -p " + held + " && echo episode > " + held + "/learning_curve.csv").c_str());
   expectRejected("trainer_node", "trainer", {"_output_dir:=" + held}, "holds a run already");
   // resume without a checkpoint there: refused, the parameters to look at named.
   expectRejected("trainer_node", "trainer", {"_output_dir:=" + held, "_resume:=true"},
@@ -172,7 +174,8 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "torcs_trainer", {"_reward_scale:=0.0"}, "/reward_scale must be > 0");
   expectRejected("trainer_node", "torcs_trainer", {"_publish_transitions:=true"}, "not available for TORCS");
   expectRejected("trainer_node", "torcs_trainer", {"_max_steps:=0"}, "/max_steps must be a positive integer");
-  expectRejected("trainer_node", "torcs_trainer", {"_brake_keep_probability:=1.5"}, "brake_keep_probability must be in");
+  expectRejected("trainer_node", "torcs_trainer", {"_brake_keep_probability:=1.5"},
+                 "brake_keep_probability must be in");
   expectRejected("trainer_node", "torcs_trainer", {"_brake_mapping:=linear"}, "must be affine or positive_part");
   expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");

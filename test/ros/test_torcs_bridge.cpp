@@ -11,9 +11,9 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
-#include <thread>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include "../common/udp_peer.h"
@@ -46,7 +46,8 @@ class BridgeTest : public ::testing::Test {
     diagnostics_sub_ = nh_.subscribe("/diagnostics", 10, &BridgeTest::onDiagnostics, this);
     command_pub_ = nh_.advertise<bamddpg::CarCommand>("/bridge_test/car_command", 10);
     spinner_.start();
-    ASSERT_TRUE(waitUntil([&] { return command_pub_.getNumSubscribers() > 0 && state_sub_.getNumPublishers() > 0; }, 20.0));
+    ASSERT_TRUE(
+        waitUntil([&] { return command_pub_.getNumSubscribers() > 0 && state_sub_.getNumPublishers() > 0; }, 20.0));
   }
 
   void onState(const bamddpg::CarState::ConstPtr& state) {
@@ -62,16 +63,18 @@ class BridgeTest : public ::testing::Test {
   }
   // The first state for (race, step) once it arrived.
   bool stateFor(uint32_t race, uint32_t step, bamddpg::CarState& out) {
-    return waitUntil([&] {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (const auto& s : states_) {
-        if (s.race == race && s.step == step) {
-          out = s;
-          return true;
-        }
-      }
-      return false;
-    }, 5.0);
+    return waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& s : states_) {
+            if (s.race == race && s.step == step) {
+              out = s;
+              return true;
+            }
+          }
+          return false;
+        },
+        5.0);
   }
   void command(uint32_t race, uint32_t step, double steer, double throttle, double brake) {
     bamddpg::CarCommand c;
@@ -209,9 +212,9 @@ TEST(BridgeShutdown, EndsWithinTwoSecondsUnderAFloodWhileRestartsWait) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
   bamddpg_test::DiagnosticsWatch link(nh, "flood_bridge: SCR link");
-  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_bridge_node", "__name:=flood_bridge",
-                                   "__ns:=/flood_test"},
-                                  "/tmp/bamddpg_bridge_flood_test.log");
+  auto node = bamddpg_test::spawn(
+      {std::string(BAMDDPG_NODE_DIR) + "/torcs_bridge_node", "__name:=flood_bridge", "__ns:=/flood_test"},
+      "/tmp/bamddpg_bridge_flood_test.log");
   // A failed assertion must not leave the node running.
   struct Reaper {
     bamddpg_test::Child& child;
@@ -258,8 +261,10 @@ TEST(BridgeShutdown, EndsWithinTwoSecondsUnderAFloodWhileRestartsWait) {
   const double took = (ros::WallTime::now() - interrupted).toSec();
   flooding = false;
   flood.join();
-  std::printf("bridge shutdown under a flood with 2 restarts waiting: exit code %d after %.2f s (foreign packets "
-              "counted: %ld)\n", code, took, after);
+  std::printf(
+      "bridge shutdown under a flood with 2 restarts waiting: exit code %d after %.2f s (foreign packets "
+      "counted: %ld)\n",
+      code, took, after);
   EXPECT_EQ(code, 0) << node.output();
   EXPECT_LT(took, 2.0);
   for (auto& r : restarts) EXPECT_FALSE(r.get()) << "no race was identified, so no restart succeeded";

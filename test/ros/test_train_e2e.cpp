@@ -23,18 +23,18 @@ const std::string kBag = "/tmp/bamddpg_e2e_test.bag";
 
 TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
   std::remove(kBag.c_str());  // a bag of an earlier run must not be mistaken for this one
-  auto recorder = bamddpg_test::spawn({"rosbag", "record", "-O", kBag, "/env0/observation", "/env0/command",
-                                       "/env0/joint_states", "/env0/transition", "/trainer/episode", "/tf",
-                                       "__name:=e2e_recorder"},
-                                      "/tmp/bamddpg_e2e_recorder.log");
+  auto recorder =
+      bamddpg_test::spawn({"rosbag", "record", "-O", kBag, "/env0/observation", "/env0/command", "/env0/joint_states",
+                           "/env0/transition", "/trainer/episode", "/tf", "__name:=e2e_recorder"},
+                          "/tmp/bamddpg_e2e_recorder.log");
   ros::NodeHandle nh;
   std::mutex mutex;
   std::vector<bamddpg::EpisodeSummary> episodes;
-  auto sub = nh.subscribe<bamddpg::EpisodeSummary>("/trainer/episode", 1000,
-                                                   [&](const bamddpg::EpisodeSummary::ConstPtr& m) {
-                                                     std::lock_guard<std::mutex> lock(mutex);
-                                                     episodes.push_back(*m);
-                                                   });
+  auto sub =
+      nh.subscribe<bamddpg::EpisodeSummary>("/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        episodes.push_back(*m);
+      });
   std::map<std::string, std::string> diagnostics;  // the trainer's latest "Training" status
   auto diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
       "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {

@@ -57,11 +57,26 @@ class AxisDriver {
       for (const auto& kv : status.values) values_[kv.key] = std::stod(kv.value);
     }
   }
-  uint32_t race() { std::lock_guard<std::mutex> lock(mutex_); return race_; }
-  uint32_t step() { std::lock_guard<std::mutex> lock(mutex_); return step_; }
-  long packets() { std::lock_guard<std::mutex> lock(mutex_); return packets_; }
-  double maxSpeed() { std::lock_guard<std::mutex> lock(mutex_); return max_speed_; }
-  double firstLapTime(uint32_t race) { std::lock_guard<std::mutex> lock(mutex_); return first_lap_time_[race]; }
+  uint32_t race() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return race_;
+  }
+  uint32_t step() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return step_;
+  }
+  long packets() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return packets_;
+  }
+  double maxSpeed() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return max_speed_;
+  }
+  double firstLapTime(uint32_t race) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return first_lap_time_[race];
+  }
   // A recent state with this stamp (false when it is no longer kept).
   bool stateAt(const ros::Time& stamp, bamddpg::CarState& state) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -107,17 +122,24 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
     nav_msgs::Odometry odom;
     std::mutex views;
     bool have_scan = false, have_odom = false;
-    ros::Subscriber scan_sub = nh.subscribe<sensor_msgs::LaserScan>("/real/track_scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
-      std::lock_guard<std::mutex> lock(views);
-      scan = *m;
-      have_scan = true;
-    });
-    ros::Subscriber odom_sub = nh.subscribe<nav_msgs::Odometry>("/real/odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
-      std::lock_guard<std::mutex> lock(views);
-      odom = *m;
-      have_odom = true;
-    });
-    ASSERT_TRUE(waitUntil([&] { std::lock_guard<std::mutex> lock(views); return have_scan && have_odom; }, 10.0));
+    ros::Subscriber scan_sub =
+        nh.subscribe<sensor_msgs::LaserScan>("/real/track_scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(views);
+          scan = *m;
+          have_scan = true;
+        });
+    ros::Subscriber odom_sub =
+        nh.subscribe<nav_msgs::Odometry>("/real/odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(views);
+          odom = *m;
+          have_odom = true;
+        });
+    ASSERT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(views);
+          return have_scan && have_odom;
+        },
+        10.0));
     sensor_msgs::LaserScan seen;
     nav_msgs::Odometry seen_odom;
     {
@@ -131,7 +153,8 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
     ASSERT_EQ(seen.ranges.size(), 37u);
     const auto angles = bamddpg::defaultScrTrackAngles();
     for (size_t i = 0; i < angles.size(); ++i) {
-      const size_t bin = static_cast<size_t>(std::lround((90.0 - angles[i]) / 5.0));  // clockwise SCR, counter-clockwise scan
+      const size_t bin =
+          static_cast<size_t>(std::lround((90.0 - angles[i]) / 5.0));  // clockwise SCR, counter-clockwise scan
       const double ray = state.track[i];
       if (ray >= 200.0) {
         EXPECT_TRUE(std::isinf(seen.ranges[bin])) << "ray " << i;
@@ -220,11 +243,13 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
   EXPECT_LT(std::sqrt(best), 10.0) << "m from the car to the nearest middle of the track";
   const double wx = left[nearest].x - right[nearest].x, wy = left[nearest].y - right[nearest].y;
   const double width = std::hypot(wx, wy);
-  const double across = ((odom_state.x - right[nearest].x) * wx + (odom_state.y - right[nearest].y) * wy) / (width * width);
-  std::printf("track markers: %zu samples; the car %.2f m from the nearest middle, at %.3f between the borders "
-              "(its track_pos %.3f); %.2f m between them (its side rays: %.2f m)\n",
-              left.size() - 1, std::sqrt(best), 2.0 * across - 1.0, odom_state.track_pos, width,
-              odom_state.track[0] + odom_state.track[18]);
+  const double across =
+      ((odom_state.x - right[nearest].x) * wx + (odom_state.y - right[nearest].y) * wy) / (width * width);
+  std::printf(
+      "track markers: %zu samples; the car %.2f m from the nearest middle, at %.3f between the borders "
+      "(its track_pos %.3f); %.2f m between them (its side rays: %.2f m)\n",
+      left.size() - 1, std::sqrt(best), 2.0 * across - 1.0, odom_state.track_pos, width,
+      odom_state.track[0] + odom_state.track[18]);
   EXPECT_NEAR(2.0 * across - 1.0, odom_state.track_pos, 0.1) << "the car's place between the borders";
   ASSERT_LT(std::abs(odom_state.angle), 0.1) << "rad: the side rays measure the width only when the car is straight";
   EXPECT_NEAR(width, odom_state.track[0] + odom_state.track[18], 1.0) << "m of track between the borders";

@@ -34,7 +34,8 @@ const std::vector<std::string> kPorts = {"3195", "3295"};
 std::vector<pid_t> torcsOfPorts(const std::vector<std::string>& ports) {
   std::vector<pid_t> found;
   for (const std::string& port : ports) {
-    for (const bamddpg_test::ProcessInfo& p : bamddpg_test::processesWithVariable("BAMDDPG_SCR_PORT=" + port, "torcs-bin")) {
+    for (const bamddpg_test::ProcessInfo& p :
+         bamddpg_test::processesWithVariable("BAMDDPG_SCR_PORT=" + port, "torcs-bin")) {
       found.push_back(p.pid);
     }
   }
@@ -73,9 +74,10 @@ TEST(TorcsFaultsOverRos, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   const bool went_on = waitUntil([&] { return episodesSoFar() >= episodes_at_last_kill + 2; }, 120.0);
   const int deaths = numberOr(link.value("simulator deaths"), 0);
   const int races = numberOr(link.value("races started"), 0);
-  std::printf("faults injected: %d torcs-bin kills; the bridge saw %d simulator deaths and started %d races; "
-              "episodes trained: %zu; training went on after the last kill: %s\n",
-              injected, deaths, races, episodesSoFar(), went_on ? "yes" : "no");
+  std::printf(
+      "faults injected: %d torcs-bin kills; the bridge saw %d simulator deaths and started %d races; "
+      "episodes trained: %zu; training went on after the last kill: %s\n",
+      injected, deaths, races, episodesSoFar(), went_on ? "yes" : "no");
   EXPECT_EQ(injected, kKills);
   EXPECT_TRUE(went_on) << "the trainer did not finish two episodes after the last kill";
   EXPECT_GE(deaths, 1) << "no kill met the race being driven";

@@ -78,7 +78,8 @@ pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache) {
 }
 
 bool torcsBinRuns(int launch) {
-  return !bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch), "torcs-bin").empty();
+  return !bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch), "torcs-bin")
+              .empty();
 }
 
 // What the launch left: its live processes by name, and the entries of its temporary directory
@@ -153,8 +154,10 @@ void killAtRandomMoments(const std::string& what, int first_launch, int kills, u
     EXPECT_TRUE(WIFSIGNALED(status)) << "launch " << launch << ": it ended before its kill";
     if (!cleanedUp(launch, tmp, cache, slowest_clean_s)) ++left;
   }
-  std::printf("%s kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left anything: "
-              "%d; the slowest clean-up took %.3f s\n", what.c_str(), kills, with_torcs, left, slowest_clean_s);
+  std::printf(
+      "%s kills: %d SIGKILLs at 0-1.5 s, %d of them with torcs-bin running; launches that left anything: "
+      "%d; the slowest clean-up took %.3f s\n",
+      what.c_str(), kills, with_torcs, left, slowest_clean_s);
   EXPECT_EQ(left, 0);
   EXPECT_GE(with_torcs, kills / 5);
   EXPECT_GE(kills - with_torcs, kills / 5);

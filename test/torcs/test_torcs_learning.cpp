@@ -56,8 +56,8 @@ TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
   check.spare_port = 0;
   TorcsEnvironment race(check);
   const PolicyScore lap = evaluatePolicy(ensemble, race, ensemble.size(), 1, 1);
-  EXPECT_EQ(lap.successes, 1) << "after " << kEpisodes << " episodes of seed " << kSeed << ": "
-                              << lap.average_steps << " steps, " << torcsEpisodeEndName(race.lastEnd())
+  EXPECT_EQ(lap.successes, 1) << "after " << kEpisodes << " episodes of seed " << kSeed << ": " << lap.average_steps
+                              << " steps, " << torcsEpisodeEndName(race.lastEnd())
                               << "\nepisodes (episode:member:steps:return): " << episodes.str();
   EXPECT_GT(lap.total_reward, 100000.0);
   RecordProperty("training_episodes_with_a_lap", lapped_episodes);

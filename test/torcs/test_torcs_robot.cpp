@@ -16,12 +16,12 @@
 
 #include "../common/child_process.h"
 #include "../common/udp_peer.h"
+#include "bamddpg/checkpoint.h"
 #include "bamddpg/envs/scr_client.h"
 #include "bamddpg/envs/scr_link.h"
 #include "bamddpg/envs/torcs_environment.h"
 #include "bamddpg/envs/torcs_race.h"
 #include "bamddpg/envs/torcs_task.h"
-#include "bamddpg/checkpoint.h"
 #include "bamddpg/torcs_experiment.h"
 
 using namespace bamddpg;
@@ -30,17 +30,22 @@ namespace {
 
 // A port of its own per test, away from the SCR default 3001 a user's race may hold.
 bamddpg_test::Child startRace(int port, bool sync, const std::string& name) {
-  std::vector<std::string> argv = {"bash", BAMDDPG_TORCS_RACE, "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR,
-                                   "--track", "road/aalborg", "--laps", "1", "--port", std::to_string(port),
-                                   "--time-limit", "120", "--timeout-ms", "10", "--work",
-                                   "/tmp/bamddpg_torcs_test_" + name};
+  std::vector<std::string> argv = {"bash",         BAMDDPG_TORCS_RACE,
+                                   "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR,
+                                   "--track",      "road/aalborg",
+                                   "--laps",       "1",
+                                   "--port",       std::to_string(port),
+                                   "--time-limit", "120",
+                                   "--timeout-ms", "10",
+                                   "--work",       "/tmp/bamddpg_torcs_test_" + name};
   if (sync) argv.push_back("--sync");
   return bamddpg_test::spawn(argv, "/tmp/bamddpg_torcs_test_" + name + ".log");
 }
 
 // True when no torcs-bin of this test's races is running (zombies awaiting init count as gone).
 bool noTorcsLeft(const std::string& name) {
-  const std::string command = "ps -eo stat=,args= | grep -v '^Z' | grep -c '[t]orcs-bin -l /tmp/bamddpg_torcs_test_" + name + "'";
+  const std::string command =
+      "ps -eo stat=,args= | grep -v '^Z' | grep -c '[t]orcs-bin -l /tmp/bamddpg_torcs_test_" + name + "'";
   FILE* p = ::popen(command.c_str(), "r");
   int count = -1;
   if (p != nullptr) {
@@ -340,7 +345,7 @@ TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
     TorcsEnvironment env(config);
     env.reset(0, state);  // the spare starts loading now and waits 2 s for a client
     env.step(coast, next);
-    ::sleep(8);           // ... and gives up meanwhile
+    ::sleep(8);  // ... and gives up meanwhile
     const auto start = std::chrono::steady_clock::now();
     env.reset(1, state);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -461,8 +466,10 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
   }
   stop = true;
   killer.join();
-  std::printf("faults injected: %d torcs-bin kills; episodes trained: %d, of them cut under way: %d; training went "
-              "on after the last kill: %s\n", injected.load(), episodes, cut, after_last_kill >= 2 ? "yes" : "no");
+  std::printf(
+      "faults injected: %d torcs-bin kills; episodes trained: %d, of them cut under way: %d; training went "
+      "on after the last kill: %s\n",
+      injected.load(), episodes, cut, after_last_kill >= 2 ? "yes" : "no");
   EXPECT_EQ(injected, 10);
   EXPECT_GE(after_last_kill, 2) << "training did not go on after the last kill";
   EXPECT_GE(cut, 1) << "no kill cut an episode under way";
@@ -488,7 +495,8 @@ void expectTheAggregateLapsThePaperTracks(const std::string& path, const Upshift
     env.reset(1, state);
     EXPECT_FALSE(noTorcsLeft("shipped")) << "the probe must see the race it drives";
     const PolicyScore lap = evaluatePolicy(policy, env, policy.size(), 1, 1);
-    EXPECT_EQ(lap.successes, 1) << track << ": " << lap.average_steps << " steps, " << torcsEpisodeEndName(env.lastEnd());
+    EXPECT_EQ(lap.successes, 1) << track << ": " << lap.average_steps << " steps, "
+                                << torcsEpisodeEndName(env.lastEnd());
     EXPECT_GT(lap.total_reward, 100000.0) << track;
   }
   ::usleep(200000);

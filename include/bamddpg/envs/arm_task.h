@@ -17,13 +17,13 @@ namespace bamddpg {
 
 struct ArmTaskConfig {
   double pixels_per_metre = 100.0;
-  double plane_size = 400.0;     // px; the base sits in the middle
-  double dt = 0.1;               // s per step; a joint turns by action * dt rad
-  double goal_radius = 15.0;     // px: "on goal" when the finger is closer than this
-  int hold_steps = 50;           // success once the on-goal counter exceeds this
+  double plane_size = 400.0;  // px; the base sits in the middle
+  double dt = 0.1;            // s per step; a joint turns by action * dt rad
+  double goal_radius = 15.0;  // px: "on goal" when the finger is closer than this
+  int hold_steps = 50;        // success once the on-goal counter exceeds this
   double success_bonus = 10.0;
-  int max_steps = 200;           // reference MAX_EP_STEPS
-  double goal_min = 100.0;       // px, per coordinate
+  int max_steps = 200;      // reference MAX_EP_STEPS
+  double goal_min = 100.0;  // px, per coordinate
   double goal_max = 300.0;
   // Throws std::invalid_argument naming the field.
   void validate() const;

@@ -17,7 +17,7 @@ namespace bamddpg {
 
 struct ScrClientConfig {
   std::string server_address = "127.0.0.1";  // numeric IPv4
-  int server_port = 3001;                     // 3001 + car index
+  int server_port = 3001;                    // 3001 + car index
   std::string id = "SCR";
   std::array<double, kScrTrackSensors> track_angles = defaultScrTrackAngles();
   double identify_resend_s = 1.0;  // the init is sent again this often until identified

@@ -53,8 +53,8 @@ struct ScrLinkStatus {
   ScrLinkCounters counters;
   uint32_t race = 0;  // the race being driven (1, 2, ...), 0 before the first
   bool identified = false;
-  double silent_s = 0.0;  // since the last sensor packet or identification
-  int failed_starts = 0;  // launched races in a row that ended before they identified
+  double silent_s = 0.0;                              // since the last sensor packet or identification
+  int failed_starts = 0;                              // launched races in a row that ended before they identified
   double latency_p50_us = 0.0, latency_p99_us = 0.0;  // packet to command, the last 2000 answers
 };
 

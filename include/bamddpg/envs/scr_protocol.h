@@ -28,14 +28,14 @@ constexpr int kScrMaxHold = 1000;
 constexpr double kScrRayRange = 200.0;
 
 struct ScrSensors {
-  double angle = 0;            // rad, track direction minus car heading
-  double cur_lap_time = 0;     // s (negative before the start signal)
+  double angle = 0;         // rad, track direction minus car heading
+  double cur_lap_time = 0;  // s (negative before the start signal)
   double damage = 0;
   double dist_from_start = 0;  // m along the track
   double dist_raced = 0;       // m since the start
   double fuel = 0;             // l
   int gear = 0;
-  double last_lap_time = 0;    // s, 0 before the first lap is complete
+  double last_lap_time = 0;  // s, 0 before the first lap is complete
   std::array<double, kScrOpponentSectors> opponents{};
   int race_pos = 1;
   double rpm = 0;

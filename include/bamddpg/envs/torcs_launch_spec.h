@@ -11,12 +11,12 @@
 namespace bamddpg {
 
 struct TorcsLaunchSpec {
-  std::string dir;                   // the working directory
-  std::string log;                   // standard output and error go here
-  std::string results;               // where TORCS writes a finished race's results
-  pid_t group = -1;                  // the process group every race runs in (the guard's)
-  std::vector<std::string> env;      // NAME=VALUE, over this process's own environment
-  std::vector<std::string> args;     // the program and its arguments
+  std::string dir;                // the working directory
+  std::string log;                // standard output and error go here
+  std::string results;            // where TORCS writes a finished race's results
+  pid_t group = -1;               // the process group every race runs in (the guard's)
+  std::vector<std::string> env;   // NAME=VALUE, over this process's own environment
+  std::vector<std::string> args;  // the program and its arguments
 };
 // Throws std::runtime_error for text that is not a whole specification.
 TorcsLaunchSpec parseTorcsLaunchSpec(const std::string& text);

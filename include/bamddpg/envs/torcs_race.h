@@ -16,8 +16,8 @@
 namespace bamddpg {
 
 struct TorcsRaceConfig {
-  std::string race_script;   // scripts/torcs_race.sh
-  std::string driver_dir;    // holds bamddpg_scr.so
+  std::string race_script;  // scripts/torcs_race.sh
+  std::string driver_dir;   // holds bamddpg_scr.so
   std::string track = "road/aalborg";
   int laps = 1;
   int port = 3001;           // the car's SCR port
@@ -68,8 +68,8 @@ class TorcsRace {
   static constexpr int kZygoteFd = 3;
 
   TorcsRaceConfig config_;
-  pid_t launcher_ = -1;    // torcs_race.sh --serve: the race files and their guard
-  int guard_fd_ = -1;      // its standard input, kept open while this TorcsRace lives
+  pid_t launcher_ = -1;  // torcs_race.sh --serve: the race files and their guard
+  int guard_fd_ = -1;    // its standard input, kept open while this TorcsRace lives
   TorcsLaunchSpec spec_;
   std::vector<std::string> environment_;  // the zygote's, built once per launcher
   pid_t zygote_ = -1;

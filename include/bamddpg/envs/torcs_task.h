@@ -47,12 +47,12 @@ TorcsRewardKind torcsRewardKindFromName(const std::string& name);
 
 struct TorcsRewardConfig {
   TorcsRewardKind kind = TorcsRewardKind::kEq14;
-  double center_penalty = 0.0;   // kProgress only
-  double alpha = 120.0;          // eq. 15 scale
-  double beta = 180.0;           // eq. 15: best turn speed (1 + beta) / 2 km/h
-  double turn_distance = 10.0;   // m: edge ahead closer than this means a turn (eq. 15)
-  double look_ahead = 50.0;      // m: eq. 16 scales the reward below this distance
-  int ahead_sensor = 9;          // index of the 0-degree track sensor (d1)
+  double center_penalty = 0.0;  // kProgress only
+  double alpha = 120.0;         // eq. 15 scale
+  double beta = 180.0;          // eq. 15: best turn speed (1 + beta) / 2 km/h
+  double turn_distance = 10.0;  // m: edge ahead closer than this means a turn (eq. 15)
+  double look_ahead = 50.0;     // m: eq. 16 scales the reward below this distance
+  int ahead_sensor = 9;         // index of the 0-degree track sensor (d1)
   void validate() const;
 };
 

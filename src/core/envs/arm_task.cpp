@@ -13,7 +13,8 @@ constexpr double kTwoPi = 6.283185307179586;
 
 void ArmTaskConfig::validate() const {
   auto positive = [](const char* field, double value) {
-    if (!(value > 0.0)) throw std::invalid_argument(std::string("arm task: ") + field + " = " + std::to_string(value) + " must be > 0");
+    if (!(value > 0.0))
+      throw std::invalid_argument(std::string("arm task: ") + field + " = " + std::to_string(value) + " must be > 0");
   };
   positive("pixels_per_metre", pixels_per_metre);
   positive("plane_size", plane_size);
@@ -24,8 +25,7 @@ void ArmTaskConfig::validate() const {
   if (!(goal_min <= goal_max)) throw std::invalid_argument("arm task: goal_min must not exceed goal_max");
 }
 
-ArmTask::ArmTask(const ArmGeometry& geometry, const ArmTaskConfig& config)
-    : geometry_(geometry), config_(config) {
+ArmTask::ArmTask(const ArmGeometry& geometry, const ArmTaskConfig& config) : geometry_(geometry), config_(config) {
   config_.validate();
   if (!(geometry.link1_length > 0.0 && geometry.link2_length > 0.0)) {
     throw std::invalid_argument("arm task: link lengths must be positive");
@@ -93,7 +93,8 @@ void ArmTask::observe(Scalar* state) const {
 
 StepResult ArmTask::step(const Scalar* action, Scalar* next_state) {
   for (int i = 0; i < kActionSize; ++i) {
-    if (!std::isfinite(action[i])) throw std::invalid_argument("arm task: action " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(action[i]))
+      throw std::invalid_argument("arm task: action " + std::to_string(i) + " is not finite");
   }
   const double a1 = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
   const double a2 = std::clamp(static_cast<double>(action[1]), -1.0, 1.0);

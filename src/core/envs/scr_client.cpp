@@ -40,7 +40,8 @@ ScrClient::ScrClient(const ScrClientConfig& config) : config_(config) {
   server_.sin_port = htons(static_cast<uint16_t>(config_.server_port));
   ::inet_pton(AF_INET, config_.server_address.c_str(), &server_.sin_addr);
   socket_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (socket_ < 0) throw std::runtime_error(std::string("scr client: cannot open a UDP socket: ") + std::strerror(errno));
+  if (socket_ < 0)
+    throw std::runtime_error(std::string("scr client: cannot open a UDP socket: ") + std::strerror(errno));
   sockaddr_in local{};
   local.sin_family = AF_INET;
   local.sin_addr.s_addr = htonl(INADDR_ANY);
@@ -69,7 +70,8 @@ void ScrClient::sendText(const std::string& text) {
 }
 
 bool ScrClient::receiveFromServer(double timeout_s, std::string& packet) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   char buffer[kScrMaxPacketBytes + 1];
   for (bool first = true;; first = false) {
     const double left = secondsUntil(deadline);
@@ -82,7 +84,8 @@ bool ScrClient::receiveFromServer(double timeout_s, std::string& packet) {
     if (ready <= 0) return false;
     sockaddr_in from{};
     socklen_t from_size = sizeof(from);
-    const ssize_t n = ::recvfrom(socket_, buffer, sizeof(buffer), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &from_size);
+    const ssize_t n =
+        ::recvfrom(socket_, buffer, sizeof(buffer), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &from_size);
     if (n < 0) continue;  // e.g. ICMP port unreachable from an earlier send: nothing to read
     if (from.sin_addr.s_addr != server_.sin_addr.s_addr || from.sin_port != server_.sin_port) {
       ++counters_.foreign_packets;
@@ -94,7 +97,8 @@ bool ScrClient::receiveFromServer(double timeout_s, std::string& packet) {
 }
 
 bool ScrClient::identify(double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   const std::string init = formatScrInit(config_.id, config_.track_angles);
   std::string packet;
   ScrSensors ignored;
@@ -118,17 +122,25 @@ bool ScrClient::identify(double timeout_s) {
 }
 
 ScrClientEvent ScrClient::receive(double timeout_s, ScrSensors& sensors) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   std::string packet;
   // At least one look; after the deadline none more, however many bad packets the server sends.
   for (bool first = true; (first || secondsUntil(deadline) > 0.0) && receiveFromServer(secondsUntil(deadline), packet);
        first = false) {
     try {
       switch (parseScrServerMessage(packet.data(), packet.size(), sensors)) {
-        case ScrServerMessage::kSensors: ++counters_.sensor_packets; return ScrClientEvent::kSensors;
-        case ScrServerMessage::kRestart: ++counters_.restarts; return ScrClientEvent::kRestart;
-        case ScrServerMessage::kShutdown: ++counters_.shutdowns; return ScrClientEvent::kShutdown;
-        case ScrServerMessage::kIdentified: break;  // a late answer to a repeated init
+        case ScrServerMessage::kSensors:
+          ++counters_.sensor_packets;
+          return ScrClientEvent::kSensors;
+        case ScrServerMessage::kRestart:
+          ++counters_.restarts;
+          return ScrClientEvent::kRestart;
+        case ScrServerMessage::kShutdown:
+          ++counters_.shutdowns;
+          return ScrClientEvent::kShutdown;
+        case ScrServerMessage::kIdentified:
+          break;  // a late answer to a repeated init
       }
     } catch (const ScrParseError&) {
       ++counters_.bad_packets;

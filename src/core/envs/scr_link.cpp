@@ -17,7 +17,9 @@ constexpr double kTickSeconds = 0.02;       // TORCS calls its robots every 20 m
 constexpr double kMaxStampSeconds = 4.0e9;  // below ros::Time's 2^32 s
 constexpr double kPollSeconds = 0.5;        // how often the waits look at stop() and keepRunning()
 
-Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
 
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -119,13 +121,13 @@ RestartOutcome ScrLink::requestRestart(const std::string& track, double timeout_
   const uint64_t mine = ++restart_requests_;
   restart_track_ = track;
   changed_.notify_all();
-  const bool served = changed_.wait_for(lock, seconds(timeout_s), [&] {
-    return stopping_ || (restarts_served_ >= mine && identified_);
-  });
+  const bool served = changed_.wait_for(lock, seconds(timeout_s),
+                                        [&] { return stopping_ || (restarts_served_ >= mine && identified_); });
   outcome.success = served && !stopping_;
   outcome.race = race_number_;
   outcome.message = outcome.success ? "race " + std::to_string(race_number_) + " identified"
-                                    : stopping_ ? "the bridge is shutting down" : "no new race identified";
+                    : stopping_     ? "the bridge is shutting down"
+                                    : "no new race identified";
   return outcome;
 }
 

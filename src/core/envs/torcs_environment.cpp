@@ -25,7 +25,9 @@ ScrClientConfig quickClient() {
 }  // namespace
 
 TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
-    : config_((config.validate(), config)), races_(config_.race, config_.spare_port, quickClient()), task_(config.task) {}
+    : config_((config.validate(), config)),
+      races_(config_.race, config_.spare_port, quickClient()),
+      task_(config.task) {}
 
 void TorcsEnvironment::reset(uint64_t, Scalar* state) {
   races_.next();
@@ -53,8 +55,10 @@ std::string TorcsEnvironment::joinRace() {
   bool identified = false;
   while (!(identified = client.identify(0.5)) && std::chrono::steady_clock::now() < deadline) {
     if (!races_.race().running()) {
-      return "torcs environment: the race on port " + port + " ended before it identified (our robot ends a race "
-             "whose port it cannot bind: does another program hold UDP port " + port + "?)";
+      return "torcs environment: the race on port " + port +
+             " ended before it identified (our robot ends a race "
+             "whose port it cannot bind: does another program hold UDP port " +
+             port + "?)";
     }
   }
   if (!identified) return "torcs environment: TORCS did not identify on port " + port + " within 60 s";

@@ -128,8 +128,16 @@ void TorcsRace::startLauncher() {
     ::close(guard[1]);
     throw std::runtime_error(std::string("torcs race: cannot make the launcher's pipe: ") + std::strerror(errno));
   }
-  std::vector<std::string> args = {"bash", config_.race_script, "--serve", "--driver-dir", config_.driver_dir,
-                                   "--track", config_.track, "--laps", std::to_string(config_.laps), "--port",
+  std::vector<std::string> args = {"bash",
+                                   config_.race_script,
+                                   "--serve",
+                                   "--driver-dir",
+                                   config_.driver_dir,
+                                   "--track",
+                                   config_.track,
+                                   "--laps",
+                                   std::to_string(config_.laps),
+                                   "--port",
                                    std::to_string(config_.port)};
   if (config_.sync) args.push_back("--sync");
   if (!config_.work_dir.empty()) args.insert(args.end(), {"--work", config_.work_dir});

@@ -24,9 +24,7 @@ void torcsObservation(const ScrSensors& s, Scalar* state) {
   state[k++] = static_cast<Scalar>(s.rpm / 10000.0);
 }
 
-const char* torcsRewardKindName(TorcsRewardKind kind) {
-  return kind == TorcsRewardKind::kEq14 ? "eq14" : "progress";
-}
+const char* torcsRewardKindName(TorcsRewardKind kind) { return kind == TorcsRewardKind::kEq14 ? "eq14" : "progress"; }
 
 TorcsRewardKind torcsRewardKindFromName(const std::string& name) {
   if (name == "eq14") return TorcsRewardKind::kEq14;
@@ -63,13 +61,20 @@ double torcsEq14Reward(const ScrSensors& s, const TorcsRewardConfig& c) {
 
 const char* torcsEpisodeEndName(TorcsEpisodeEnd end) {
   switch (end) {
-    case TorcsEpisodeEnd::kRunning: return "running";
-    case TorcsEpisodeEnd::kOffTrack: return "off track";
-    case TorcsEpisodeEnd::kBackwards: return "running backwards";
-    case TorcsEpisodeEnd::kNoProgress: return "no progress";
-    case TorcsEpisodeEnd::kStepLimit: return "step limit";
-    case TorcsEpisodeEnd::kLapComplete: return "lap complete";
-    case TorcsEpisodeEnd::kBadSensors: return "sensors not finite";
+    case TorcsEpisodeEnd::kRunning:
+      return "running";
+    case TorcsEpisodeEnd::kOffTrack:
+      return "off track";
+    case TorcsEpisodeEnd::kBackwards:
+      return "running backwards";
+    case TorcsEpisodeEnd::kNoProgress:
+      return "no progress";
+    case TorcsEpisodeEnd::kStepLimit:
+      return "step limit";
+    case TorcsEpisodeEnd::kLapComplete:
+      return "lap complete";
+    case TorcsEpisodeEnd::kBadSensors:
+      return "sensors not finite";
   }
   return "unknown";
 }
@@ -132,7 +137,8 @@ void TorcsTaskConfig::validate() const {
   validateUpshifts(upshifts);
   if (action_repeat < 1) throw std::invalid_argument("torcs task: action_repeat must be >= 1");
   // The judge counts ticks: the limits times the repeat must stay ints.
-  const long long ticks = static_cast<long long>(std::max(episode.max_steps, episode.no_progress_steps)) * action_repeat;
+  const long long ticks =
+      static_cast<long long>(std::max(episode.max_steps, episode.no_progress_steps)) * action_repeat;
   if (ticks > std::numeric_limits<int>::max()) {
     throw std::invalid_argument("torcs task: max_steps and no_progress_steps times action_repeat must be at most " +
                                 std::to_string(std::numeric_limits<int>::max()) + " ticks");
@@ -162,8 +168,7 @@ bool torcsSensorsFinite(const ScrSensors& s) {
   };
   return std::isfinite(s.angle) && std::isfinite(s.track_pos) && std::isfinite(s.speed_x) && std::isfinite(s.speed_y) &&
          std::isfinite(s.speed_z) && std::isfinite(s.rpm) && std::isfinite(s.dist_raced) &&
-         std::isfinite(s.cur_lap_time) && std::isfinite(s.last_lap_time) && finite(s.track) &&
-         finite(s.wheel_spin_vel);
+         std::isfinite(s.cur_lap_time) && std::isfinite(s.last_lap_time) && finite(s.track) && finite(s.wheel_spin_vel);
 }
 
 void TorcsTask::begin(const ScrSensors& first, Scalar* state) {
@@ -201,8 +206,8 @@ bool TorcsTask::tick(const ScrSensors& sensors) {
   // A car that stopped making progress failed like one that left the track: no value beyond. As a
   // mere truncation, the critic's guess for standing still (never paid, only bootstrapped) could
   // grow until standing still looked best; that is how members learnt to park on the grid.
-  result_.terminal = end_ == TorcsEpisodeEnd::kOffTrack || end_ == TorcsEpisodeEnd::kBackwards ||
-                     end_ == TorcsEpisodeEnd::kNoProgress;
+  result_.terminal =
+      end_ == TorcsEpisodeEnd::kOffTrack || end_ == TorcsEpisodeEnd::kBackwards || end_ == TorcsEpisodeEnd::kNoProgress;
   result_.success = end_ == TorcsEpisodeEnd::kLapComplete;
   result_.truncated = end_ == TorcsEpisodeEnd::kStepLimit || result_.success;
   return result_.done() || ticks_ >= config_.action_repeat;
