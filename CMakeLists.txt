@@ -41,54 +41,80 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES bamddpg_core
+  LIBRARIES bamddpg_util bamddpg_learning bamddpg_arm bamddpg_torcs bamddpg_run
   CATKIN_DEPENDS roscpp tf2 tf2_ros sensor_msgs std_msgs std_srvs geometry_msgs nav_msgs rosgraph_msgs diagnostic_updater
     diagnostic_msgs visualization_msgs message_runtime
   DEPENDS EIGEN3 urdfdom ZLIB
 )
 
 # ---------------------------------------------------------------------------------------------
-# The ROS-free core: networks, replay, bootstrap, ensemble, checkpoints, environments, training.
-add_library(bamddpg_core
-  src/core/adam.cpp
-  src/core/arm_experiment.cpp
-  src/core/run_settings.cpp
-  src/core/settings.cpp
-  src/core/bootstrap.cpp
-  src/core/central_replay.cpp
-  src/core/checkpoint.cpp
-  src/core/ddpg_member.cpp
-  src/core/ensemble.cpp
-  src/core/envs/arm_geometry.cpp
-  src/core/envs/arm_task.cpp
-  src/core/envs/scr_client.cpp
-  src/core/envs/scr_link.cpp
-  src/core/envs/scr_protocol.cpp
-  src/core/envs/torcs_environment.cpp
-  src/core/envs/torcs_launch_spec.cpp
-  src/core/envs/torcs_race.cpp
-  src/core/envs/torcs_race_rotation.cpp
-  src/core/envs/torcs_task.cpp
-  src/core/envs/track_borders.cpp
-  src/core/mlp.cpp
-  src/core/ou_noise.cpp
-  src/core/replay_buffer.cpp
-  src/core/torcs_experiment.cpp
-  src/core/train.cpp
-  src/core/training_run.cpp
-  src/core/run_lock.cpp
-  src/core/parallel_for.cpp
-  src/core/lockstep_threads.cpp
-  src/core/training_profile.cpp
-  src/core/text_file.cpp
-  src/core/update_scheduler.cpp
+# The ROS-free core, one library per folder of src/core (and include/bamddpg), each linked with
+# --no-undefined so that a folder can only use the ones beneath it:
+#   util  <-  learning  <-  envs/arm, envs/torcs  <-  run
+add_library(bamddpg_util SHARED
+  src/core/util/lockstep_threads.cpp
+  src/core/util/parallel_for.cpp
+  src/core/util/settings.cpp
+  src/core/util/text_file.cpp
 )
-target_include_directories(bamddpg_core PUBLIC include)
-# SYSTEM: Eigen's own warnings are not ours to fix.
-target_include_directories(bamddpg_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(bamddpg_core PUBLIC ${urdfdom_LIBRARIES} ZLIB::ZLIB Threads::Threads)
+target_link_libraries(bamddpg_util PUBLIC Threads::Threads)
+# The networks, the replay buffer and its bootstrap, the members, the ensemble, checkpoints and
+# Algorithm 1's loop (against the Environment interface of envs/environment.h).
+add_library(bamddpg_learning SHARED
+  src/core/learning/adam.cpp
+  src/core/learning/bootstrap.cpp
+  src/core/learning/central_replay.cpp
+  src/core/learning/checkpoint.cpp
+  src/core/learning/ddpg_member.cpp
+  src/core/learning/ensemble.cpp
+  src/core/learning/mlp.cpp
+  src/core/learning/ou_noise.cpp
+  src/core/learning/replay_buffer.cpp
+  src/core/learning/train.cpp
+  src/core/learning/training_profile.cpp
+  src/core/learning/update_scheduler.cpp
+)
+target_link_libraries(bamddpg_learning PUBLIC bamddpg_util ZLIB::ZLIB)
+# The 2-link arm of section 4.1 (its geometry from the URDF).
+add_library(bamddpg_arm SHARED
+  src/core/envs/arm/arm_geometry.cpp
+  src/core/envs/arm/arm_task.cpp
+)
+target_link_libraries(bamddpg_arm PUBLIC bamddpg_learning PRIVATE ${urdfdom_LIBRARIES})
+# TORCS: the SCR protocol and link, the races (launcher, zygote, rotation) and the task.
+add_library(bamddpg_torcs SHARED
+  src/core/envs/torcs/scr_client.cpp
+  src/core/envs/torcs/scr_link.cpp
+  src/core/envs/torcs/scr_protocol.cpp
+  src/core/envs/torcs/torcs_environment.cpp
+  src/core/envs/torcs/torcs_launch_spec.cpp
+  src/core/envs/torcs/torcs_race.cpp
+  src/core/envs/torcs/torcs_race_rotation.cpp
+  src/core/envs/torcs/torcs_task.cpp
+  src/core/envs/torcs/track_borders.cpp
+)
+target_link_libraries(bamddpg_torcs PUBLIC bamddpg_learning)
+# A training run: its settings, its directory (lock, checkpoints, curves) and the experiments.
+add_library(bamddpg_run SHARED
+  src/core/run/arm_experiment.cpp
+  src/core/run/run_lock.cpp
+  src/core/run/run_settings.cpp
+  src/core/run/torcs_experiment.cpp
+  src/core/run/training_run.cpp
+)
+target_link_libraries(bamddpg_run PUBLIC bamddpg_arm bamddpg_torcs)
+set(BAMDDPG_CORE_LIBRARIES bamddpg_util bamddpg_learning bamddpg_arm bamddpg_torcs bamddpg_run)
+foreach(library ${BAMDDPG_CORE_LIBRARIES})
+  target_include_directories(${library} PUBLIC include)
+  # SYSTEM: Eigen's own warnings are not ours to fix.
+  target_include_directories(${library} SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
+  set_target_properties(${library} PROPERTIES LINK_FLAGS "-Wl,--no-undefined")
+endforeach()
+# The whole core, for the nodes, tools and tests.
+add_library(bamddpg_core INTERFACE)
+target_link_libraries(bamddpg_core INTERFACE bamddpg_run)
 
-install(TARGETS bamddpg_core
+install(TARGETS ${BAMDDPG_CORE_LIBRARIES}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -160,9 +186,9 @@ if(BAMDDPG_TORCS_HEADERS AND EXISTS "${BAMDDPG_TORCS_HEADERS}/robot.h" AND EXIST
     src/torcs_robot/scr_sensors.cpp
     src/torcs_robot/scr_server.cpp
     src/torcs_robot/track_sampling.cpp
-    src/core/envs/scr_protocol.cpp
-    src/core/envs/track_borders.cpp
-    src/core/text_file.cpp
+    src/core/envs/torcs/scr_protocol.cpp
+    src/core/envs/torcs/track_borders.cpp
+    src/core/util/text_file.cpp
   )
   target_include_directories(bamddpg_scr PRIVATE include)
   target_include_directories(bamddpg_scr SYSTEM PRIVATE ${BAMDDPG_TORCS_HEADERS})

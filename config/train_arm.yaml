@@ -1,5 +1,5 @@
 # trainer_node / evaluator_node on the arm. Equal to defaultArmExperiment() in
-# src/core/arm_experiment.cpp, which the in-process tool uses (a rostest checks they agree).
+# src/core/run/arm_experiment.cpp, which the in-process tool uses (a rostest checks they agree).
 task: arm                # the environments: arm_sim_node per namespace
 members: 3
 envs: 1                  # 1: members take turns per episode; N = members: member k drives env k

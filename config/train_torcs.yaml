@@ -1,5 +1,5 @@
 # trainer_node / evaluator_node on TORCS (with config/torcs_policy.yaml). Equal to
-# defaultTorcsExperiment() in src/core/torcs_experiment.cpp, which bamddpg_torcs_experiment uses
+# defaultTorcsExperiment() in src/core/run/torcs_experiment.cpp, which bamddpg_torcs_experiment uses
 # (a rostest checks they agree). docs/design.md says how these were chosen.
 task: torcs              # the environments: torcs_bridge_node per namespace
 members: 3

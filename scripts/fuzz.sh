@@ -23,7 +23,7 @@ build() {
   mkdir -p "$out/obj"
   # The core's sources once, instrumented for coverage; each harness links what it uses.
   local objects=() pids=() src obj
-  for src in "$repo_root"/src/core/*.cpp "$repo_root"/src/core/envs/*.cpp; do
+  for src in $(find "$repo_root/src/core" -name "*.cpp" | sort); do
     obj="$out/obj/$(basename "$src" .cpp).o"
     objects+=("$obj")
     if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] || [ -n "$(find "$repo_root/include" "$repo_root/src/core" -name '*.h' -newer "$obj" -print -quit)" ]; then

@@ -16,7 +16,7 @@
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/ResetEpisode.h"
-#include "bamddpg/envs/arm_task.h"
+#include "bamddpg/envs/arm/arm_task.h"
 
 namespace bamddpg {
 namespace nodes {

@@ -1,6 +1,6 @@
 // trainer_node on the arm: its environments over arm_sim_node, the validation and Table 1.
-#include "bamddpg/run_settings.h"
-#include "bamddpg/text_file.h"
+#include "bamddpg/run/run_settings.h"
+#include "bamddpg/util/text_file.h"
 #include "ros_arm_environment.h"
 #include "trainer.h"
 

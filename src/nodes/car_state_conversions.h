@@ -4,7 +4,7 @@
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
-#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
 
 namespace bamddpg {
 namespace nodes {

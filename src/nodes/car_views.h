@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "bamddpg/CarState.h"
-#include "bamddpg/envs/track_borders.h"
+#include "bamddpg/envs/torcs/track_borders.h"
 
 namespace bamddpg {
 namespace nodes {

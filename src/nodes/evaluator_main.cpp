@@ -3,9 +3,9 @@
 // task torcs: eval_steps steps (or eval_laps laps) of each of eval_tracks through the bridge in
 // env0/ (Tables 4 and 6).
 
-#include "bamddpg/envs/arm_task.h"
-#include "bamddpg/text_file.h"
-#include "bamddpg/train.h"
+#include "bamddpg/envs/arm/arm_task.h"
+#include "bamddpg/learning/train.h"
+#include "bamddpg/util/text_file.h"
 #include "param_reader.h"
 #include "policy_loader.h"
 #include "ros_arm_environment.h"

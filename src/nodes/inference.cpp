@@ -4,7 +4,7 @@
 
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/ArmCommand.h"
-#include "bamddpg/envs/arm_task.h"
+#include "bamddpg/envs/arm/arm_task.h"
 #include "param_reader.h"
 #include "policy_loader.h"
 

@@ -8,7 +8,7 @@
 
 #include "answer_diagnostics.h"
 #include "bamddpg/ArmObservation.h"
-#include "bamddpg/ensemble.h"
+#include "bamddpg/learning/ensemble.h"
 
 namespace bamddpg {
 namespace nodes {

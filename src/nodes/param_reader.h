@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "bamddpg/settings.h"
+#include "bamddpg/util/settings.h"
 
 namespace bamddpg {
 namespace nodes {

@@ -1,6 +1,6 @@
 #include "policy_loader.h"
 
-#include "bamddpg/checkpoint.h"
+#include "bamddpg/learning/checkpoint.h"
 
 namespace bamddpg {
 namespace nodes {

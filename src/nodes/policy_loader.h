@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "bamddpg/ensemble.h"
+#include "bamddpg/learning/ensemble.h"
 
 namespace bamddpg {
 namespace nodes {

@@ -1,7 +1,7 @@
 #include "ros_torcs_environment.h"
 
 #include "bamddpg/RestartRace.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "car_state_conversions.h"
 
 namespace bamddpg {

@@ -13,7 +13,7 @@
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "ros_environment.h"
 
 namespace bamddpg {

@@ -20,7 +20,7 @@
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
 #include "bamddpg/RestartRace.h"
-#include "bamddpg/envs/scr_link.h"
+#include "bamddpg/envs/torcs/scr_link.h"
 #include "car_views.h"
 
 namespace bamddpg {

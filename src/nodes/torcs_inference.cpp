@@ -2,7 +2,7 @@
 
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/CarCommand.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "car_state_conversions.h"
 #include "param_reader.h"
 #include "policy_loader.h"

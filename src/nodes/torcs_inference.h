@@ -10,8 +10,8 @@
 
 #include "answer_diagnostics.h"
 #include "bamddpg/CarState.h"
-#include "bamddpg/ensemble.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/learning/ensemble.h"
 
 namespace bamddpg {
 namespace nodes {

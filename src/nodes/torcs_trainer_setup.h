@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "bamddpg/ensemble.h"
-#include "bamddpg/run_settings.h"
+#include "bamddpg/learning/ensemble.h"
+#include "bamddpg/run/run_settings.h"
 #include "param_reader.h"
 
 namespace bamddpg {

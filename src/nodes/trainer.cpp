@@ -4,8 +4,8 @@
 #include <filesystem>
 
 #include "bamddpg/EpisodeSummary.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/text_file.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/util/text_file.h"
 
 namespace bamddpg {
 namespace nodes {

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "bamddpg/train.h"
-#include "bamddpg/training_run.h"
+#include "bamddpg/learning/train.h"
+#include "bamddpg/run/training_run.h"
 #include "param_reader.h"
 #include "ros_environment.h"
 

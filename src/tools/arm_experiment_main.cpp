@@ -9,11 +9,11 @@
 #include <memory>
 #include <set>
 
-#include "bamddpg/arm_experiment.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/run_settings.h"
-#include "bamddpg/text_file.h"
-#include "bamddpg/training_run.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/arm_experiment.h"
+#include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/training_run.h"
+#include "bamddpg/util/text_file.h"
 #include "flags.h"
 #include "run_command_line.h"
 #include "yaml_settings.h"

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "bamddpg/ensemble.h"
+#include "bamddpg/learning/ensemble.h"
 #include "flags.h"
 
 using namespace bamddpg;

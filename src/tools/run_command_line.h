@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "bamddpg/text_file.h"
+#include "bamddpg/util/text_file.h"
 #include "flags.h"
 
 namespace bamddpg {

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <iostream>
 
-#include "bamddpg/envs/scr_client.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/scr_client.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "flags.h"
 
 using namespace bamddpg;

@@ -11,11 +11,11 @@
 #include <set>
 #include <sstream>
 
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/run_settings.h"
-#include "bamddpg/text_file.h"
-#include "bamddpg/torcs_experiment.h"
-#include "bamddpg/training_run.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/torcs_experiment.h"
+#include "bamddpg/run/training_run.h"
+#include "bamddpg/util/text_file.h"
 #include "flags.h"
 #include "run_command_line.h"
 #include "yaml_settings.h"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "bamddpg/settings.h"
+#include "bamddpg/util/settings.h"
 #include "flags.h"
 
 namespace bamddpg {

@@ -6,7 +6,7 @@
 
 #include <array>
 
-#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
 
 namespace bamddpg {
 namespace torcs_robot {

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
 
 namespace bamddpg {
 namespace torcs_robot {

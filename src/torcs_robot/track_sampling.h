@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "bamddpg/envs/track_borders.h"
+#include "bamddpg/envs/torcs/track_borders.h"
 
 namespace bamddpg {
 namespace torcs_robot {

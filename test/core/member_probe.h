@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "bamddpg/central_replay.h"
-#include "bamddpg/ddpg_member.h"
+#include "bamddpg/learning/central_replay.h"
+#include "bamddpg/learning/ddpg_member.h"
 
 namespace bamddpg {
 namespace member_probe {

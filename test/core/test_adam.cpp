@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "bamddpg/adam.h"
+#include "bamddpg/learning/adam.h"
 
 using namespace bamddpg;
 

@@ -4,7 +4,7 @@
 // aggregate succeeded in 97-100 of 100 episodes (seeds 1-5), so the bound has a wide margin.
 #include <gtest/gtest.h>
 
-#include "bamddpg/arm_experiment.h"
+#include "bamddpg/run/arm_experiment.h"
 
 using namespace bamddpg;
 

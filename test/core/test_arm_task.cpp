@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "bamddpg/envs/arm_task.h"
+#include "bamddpg/envs/arm/arm_task.h"
 
 using namespace bamddpg;
 

@@ -4,7 +4,7 @@
 #include <set>
 #include <vector>
 
-#include "bamddpg/bootstrap.h"
+#include "bamddpg/learning/bootstrap.h"
 
 using namespace bamddpg;
 

@@ -8,7 +8,7 @@
 #include <iterator>
 #include <limits>
 
-#include "bamddpg/checkpoint.h"
+#include "bamddpg/learning/checkpoint.h"
 
 using namespace bamddpg;
 

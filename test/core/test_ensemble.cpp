@@ -7,7 +7,7 @@
 #include <thread>
 #include <utility>
 
-#include "bamddpg/ensemble.h"
+#include "bamddpg/learning/ensemble.h"
 
 using namespace bamddpg;
 

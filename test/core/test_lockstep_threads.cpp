@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "bamddpg/lockstep_threads.h"
+#include "bamddpg/util/lockstep_threads.h"
 
 using bamddpg::LockstepThreads;
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "bamddpg/mlp.h"
+#include "bamddpg/learning/mlp.h"
 
 using namespace bamddpg;
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "bamddpg/ou_noise.h"
+#include "bamddpg/learning/ou_noise.h"
 
 using namespace bamddpg;
 

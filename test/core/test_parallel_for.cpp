@@ -6,7 +6,7 @@
 #include <thread>
 #include <vector>
 
-#include "bamddpg/parallel_for.h"
+#include "bamddpg/util/parallel_for.h"
 
 using bamddpg::ParallelFor;
 

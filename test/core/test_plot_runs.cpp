@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "bamddpg/text_file.h"
+#include "bamddpg/util/text_file.h"
 
 using namespace bamddpg;
 

@@ -5,7 +5,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "bamddpg/central_replay.h"
+#include "bamddpg/learning/central_replay.h"
 
 using namespace bamddpg;
 

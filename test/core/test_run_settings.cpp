@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "../../src/tools/yaml_settings.h"
-#include "bamddpg/run_settings.h"
+#include "bamddpg/run/run_settings.h"
 
 using namespace bamddpg;
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "../common/udp_peer.h"
-#include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/torcs/scr_client.h"
 
 using namespace bamddpg;
 using bamddpg_test::UdpPeer;

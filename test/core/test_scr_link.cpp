@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "../common/udp_peer.h"
-#include "bamddpg/envs/scr_link.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/scr_link.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 
 using namespace bamddpg;
 using bamddpg_test::UdpPeer;

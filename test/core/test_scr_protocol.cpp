@@ -8,7 +8,7 @@
 #include <limits>
 #include <random>
 
-#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
 
 using namespace bamddpg;
 

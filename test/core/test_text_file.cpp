@@ -5,7 +5,7 @@
 #include <iterator>
 #include <stdexcept>
 
-#include "bamddpg/text_file.h"
+#include "bamddpg/util/text_file.h"
 
 using bamddpg::writeTextFile;
 

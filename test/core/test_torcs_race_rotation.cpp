@@ -13,8 +13,8 @@
 #include <thread>
 #include <vector>
 
-#include "bamddpg/envs/torcs_environment.h"
-#include "bamddpg/envs/torcs_race_rotation.h"
+#include "bamddpg/envs/torcs/torcs_environment.h"
+#include "bamddpg/envs/torcs/torcs_race_rotation.h"
 
 using namespace bamddpg;
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include "bamddpg/envs/torcs_task.h"
-#include "bamddpg/torcs_experiment.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/run/torcs_experiment.h"
 
 using namespace bamddpg;
 

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "bamddpg/envs/track_borders.h"
-#include "bamddpg/text_file.h"
+#include "bamddpg/envs/torcs/track_borders.h"
+#include "bamddpg/util/text_file.h"
 
 using bamddpg::BorderPoint;
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "bamddpg/train.h"
+#include "bamddpg/learning/train.h"
 
 using namespace bamddpg;
 

@@ -6,7 +6,7 @@
 
 #include <stdexcept>
 
-#include "bamddpg/train.h"
+#include "bamddpg/learning/train.h"
 
 using namespace bamddpg;
 

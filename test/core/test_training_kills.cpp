@@ -17,9 +17,9 @@
 #include <thread>
 
 #include "../common/child_process.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/text_file.h"
-#include "bamddpg/training_run.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/training_run.h"
+#include "bamddpg/util/text_file.h"
 
 using namespace bamddpg;
 

@@ -14,11 +14,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "bamddpg/arm_experiment.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/run_lock.h"
-#include "bamddpg/text_file.h"
-#include "bamddpg/training_run.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/arm_experiment.h"
+#include "bamddpg/run/run_lock.h"
+#include "bamddpg/run/training_run.h"
+#include "bamddpg/util/text_file.h"
 
 using namespace bamddpg;
 

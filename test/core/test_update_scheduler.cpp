@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "bamddpg/update_scheduler.h"
+#include "bamddpg/learning/update_scheduler.h"
 
 using bamddpg::UpdateScheduler;
 

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "../../src/core/binary_io.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/ensemble.h"
+#include "../../src/core/learning/binary_io.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/learning/ensemble.h"
 
 namespace {
 

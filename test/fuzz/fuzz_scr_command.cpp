@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 
-#include "bamddpg/envs/scr_protocol.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
 
 namespace {
 void require(bool ok) {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "../../src/nodes/car_views.h"
-#include "bamddpg/envs/scr_client.h"
+#include "bamddpg/envs/torcs/scr_client.h"
 
 using namespace bamddpg;
 using namespace bamddpg::nodes;

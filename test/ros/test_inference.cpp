@@ -15,8 +15,8 @@
 #include "bamddpg/ArmObservation.h"
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/learning/checkpoint.h"
 #include "test_helpers.h"
 
 namespace {

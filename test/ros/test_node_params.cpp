@@ -13,7 +13,7 @@
 #include <iterator>
 
 #include "../../src/nodes/torcs_trainer_setup.h"
-#include "bamddpg/checkpoint.h"
+#include "bamddpg/learning/checkpoint.h"
 #include "test_helpers.h"
 
 using bamddpg_test::spawn;

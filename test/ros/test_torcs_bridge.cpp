@@ -20,8 +20,8 @@
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
 #include "bamddpg/RestartRace.h"
-#include "bamddpg/envs/scr_protocol.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "test_helpers.h"
 
 using bamddpg_test::UdpPeer;

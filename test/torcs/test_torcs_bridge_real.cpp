@@ -21,8 +21,8 @@
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
 #include "bamddpg/RestartRace.h"
-#include "bamddpg/envs/scr_protocol.h"
-#include "bamddpg/envs/torcs_task.h"
+#include "bamddpg/envs/torcs/scr_protocol.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
 #include "car_state_conversions.h"
 
 using bamddpg_test::waitUntil;

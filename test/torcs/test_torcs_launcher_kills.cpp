@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "../common/processes.h"
-#include "bamddpg/envs/torcs_race.h"
+#include "bamddpg/envs/torcs/torcs_race.h"
 
 namespace {
 

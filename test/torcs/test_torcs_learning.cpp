@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "bamddpg/torcs_experiment.h"
+#include "bamddpg/run/torcs_experiment.h"
 
 using namespace bamddpg;
 

@@ -16,13 +16,13 @@
 
 #include "../common/child_process.h"
 #include "../common/udp_peer.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/envs/scr_client.h"
-#include "bamddpg/envs/scr_link.h"
-#include "bamddpg/envs/torcs_environment.h"
-#include "bamddpg/envs/torcs_race.h"
-#include "bamddpg/envs/torcs_task.h"
-#include "bamddpg/torcs_experiment.h"
+#include "bamddpg/envs/torcs/scr_client.h"
+#include "bamddpg/envs/torcs/scr_link.h"
+#include "bamddpg/envs/torcs/torcs_environment.h"
+#include "bamddpg/envs/torcs/torcs_race.h"
+#include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/torcs_experiment.h"
 
 using namespace bamddpg;
 

@@ -12,8 +12,8 @@
 
 #include "../ros/test_helpers.h"
 #include "bamddpg/EpisodeSummary.h"
-#include "bamddpg/checkpoint.h"
-#include "bamddpg/torcs_experiment.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/torcs_experiment.h"
 
 using bamddpg_test::waitUntil;
 

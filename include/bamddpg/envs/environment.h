@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "bamddpg/types.h"
+#include "bamddpg/util/types.h"
 
 namespace bamddpg {
 

@@ -1,0 +1,75 @@
+#include "bamddpg/envs/torcs/torcs_race_rotation.h"
+
+#include <stdexcept>
+
+namespace bamddpg {
+
+TorcsRaceRotation::TorcsRaceRotation(const TorcsRaceConfig& race, int spare_port, const ScrClientConfig& client) {
+  if (spare_port != 0 && (spare_port < 1 || spare_port > 65535 || spare_port == race.port)) {
+    throw std::invalid_argument("torcs races: the spare port must be 0 or a UDP port other than the race's");
+  }
+  const int slots = spare_port != 0 ? 2 : 1;
+  for (int k = 0; k < slots; ++k) {
+    TorcsRaceConfig slot_race = race;
+    if (k == 1) slot_race.port = spare_port;
+    races_[k] = std::make_unique<TorcsRace>(slot_race);
+    ScrClientConfig slot_client = client;
+    slot_client.server_port = slot_race.port;
+    clients_[k] = std::make_unique<ScrClient>(slot_client);
+  }
+}
+
+void TorcsRaceRotation::next() {
+  if (spare_started_) {
+    active_ = 1 - active_;
+    spare_started_ = false;
+    // A spare that ended while it waited (no client within its wait, a taken port) starts again.
+    if (!races_[active_]->running()) races_[active_]->start();
+  } else {
+    races_[active_]->start();
+  }
+}
+
+void TorcsRaceRotation::startSpare() {
+  if (!hasSpare()) return;
+  // The race just left ends here; the next one loads on its port meanwhile.
+  races_[1 - active_]->start();
+  spare_started_ = true;
+}
+
+void TorcsRaceRotation::restartActive() { races_[active_]->start(); }
+
+void TorcsRaceRotation::setTrack(const std::string& track) {
+  for (auto& race : races_) {
+    if (race == nullptr || race->config().track == track) continue;
+    TorcsRaceConfig changed = race->config();
+    changed.track = track;
+    race = std::make_unique<TorcsRace>(changed);  // the old one ends its race on the way out
+    spare_started_ = false;
+  }
+}
+
+void TorcsRaceRotation::stopAll() {
+  for (auto& race : races_) {
+    if (race != nullptr) race->stop();
+  }
+  spare_started_ = false;
+}
+
+ScrClientCounters TorcsRaceRotation::counters() const {
+  ScrClientCounters sum;
+  for (const auto& client : clients_) {
+    if (client == nullptr) continue;
+    const ScrClientCounters& c = client->counters();
+    sum.sensor_packets += c.sensor_packets;
+    sum.bad_packets += c.bad_packets;
+    sum.foreign_packets += c.foreign_packets;
+    sum.timeouts += c.timeouts;
+    sum.identifications += c.identifications;
+    sum.restarts += c.restarts;
+    sum.shutdowns += c.shutdowns;
+  }
+  return sum;
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,428 @@
+#include "bamddpg/learning/checkpoint.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "binary_io.h"
+
+namespace bamddpg {
+
+namespace {
+
+using binary_io::crcOf;
+using binary_io::Reader;
+using binary_io::Writer;
+
+constexpr char kMagic[8] = {'B', 'A', 'M', 'D', 'D', 'P', 'G', '\n'};
+constexpr uint32_t kFlagReplay = 1u;
+constexpr uint32_t kFlagActorsOnly = 2u;
+constexpr uint32_t kFlagTwinCritics = 4u;
+constexpr uint32_t kFlagRunState = 8u;
+constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
+// The most weights and biases (actors and critics, all members) a checkpoint may describe: 2^25,
+// 128 MB of floats per copy (networks, targets and two Adam moments make four). The largest
+// ensemble here, 30 members of 300-600 with twin critics, holds 17 million.
+constexpr double kMaxEnsembleParameters = 33554432.0;
+
+template <typename VectorT>
+void putVector(Writer& w, const VectorT& v) {
+  w.putArray(v.data(), static_cast<size_t>(v.size()));
+}
+
+struct StagedAdam {
+  long steps;
+  std::vector<Scalar> m, v;
+};
+
+struct StagedMember {
+  std::vector<Scalar> actor, actor_target, critic, critic_target;
+  StagedAdam actor_adam, critic_adam;
+  std::vector<Scalar> twin, twin_target;
+  StagedAdam twin_adam;
+  Rng rng;
+};
+
+struct StagedReplay {
+  Index capacity, size, next;
+  std::vector<Scalar> records;
+  double ratio;
+  std::vector<std::vector<int32_t>> in, out;
+  Rng rng;
+};
+
+void putAdam(Writer& w, const Adam<Scalar>& adam) {
+  w.put<int64_t>(adam.steps());
+  putVector(w, adam.firstMoment());
+  putVector(w, adam.secondMoment());
+}
+
+StagedAdam getAdam(Reader& r, size_t size) {
+  StagedAdam adam;
+  adam.steps = static_cast<long>(r.get<int64_t>());
+  if (adam.steps < 0) r.fail("negative optimiser step count");
+  adam.m = r.getArray<Scalar>(size);
+  adam.v = r.getArray<Scalar>(size);
+  return adam;
+}
+
+std::vector<uint8_t> readFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw CheckpointError("checkpoint " + path + ": not a regular file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError("checkpoint " + path + ": cannot open the file (missing or unreadable)");
+  // At once, by the file's size: a character iterator took a fifth of the checkpoint fuzzer's
+  // time, and a checkpoint with its replay buffer is hundreds of MB.
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0 || !in) throw CheckpointError("checkpoint " + path + ": cannot tell the file's size");
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) {
+    throw CheckpointError("checkpoint " + path + ": read error (the file shrank while it was read?)");
+  }
+  return bytes;
+}
+
+// Weights and biases of a network of this shape.
+double parameterCount(const MlpShape& shape) {
+  double count = 0.0;
+  for (size_t l = 0; l + 1 < shape.layer_sizes.size(); ++l) {
+    count += (static_cast<double>(shape.layer_sizes[l]) + 1.0) * shape.layer_sizes[l + 1];
+  }
+  return count;
+}
+
+// Checks magic, checksum and version, and reads the header.
+CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const std::string& path) {
+  const size_t minimum = sizeof(kMagic) + 2 * sizeof(uint32_t) + sizeof(uint32_t);
+  if (bytes.size() < minimum)
+    throw CheckpointError("checkpoint " + path + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
+  if (std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    throw CheckpointError("checkpoint " + path + ": not a bamddpg checkpoint (bad magic)");
+  }
+  uint32_t stored_crc;
+  std::memcpy(&stored_crc, bytes.data() + bytes.size() - sizeof(uint32_t), sizeof(uint32_t));
+  for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>();
+  // The checksum first: a damaged file must not be reported as another format version.
+  if (crcOf(bytes.data(), bytes.size() - sizeof(uint32_t)) != stored_crc) {
+    r.fail("checksum mismatch (the file is corrupted or truncated)");
+  }
+  CheckpointInfo info;
+  info.version = r.get<uint32_t>();
+  if (info.version < 1 || info.version > kCheckpointVersion) {
+    r.fail("format version " + std::to_string(info.version) + ", this build reads versions 1 to " +
+           std::to_string(kCheckpointVersion));
+  }
+  const auto flags = r.get<uint32_t>();
+  info.has_replay = (flags & kFlagReplay) != 0;
+  info.actors_only = (flags & kFlagActorsOnly) != 0;
+  info.twin_critics = (flags & kFlagTwinCritics) != 0;
+  info.has_run_state = (flags & kFlagRunState) != 0;
+  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState)) {
+    r.fail("unknown flags " + std::to_string(flags));
+  }
+  if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
+  if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
+  if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
+  info.members = r.get<int32_t>();
+  info.state_size = r.get<int32_t>();
+  info.action_size = r.get<int32_t>();
+  if (info.members < 1 || info.state_size < 1 || info.action_size < 1) r.fail("invalid sizes in the header");
+  info.actor = r.getShape();
+  info.critic = r.getShape();
+  // An ensemble is built from the sizes in the header: they must be the networks' own ends.
+  const std::vector<int>& actor = info.actor.layer_sizes;
+  const std::vector<int>& critic = info.critic.layer_sizes;
+  if (actor.front() != info.state_size || actor.back() != info.action_size ||
+      static_cast<double>(critic.front()) != static_cast<double>(info.state_size) + info.action_size ||
+      critic.back() != 1) {
+    r.fail("the header's network shapes do not fit its state and action sizes");
+  }
+  // A header whose networks could not fit is refused before anyone builds an ensemble of that
+  // size (a crafted header could ask for terabytes): every member's actor is in the file, and so
+  // are its critics unless the file holds actors only; those are bounded by kMaxEnsembleParameters.
+  const double in_file = info.actors_only ? parameterCount(info.actor) : info.parameters() / info.members;
+  if (in_file * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
+    r.fail("the header's networks are larger than the file (damaged or crafted)");
+  }
+  const double all_params = info.parameters();
+  if (all_params > kMaxEnsembleParameters) {
+    // Printed as a double: a crafted header's count can exceed every integer type (found by
+    // fuzz_checkpoint: converting 1.2e19 to long long was undefined behaviour).
+    char count[32];
+    std::snprintf(count, sizeof(count), "%.0f", all_params);
+    r.fail(std::string("the header's networks hold ") + count + " parameters, more than this build loads (" +
+           std::to_string(static_cast<long long>(kMaxEnsembleParameters)) + "; damaged or crafted)");
+  }
+  return info;
+}
+
+std::string describe(const MlpShape& shape) {
+  std::string s;
+  for (int size : shape.layer_sizes) s += (s.empty() ? "" : "-") + std::to_string(size);
+  return s + " " + activationName(shape.output_activation);
+}
+
+}  // namespace
+
+namespace {
+
+// After a rename only a sync of the directory makes the new name survive a power cut.
+void syncDirectoryOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const std::string directory = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,
+                     const std::string* run_state) {
+  Writer w;
+  for (char c : kMagic) w.put<char>(c);
+  w.put<uint32_t>(kCheckpointVersion);
+  const bool twins = !actors_only && ensemble.config().member.twin_critics;
+  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
+                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u));
+  w.put<int32_t>(ensemble.size());
+  w.put<int32_t>(ensemble.stateSize());
+  w.put<int32_t>(ensemble.actionSize());
+  w.putShape(ensemble.config().member.actorShape());
+  w.putShape(ensemble.config().member.criticShape());
+  for (int i = 0; i < ensemble.size(); ++i) {
+    const DdpgMember& m = ensemble.member(i);
+    putVector(w, m.actor().params());
+    if (actors_only) continue;
+    putVector(w, m.actorTarget().params());
+    putVector(w, m.critic().params());
+    putVector(w, m.criticTarget().params());
+    putAdam(w, m.actorOptimizer());
+    putAdam(w, m.criticOptimizer());
+    if (twins) {
+      putVector(w, m.twinCritic().params());
+      putVector(w, m.twinCriticTarget().params());
+      putAdam(w, m.twinCriticOptimizer());
+    }
+    w.putEngine(m.rng());
+  }
+  if (replay != nullptr) {
+    // Announced transitions are in the subsamples but not in the buffer yet: such a file would
+    // not load.
+    if (replay->hasAnnouncement())
+      throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
+    const ReplayBuffer& buffer = replay->buffer();
+    const BootstrapSampler& sampler = replay->sampler();
+    w.put<int64_t>(buffer.capacity());
+    w.put<int64_t>(buffer.size());
+    w.put<int64_t>(buffer.nextSlot());
+    // Only the slots in use: until the buffer is full they are the first `size` ones (the rest is
+    // zero), so an early checkpoint is small. Files that hold every slot load as well.
+    const size_t record_size = buffer.records().size() / static_cast<size_t>(buffer.capacity());
+    w.putArray(buffer.records().data(), static_cast<size_t>(buffer.size()) * record_size);
+    w.put<double>(sampler.ratio());
+    for (int i = 0; i < sampler.members(); ++i) {
+      w.putArray(sampler.subsample(i).data(), sampler.subsample(i).size());
+      w.putArray(sampler.complement(i).data(), sampler.complement(i).size());
+    }
+    w.putEngine(sampler.generator());
+  }
+  if (run_state != nullptr) {
+    if (run_state->size() > kMaxRunStateBytes) throw CheckpointError("checkpoint " + path + ": run state too large");
+    w.putString(*run_state);
+  }
+  const uint32_t crc = crcOf(w.bytes().data(), w.bytes().size());
+  w.put<uint32_t>(crc);
+
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  FILE* file = std::fopen(temporary.c_str(), "wb");
+  if (file == nullptr) throw CheckpointError("checkpoint " + path + ": cannot create " + temporary);
+  const bool written = std::fwrite(w.bytes().data(), 1, w.bytes().size(), file) == w.bytes().size() &&
+                       std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  int error = written ? 0 : errno;
+  const bool closed = std::fclose(file) == 0;
+  if (error == 0 && !closed) error = errno;
+  const bool renamed = written && closed && std::rename(temporary.c_str(), path.c_str()) == 0;
+  if (error == 0 && !renamed) error = errno;
+  if (!renamed) {
+    std::remove(temporary.c_str());
+    throw CheckpointError("checkpoint " + path + ": write failed: " + std::strerror(error));
+  }
+  syncDirectoryOf(path);
+}
+
+}  // namespace
+
+void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay,
+                    const std::string* run_state) {
+  writeCheckpoint(path, ensemble, replay, false, run_state);
+}
+
+void saveActors(const std::string& path, const Ensemble& ensemble) {
+  writeCheckpoint(path, ensemble, nullptr, true, nullptr);
+}
+
+double CheckpointInfo::parameters() const {
+  return members * (parameterCount(actor) + (twin_critics ? 2.0 : 1.0) * parameterCount(critic));
+}
+
+CheckpointInfo inspectCheckpoint(const std::string& path) {
+  const std::vector<uint8_t> bytes = readFile(path);
+  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
+  return readHeader(r, bytes, path);
+}
+
+EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
+  EnsembleConfig config;
+  config.members = info.members;
+  config.member.state_size = info.state_size;
+  config.member.action_size = info.action_size;
+  config.member.actor_hidden.assign(info.actor.layer_sizes.begin() + 1, info.actor.layer_sizes.end() - 1);
+  config.member.critic_hidden.assign(info.critic.layer_sizes.begin() + 1, info.critic.layer_sizes.end() - 1);
+  config.member.actor_output = info.actor.output_activation;
+  config.member.twin_critics = info.twin_critics;
+  return config;
+}
+
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay, std::string* run_state) {
+  const std::vector<uint8_t> bytes = readFile(path);
+  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
+  const CheckpointInfo info = readHeader(r, bytes, path);
+
+  const DdpgConfig& expected = ensemble.config().member;
+  if (info.members != ensemble.size()) {
+    r.fail("holds " + std::to_string(info.members) + " members, the ensemble has " + std::to_string(ensemble.size()));
+  }
+  if (info.state_size != ensemble.stateSize() || info.action_size != ensemble.actionSize()) {
+    r.fail("made for state " + std::to_string(info.state_size) + " / action " + std::to_string(info.action_size) +
+           ", the ensemble has state " + std::to_string(ensemble.stateSize()) + " / action " +
+           std::to_string(ensemble.actionSize()));
+  }
+  if (info.actor != expected.actorShape()) {
+    r.fail("actor is " + describe(info.actor) + ", the ensemble's is " + describe(expected.actorShape()));
+  }
+  if (info.critic != expected.criticShape()) {
+    r.fail("critic is " + describe(info.critic) + ", the ensemble's is " + describe(expected.criticShape()));
+  }
+  if (!info.actors_only && info.twin_critics != expected.twin_critics) {
+    r.fail(info.twin_critics ? "holds twin critics, the ensemble's members have one critic each"
+                             : "holds one critic per member, the ensemble's members have twin critics");
+  }
+  if (replay != nullptr && !info.has_replay) r.fail("holds no replay buffer");
+  if (run_state != nullptr && !info.has_run_state) r.fail("holds no run state (not a training run's checkpoint)");
+
+  std::vector<StagedMember> members(static_cast<size_t>(info.members));
+  for (int i = 0; i < info.members; ++i) {
+    const DdpgMember& m = ensemble.member(i);
+    const auto actor_size = static_cast<size_t>(m.actor().numParams());
+    const auto critic_size = static_cast<size_t>(m.critic().numParams());
+    StagedMember& s = members[static_cast<size_t>(i)];
+    s.actor = r.getArray<Scalar>(actor_size);
+    if (info.actors_only) continue;
+    s.actor_target = r.getArray<Scalar>(actor_size);
+    s.critic = r.getArray<Scalar>(critic_size);
+    s.critic_target = r.getArray<Scalar>(critic_size);
+    s.actor_adam = getAdam(r, actor_size);
+    s.critic_adam = getAdam(r, critic_size);
+    if (info.twin_critics) {
+      s.twin = r.getArray<Scalar>(critic_size);
+      s.twin_target = r.getArray<Scalar>(critic_size);
+      s.twin_adam = getAdam(r, critic_size);
+    }
+    s.rng = r.getEngine<Rng>();
+  }
+  StagedReplay staged_replay;
+  if (info.has_replay) {
+    staged_replay.capacity = r.get<int64_t>();
+    staged_replay.size = r.get<int64_t>();
+    staged_replay.next = r.get<int64_t>();
+    const Index record_size = 2 * info.state_size + info.action_size + 2;
+    if (staged_replay.capacity < 1 || staged_replay.capacity > (Index(1) << 40) / record_size) {
+      r.fail("replay capacity out of range");
+    }
+    // The caller's buffer fixes the capacity, and only a buffer to load into needs the records
+    // laid out at full capacity: a crafted header with a few records stored and a capacity of
+    // billions asked for that much memory before (found by fuzz_checkpoint: 40 GB).
+    if (replay != nullptr && staged_replay.capacity != replay->buffer().capacity()) {
+      r.fail("replay capacity " + std::to_string(staged_replay.capacity) + " differs from the buffer's " +
+             std::to_string(replay->buffer().capacity()));
+    }
+    staged_replay.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
+    const size_t stored = staged_replay.records.size(),
+                 every = static_cast<size_t>(staged_replay.capacity * record_size);
+    if (staged_replay.size < 0 || staged_replay.size > staged_replay.capacity ||
+        (stored != every && stored != static_cast<size_t>(staged_replay.size * record_size))) {
+      r.fail("replay records do not match its size");
+    }
+    if (replay != nullptr) staged_replay.records.resize(every, Scalar(0));
+    staged_replay.ratio = r.get<double>();
+    for (int i = 0; i < info.members; ++i) {
+      staged_replay.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
+      staged_replay.out.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
+    }
+    staged_replay.rng = r.getEngine<Rng>();
+  }
+  std::string staged_run_state;
+  if (info.has_run_state) {
+    const std::vector<char> chars = r.getAnyArray<char>(kMaxRunStateBytes);
+    staged_run_state.assign(chars.begin(), chars.end());
+  }
+
+  if (replay != nullptr) {
+    // Validate the replay part against the caller's buffer on copies, so a failure changes nothing.
+    if (staged_replay.ratio != replay->sampler().ratio()) r.fail("bootstrap ratio differs from the configured one");
+    ReplayBuffer buffer = replay->buffer();
+    BootstrapSampler sampler = replay->sampler();
+    try {
+      buffer.restore(std::move(staged_replay.records), staged_replay.size, staged_replay.next);
+      sampler.restore(staged_replay.size, staged_replay.in, staged_replay.out);
+    } catch (const std::invalid_argument& e) {
+      r.fail(e.what());
+    }
+    sampler.generator() = staged_replay.rng;
+    replay->buffer() = std::move(buffer);
+    replay->sampler() = std::move(sampler);
+  }
+  if (run_state != nullptr) *run_state = std::move(staged_run_state);
+  auto assign = [](Vector& target, const std::vector<Scalar>& values) {
+    target = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
+  };
+  for (int i = 0; i < info.members; ++i) {
+    DdpgMember& m = ensemble.member(i);
+    StagedMember& s = members[static_cast<size_t>(i)];
+    assign(m.actor().params(), s.actor);
+    if (info.actors_only) {
+      assign(m.actorTarget().params(), s.actor);
+      continue;
+    }
+    assign(m.actorTarget().params(), s.actor_target);
+    assign(m.critic().params(), s.critic);
+    assign(m.criticTarget().params(), s.critic_target);
+    assign(m.actorOptimizer().firstMoment(), s.actor_adam.m);
+    assign(m.actorOptimizer().secondMoment(), s.actor_adam.v);
+    m.actorOptimizer().setSteps(s.actor_adam.steps);
+    assign(m.criticOptimizer().firstMoment(), s.critic_adam.m);
+    assign(m.criticOptimizer().secondMoment(), s.critic_adam.v);
+    m.criticOptimizer().setSteps(s.critic_adam.steps);
+    if (info.twin_critics) {
+      assign(m.twinCritic().params(), s.twin);
+      assign(m.twinCriticTarget().params(), s.twin_target);
+      assign(m.twinCriticOptimizer().firstMoment(), s.twin_adam.m);
+      assign(m.twinCriticOptimizer().secondMoment(), s.twin_adam.v);
+      m.twinCriticOptimizer().setSteps(s.twin_adam.steps);
+    }
+    m.rng() = s.rng;
+  }
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,450 @@
+#include "bamddpg/learning/train.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "bamddpg/util/lockstep_threads.h"
+
+namespace bamddpg {
+
+void TrainConfig::validate() const {
+  if (episodes < 0) throw std::invalid_argument("train: episodes must be >= 0");
+  if (first_episode < 0) throw std::invalid_argument("train: first_episode must be >= 0");
+  if (warmup_transitions < 1) throw std::invalid_argument("train: warmup_transitions must be >= 1");
+  if (updates_per_step < 1) throw std::invalid_argument("train: updates_per_step must be >= 1");
+  if (noise.empty()) throw std::invalid_argument("train: noise needs at least one OU parameter set");
+  if (!(noise_decay > 0.0 && noise_decay <= 1.0)) throw std::invalid_argument("train: noise_decay must be in (0, 1]");
+  if (!(min_noise_scale >= 0.0 && min_noise_scale <= 1.0)) {
+    throw std::invalid_argument("train: min_noise_scale must be in [0, 1]");
+  }
+  if (gated_dimension < -1) throw std::invalid_argument("train: gated_dimension must be -1 (off) or an action index");
+  if (!(gate_keep_probability >= 0.0 && gate_keep_probability <= 1.0)) {
+    throw std::invalid_argument("train: gate_keep_probability must be in [0, 1]");
+  }
+  if (!(gate_released_value >= -1.0 && gate_released_value <= 1.0)) {
+    throw std::invalid_argument("train: gate_released_value must be in [-1, 1]");
+  }
+}
+
+int actingMember(int episode, int environment, int members, int environments) {
+  return environments == 1 ? episode % members : environment;
+}
+
+namespace {
+
+std::vector<OuParams> noiseFor(const TrainConfig& config, int action_size, double scale) {
+  std::vector<OuParams> params;
+  for (int d = 0; d < action_size; ++d) {
+    OuParams p = config.noise.size() == 1 ? config.noise.front() : config.noise.at(static_cast<size_t>(d));
+    p.sigma *= scale;
+    params.push_back(p);
+  }
+  return params;
+}
+
+void checkArguments(const Ensemble& ensemble, const std::vector<Environment*>& environments,
+                    const TrainConfig& config) {
+  config.validate();
+  const size_t n_env = environments.size();
+  if (n_env < 1) throw std::invalid_argument("train: no environment");
+  if (n_env > 1 && static_cast<int>(n_env) != ensemble.size()) {
+    throw std::invalid_argument("train: " + std::to_string(n_env) + " environments for " +
+                                std::to_string(ensemble.size()) +
+                                " members (several environments need one per member)");
+  }
+  if (config.noise.size() != 1 && static_cast<int>(config.noise.size()) != ensemble.actionSize()) {
+    throw std::invalid_argument("train: noise has " + std::to_string(config.noise.size()) + " parameter sets for " +
+                                std::to_string(ensemble.actionSize()) + " action dimensions");
+  }
+  if (config.gated_dimension >= ensemble.actionSize()) {
+    throw std::invalid_argument("train: gated_dimension " + std::to_string(config.gated_dimension) +
+                                " is not one of the " + std::to_string(ensemble.actionSize()) + " action dimensions");
+  }
+  for (Environment* env : environments) {
+    if (env->stateSize() != ensemble.stateSize() || env->actionSize() != ensemble.actionSize()) {
+      throw std::invalid_argument("train: an environment's state or action size differs from the ensemble's");
+    }
+  }
+}
+
+// One environment's episode in progress.
+struct Rollout {
+  int index = 0;  // the environment's
+  Environment* env = nullptr;
+  Vector state, action, next_state;
+  Vector noise;                 // N_t of the next action
+  bool brake_released = false;  // the gate of the next action is open
+  EpisodeRecord record;
+  bool running = false;
+};
+
+std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<Environment*>& environments) {
+  std::vector<Rollout> rollouts(environments.size());
+  for (size_t k = 0; k < environments.size(); ++k) {
+    Rollout& r = rollouts[k];
+    r.index = static_cast<int>(k);
+    r.env = environments[k];
+    r.state = Vector::Zero(ensemble.stateSize());
+    r.next_state = r.state;
+    r.action = Vector::Zero(ensemble.actionSize());
+    r.noise = r.action;
+  }
+  return rollouts;
+}
+
+// The exploration of one episode: a fresh Ornstein-Uhlenbeck process per environment, drawing
+// from the episode's own stream, so that a run in chunks (first_episode) explores exactly as one
+// run does; and the gate of one action dimension (TORCS's brake).
+class Exploration {
+ public:
+  Exploration(const TrainConfig& config, int action_size, double noise_scale, uint64_t noise_seed, int episode,
+              size_t environments)
+      : config_(config),
+        rng_(deriveSeed(noise_seed, static_cast<uint64_t>(episode))),
+        noise_(environments, OuNoise(noiseFor(config, action_size, noise_scale))) {}
+
+  // N_t of environment r's next action and whether its gate closes, drawn from the episode's
+  // stream: called in environment order, the draws do not depend on when each environment acts.
+  void draw(Rollout& r) {
+    r.noise = noise_[static_cast<size_t>(r.index)].sample(rng_);
+    // Drawn only when the gate can close, so runs without it keep their noise streams.
+    r.brake_released = config_.gated_dimension >= 0 && config_.gate_keep_probability < 1.0 &&
+                       gate_draw_(rng_) >= config_.gate_keep_probability;
+  }
+
+  // a_t = mu_i(s_t) + N_t, kept inside the action bounds. Touches only r and its member, so
+  // environments bound to different members may act at the same time.
+  void act(Ensemble& ensemble, Rollout& r) const {
+    ensemble.act(r.record.member, r.state.data(), r.action.data());
+    r.action = (r.action + r.noise).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+    if (r.brake_released) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);
+  }
+
+ private:
+  const TrainConfig& config_;
+  Rng rng_;
+  std::vector<OuNoise> noise_;
+  std::uniform_real_distribution<double> gate_draw_{0.0, 1.0};
+};
+
+void beginEpisode(Rollout& r, int episode, int members, int environments, double noise_scale, uint64_t seed) {
+  r.record = EpisodeRecord{};
+  r.record.episode = episode;
+  r.record.environment = r.index;
+  r.record.member = actingMember(episode, r.index, members, environments);
+  r.record.noise_scale = noise_scale;
+  r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)),
+               r.state.data());
+  r.running = true;
+}
+
+TransitionView transitionOf(const Rollout& r, const StepResult& result) {
+  return TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal};
+}
+
+// Stores (s_t, a_t, r_t, s_t+1) in R. A simulator (or a message) that hands out NaN or inf must not
+// poison every member's critic through the shared buffer: such a transition is refused and the
+// episode cut there. Returns the step's result as the episode sees it.
+StepResult storeTransition(CentralReplay& replay, Rollout& r, StepResult result) {
+  if (std::isfinite(result.reward) && r.next_state.allFinite()) {
+    replay.store(transitionOf(r, result));
+    return result;
+  }
+  std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode ends there\n",
+               r.record.episode, r.record.steps + 1);
+  r.next_state = r.state;
+  StepResult cut;
+  cut.truncated = true;
+  return cut;
+}
+
+// s_t <- s_t+1 and the episode's record; true when the episode ended with this step.
+bool advance(Rollout& r, const StepResult& result, long total_steps, std::chrono::steady_clock::time_point start) {
+  std::swap(r.state, r.next_state);
+  ++r.record.steps;
+  r.record.total_reward += result.reward;
+  if (!result.done()) return false;
+  r.running = false;
+  r.record.success = result.success;
+  r.record.total_steps = total_steps;
+  r.record.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return true;
+}
+
+// Takes a round's announcement back when the round ends by an exception (a simulator that died, a
+// diverged update), so that the replay a run saves then is as it was before the round.
+class AnnouncementGuard {
+ public:
+  explicit AnnouncementGuard(CentralReplay& replay) : replay_(replay) {}
+  ~AnnouncementGuard() { replay_.withdrawAnnouncement(); }
+  AnnouncementGuard(const AnnouncementGuard&) = delete;
+  AnnouncementGuard& operator=(const AnnouncementGuard&) = delete;
+
+ private:
+  CentralReplay& replay_;
+};
+
+int countRunning(const std::vector<Rollout>& rollouts) {
+  return static_cast<int>(std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; }));
+}
+
+// A round's updates of every member (updates_per_step each), submitted as early as the replay's
+// announcement of the round's transitions allows: a member acting in this round right after its
+// action (the update changes the actor it acts with), the others at once. An update whose
+// minibatch draws one of the round's own transitions, and every later one of that member, waits
+// for the stores. Each member's updates are the ones of the sequential order, so the results are.
+class RoundUpdates {
+ public:
+  RoundUpdates(Ensemble& ensemble, const CentralReplay& replay, int per_member)
+      : ensemble_(ensemble),
+        replay_(replay),
+        per_member_(per_member),
+        submitted_(static_cast<size_t>(ensemble.size())) {}
+
+  // A new round, whose updates run (the replay reaches the warm-up) or not.
+  void begin(bool learns) {
+    learns_ = learns;
+    std::fill(submitted_.begin(), submitted_.end(), 0);
+  }
+  // Member i's updates that can go ahead; threads may call it at once for different members.
+  void ahead(int member) {
+    if (!learns_) return;
+    int& submitted = submitted_[static_cast<size_t>(member)];
+    while (submitted < per_member_ && ensemble_.updateAhead(member, replay_)) ++submitted;
+  }
+  // After the stores: the rest, in the sequential order (`first`, the next member to act, first).
+  void rest(int first, TrainingProfile& time) {
+    if (!learns_) return;
+    for (int u = 0; u < per_member_; ++u) {
+      for (int k = 0; k < ensemble_.size(); ++k) {
+        const int i = (first + k) % ensemble_.size();
+        if (u < submitted_[static_cast<size_t>(i)]) {
+          ++time.updates_ahead;
+        } else {
+          ensemble_.update(i, replay_);
+          ++time.updates_after_stores;
+        }
+      }
+    }
+  }
+
+ private:
+  Ensemble& ensemble_;
+  const CentralReplay& replay_;
+  int per_member_;
+  std::vector<int> submitted_;
+  bool learns_ = false;
+};
+
+// Runs body(k) for every environment, on a thread each when all of them allow it (steps:
+// waitsOnASimulator, resets: resetsSideBySide), else in order on this thread. Each body touches
+// only its own rollout, so the order does not matter. One set of threads serves both.
+class EnvironmentTurns {
+ public:
+  explicit EnvironmentTurns(const std::vector<Rollout>& rollouts)
+      : count_(static_cast<int>(rollouts.size())),
+        steps_together_(all(rollouts, &Environment::waitsOnASimulator)),
+        resets_together_(all(rollouts, &Environment::resetsSideBySide)) {
+    if (steps_together_ || resets_together_) threads_ = std::make_unique<LockstepThreads>(count_);
+  }
+  void steps(const std::function<void(int)>& body) { run(body, steps_together_); }
+  void resets(const std::function<void(int)>& body) { run(body, resets_together_); }
+  // Whether steps() runs environment k on the loop's own thread.
+  bool stepsOnLoopThread(int k) const { return !steps_together_ || k == 0; }
+
+ private:
+  static bool all(const std::vector<Rollout>& rollouts, bool (Environment::*allows)() const) {
+    return rollouts.size() > 1 &&
+           std::all_of(rollouts.begin(), rollouts.end(), [&](const Rollout& r) { return (r.env->*allows)(); });
+  }
+  void run(const std::function<void(int)>& body, bool together) {
+    if (together) {
+      threads_->run(body);
+    } else {
+      for (int k = 0; k < count_; ++k) body(k);
+    }
+  }
+
+  int count_;
+  bool steps_together_, resets_together_;
+  std::unique_ptr<LockstepThreads> threads_;
+};
+
+}  // namespace
+
+// Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
+// to environment k. A round draws the noise of every running environment (in environment order)
+// and announces the round's transitions to the replay; then each environment acts and steps (side
+// by side when they wait on simulators), each member's update starting as soon as the member has
+// acted and its minibatch allows (RoundUpdates); the transitions are stored in environment order
+// and the remaining updates submitted. The replay, the minibatches and the updates are those of
+// acting, stepping, storing and updating one after another: an environment's action reads neither
+// the replay nor the other environments, and an update that goes ahead draws no transition of its
+// round. Only a round with a refused transition (NaN) differs: the updates that went ahead drew
+// from the subsamples as if it had been stored (from stored transitions all the same).
+void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
+                  const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile) {
+  checkArguments(ensemble, environments, config);
+  const auto start = std::chrono::steady_clock::now();
+  const uint64_t noise_seed = deriveSeed(config.seed, 1000);
+  const int n_env = static_cast<int>(environments.size());
+  std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
+  std::vector<StepResult> results(rollouts.size());
+  std::vector<TransitionView> arrived;
+  std::vector<bool> acts(static_cast<size_t>(ensemble.size()));
+  EnvironmentTurns turns(rollouts);
+  RoundUpdates updates(ensemble, replay, config.updates_per_step);
+  AnnouncementGuard withdraw_on_error(replay);
+  TrainingProfile unused;
+  TrainingProfile& time = profile ? *profile : unused;
+  long total_steps = 0;
+  double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
+
+  for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
+    Exploration exploration(config, ensemble.actionSize(), noise_scale, noise_seed, episode, rollouts.size());
+    PartTimer timer;
+    turns.resets([&](int k) {
+      beginEpisode(rollouts[static_cast<size_t>(k)], episode, ensemble.size(), n_env, noise_scale, config.seed);
+    });
+    timer.lap(time.race_starts_s);
+    while (countRunning(rollouts) > 0) {
+      std::fill(acts.begin(), acts.end(), false);
+      for (Rollout& r : rollouts) {
+        if (!r.running) continue;
+        exploration.draw(r);
+        acts[static_cast<size_t>(r.record.member)] = true;
+      }
+      timer.lap(time.acting_s);
+      replay.announce(countRunning(rollouts));
+      timer.lap(time.storing_s);
+      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6): the members that do not
+      // act in this round may start now.
+      updates.begin(replay.announcedSize() >= config.warmup_transitions);
+      for (int i = 0; i < ensemble.size(); ++i) {
+        if (!acts[static_cast<size_t>(i)]) updates.ahead(i);
+      }
+      timer.lap(time.staging_s);
+      // Each environment acts as soon as its member's updates are done, submits the member's next
+      // update and steps (r_t, s_t+1). The profile is the loop thread's view: the waits, actions
+      // and updates submitted of the environments it runs itself; the rest of the phase is
+      // waiting for the environments.
+      double waited = 0.0, acted = 0.0, staged = 0.0, phase = 0.0;
+      turns.steps([&](int k) {
+        Rollout& r = rollouts[static_cast<size_t>(k)];
+        if (!r.running) return;
+        const bool mine = turns.stepsOnLoopThread(k);
+        double unused_s = 0.0;
+        PartTimer own;
+        ensemble.waitForMember(r.record.member);
+        own.lap(mine ? waited : unused_s);
+        exploration.act(ensemble, r);  // a_t = mu_i(s_t) + N_t
+        own.lap(mine ? acted : unused_s);
+        updates.ahead(r.record.member);
+        own.lap(mine ? staged : unused_s);
+        results[static_cast<size_t>(k)] = r.env->step(r.action.data(), r.next_state.data());
+      });
+      timer.lap(phase);
+      time.update_wait_s += waited;
+      time.acting_s += acted;
+      time.staging_s += staged;
+      time.environment_steps_s += phase - waited - acted - staged;
+      arrived.clear();
+      for (const Rollout& r : rollouts) {
+        if (r.running) arrived.push_back(transitionOf(r, results[static_cast<size_t>(r.index)]));
+      }
+      // All of them, or (a refused one) one by one as storeTransition decides.
+      const bool stored = replay.storeAnnounced(arrived);
+      std::vector<const Rollout*> finished;
+      for (Rollout& r : rollouts) {
+        if (!r.running) continue;
+        ++time.steps;
+        const StepResult& result = results[static_cast<size_t>(r.index)];
+        if (advance(r, stored ? result : storeTransition(replay, r, result), ++total_steps, start)) {
+          finished.push_back(&r);
+        }
+      }
+      timer.lap(time.storing_s);
+      if (replay.size() < config.warmup_transitions) updates.begin(false);
+      updates.rest(rollouts.front().record.member, time);
+      timer.lap(time.staging_s);
+      // After the step's updates: a checkpoint the callback saves after episode k then holds what
+      // a run of k episodes ends with.
+      for (const Rollout* r : finished) {
+        if (on_episode) on_episode(r->record);
+      }
+      timer.lap(time.episode_ends_s);
+    }
+    noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
+  }
+}
+
+PolicyScore evaluatePolicy(Ensemble& ensemble, Environment& environment, int policy, int episodes, uint64_t seed) {
+  if (episodes < 1) throw std::invalid_argument("evaluate: episodes must be >= 1");
+  if (policy < 0 || policy > ensemble.size())
+    throw std::invalid_argument("evaluate: no policy " + std::to_string(policy));
+  const bool aggregate = policy == ensemble.size();
+  Vector state(ensemble.stateSize()), next(ensemble.stateSize()), action(ensemble.actionSize());
+  PolicyScore score;
+  score.name = aggregate ? "aggregated" : "subpolicy " + std::to_string(policy + 1);
+  score.episodes = episodes;
+  long steps = 0;
+  for (int e = 0; e < episodes; ++e) {
+    environment.reset(deriveSeed(seed, static_cast<uint64_t>(e)), state.data());
+    for (bool done = false; !done;) {
+      if (aggregate) {
+        ensemble.aggregateAct(state.data(), action.data());
+      } else {
+        ensemble.act(policy, state.data(), action.data());
+      }
+      const StepResult result = environment.step(action.data(), next.data());
+      score.total_reward += result.reward;
+      ++steps;
+      std::swap(state, next);
+      done = result.done();
+      if (result.success) ++score.successes;
+    }
+  }
+  score.average_reward = score.total_reward / episodes;
+  score.average_steps = static_cast<double>(steps) / episodes;
+  return score;
+}
+
+std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed) {
+  std::vector<PolicyScore> scores;
+  for (int p = 0; p <= ensemble.size(); ++p) scores.push_back(evaluatePolicy(ensemble, environment, p, episodes, seed));
+  return scores;
+}
+
+std::string scoresMarkdown(const std::vector<PolicyScore>& scores) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2);
+  out << "| policy | episodes | total reward | average reward | successes | average steps |\n";
+  out << "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const PolicyScore& s : scores) {
+    out << "| " << s.name << " | " << s.episodes << " | " << s.total_reward << " | " << s.average_reward << " | "
+        << s.successes << " | " << s.average_steps << " |\n";
+  }
+  return out.str();
+}
+
+std::string scoresJson(const std::vector<PolicyScore>& scores) {
+  std::ostringstream out;
+  out << std::setprecision(10);
+  out << "{\"policies\": [";
+  for (size_t i = 0; i < scores.size(); ++i) {
+    const PolicyScore& s = scores[i];
+    out << (i ? ", " : "") << "{\"name\": \"" << s.name << "\", \"episodes\": " << s.episodes
+        << ", \"total_reward\": " << s.total_reward << ", \"average_reward\": " << s.average_reward
+        << ", \"successes\": " << s.successes << ", \"average_steps\": " << s.average_steps << "}";
+  }
+  out << "]}\n";
+  return out.str();
+}
+
+}  // namespace bamddpg

@@ -1,0 +1,233 @@
+#include "bamddpg/run/torcs_experiment.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <system_error>
+
+#include "bamddpg/util/text_file.h"
+
+namespace bamddpg {
+
+TorcsExperimentConfig defaultTorcsExperiment() {
+  TorcsExperimentConfig c;
+  c.ensemble.members = 3;
+  DdpgConfig& m = c.ensemble.member;
+  m.state_size = kTorcsStateSize;
+  m.action_size = kTorcsActionSize;
+  m.actor_hidden = {128, 128};
+  m.critic_hidden = {128, 128};
+  m.actor_output = Activation::kTanh;
+  m.actor_optimizer.learning_rate = 1e-4;
+  m.critic_optimizer.learning_rate = 1e-3;
+  m.gamma = 0.99;
+  m.tau = 0.005;
+  m.batch_size = 64;
+  // Without it members drift into saturated actions (every tanh output at +-1) and never return.
+  m.actor_preactivation_penalty = 0.01;
+  // TD3's three additions per member. Measured on 10 seeds (docs/experiments/seed_sweeps.md): the members' critics no
+  // longer reward what they overestimate, and every member learns to drive, not just one.
+  m.twin_critics = true;
+  m.target_noise = 0.2;
+  m.target_noise_clip = 0.5;
+  m.policy_delay = 2;
+  c.replay.capacity = 100000;
+  c.replay.subsample_ratio = 0.5;
+  c.train.episodes = 300;
+  c.train.warmup_transitions = 1000;
+  // Per action (steer, throttle, brake in the actor's [-1, 1]), centred on the actor's own action:
+  // with a mean offset the executed actions sit apart from the actor's, the critic never sees what
+  // the actor itself would do there, and a noiseless actor that looked fine in training parks.
+  c.train.noise = {OuParams{0.6, 0.0, 0.3, 1.0}, OuParams{1.0, 0.0, 0.1, 1.0}, OuParams{1.0, 0.0, 0.05, 1.0}};
+  c.train.noise_decay = 0.99;
+  c.train.min_noise_scale = 0.1;
+  // A gate on the brake (--brake-keep, brake_keep_probability) stays available but off: measured,
+  // it kept training cars moving while their noiseless actors still parked.
+  c.train.gated_dimension = 2;
+  c.train.gate_keep_probability = 1.0;
+  TorcsEnvironmentConfig& e = c.environment;
+  e.race.track = "road/aalborg";
+  e.race.laps = 10;  // the step limit ends a training episode, not the race
+  e.task.action_repeat = 4;
+  e.task.reward_scale = 0.0025;                        // about 1 per step at 100 km/h along the axis
+  e.task.brake_mapping = BrakeMapping::kPositivePart;  // an actor output of 0 releases the brake
+  e.task.episode.max_steps = 5000;
+  // A car that stopped ends its episode after 2 s (25 steps): its value is then pinned at 0 by
+  // many terminal transitions instead of being bootstrapped from itself for 8 s.
+  e.task.episode.no_progress_steps = 25;
+  return c;
+}
+
+TorcsExperimentConfig paperTorcsExperiment() {
+  TorcsExperimentConfig c = defaultTorcsExperiment();
+  c.ensemble.member.actor_preactivation_penalty = 0.0;
+  c.ensemble.member.twin_critics = false;
+  c.ensemble.member.target_noise = 0.0;
+  c.ensemble.member.policy_delay = 1;
+  c.environment.task.brake_mapping = BrakeMapping::kAffine;
+  c.train.gate_keep_probability = 1.0;
+  // Only leaving the track, running backwards and the step limit end an episode.
+  c.environment.task.episode.no_progress_steps = c.environment.task.episode.max_steps;
+  return c;
+}
+
+namespace {
+// Evaluations judge standing still by one rule whatever the training used (8 s to cover 2 m), so
+// that configurations with other training rules are compared on the same drives.
+TorcsTaskConfig judgedAsEvaluation(const TorcsTaskConfig& training) {
+  TorcsTaskConfig t = training;
+  t.reward.kind = TorcsRewardKind::kEq14;  // drives are compared by eq. 14 and lap times, whatever was learnt
+  t.reward_scale = 1.0;
+  t.episode.no_progress_steps = 100;
+  t.episode.min_progress = 2.0;
+  return t;
+}
+}  // namespace
+
+TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training) {
+  TorcsTaskConfig t = judgedAsEvaluation(training);
+  t.episode.lap_limit = 1;
+  return t;
+}
+
+TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, const std::string& track) {
+  TorcsEnvironmentConfig e = training;
+  e.race.track = track;
+  e.race.laps = 1;
+  e.task = lapCheckTask(training.task);
+  return e;
+}
+
+std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& training, int envs) {
+  std::vector<TorcsEnvironmentConfig> races;
+  for (int k = 0; k < envs; ++k) {
+    TorcsEnvironmentConfig e = training;
+    e.race.port = training.race.port + 2 * k;
+    e.spare_port = e.race.port + 1;
+    races.push_back(e);
+  }
+  return races;
+}
+
+TorcsTaskConfig drivingTask(const TorcsTaskConfig& training, int steps, int laps) {
+  TorcsTaskConfig t = judgedAsEvaluation(training);
+  t.episode.lap_limit = laps;
+  t.episode.max_steps = steps;
+  return t;
+}
+
+TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const std::string& track, int steps,
+                                   int laps) {
+  TorcsEnvironmentConfig e = training;
+  e.race.track = track;
+  // A lap takes well over 300 ticks on every road track: the race outlasts the drive. One lap
+  // more than a drive in laps needs, so the race is still on when the last one completes.
+  e.race.laps = std::max({1, steps * training.task.action_repeat / 300, laps + 1});
+  e.task = drivingTask(training.task, steps, laps);
+  return e;
+}
+
+std::vector<std::string> paperTracks() { return {"road/aalborg", "road/g-track-1", "road/g-track-2"}; }
+
+std::vector<std::string> installedTracks(const std::string& category, const std::string& track_dir) {
+  std::vector<std::string> tracks;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(track_dir + "/" + category, error)) {
+    const std::string track = category + "/" + entry.path().filename().string();
+    if (torcsTrackInstalled(track, track_dir)) tracks.push_back(track);
+  }
+  std::sort(tracks.begin(), tracks.end());
+  return tracks;
+}
+
+std::vector<std::string> expandTracks(const std::string& list, const std::string& track_dir) {
+  std::vector<std::string> tracks;
+  std::stringstream items(list);
+  for (std::string item; std::getline(items, item, ',');) {
+    std::vector<std::string> these{item};
+    if (item == "paper") these = paperTracks();
+    if (item == "road") these = installedTracks("road", track_dir);
+    if (these.empty()) throw std::invalid_argument("no road tracks under " + track_dir);
+    for (const std::string& track : these) {
+      if (!torcsTrackInstalled(track, track_dir)) {
+        throw std::invalid_argument("track '" + track + "' is not installed under " + track_dir);
+      }
+      if (std::find(tracks.begin(), tracks.end(), track) == tracks.end()) tracks.push_back(track);
+    }
+  }
+  if (tracks.empty()) throw std::invalid_argument("an empty list of tracks");
+  return tracks;
+}
+
+namespace {
+
+// One episode of evaluatePolicy, then what the task saw of it (laps, lap time, how it ended).
+DriveResult drive(Ensemble& ensemble, int policy, const std::string& track, TorcsCar car) {
+  const PolicyScore score = evaluatePolicy(ensemble, car.environment, policy, 1, 1);
+  DriveResult r;
+  r.track = track;
+  r.policy = score.name;
+  r.steps = static_cast<int>(score.average_steps);
+  r.total_reward = score.total_reward;
+  r.laps = car.task.laps();
+  r.first_lap_time = car.task.firstLapTime();
+  r.best_lap_time = car.task.bestLapTime();
+  r.end = car.task.end();
+  return r;
+}
+
+}  // namespace
+
+std::vector<DriveResult> evaluateDrives(Ensemble& ensemble, const std::vector<std::string>& tracks,
+                                        const std::function<TorcsCar(const std::string&)>& car_on) {
+  std::vector<DriveResult> results;
+  for (const std::string& track : tracks) {
+    const TorcsCar car = car_on(track);
+    for (int p = 0; p <= ensemble.size(); ++p) results.push_back(drive(ensemble, p, track, car));
+  }
+  return results;
+}
+
+std::string writeDriveTables(const std::vector<DriveResult>& results, const std::string& dir) {
+  const std::string table = driveTableMarkdown(results);
+  if (!dir.empty()) {
+    writeTextFile(dir + "/table4.md", table);
+    writeTextFile(dir + "/table4.json", driveTableJson(results));
+  }
+  return table;
+}
+
+std::string driveTableMarkdown(const std::vector<DriveResult>& results) {
+  std::ostringstream out;
+  out << std::fixed;
+  out << "| track | policy | steps | laps | total reward | first lap (s) | best lap (s) | ended | pass |\n"
+         "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- |\n";
+  for (const DriveResult& r : results) {
+    out << "| " << r.track << " | " << r.policy << " | " << r.steps << " | " << r.laps << " | " << std::setprecision(1)
+        << r.total_reward << " | ";
+    if (r.laps > 0) {
+      out << std::setprecision(2) << r.first_lap_time << " | " << r.best_lap_time;
+    } else {
+      out << "- | -";
+    }
+    out << " | " << torcsEpisodeEndName(r.end) << " | " << (r.pass() ? "yes" : "no") << " |\n";
+  }
+  return out.str();
+}
+
+std::string driveTableJson(const std::vector<DriveResult>& results) {
+  std::ostringstream out;
+  out << std::setprecision(10) << "[";
+  for (size_t i = 0; i < results.size(); ++i) {
+    const DriveResult& r = results[i];
+    out << (i ? ",\n " : "") << "{\"track\": \"" << r.track << "\", \"policy\": \"" << r.policy
+        << "\", \"steps\": " << r.steps << ", \"laps\": " << r.laps << ", \"total_reward\": " << r.total_reward
+        << ", \"first_lap_time\": " << r.first_lap_time << ", \"best_lap_time\": " << r.best_lap_time
+        << ", \"ended\": \"" << torcsEpisodeEndName(r.end) << "\", \"pass\": " << (r.pass() ? "true" : "false") << "}";
+  }
+  out << "]\n";
+  return out.str();
+}
+
+}  // namespace bamddpg
