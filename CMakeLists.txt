@@ -99,8 +99,10 @@ add_library(bamddpg_run SHARED
   src/core/run/arm_experiment.cpp
   src/core/run/run_lock.cpp
   src/core/run/run_settings.cpp
+  src/core/run/run_spec.cpp
   src/core/run/torcs_experiment.cpp
   src/core/run/training_run.cpp
+  src/core/run/training_session.cpp
 )
 target_link_libraries(bamddpg_run PUBLIC bamddpg_arm bamddpg_torcs)
 set(BAMDDPG_CORE_LIBRARIES bamddpg_util bamddpg_learning bamddpg_arm bamddpg_torcs bamddpg_run)
@@ -237,7 +239,7 @@ if(CATKIN_ENABLE_TESTING)
   )
   foreach(name ${BAMDDPG_CORE_TESTS})
     catkin_add_gtest(${name} test/core/${name}.cpp)
-    target_link_libraries(${name} bamddpg_core gtest_main)
+    target_link_libraries(${name} bamddpg_core bamddpg_tool_settings gtest_main)
     target_compile_definitions(${name} PRIVATE BAMDDPG_TEST_ARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/arm2d.urdf")
   endforeach()
   # The robot module's settings: its one TORCS-free source, tested without TORCS.
@@ -272,7 +274,7 @@ if(CATKIN_ENABLE_TESTING)
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     # Against the real simulator: scripts/torcs_race.sh starts TORCS with our robot module.
     catkin_add_gtest(test_torcs_robot test/torcs/test_torcs_robot.cpp)
-    target_link_libraries(test_torcs_robot bamddpg_core gtest_main)
+    target_link_libraries(test_torcs_robot bamddpg_core bamddpg_tool_settings gtest_main)
     target_compile_definitions(test_torcs_robot PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
@@ -293,7 +295,7 @@ if(CATKIN_ENABLE_TESTING)
       set(_learning_rounds 0)
     endif()
     catkin_add_gtest(test_torcs_learning test/torcs/test_torcs_learning.cpp)
-    target_link_libraries(test_torcs_learning bamddpg_core gtest_main)
+    target_link_libraries(test_torcs_learning bamddpg_core bamddpg_tool_settings gtest_main)
     target_compile_definitions(test_torcs_learning PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
@@ -316,7 +318,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rosbag REQUIRED)
   foreach(name arm_sim node_params inference train_e2e torcs_bridge)
     add_rostest_gtest(test_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
-    target_link_libraries(test_${name} bamddpg_nodes ${rosbag_LIBRARIES})
+    target_link_libraries(test_${name} bamddpg_nodes bamddpg_tool_settings ${rosbag_LIBRARIES})
     target_include_directories(test_${name} PRIVATE ${rosbag_INCLUDE_DIRS})
     target_compile_definitions(test_${name} PRIVATE BAMDDPG_NODE_DIR="${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}"
                                BAMDDPG_LAUNCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/launch")
@@ -330,7 +332,7 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_torcs_bridge_real torcs_bridge_node bamddpg_scr)
     add_rostest_gtest(test_torcs_training_real test/torcs/torcs_training_real.test
                       test/torcs/test_torcs_training_real.cpp)
-    target_link_libraries(test_torcs_training_real bamddpg_nodes)
+    target_link_libraries(test_torcs_training_real bamddpg_nodes bamddpg_tool_settings)
     target_compile_definitions(test_torcs_training_real PRIVATE
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")

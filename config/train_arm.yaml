@@ -1,5 +1,5 @@
-# trainer_node / evaluator_node on the arm. Equal to defaultArmExperiment() in
-# src/core/run/arm_experiment.cpp, which the in-process tool uses (a rostest checks they agree).
+# An arm training run's settings, the only place of their defaults: trainer_node reads them as
+# parameters, bamddpg_arm_experiment from here with flags on top (a rostest checks both read the same).
 task: arm                # the environments: arm_sim_node per namespace
 members: 3
 envs: 1                  # 1: members take turns per episode; N = members: member k drives env k
@@ -39,6 +39,7 @@ check_episodes: 20       # validation episodes (their own seeds, apart from the 
 keep_rule: latest        # which passed check is best_actors.ckpt: latest, fastest, most_members
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 resume: false            # true: go on from output_dir's run.ckpt
+accept_changed_settings: false  # resume: go on with settings other than the run's settings.yaml (else refused)
 force: false             # true: start over in an output_dir that holds a run (else refused)
 step_timeout: 5.0        # s to wait for an observation before giving up
 publish_transitions: false

@@ -1,6 +1,7 @@
-# trainer_node / evaluator_node on TORCS (with config/torcs_policy.yaml). Equal to
-# defaultTorcsExperiment() in src/core/run/torcs_experiment.cpp, which bamddpg_torcs_experiment uses
-# (a rostest checks they agree). docs/design.md says how these were chosen.
+# A TORCS training run's settings (with config/torcs_policy.yaml), the only place of their
+# defaults: trainer_node and evaluator_node read them as parameters, bamddpg_torcs_experiment from
+# here with flags on top (a rostest checks both read the same). docs/design.md says how they were
+# chosen; config/paper.yaml and config/racing.yaml go over them.
 task: torcs              # the environments: torcs_bridge_node per namespace
 members: 3
 envs: 3                  # 1: members take turns per episode; N = members: member k drives env k
@@ -49,13 +50,18 @@ reward_beta: 180.0
 max_steps: 5000          # control steps per episode
 no_progress_steps: 25    # end when the car covered less than min_progress m in this many steps
 min_progress: 2.0
-eval_tracks: [road/aalborg, road/g-track-1, road/g-track-2]  # after training: one lap each ([]: skip)
+track: road/aalborg      # the training track (trainer_node: train_torcs.launch track:=, as its bridges')
+eval_tracks: [paper]     # after training, Tables 4-6 on these: paper (Aalborg, CG1, CG2), road (all 21)
+                         # or category/name items ([]: skip)
+eval_steps: 5000         # control steps per drive (the paper's 5000), the time limit with eval_laps
+eval_laps: 0             # > 0: a drive ends after this many laps
 check_every: 9           # episodes: then a lap check of the training track (one lap, no noise) and a
                          # full checkpoint (run.ckpt, with the replay: resume:=true goes on from it);
                          # 0: one chunk, no lap checks
 keep_rule: most_members  # which passed check is best_actors.ckpt: latest, fastest, most_members
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 resume: false            # true: go on from output_dir's run.ckpt
+accept_changed_settings: false  # resume: go on with settings other than the run's settings.yaml (else refused)
 force: false             # true: start over in an output_dir that holds a run (else refused)
 step_timeout: 30.0       # s to wait for a packet before giving up
 publish_transitions: false

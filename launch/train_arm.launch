@@ -12,6 +12,7 @@
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="resume" default="false" doc="go on from out's last checkpoint (run.ckpt) instead of starting"/>
   <arg name="force" default="false" doc="start over in an out that holds a run (else the trainer refuses)"/>
+  <arg name="accept_changed_settings" default="false" doc="resume:=true with settings other than the run's settings.yaml: go on with them (else refused)"/>
   <arg name="publish_transitions" default="$(arg record)" doc="publish every transition (for rosbag)"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
@@ -38,6 +39,7 @@
     <param name="output_dir" value="$(arg out)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="force" value="$(arg force)"/>
+    <param name="accept_changed_settings" value="$(arg accept_changed_settings)"/>
     <param name="publish_transitions" value="$(arg publish_transitions)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
   </node>

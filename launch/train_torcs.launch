@@ -15,6 +15,7 @@
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="resume" default="false" doc="go on from out's last checkpoint (run.ckpt) instead of starting"/>
   <arg name="force" default="false" doc="start over in an out that holds a run (else the trainer refuses)"/>
+  <arg name="accept_changed_settings" default="false" doc="resume:=true with settings other than the run's settings.yaml: go on with them (else refused)"/>
   <arg name="remote_envs" default="false" doc="true: start no environment here (torcs_worker.launch on other machines)"/>
   <arg name="port" default="3001" doc="UDP port of env0; env k races on port + k"/>  <!-- env k races on port + k -->
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
@@ -53,6 +54,8 @@
     <param name="output_dir" value="$(arg out)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="force" value="$(arg force)"/>
+    <param name="accept_changed_settings" value="$(arg accept_changed_settings)"/>
+    <param name="track" value="$(arg track)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
   </node>

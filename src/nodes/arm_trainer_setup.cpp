@@ -1,5 +1,5 @@
 // trainer_node on the arm: its environments over arm_sim_node, the validation and Table 1.
-#include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/run_spec.h"
 #include "bamddpg/util/text_file.h"
 #include "ros_arm_environment.h"
 #include "trainer.h"
@@ -8,18 +8,19 @@ namespace bamddpg {
 namespace nodes {
 
 TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {
-  const ArmExperimentConfig c = readArmExperiment(params);
+  const ArmRunSpec spec = readArmRunSpec(params);
+  const ArmExperimentConfig& c = spec.experiment;
   const double dt = params.positive("env_dt");
   TrainerSetup setup;
-  setup.ensemble = c.ensemble;
-  setup.replay = c.replay;
-  setup.train = c.train;
-  for (int k = 0; k < envs.count; ++k) {
+  setup.learner = {c.ensemble, c.replay, c.train};
+  setup.plan = spec.plan;
+  setup.settings = runSettings(spec);
+  for (int k = 0; k < spec.plan.envs; ++k) {
     setup.environments.push_back(std::make_unique<RosArmEnvironment>(
         nh, "env" + std::to_string(k), k, envs.step_timeout_s, envs.publish_transitions, dt));
   }
   RosEnvironment* first = setup.environments.front().get();
-  const int check_episodes = params.positiveInt("check_episodes");
+  const int check_episodes = spec.check_episodes;
   // Validation episodes of their own, apart from the evaluation's.
   const uint64_t check_seed = c.eval_seed + 1;
   setup.validate = [first, check_episodes, check_seed](Ensemble& ensemble, bool members) {

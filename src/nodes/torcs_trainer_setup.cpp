@@ -22,15 +22,31 @@ std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const T
   return writeDriveTables(drives, output_dir);
 }
 
+namespace {
+
+// The trainer may run where TORCS's tracks are not installed (remote environments): only the
+// `paper` item is expanded here, explicit tracks are the bridges' to find.
+std::vector<std::string> namedTracks(const std::vector<std::string>& items) {
+  std::vector<std::string> tracks;
+  for (const std::string& item : items) {
+    if (item == "road") throw ParamError("parameter eval_tracks: road is for the tools; list the tracks");
+    const std::vector<std::string> these = item == "paper" ? paperTracks() : std::vector<std::string>{item};
+    tracks.insert(tracks.end(), these.begin(), these.end());
+  }
+  return tracks;
+}
+
+}  // namespace
+
 TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs) {
   if (envs.publish_transitions) throw ParamError("parameter publish_transitions: not available for TORCS");
-  const TorcsExperimentConfig c = readTorcsExperiment(params);
-  const auto tracks = params.get<std::vector<std::string>>("eval_tracks");
+  const TorcsRunSpec spec = readTorcsRunSpec(params);
+  const TorcsExperimentConfig& c = spec.experiment;
   TrainerSetup setup;
-  setup.ensemble = c.ensemble;
-  setup.replay = c.replay;
-  setup.train = c.train;
-  for (int k = 0; k < envs.count; ++k) {
+  setup.learner = {c.ensemble, c.replay, c.train};
+  setup.plan = spec.plan;
+  setup.settings = runSettings(spec);
+  for (int k = 0; k < spec.plan.envs; ++k) {
     setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k),
                                                                        c.environment.task, envs.step_timeout_s, 60.0));
   }
@@ -40,12 +56,14 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
       std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s, 60.0);
   setup.validate = [lap](Ensemble& ensemble, bool members) { return validateBySuccess(ensemble, *lap, 1, 1, members); };
   setup.checks_file = "lap_checks.csv";
+  const std::vector<std::string> tracks = namedTracks(spec.eval_tracks);
   if (!tracks.empty()) {
     const TorcsTaskConfig task = c.environment.task;
     const double timeout = envs.step_timeout_s;
-    setup.evaluate = [nh, task, tracks, timeout](Ensemble& ensemble, const std::string& output_dir) mutable {
-      return "Tables 4-6 (" + std::to_string(kPaperDrivingSteps) + " steps, no noise):\n" +
-             evaluateTorcsDrives(ensemble, nh, task, tracks, timeout, output_dir);
+    const int steps = spec.eval_steps, laps = spec.eval_laps;
+    setup.evaluate = [nh, task, tracks, timeout, steps, laps](Ensemble& ensemble, const std::string& dir) mutable {
+      return "Tables 4-6 (" + std::to_string(steps) + " steps, no noise):\n" +
+             evaluateTorcsDrives(ensemble, nh, task, tracks, timeout, dir, steps, laps);
     };
   }
   return setup;

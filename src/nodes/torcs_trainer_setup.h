@@ -7,6 +7,7 @@
 
 #include "bamddpg/learning/ensemble.h"
 #include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/torcs_experiment.h"
 #include "param_reader.h"
 
 namespace bamddpg {

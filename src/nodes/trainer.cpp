@@ -1,6 +1,5 @@
 #include "trainer.h"
 
-#include <charconv>
 #include <filesystem>
 
 #include "bamddpg/EpisodeSummary.h"
@@ -10,125 +9,65 @@
 namespace bamddpg {
 namespace nodes {
 
-namespace {
-
-std::string yamlValue(XmlRpc::XmlRpcValue& v) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean:
-      return static_cast<bool>(v) ? "true" : "false";
-    case XmlRpc::XmlRpcValue::TypeInt:
-      return std::to_string(static_cast<int>(v));
-    case XmlRpc::XmlRpcValue::TypeDouble: {
-      char buffer[64];
-      const auto end = std::to_chars(buffer, buffer + sizeof(buffer), static_cast<double>(v)).ptr;
-      return std::string(buffer, end);
-    }
-    case XmlRpc::XmlRpcValue::TypeString: {
-      std::string quoted = "\"";
-      for (char c : static_cast<std::string>(v))
-        quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-      return quoted + "\"";
-    }
-    case XmlRpc::XmlRpcValue::TypeArray: {
-      std::string out = "[";
-      for (int i = 0; i < v.size(); ++i) out += (i ? ", " : "") + yamlValue(v[i]);
-      return out + "]";
-    }
-    default:
-      return "null";  // nothing the trainer reads
-  }
+RunPlace TrainerNode::runPlace(const ParamReader& params) const {
+  RunPlace place;
+  place.directory = output_dir_;
+  place.resume = params.get<bool>("resume");
+  place.overwrite = params.get<bool>("force");
+  if (place.resume && place.overwrite) throw ParamError("parameters resume and force exclude each other");
+  place.accept_changed_settings = params.get<bool>("accept_changed_settings");
+  place.checks_file = setup_.checks_file;
+  place.written_by = "trainer_node";
+  return place;
 }
 
-// The trainer's parameters as it read them, for the run directory (settings.yaml).
-std::string parametersYaml(const ros::NodeHandle& private_nh) {
-  XmlRpc::XmlRpcValue all;
-  std::string out = "# The parameters of " + private_nh.getNamespace() + " this run trained with.\n";
-  if (!ros::param::get(private_nh.getNamespace(), all) || all.getType() != XmlRpc::XmlRpcValue::TypeStruct) return out;
-  for (auto& [key, value] : all) out += key + ": " + yamlValue(value) + "\n";
-  return out;
+Validator TrainerNode::validator() const {
+  if (!setup_.validate) return {};
+  const bool members = judgeMembers(setup_.plan);
+  return [this, members](Ensemble& e) { return setup_.validate(e, members); };
 }
-
-}  // namespace
 
 TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : updater_(nh, private_nh) {
   const ParamReader params(private_nh);
   const std::string task = params.get<std::string>(
       "task", [](const std::string& v) { return v == "arm" || v == "torcs"; }, "arm or torcs");
-  EnvironmentParams envs;
-  envs.count = params.positiveInt("envs");
-  envs.step_timeout_s = params.positive("step_timeout");
-  envs.publish_transitions = params.get<bool>("publish_transitions");
+  const EnvironmentParams envs{params.positive("step_timeout"), params.get<bool>("publish_transitions")};
   setup_ = task == "arm" ? armTrainerSetup(params, nh, envs) : torcsTrainerSetup(params, nh, envs);
-  const int members = setup_.ensemble.members;
-  if (envs.count > 1 && envs.count != members) {
-    throw ParamError("parameter envs (" + std::to_string(envs.count) + ") must be 1 or equal to members (" +
-                     std::to_string(members) + "): several environments bind one member each");
-  }
   output_dir_ = params.get<std::string>(
       "output_dir", [](const std::string& v) { return !v.empty(); }, "a directory");
   wait_for_recorder_ = params.get<bool>("wait_for_recorder");
-
-  TrainingRunConfig run;
-  run.directory = output_dir_;
-  run.chunk_episodes = params.nonNegativeInt("check_every");
-  run.minutes = params.get<double>(
-      "minutes", [](const double& v) { return v >= 0.0; }, ">= 0 (0: no budget)");
-  run.keep_rule = keepRuleFromName(params.get<std::string>(
-      "keep_rule",
-      [](const std::string& v) {
-        try {
-          keepRuleFromName(v);
-          return true;
-        } catch (const std::invalid_argument&) {
-          return false;
-        }
-      },
-      "fastest, latest or most_members"));
-  run.resume = params.get<bool>("resume");
-  run.overwrite = params.get<bool>("force");
-  if (run.resume && run.overwrite) throw ParamError("parameters resume and force exclude each other");
-  run.checks_file = setup_.checks_file;
-
-  ensemble_ = std::make_unique<Ensemble>(setup_.ensemble);
-  replay_ = std::make_unique<CentralReplay>(setup_.replay, ensemble_->stateSize(), ensemble_->actionSize(), members,
-                                            replaySeed(setup_.ensemble.seed));
-  for (auto& env : setup_.environments) env->setBetweenSteps([this] { serveSaveRequest(); });
+  const RunPlace place = runPlace(params);
   std::vector<Environment*> environments;
-  for (auto& e : setup_.environments) environments.push_back(e.get());
-  Validator validator;
-  if (setup_.validate) {
-    const bool judge_members = run.keep_rule == KeepRule::kMostMembers;
-    validator = [this, judge_members](Ensemble& e) { return setup_.validate(e, judge_members); };
+  for (auto& env : setup_.environments) {
+    env->setBetweenSteps([this] { serveSaveRequest(); });
+    environments.push_back(env.get());
   }
   try {
-    training_run_ = std::make_unique<TrainingRun>(*ensemble_, *replay_, environments, setup_.train, run, validator);
+    session_ = std::make_unique<TrainingSession>(setup_.learner, setup_.plan, place, setup_.settings, environments,
+                                                 validator());
   } catch (const std::runtime_error& e) {
     // A directory holding a run, or a checkpoint that cannot be resumed: say what to set.
     throw ParamError(std::string(e.what()) + " (parameters output_dir, resume, force)");
   }
-
-  // A resumed run keeps the settings file of its start; a new run writes its own.
-  if (!training_run_->resumed()) writeTextFile(output_dir_ + "/settings.yaml", parametersYaml(private_nh));
-
   episode_pub_ = private_nh.advertise<EpisodeSummary>("episode", 100);
   save_srv_ = private_nh.advertiseService("save", &TrainerNode::onSave, this);
   updater_.setHardwareID("trainer");
   updater_.add("Training", this, &TrainerNode::diagnose);
   diagnostics_timer_ =
       nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
-  ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s%s", task.c_str(), members,
-           envs.count, setup_.train.episodes, setup_.replay.subsample_ratio, output_dir_.c_str(),
-           training_run_->resumed() ? " (resumed)" : "");
-  if (training_run_->resumed()) {
-    ROS_INFO("trainer: resumed after %d episodes, %.1f s of training", training_run_->state().episode,
-             training_run_->state().wall_seconds);
+  const TrainingRun& run = session_->run;
+  ROS_INFO("trainer: %s, %d members, %d environment(s), %d episodes, m/n %.2f, output %s%s", task.c_str(),
+           setup_.learner.ensemble.members, setup_.plan.envs, setup_.learner.train.episodes,
+           setup_.learner.replay.subsample_ratio, output_dir_.c_str(), run.resumed() ? " (resumed)" : "");
+  if (run.resumed()) {
+    ROS_INFO("trainer: resumed after %d episodes, %.1f s of training", run.state().episode, run.state().wall_seconds);
   }
 }
 
 void TrainerNode::save(const std::string& why) {
   const std::string path = output_dir_ + "/ensemble.ckpt";
-  saveCheckpoint(path, *ensemble_);
-  saveActors(output_dir_ + "/actors.ckpt", *ensemble_);  // what driving needs, a tenth of the size
+  saveCheckpoint(path, session_->ensemble);
+  saveActors(output_dir_ + "/actors.ckpt", session_->ensemble);  // what driving needs, a tenth of the size
   ROS_INFO("trainer: saved %s and actors.ckpt (%s)", path.c_str(), why.c_str());
 }
 
@@ -180,27 +119,27 @@ void TrainerNode::onEpisode(const EpisodeRecord& r) {
   summary.success = r.success;
   summary.wall_time = r.wall_seconds;
   summary.sim_time = r.steps * env.stepSeconds();
-  const UpdateTotals& updates = training_run_->episodeLearning();
+  const UpdateTotals& updates = session_->run.episodeLearning();
   summary.critic_loss = updates.meanCriticLoss();
   summary.mean_q = updates.meanQ();
   summary.actor_q = updates.meanActorQ();
   summary.noise_scale = r.noise_scale;
-  summary.replay_size = static_cast<uint64_t>(replay_->size());
-  summary.updates = static_cast<uint64_t>(training_run_->state().updates);
+  summary.replay_size = static_cast<uint64_t>(session_->replay.size());
+  summary.updates = static_cast<uint64_t>(session_->run.state().updates);
   episode_pub_.publish(summary);
   episodes_done_ = r.episode + 1;
-  updates_done_ = training_run_->state().updates;
-  replay_size_ = static_cast<long>(replay_->size());
+  updates_done_ = session_->run.state().updates;
+  replay_size_ = static_cast<long>(session_->replay.size());
 
   const int done = r.episode + 1;
   const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
-  const double eta = r.wall_seconds / done * (setup_.train.episodes - done);
+  const double eta = r.wall_seconds / done * (setup_.learner.train.episodes - done);
   // The share of the wall time with an update running: what is left went to the environments.
-  const double learning = 100.0 * ensemble_->learningSeconds() / std::max(r.wall_seconds, 1e-9);
+  const double learning = 100.0 * session_->ensemble.learningSeconds() / std::max(r.wall_seconds, 1e-9);
   ROS_INFO_THROTTLE(2.0,
                     "trainer: episode %d/%d env %d member %d return %.2f%s, %.0f steps/s, updates running %.0f%%, "
                     "ETA %.0f s",
-                    done, setup_.train.episodes, r.environment, r.member + 1, r.total_reward,
+                    done, setup_.learner.train.episodes, r.environment, r.member + 1, r.total_reward,
                     r.success ? " (success)" : "", rate, learning, eta);
 }
 
@@ -216,7 +155,7 @@ void TrainerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   last_episodes_ = episodes;
   last_updates_ = updates;
   std::error_code error;
-  const auto written = std::filesystem::last_write_time(training_run_->path(TrainingRun::kCheckpoint), error);
+  const auto written = std::filesystem::last_write_time(session_->run.path(TrainingRun::kCheckpoint), error);
   if (error) {
     status.add("seconds since the last checkpoint", "none yet");
   } else {
@@ -227,7 +166,7 @@ void TrainerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
 }
 
 void TrainerNode::onCheck(const CheckRecord& check) {
-  const RunState& state = training_run_->state();
+  const RunState& state = session_->run.state();
   const bool best = state.best + 1 == static_cast<int>(state.checks.size());
   std::string members;
   if (check.result.members > 0) {
@@ -258,14 +197,14 @@ void TrainerNode::waitForRecorder() {
 void TrainerNode::evaluate() {
   if (!setup_.evaluate) return;
   try {
-    const std::string best_path = training_run_->path(TrainingRun::kBestActors);
-    if (training_run_->state().best >= 0) {
+    const std::string best_path = session_->run.path(TrainingRun::kBestActors);
+    if (session_->run.state().best >= 0) {
       Ensemble best(ensembleConfigFor(inspectCheckpoint(best_path)));
       loadCheckpoint(best_path, best);
       const std::string table = setup_.evaluate(best, output_dir_ + "/best");
       ROS_INFO("trainer: evaluation of best_actors.ckpt (no noise):\n%s", table.c_str());
     }
-    const std::string table = setup_.evaluate(*ensemble_, output_dir_ + "/last");
+    const std::string table = setup_.evaluate(session_->ensemble, output_dir_ + "/last");
     ROS_INFO("trainer: evaluation of the last ensemble (no noise):\n%s", table.c_str());
   } catch (const Interrupted&) {
     ROS_WARN("trainer: evaluation interrupted");
@@ -281,7 +220,7 @@ int TrainerNode::run() {
     training_ = true;
   }
   try {
-    training_run_->run([this](const EpisodeRecord& r) { onEpisode(r); }, [this](const CheckRecord& c) { onCheck(c); });
+    session_->run.run([this](const EpisodeRecord& r) { onEpisode(r); }, [this](const CheckRecord& c) { onCheck(c); });
   } catch (const Interrupted&) {
     ROS_WARN("trainer: interrupted; saving what was learned (resume:=true goes on from the last checkpoint)");
     save("shutdown");
@@ -297,8 +236,8 @@ int TrainerNode::run() {
   }
   save("training finished");
   ROS_INFO("trainer: where the training time went (%s):\n%s", TrainingRun::kTimeBreakdown,
-           training_run_->timeBreakdown().c_str());
-  if (training_run_->state().best < 0 && !training_run_->state().checks.empty()) {
+           session_->run.timeBreakdown().c_str());
+  if (session_->run.state().best < 0 && !session_->run.state().checks.empty()) {
     ROS_WARN("trainer: no validation passed: no best_actors.ckpt");
   }
   evaluate();

@@ -19,18 +19,19 @@
 #include <vector>
 
 #include "bamddpg/learning/train.h"
-#include "bamddpg/run/training_run.h"
+#include "bamddpg/run/training_session.h"
 #include "param_reader.h"
 #include "ros_environment.h"
 
 namespace bamddpg {
 namespace nodes {
 
-// What a task hands the trainer: its learning settings, its environments, and its evaluation.
+// What a task hands the trainer: its run's settings (read once, written once into settings.yaml),
+// its environments, and its evaluation.
 struct TrainerSetup {
-  EnsembleConfig ensemble;
-  ReplayConfig replay;
-  TrainConfig train;
+  Learner learner;
+  RunPlan plan;
+  SettingsList settings;  // the run specification's lines (run_spec.h)
   std::vector<std::unique_ptr<RosEnvironment>> environments;
   // After training: evaluates, writes its tables into the output directory and returns the
   // Markdown to print. Empty: no evaluation.
@@ -44,12 +45,11 @@ struct TrainerSetup {
 
 // The environments' common settings, read by the trainer for every task.
 struct EnvironmentParams {
-  int count = 1;
   double step_timeout_s = 5.0;
   bool publish_transitions = false;
 };
 
-// The task-specific parts (arm_learning_params.cpp, torcs_learning_params.cpp).
+// The task-specific parts (arm_trainer_setup.cpp, torcs_trainer_setup.cpp).
 TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs);
 TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, const EnvironmentParams& envs);
 
@@ -72,11 +72,14 @@ class TrainerNode {
   void save(const std::string& why);
   void waitForRecorder();
 
+  // The run directory and how this process takes it up (parameters output_dir, resume, force,
+  // accept_changed_settings).
+  RunPlace runPlace(const ParamReader& params) const;
+  Validator validator() const;
+
   TrainerSetup setup_;
   std::string output_dir_;
-  std::unique_ptr<Ensemble> ensemble_;
-  std::unique_ptr<CentralReplay> replay_;
-  std::unique_ptr<TrainingRun> training_run_;
+  std::unique_ptr<TrainingSession> session_;
 
   ros::Publisher episode_pub_;
   diagnostic_updater::Updater updater_;

@@ -11,8 +11,8 @@
 
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/arm_experiment.h"
-#include "bamddpg/run/run_settings.h"
-#include "bamddpg/run/training_run.h"
+#include "bamddpg/run/run_spec.h"
+#include "bamddpg/run/training_session.h"
 #include "bamddpg/util/text_file.h"
 #include "flags.h"
 #include "run_command_line.h"
@@ -59,7 +59,8 @@ const std::vector<FlagAlias> kAliases{
 
 // Keys of config/train_arm.yaml that only trainer_node reads.
 const std::vector<std::string> kNodeKeys{
-    "task", "resume", "force", "step_timeout", "publish_transitions", "wait_for_recorder", "env_dt"};
+    "task",  "resume", "force", "accept_changed_settings", "step_timeout", "publish_transitions", "wait_for_recorder",
+    "env_dt"};
 constexpr int kPaperEvalEpisodes = 20;
 
 std::string formatDuration(double seconds) {
@@ -69,123 +70,141 @@ std::string formatDuration(double seconds) {
   return buffer;
 }
 
+// The run's settings and what this process adds: the arm's URDF, where it writes, how it talks.
+struct ToolRun {
+  ArmRunSpec spec;
+  RunPlace place;
+  std::vector<std::string> args;  // the run's flags, kept in its directory for --resume
+  std::string urdf;
+  bool quiet = false;
+};
+
+ToolRun parseToolRun(const std::vector<std::string>& given) {
+  const RunCommandLine line = runCommandLine(given, kSwitches);
+  Flags flags(line.args, kSwitches);
+  // config/train_arm.yaml, a resumed run's settings.yaml, then the flags.
+  const auto text = std::make_shared<TextSettings>();
+  loadYamlFile(flags.text("config-dir", configDirectory()) + "/train_arm.yaml", *text);
+  loadRunSettings(line.resume, *text);
+  applySettingFlags(flags, *text, kAliases);
+  for (const std::string& key : kNodeKeys) text->ignore(key);
+  ToolRun t;
+  t.spec = readArmRunSpec(SettingsReader(text));
+  rejectUnreadSettings(*text);
+  t.args = line.args;
+  const std::string out = flags.text("out", "out/arm_seed" + std::to_string(t.spec.experiment.ensemble.seed));
+  t.place.directory = line.resume.empty() ? out : line.resume;  // a run moved elsewhere resumes where it is now
+  t.place.resume = !line.resume.empty();
+  t.place.overwrite = !t.place.resume && flags.flag("force");  // the saved flags may hold --force
+  t.place.written_by = "bamddpg_arm_experiment";
+  // The package's arm, beside the config directory: share/bamddpg/urdf installed, else the source's.
+  t.urdf =
+      flags.text("urdf", (std::filesystem::path(configDirectory()) / "../urdf/arm2d.urdf").lexically_normal().string());
+  t.quiet = flags.flag("quiet");
+  flags.rejectUnknown();
+  if (t.spec.experiment.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
+  return t;
+}
+
+// A progress line every 2 s: the success rate of the last 50 episodes, the critic's loss, the ETA.
+class EpisodePrinter {
+ public:
+  EpisodePrinter(const ToolRun& t, const TrainingSession& session) : t_(t), session_(session) {}
+
+  void operator()(const EpisodeRecord& r) {
+    recent_.push_back(r.success);
+    if (recent_.size() > 50) recent_.pop_front();
+    const auto now = std::chrono::steady_clock::now();
+    const int episodes = t_.spec.experiment.train.episodes;
+    const bool last = r.episode + 1 == episodes;
+    if (t_.quiet || (!last && now - last_print_ < std::chrono::seconds(2))) return;
+    last_print_ = now;
+    int successes = 0;
+    for (bool success : recent_) successes += success;
+    const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
+    const double eta = r.wall_seconds / (r.episode + 1) * (episodes - r.episode - 1);
+    std::printf(
+        "episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
+        "%6.0f steps/s  ETA %s\n",
+        r.episode + 1, episodes, r.member + 1, r.total_reward, 100.0 * successes / recent_.size(), recent_.size(),
+        session_.run.episodeLearning().meanCriticLoss(), rate, formatDuration(eta).c_str());
+    std::fflush(stdout);
+  }
+
+ private:
+  const ToolRun& t_;
+  const TrainingSession& session_;
+  std::deque<bool> recent_;
+  std::chrono::steady_clock::time_point last_print_ = std::chrono::steady_clock::now();
+};
+
+// Table 1: every subpolicy and the aggregate on the same evaluation episodes, without noise.
+void writeTable1(const ToolRun& t, TrainingSession& session, ArmTask& task) {
+  const ArmExperimentConfig& c = t.spec.experiment;
+  const std::string& dir = t.place.directory;
+  const std::vector<PolicyScore> scores = evaluatePolicies(session.ensemble, task, c.eval_episodes, c.eval_seed);
+  const std::string table = scoresMarkdown(scores);
+  writeTextFile(dir + "/table1.md", table);
+  writeTextFile(dir + "/table1.json", scoresJson(scores));
+  // The paper's Table 1 used 20 episodes: the first 20 of ours (episode k's seed depends on k only).
+  if (c.eval_episodes > kPaperEvalEpisodes) {
+    const std::vector<PolicyScore> paper = evaluatePolicies(session.ensemble, task, kPaperEvalEpisodes, c.eval_seed);
+    writeTextFile(dir + "/table1_20.md", scoresMarkdown(paper));
+    writeTextFile(dir + "/table1_20.json", scoresJson(paper));
+  }
+  std::cout << "\nTable 1 (seed " << c.ensemble.seed << ", " << c.eval_episodes
+            << " evaluation episodes, same goals and start angles for every policy, no noise):\n"
+            << table << "written: " << dir
+            << "/{learning_curve.csv,checks.csv,table1.md,table1.json,run.ckpt,actors.ckpt}\n";
+  const RunState& state = session.run.state();
+  if (state.best >= 0) {
+    std::cout << "best_actors.ckpt: the validation after " << state.checks[static_cast<size_t>(state.best)].episode
+              << " episodes (keep rule " << keepRuleName(t.spec.plan.keep_rule) << ")\n";
+  }
+}
+
+void printStart(const ToolRun& t, const TrainingSession& session) {
+  const ArmExperimentConfig& c = t.spec.experiment;
+  std::cout << "bamddpg_arm_experiment: " << c.ensemble.members << " members, " << c.train.episodes
+            << " episodes, seed " << c.ensemble.seed << ", m/n " << c.replay.subsample_ratio << ", "
+            << (t.spec.plan.envs == 1 ? "members taking turns" : "one environment per member") << ", urdf " << t.urdf
+            << (session.run.resumed() ? ", resumed after " + std::to_string(session.run.state().episode) + " episodes"
+                                      : "")
+            << "\n";
+}
+
 int run(int argc, char** argv) {
   const std::vector<std::string> given(argv + 1, argv + argc);
   if (Flags(given, kSwitches).flag("help")) {
     std::cout << kUsage;
     return 0;
   }
-  const RunCommandLine line = runCommandLine(given, kSwitches);
-  Flags flags(line.args, kSwitches);
-  // config/train_arm.yaml (a resumed run: the settings.yaml it wrote), then the flags.
-  const auto text = std::make_shared<TextSettings>();
-  loadRunSettings(line.resume, {flags.text("config-dir", configDirectory()) + "/train_arm.yaml"}, *text);
-  applySettingFlags(flags, *text, kAliases);
-  for (const std::string& key : kNodeKeys) text->ignore(key);
-  const SettingsReader settings(text);
-  ArmExperimentConfig c = readArmExperiment(settings);
-  TrainingRunConfig rc;
-  const std::string out = flags.text("out", "out/arm_seed" + std::to_string(c.ensemble.seed));
-  rc.directory = line.resume.empty() ? out : line.resume;  // a run moved elsewhere resumes where it is now
-  rc.chunk_episodes = settings.nonNegativeInt("check_every");
-  const int check_episodes = settings.positiveInt("check_episodes");
-  rc.keep_rule = keepRuleFromName(settings.oneOf("keep_rule", {"latest", "fastest", "most_members"}));
-  rc.minutes = settings.nonNegative("minutes");
-  const int envs = settings.positiveInt("envs");
-  rejectUnreadSettings(*text);
-  rc.resume = !line.resume.empty();
-  const bool force = flags.flag("force");  // read on a resume too: the saved flags may hold it
-  rc.overwrite = !rc.resume && force;
-  // The package's arm, beside the config directory: share/bamddpg/urdf installed, else the source's.
-  const std::string urdf =
-      flags.text("urdf", (std::filesystem::path(configDirectory()) / "../urdf/arm2d.urdf").lexically_normal().string());
-  const bool quiet = flags.flag("quiet");
-  flags.rejectUnknown();
-  if (c.eval_episodes < 1) throw std::invalid_argument("--eval-episodes must be at least 1");
-  if (envs != 1 && envs != c.ensemble.members) {
-    throw std::invalid_argument("--envs must be 1 (members take turns) or --members (one each)");
-  }
-
-  const ArmGeometry geometry = armGeometryFromUrdfFile(urdf);
-  std::vector<std::unique_ptr<ArmTask>> train_tasks;
+  const ToolRun t = parseToolRun(given);
+  const ArmExperimentConfig& c = t.spec.experiment;
+  const ArmGeometry geometry = armGeometryFromUrdfFile(t.urdf);
+  std::vector<std::unique_ptr<ArmTask>> tasks;  // the training environments, then the checks' and the evaluation's
   std::vector<Environment*> environments;
-  for (int k = 0; k < envs; ++k) {
-    train_tasks.push_back(std::make_unique<ArmTask>(geometry, c.task));
-    environments.push_back(train_tasks.back().get());
+  for (int k = 0; k < t.spec.plan.envs + 2; ++k) {
+    tasks.push_back(std::make_unique<ArmTask>(geometry, c.task));
+    if (k < t.spec.plan.envs) environments.push_back(tasks.back().get());
   }
-  ArmTask check_task(geometry, c.task);
-  ArmTask eval_task(geometry, c.task);
-  Ensemble ensemble(c.ensemble);
-  CentralReplay replay(c.replay, ArmTask::kStateSize, ArmTask::kActionSize, c.ensemble.members,
-                       replaySeed(c.ensemble.seed));
+  ArmTask& check_task = *tasks[tasks.size() - 2];
   const uint64_t check_seed = c.eval_seed + 1;  // episodes of their own, apart from the evaluation's
-  auto validate = [&](Ensemble& e) {
-    return validateBySuccess(e, check_task, check_episodes, check_seed, rc.keep_rule == KeepRule::kMostMembers);
+  const bool members = judgeMembers(t.spec.plan);
+  Validator validate = [&](Ensemble& e) {
+    return validateBySuccess(e, check_task, t.spec.check_episodes, check_seed, members);
   };
-  TrainingRun training(ensemble, replay, environments, c.train, rc, validate);
-  if (!training.resumed()) {
-    saveCommandLine(rc.directory, line.args);
-    SettingsList settings = armSettings(c);
-    settings.insert(settings.end(), {{"envs", std::to_string(envs)},
-                                     {"check_every", std::to_string(rc.chunk_episodes)},
-                                     {"check_episodes", std::to_string(check_episodes)},
-                                     {"keep_rule", keepRuleName(rc.keep_rule)},
-                                     {"minutes", settingText(rc.minutes)}});
-    writeTextFile(rc.directory + "/settings.yaml", settingsYaml(settings, "bamddpg_arm_experiment"));
-  }
-
-  std::cout << "bamddpg_arm_experiment: " << c.ensemble.members << " members, " << c.train.episodes
-            << " episodes, seed " << c.ensemble.seed << ", m/n " << c.replay.subsample_ratio << ", "
-            << (envs == 1 ? "members taking turns" : "one environment per member") << ", urdf " << urdf
-            << (training.resumed() ? ", resumed after " + std::to_string(training.state().episode) + " episodes" : "")
-            << "\n";
-  std::deque<bool> recent;
-  auto last_print = std::chrono::steady_clock::now();
-  training.run(
-      [&](const EpisodeRecord& r) {
-        recent.push_back(r.success);
-        if (recent.size() > 50) recent.pop_front();
-        const auto now = std::chrono::steady_clock::now();
-        const bool last = r.episode + 1 == c.train.episodes;
-        if (quiet || (!last && now - last_print < std::chrono::seconds(2))) return;
-        last_print = now;
-        int successes = 0;
-        for (bool success : recent) successes += success;
-        const double rate = r.total_steps / std::max(r.wall_seconds, 1e-9);
-        const double eta = r.wall_seconds / (r.episode + 1) * (c.train.episodes - r.episode - 1);
-        std::printf(
-            "episode %d/%d  member %d  return %7.2f  success %3.0f%% (last %zu)  critic loss %.4f  "
-            "%6.0f steps/s  ETA %s\n",
-            r.episode + 1, c.train.episodes, r.member + 1, r.total_reward, 100.0 * successes / recent.size(),
-            recent.size(), training.episodeLearning().meanCriticLoss(), rate, formatDuration(eta).c_str());
-        std::fflush(stdout);
-      },
-      [&](const CheckRecord& k) {
-        if (quiet) return;
-        std::printf("validation after %d episodes: %s, %.1f steps on average\n", k.episode,
-                    k.result.passed ? "every episode reached the goal" : "not every episode reached the goal",
-                    k.result.steps);
-      });
-
-  const std::vector<PolicyScore> scores = evaluatePolicies(ensemble, eval_task, c.eval_episodes, c.eval_seed);
-  const std::string table = scoresMarkdown(scores);
-  writeTextFile(rc.directory + "/table1.md", table);
-  writeTextFile(rc.directory + "/table1.json", scoresJson(scores));
-  // The paper's Table 1 used 20 episodes: the first 20 of ours (episode k's seed depends on k only).
-  if (c.eval_episodes > kPaperEvalEpisodes) {
-    const std::vector<PolicyScore> paper = evaluatePolicies(ensemble, eval_task, kPaperEvalEpisodes, c.eval_seed);
-    writeTextFile(rc.directory + "/table1_20.md", scoresMarkdown(paper));
-    writeTextFile(rc.directory + "/table1_20.json", scoresJson(paper));
-  }
-  std::cout << "\nTable 1 (seed " << c.ensemble.seed << ", " << c.eval_episodes
-            << " evaluation episodes, same goals and start angles for every policy, no noise):\n"
-            << table << "written: " << rc.directory
-            << "/{learning_curve.csv,checks.csv,table1.md,table1.json,run.ckpt,actors.ckpt}\n";
-  if (training.state().best >= 0) {
-    std::cout << "best_actors.ckpt: the validation after "
-              << training.state().checks[static_cast<size_t>(training.state().best)].episode << " episodes (keep rule "
-              << keepRuleName(rc.keep_rule) << ")\n";
-  }
+  TrainingSession session({c.ensemble, c.replay, c.train}, t.spec.plan, t.place, runSettings(t.spec), environments,
+                          validate);
+  if (!session.run.resumed()) saveCommandLine(t.place.directory, t.args);
+  printStart(t, session);
+  session.run.run(EpisodePrinter(t, session), [&](const CheckRecord& k) {
+    if (t.quiet) return;
+    std::printf("validation after %d episodes: %s, %.1f steps on average\n", k.episode,
+                k.result.passed ? "every episode reached the goal" : "not every episode reached the goal",
+                k.result.steps);
+  });
+  writeTable1(t, session, *tasks.back());
   return 0;
 }
 

@@ -21,14 +21,11 @@ std::string configDirectory() {
   return BAMDDPG_SOURCE_CONFIG_DIR;
 }
 
-bool loadRunSettings(const std::string& resume, const std::vector<std::string>& files, TextSettings& settings) {
+bool loadRunSettings(const std::string& resume, TextSettings& settings) {
   const std::string saved = resume + "/settings.yaml";
-  if (!resume.empty() && fs::exists(saved)) {
-    loadYamlFile(saved, settings);
-    return true;
-  }
-  for (const std::string& file : files) loadYamlFile(file, settings);
-  return false;
+  if (resume.empty() || !fs::exists(saved)) return false;
+  loadYamlFile(saved, settings);
+  return true;
 }
 
 void loadYamlFile(const std::string& path, TextSettings& settings) {

@@ -19,9 +19,9 @@ std::string configDirectory();
 // is missing, malformed, or holds anything but key: scalar or key: [scalars].
 void loadYamlFile(const std::string& path, TextSettings& settings);
 
-// A run's settings: the settings.yaml a resumed run (`resume`, a run directory) wrote when it
-// began, else the shipped `files`. Returns whether they came from the run directory.
-bool loadRunSettings(const std::string& resume, const std::vector<std::string>& files, TextSettings& settings);
+// A resumed run's settings: the settings.yaml its directory `resume` holds, over `settings` (the
+// shipped files, for the keys an older run's file lacks). Returns whether there was one.
+bool loadRunSettings(const std::string& resume, TextSettings& settings);
 
 // A tool's shorter name for one or more keys. With `split`, the flag's comma-separated items go
 // one to each key in order; else every key gets the whole value.

@@ -4,12 +4,13 @@
 // aggregate succeeded in 97-100 of 100 episodes (seeds 1-5), so the bound has a wide margin.
 #include <gtest/gtest.h>
 
+#include "../common/shipped_settings.h"
 #include "bamddpg/run/arm_experiment.h"
 
 using namespace bamddpg;
 
 TEST(ArmLearning, AggregateOfThreeMembersSucceedsInAtLeast90Of100Episodes) {
-  ArmExperimentConfig c = defaultArmExperiment();
+  ArmExperimentConfig c = testing_support::shippedArmExperiment();
   c.ensemble.members = 3;
   c.ensemble.seed = 1;
   c.train.seed = 1;

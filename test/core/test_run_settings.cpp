@@ -9,7 +9,9 @@
 #include <memory>
 
 #include "../../src/tools/yaml_settings.h"
+#include "../common/shipped_settings.h"
 #include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/training_session.h"
 
 using namespace bamddpg;
 
@@ -26,11 +28,6 @@ std::shared_ptr<TextSettings> yamlFiles(const std::vector<std::string>& files) {
 // The keys a reader does not take: what the list says it was written for, the race's track.
 bool readerSkips(const std::string& key) { return key == "task" || key == "track"; }
 
-SettingsList withoutSkipped(SettingsList s) {
-  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& kv) { return readerSkips(kv.first); }), s.end());
-  return s;
-}
-
 // Another valid value of the same type: what a reader that ignored or swapped the key would miss.
 std::string changed(const std::string& key, const std::string& value) {
   if (value == "true") return "false";
@@ -39,6 +36,8 @@ std::string changed(const std::string& key, const std::string& value) {
   if (value == "affine") return "positive_part";
   if (value == "eq14") return "progress";
   if (value == "progress") return "eq14";
+  if (key == "keep_rule") return value == "latest" ? "fastest" : "latest";
+  if (key == "envs") return value == "1" ? "3" : "1";  // 1 or members (3)
   if (key == "gear_upshift_kmh") return "[83, 131, 178, 227, 277]";
   if (value.front() == '[') return "[48, 24, 12]";
   const bool fraction = key.find("_mu") != std::string::npos || key.find("probability") != std::string::npos;
@@ -70,51 +69,93 @@ void expectEveryKeyReadsBack(const SettingsList& written, Config (*read)(const S
 
 }  // namespace
 
-TEST(RunSettings, TheShippedTorcsYamlIsTheInProcessDefault) {
+// What trainer_node alone reads of config/train_*.yaml; the run specification reads all the rest.
+const std::vector<std::string> kTorcsNodeKeys{
+    "accept_changed_settings", "force", "publish_transitions", "resume", "step_timeout", "task", "wait_for_recorder"};
+
+TEST(RunSettings, TheRunSpecificationReadsEveryKeyOfTheShippedTorcsYamlButTheNodes) {
   const auto yaml = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
-  const TorcsExperimentConfig read = readTorcsExperiment(SettingsReader(yaml));
-  EXPECT_EQ(withoutSkipped(torcsSettings(read)), withoutSkipped(torcsSettings(defaultTorcsExperiment())));
-  // Every key the file holds is read by someone: the readers, or the tools and the trainer node.
-  for (const std::string& key : yaml->unread()) {
-    EXPECT_TRUE(key == "task" || key == "envs" || key == "check_every" || key == "keep_rule" || key == "minutes" ||
-                key == "eval_tracks" || key == "resume" || key == "force" || key == "step_timeout" ||
-                key == "publish_transitions" || key == "wait_for_recorder")
-        << key << " is read by nothing";
-  }
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(yaml));
+  EXPECT_EQ(yaml->unread(), kTorcsNodeKeys);
+  EXPECT_EQ(spec.experiment.environment.race.track, "road/aalborg");
+  EXPECT_EQ(spec.eval_tracks, std::vector<std::string>{"paper"});
+  EXPECT_EQ(spec.eval_steps, kPaperDrivingSteps);
 }
 
 // config/racing.yaml over the defaults: the progress reward and car1-trb1's 9000 rpm gearbox,
-// which the code names too (kCar1Trb1RpmUpshifts); the paper's settings stay as they were.
-TEST(RunSettings, TheRacingYamlSetsTheRewardAndTheGearboxAndNothingElseOfTheTask) {
+// which the code names too (kCar1Trb1RpmUpshifts), and the fastest lap kept.
+TEST(RunSettings, TheRacingYamlSetsTheRewardTheGearboxAndTheKeepRule) {
   const auto racing = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing.yaml"});
-  const TorcsExperimentConfig read = readTorcsExperiment(SettingsReader(racing));
-  EXPECT_EQ(read.environment.task.reward.kind, TorcsRewardKind::kProgress);
-  EXPECT_EQ(read.environment.task.upshifts, kCar1Trb1RpmUpshifts);
-  EXPECT_EQ(racing->unread(),
-            std::vector<std::string>({"check_every", "envs", "eval_tracks", "force", "keep_rule", "minutes",
-                                      "publish_transitions", "resume", "step_timeout", "task", "wait_for_recorder"}));
-  const TorcsTaskConfig paper = paperTorcsExperiment().environment.task;
-  EXPECT_EQ(paper.reward.kind, TorcsRewardKind::kEq14);
-  EXPECT_EQ(paper.upshifts, kStandardUpshifts);
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(racing));
+  EXPECT_EQ(spec.experiment.environment.task.reward.kind, TorcsRewardKind::kProgress);
+  EXPECT_EQ(spec.experiment.environment.task.upshifts, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
+  EXPECT_EQ(racing->unread(), kTorcsNodeKeys);
 }
 
-TEST(RunSettings, TheShippedArmYamlIsTheInProcessDefault) {
+// config/paper.yaml over the defaults (what --paper loads): the paper's task and gearbox whatever
+// the defaults say, one race the members take turns on, the latest lapping check kept.
+TEST(RunSettings, ThePaperYamlPinsTheTaskAndTakesTurnsOnOneRace) {
+  const auto paper = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing.yaml", "paper.yaml"});
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(paper));
+  EXPECT_EQ(spec.experiment.environment.task.reward.kind, TorcsRewardKind::kEq14);
+  EXPECT_EQ(spec.experiment.environment.task.upshifts, kStandardUpshifts);
+  EXPECT_EQ(spec.plan.envs, 1);
+  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kLatest);
+}
+
+TEST(RunSettings, TheRunSpecificationReadsEveryKeyOfTheShippedArmYamlButTheNodes) {
   const auto yaml = yamlFiles({"train_arm.yaml"});
-  const ArmExperimentConfig read = readArmExperiment(SettingsReader(yaml));
-  EXPECT_EQ(withoutSkipped(armSettings(read)), withoutSkipped(armSettings(defaultArmExperiment())));
+  readArmRunSpec(SettingsReader(yaml));
+  std::vector<std::string> node_keys = kTorcsNodeKeys;
+  node_keys.insert(node_keys.begin() + 1, "env_dt");
+  EXPECT_EQ(yaml->unread(), node_keys);
 }
 
 TEST(RunSettings, EveryTorcsKeyReadsBack) {
-  expectEveryKeyReadsBack(torcsSettings(defaultTorcsExperiment()), &readTorcsExperiment, &torcsSettings);
-  expectEveryKeyReadsBack(torcsSettings(paperTorcsExperiment()), &readTorcsExperiment, &torcsSettings);
+  expectEveryKeyReadsBack(torcsSettings(testing_support::shippedTorcsExperiment()), &readTorcsExperiment,
+                          &torcsSettings);
+  expectEveryKeyReadsBack(torcsSettings(testing_support::shippedTorcsExperiment("paper.yaml")), &readTorcsExperiment,
+                          &torcsSettings);
+  // The whole run specification (settings.yaml), from the paper's one race.
+  SettingsList (*write)(const TorcsRunSpec&) = &runSettings;
+  expectEveryKeyReadsBack(runSettings(testing_support::shippedTorcsRun("paper.yaml")), &readTorcsRunSpec, write);
 }
 
 TEST(RunSettings, EveryArmKeyReadsBack) {
-  expectEveryKeyReadsBack(armSettings(defaultArmExperiment()), &readArmExperiment, &armSettings);
+  expectEveryKeyReadsBack(armSettings(testing_support::shippedArmExperiment()), &readArmExperiment, &armSettings);
+  SettingsList (*write)(const ArmRunSpec&) = &runSettings;
+  expectEveryKeyReadsBack(runSettings(readArmRunSpec(SettingsReader(yamlFiles({"train_arm.yaml"})))), &readArmRunSpec,
+                          write);
+}
+
+TEST(RunSettings, EnvsMustBeOneOrTheMembers) {
+  auto text = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
+  text->set("envs", "2", "--flag");
+  try {
+    readTorcsRunSpec(SettingsReader(text));
+    ADD_FAILURE() << "envs 2 of 3 members was taken";
+  } catch (const SettingsError& e) {
+    EXPECT_NE(std::string(e.what()).find("setting envs (from --flag) (2) must be 1"), std::string::npos) << e.what();
+  }
+}
+
+// A resume compares the settings it is given with the run's settings.yaml, key by key.
+TEST(RunSettings, ChangedSettingsAreListedWithBothValues) {
+  const SettingsList run = runSettings(testing_support::shippedTorcsRun());
+  const std::string saved = settingsYaml(run, "a test");
+  EXPECT_TRUE(changedSettings(saved, run).empty());
+  SettingsList other = run;
+  for (auto& [key, value] : other) {
+    if (key == "gamma") value = "0.9";
+  }
+  EXPECT_EQ(changedSettings(saved, other), std::vector<std::string>{"gamma: 0.99 -> 0.9"});
+  // An older file without a key, or with quoted strings (trainer_node's), is not a change.
+  EXPECT_TRUE(changedSettings("track: \"road/aalborg\"\n", run).empty());
 }
 
 TEST(RunSettings, NumbersReadBackExactly) {
-  TorcsExperimentConfig c = defaultTorcsExperiment();
+  TorcsExperimentConfig c = testing_support::shippedTorcsExperiment();
   c.ensemble.member.tau = 0.1 + 0.2;  // 0.30000000000000004
   const std::string yaml = settingsYaml(torcsSettings(c), "a test");
   EXPECT_NE(yaml.find("tau: 0.30000000000000004\n"), std::string::npos) << yaml;
@@ -129,7 +170,8 @@ TEST(RunSettings, NumbersReadBackExactly) {
 
 TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   auto expectRefused = [](const std::string& key, const std::string& value, const std::string& message) {
-    auto text = std::make_shared<TextSettings>(textSettings(torcsSettings(defaultTorcsExperiment()), "FILE"));
+    auto text =
+        std::make_shared<TextSettings>(textSettings(torcsSettings(testing_support::shippedTorcsExperiment()), "FILE"));
     text->set(key, value, "--flag");
     try {
       readTorcsExperiment(SettingsReader(text));
@@ -169,7 +211,8 @@ TEST(ToolSettings, FlagsOverrideSingleKeysByNameOrAlias) {
   EXPECT_EQ(c.ensemble.member.critic_hidden, (std::vector<int>{64, 32}));
   EXPECT_EQ(c.train.noise[2].sigma, 0.01);
   EXPECT_FALSE(c.ensemble.member.twin_critics);
-  EXPECT_EQ(c.ensemble.member.gamma, defaultTorcsExperiment().ensemble.member.gamma);  // the rest: the file's
+  EXPECT_EQ(c.ensemble.member.gamma,
+            testing_support::shippedTorcsExperiment().ensemble.member.gamma);  // the rest: the file's
   // What names no setting is left to the tool (its own flags, or a typo it refuses).
   EXPECT_EQ(flags.text("port", ""), "3001");
   EXPECT_TRUE(flags.flag("stop-on-lap"));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../common/shipped_settings.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "bamddpg/run/torcs_experiment.h"
 
@@ -132,7 +133,7 @@ TEST(TorcsTask, LimitsWhoseTicksOverflowAnIntAreRefused) {
 
 // However the car learnt, its drives are scored by eq. 14 (and lap times).
 TEST(TorcsExperiment, EvaluationsScoreByEquationFourteenWhateverTheTrainingReward) {
-  TorcsTaskConfig training = defaultTorcsExperiment().environment.task;
+  TorcsTaskConfig training = testing_support::shippedTorcsExperiment().environment.task;
   training.reward.kind = TorcsRewardKind::kProgress;
   training.upshifts = kCar1Trb1RpmUpshifts;
   EXPECT_EQ(lapCheckTask(training).reward.kind, TorcsRewardKind::kEq14);
@@ -317,8 +318,8 @@ TEST(TorcsTask, AnEndInsideTheRepeatEndsTheStepThere) {
 }
 
 TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingElse) {
-  const TorcsExperimentConfig ours = defaultTorcsExperiment();
-  const TorcsExperimentConfig paper = paperTorcsExperiment();
+  const TorcsExperimentConfig ours = testing_support::shippedTorcsExperiment();
+  const TorcsExperimentConfig paper = testing_support::shippedTorcsExperiment("paper.yaml");
   EXPECT_GT(ours.ensemble.member.actor_preactivation_penalty, 0.0);
   EXPECT_EQ(paper.ensemble.member.actor_preactivation_penalty, 0.0);
   EXPECT_EQ(ours.environment.task.brake_mapping, BrakeMapping::kPositivePart);

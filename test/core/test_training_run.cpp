@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../common/shipped_settings.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/arm_experiment.h"
 #include "bamddpg/run/run_lock.h"
@@ -25,7 +26,7 @@ using namespace bamddpg;
 namespace {
 
 ArmExperimentConfig smallArm() {
-  ArmExperimentConfig c = defaultArmExperiment();
+  ArmExperimentConfig c = testing_support::shippedArmExperiment();
   c.ensemble.members = 2;
   c.ensemble.threads = 1;
   c.ensemble.member.actor_hidden = {16};

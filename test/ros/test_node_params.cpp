@@ -13,6 +13,7 @@
 #include <iterator>
 
 #include "../../src/nodes/torcs_trainer_setup.h"
+#include "../common/shipped_settings.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "test_helpers.h"
 
@@ -80,7 +81,7 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_updates_per_step:=0"}, "/updates_per_step must be a positive integer");
   expectRejected("trainer_node", "trainer", {"_actor_preactivation_penalty:=-1.0"},
                  "actor_preactivation_penalty must be >= 0");
-  expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 or equal to members (3)");
+  expectRejected("trainer_node", "trainer", {"_envs:=2"}, "envs (2) must be 1 (the members take turns) or members (3)");
   expectRejected("trainer_node", "trainer", {}, "actor_hidden must be a non-empty list", "",
                  [](XmlRpc::XmlRpcValue& p) { p["actor_hidden"][1] = 0; });
   expectRejected("trainer_node", "trainer", {}, "critic_hidden has the wrong type", "",
@@ -90,6 +91,19 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_check_episodes:=0"}, "/check_episodes must be a positive integer");
   expectRejected("trainer_node", "trainer", {"_minutes:=-1.0"}, "/minutes must be >= 0");
   expectRejected("trainer_node", "trainer", {"_resume:=true", "_force:=true"}, "resume and force exclude each other");
+}
+
+// A resume given other settings than the run's settings.yaml would learn something else under a
+// file that no longer describes it: refused with the key and both values, unless accepted.
+TEST(TrainerParams, AResumeWithOtherSettingsIsRefusedUnlessAccepted) {
+  const std::string dir = "/tmp/bamddpg_param_test_changed_run";
+  std::system(
+      ("rm -rf " + dir + " && mkdir -p " + dir + " && printf '# a run\\ngamma: 0.5\\n' > " + dir + "/settings.yaml")
+          .c_str());
+  expectRejected("trainer_node", "trainer", {"_output_dir:=" + dir, "_resume:=true"}, "gamma: 0.5 -> 0.95");
+  // Accepted, the resume goes on to the checkpoint (none here).
+  expectRejected("trainer_node", "trainer", {"_output_dir:=" + dir, "_resume:=true", "_accept_changed_settings:=true"},
+                 "run.ckpt: cannot open the file");
 }
 
 TEST(TrainerParams, NeverOverwritesAnEarlierRunAndResumesOnlyFromACheckpoint) {
@@ -193,13 +207,13 @@ bamddpg::SettingsList settingsOf(bamddpg::SettingsList s) {
 TEST(TrainTorcsYaml, EqualsTheInProcessDefaults) {
   const bamddpg::nodes::ParamReader params(ros::NodeHandle("/torcs_trainer_defaults"));
   EXPECT_EQ(settingsOf(bamddpg::torcsSettings(bamddpg::readTorcsExperiment(params))),
-            settingsOf(bamddpg::torcsSettings(bamddpg::defaultTorcsExperiment())));
+            settingsOf(bamddpg::torcsSettings(bamddpg::testing_support::shippedTorcsExperiment())));
 }
 
 TEST(TrainArmYaml, EqualsTheInProcessDefaults) {
   const bamddpg::nodes::ParamReader params(ros::NodeHandle("/trainer_defaults"));
   EXPECT_EQ(bamddpg::armSettings(bamddpg::readArmExperiment(params)),
-            bamddpg::armSettings(bamddpg::defaultArmExperiment()));
+            bamddpg::armSettings(bamddpg::testing_support::shippedArmExperiment()));
 }
 
 int main(int argc, char** argv) {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "../common/shipped_settings.h"
 #include "bamddpg/run/torcs_experiment.h"
 
 using namespace bamddpg;
@@ -25,7 +26,7 @@ TEST(TorcsLearning, AShortSeededTrainingLapsAalborg) {
     GTEST_SKIP() << "no calibrated round count for the instruction set " << BAMDDPG_LEARNING_TEST_SIMD
                  << " (CMakeLists.txt, test_torcs_learning)";
   }
-  TorcsExperimentConfig c = defaultTorcsExperiment();
+  TorcsExperimentConfig c = testing_support::shippedTorcsExperiment();
   c.environment.race.race_script = BAMDDPG_TORCS_RACE;
   c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
   c.environment.race.port = 3131;  // race k on 3131 + 2k, its spare on the next port

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "../common/child_process.h"
+#include "../common/shipped_settings.h"
 #include "../common/udp_peer.h"
 #include "bamddpg/envs/torcs/scr_client.h"
 #include "bamddpg/envs/torcs/scr_link.h"
@@ -423,7 +424,7 @@ TEST(ScrLinkWithTorcs, APortInUseIsReportedAfterThreeStarts) {
 // a truncation, the next reset starts a new race, and training goes on. Prints faults injected /
 // recovered / lost.
 TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
-  TorcsExperimentConfig c = defaultTorcsExperiment();
+  TorcsExperimentConfig c = testing_support::shippedTorcsExperiment();
   c.environment = testRaces(3127, 3128, "kills", c.environment);
   c.environment.step_timeout_s = 2.0;  // a silent simulator is taken for dead after 2 s
   c.ensemble.threads = 1;
@@ -486,7 +487,7 @@ void expectTheAggregateLapsThePaperTracks(const std::string& path, const Upshift
   EXPECT_EQ(info.members, 3);
   Ensemble policy(ensembleConfigFor(info));
   loadCheckpoint(path, policy);
-  TorcsEnvironmentConfig defaults = defaultTorcsExperiment().environment;
+  TorcsEnvironmentConfig defaults = testing_support::shippedTorcsExperiment().environment;
   defaults.task.upshifts = upshifts;
   const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
   for (const std::string& track : paperTracks()) {

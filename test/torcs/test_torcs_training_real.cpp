@@ -10,6 +10,7 @@
 #include <iterator>
 #include <vector>
 
+#include "../common/shipped_settings.h"
 #include "../ros/test_helpers.h"
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
@@ -38,7 +39,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   std::remove(kRosActors);  // a file left by an earlier run must not pass for this one's
 
   // The in-process run, meanwhile: the tool's settings, which config/train_torcs.yaml equals.
-  bamddpg::TorcsExperimentConfig c = bamddpg::defaultTorcsExperiment();
+  bamddpg::TorcsExperimentConfig c = bamddpg::testing_support::shippedTorcsExperiment();
   c.environment.race.race_script = BAMDDPG_TORCS_RACE;
   c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
   c.environment.race.port = 3196;

@@ -14,11 +14,12 @@ struct ArmExperimentConfig {
   ReplayConfig replay;
   TrainConfig train;
   ArmTaskConfig task;
-  int eval_episodes = 100;  // our Table 1; the tool also writes the paper's 20 (table1_20.*)
-  uint64_t eval_seed = 12345;
+  int eval_episodes = 0;  // our Table 1; the tool also writes the paper's 20 (table1_20.*)
+  uint64_t eval_seed = 0;
 };
 
-// The settings this package uses for the arm (docs/design.md lists them and how they were chosen).
-ArmExperimentConfig defaultArmExperiment();
+// What no setting holds: the networks' input and output sizes and head. The settings
+// (config/train_arm.yaml) are read over it by readArmExperiment.
+ArmExperimentConfig armExperimentShape();
 
 }  // namespace bamddpg

@@ -20,13 +20,10 @@ struct TorcsExperimentConfig {
   TorcsEnvironmentConfig environment;
 };
 
-// The settings this package uses for TORCS (docs/design.md lists them and how they were chosen).
-// race_script and driver_dir are left empty: they depend on the installation.
-TorcsExperimentConfig defaultTorcsExperiment();
-// The same without this package's additions to the paper: no pre-activation penalty, the affine
-// brake map of Table 3, no brake gate, no "no progress" end. The zero-mean OU noise, action
-// repeat and reward scale stay (the paper gives none of them).
-TorcsExperimentConfig paperTorcsExperiment();
+// What no setting holds: the networks' input and output sizes and head, the gated (brake) action,
+// the training race's laps. The settings (config/train_torcs.yaml, torcs_policy.yaml; the
+// paper's in config/paper.yaml) are read over it by readTorcsExperiment.
+TorcsExperimentConfig torcsExperimentShape();
 
 // The lap check during training: one lap of `track`, the lap ends the episode, eq. 14 unscaled.
 // Evaluations end a drive that covers under 2 m in 100 steps, whatever the training's rule.

@@ -103,7 +103,7 @@ UpshiftSpeeds readUpshifts(const SettingsReader& settings) {
 }
 
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
-  TorcsTaskConfig t = defaultTorcsExperiment().environment.task;
+  TorcsTaskConfig t = torcsExperimentShape().environment.task;
   t.action_repeat = settings.positiveInt("action_repeat");
   t.brake_mapping = readBrakeMapping(settings);
   t.upshifts = readUpshifts(settings);
@@ -119,7 +119,7 @@ TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
 }
 
 TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings) {
-  TorcsExperimentConfig c = defaultTorcsExperiment();
+  TorcsExperimentConfig c = torcsExperimentShape();
   readLearning(settings, c.ensemble, c.replay, c.train);
   c.train.noise.clear();
   for (const char* action : {"steer", "throttle", "brake"}) {
@@ -134,7 +134,7 @@ TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings) {
 }
 
 ArmExperimentConfig readArmExperiment(const SettingsReader& settings) {
-  ArmExperimentConfig c = defaultArmExperiment();
+  ArmExperimentConfig c = armExperimentShape();
   readLearning(settings, c.ensemble, c.replay, c.train);
   c.train.noise = {readNoise(settings, "noise_", settings.positive("noise_dt"))};
   c.eval_episodes = settings.nonNegativeInt("eval_episodes");  // 0: no evaluation after training

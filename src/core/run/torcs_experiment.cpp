@@ -10,65 +10,15 @@
 
 namespace bamddpg {
 
-TorcsExperimentConfig defaultTorcsExperiment() {
+TorcsExperimentConfig torcsExperimentShape() {
   TorcsExperimentConfig c;
-  c.ensemble.members = 3;
   DdpgConfig& m = c.ensemble.member;
   m.state_size = kTorcsStateSize;
   m.action_size = kTorcsActionSize;
-  m.actor_hidden = {128, 128};
-  m.critic_hidden = {128, 128};
   m.actor_output = Activation::kTanh;
-  m.actor_optimizer.learning_rate = 1e-4;
-  m.critic_optimizer.learning_rate = 1e-3;
-  m.gamma = 0.99;
-  m.tau = 0.005;
-  m.batch_size = 64;
-  // Without it members drift into saturated actions (every tanh output at +-1) and never return.
-  m.actor_preactivation_penalty = 0.01;
-  // TD3's three additions per member. Measured on 10 seeds (docs/experiments/seed_sweeps.md): the members' critics no
-  // longer reward what they overestimate, and every member learns to drive, not just one.
-  m.twin_critics = true;
-  m.target_noise = 0.2;
-  m.target_noise_clip = 0.5;
-  m.policy_delay = 2;
-  c.replay.capacity = 100000;
-  c.replay.subsample_ratio = 0.5;
-  c.train.episodes = 300;
-  c.train.warmup_transitions = 1000;
-  // Per action (steer, throttle, brake in the actor's [-1, 1]), centred on the actor's own action:
-  // with a mean offset the executed actions sit apart from the actor's, the critic never sees what
-  // the actor itself would do there, and a noiseless actor that looked fine in training parks.
-  c.train.noise = {OuParams{0.6, 0.0, 0.3, 1.0}, OuParams{1.0, 0.0, 0.1, 1.0}, OuParams{1.0, 0.0, 0.05, 1.0}};
-  c.train.noise_decay = 0.99;
-  c.train.min_noise_scale = 0.1;
-  // A gate on the brake (--brake-keep, brake_keep_probability) stays available but off: measured,
-  // it kept training cars moving while their noiseless actors still parked.
+  // brake_keep_probability gates the brake (steer, throttle, brake).
   c.train.gated_dimension = 2;
-  c.train.gate_keep_probability = 1.0;
-  TorcsEnvironmentConfig& e = c.environment;
-  e.race.track = "road/aalborg";
-  e.race.laps = 10;  // the step limit ends a training episode, not the race
-  e.task.action_repeat = 4;
-  e.task.reward_scale = 0.0025;                        // about 1 per step at 100 km/h along the axis
-  e.task.brake_mapping = BrakeMapping::kPositivePart;  // an actor output of 0 releases the brake
-  e.task.episode.max_steps = 5000;
-  // A car that stopped ends its episode after 2 s (25 steps): its value is then pinned at 0 by
-  // many terminal transitions instead of being bootstrapped from itself for 8 s.
-  e.task.episode.no_progress_steps = 25;
-  return c;
-}
-
-TorcsExperimentConfig paperTorcsExperiment() {
-  TorcsExperimentConfig c = defaultTorcsExperiment();
-  c.ensemble.member.actor_preactivation_penalty = 0.0;
-  c.ensemble.member.twin_critics = false;
-  c.ensemble.member.target_noise = 0.0;
-  c.ensemble.member.policy_delay = 1;
-  c.environment.task.brake_mapping = BrakeMapping::kAffine;
-  c.train.gate_keep_probability = 1.0;
-  // Only leaving the track, running backwards and the step limit end an episode.
-  c.environment.task.episode.no_progress_steps = c.environment.task.episode.max_steps;
+  c.environment.race.laps = 10;  // the step limit ends a training episode, not the race
   return c;
 }
 
