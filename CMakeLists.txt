@@ -67,6 +67,7 @@ add_library(bamddpg_learning SHARED
   src/core/learning/checkpoint.cpp
   src/core/learning/ddpg_member.cpp
   src/core/learning/ensemble.cpp
+  src/core/learning/evaluate.cpp
   src/core/learning/mlp.cpp
   src/core/learning/ou_noise.cpp
   src/core/learning/replay_buffer.cpp

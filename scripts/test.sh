@@ -27,6 +27,10 @@ fi
 failure=$(bash "$here/check_format.sh" 2>&1) && failure=
 echo "${failure:-check_format: the tree matches .clang-format}" | head -5
 junit_one_case "$results/bamddpg/style.xml" style clang_format "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
+# No function over 60 lines in src/ and include/ (scripts/function_lengths.py).
+failure=$(/usr/bin/python3 "$here/function_lengths.py" 2>&1) && failure=
+echo "${failure:-function_lengths: none over 60 lines}" | head -5
+junit_one_case "$results/bamddpg/function_lengths.xml" style function_lengths "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
 
 # package.xml against Debian's own rosdep data (offline).
 bash "$here/rosdep_check.sh" --xml "$results/bamddpg/rosdep_check.xml"

@@ -31,8 +31,7 @@ std::string besideThisExecutable(const std::string& name) {
 
 }  // namespace
 
-TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(nh), updater_(nh, private_nh) {
-  const ParamReader params(private_nh);
+ScrLinkConfig TorcsBridge::readLinkParams(const ParamReader& params, const ros::NodeHandle& private_nh) {
   ScrLinkConfig link;
   ScrClientConfig& client = link.client;
   client.server_address = params.get<std::string>("server_address");
@@ -49,53 +48,37 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   link.answer_window_s = params.positive("answer_window");
   link.command_timeout_s = params.positive("command_timeout");
   link.identify_timeout_s = params.positive("identify_timeout");
-  min_rate_hz_ = params.positive("min_packet_rate");
-  publish_clock_ = params.get<bool>("publish_clock");
-  frames_.odom = params.get<std::string>(
-      "odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
-  frames_.base = params.get<std::string>(
-      "base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
-  publish_odometry_ = params.get<bool>("publish_odometry");
-  publish_scans_ = params.get<bool>("publish_scans");
-  publish_track_ = params.get<bool>("publish_track");
-  try {
-    track_rays_ = std::make_unique<RayLayout>(angles);
-  } catch (const std::invalid_argument& e) {
-    throw ParamError("parameter " + private_nh.resolveName("track_angles") + ": " + e.what());
-  }
-  focus_rays_ = std::make_unique<RayLayout>(focusAngles(0.0));  // the bridge sends no focus: SCR's 0
   link.launch_races = params.get<bool>("launch_races");
-  if (link.launch_races) {
-    link.race.race_script = params.get<std::string>("race_script");
-    link.race.driver_dir = params.get<std::string>("driver_dir");
-    if (link.race.driver_dir.empty()) link.race.driver_dir = besideThisExecutable("torcs_driver");
-    link.race.track = params.get<std::string>("track");
-    link.race.laps = params.positiveInt("laps");
-    link.race.port = client.server_port;
-    link.race.sync = link.sync;
-    // One file for this bridge's races (active and spare race the same track): each writes it
-    // whole. In a directory of the bridge's own, made with a name no other user can foresee: a
-    // fixed name in /tmp could be a symlink planted to make the race write elsewhere.
-    if (publish_track_) {
-      char dir[] = "/tmp/bamddpg_bridge_XXXXXX";
-      if (::mkdtemp(dir) == nullptr)
-        throw ParamError(std::string("cannot make a directory in /tmp: ") + std::strerror(errno));
-      borders_dir_ = dir;
-      link.race.borders_file = borders_dir_ + "/track_borders.txt";
-    }
-    // The next race loads there while this one is driven (0: each race starts when needed).
-    link.spare_port = params.nonNegativeInt("spare_port");
-    if (link.spare_port == link.race.port || link.spare_port > 65535) {
-      throw ParamError("parameter " + private_nh.resolveName("spare_port") +
-                       " must be 0 or a UDP port other than port");
-    }
-  }
-  try {
-    link_ = std::make_unique<ScrLink>(link);
-  } catch (const std::invalid_argument& e) {
-    throw ParamError(e.what());
-  }
+  if (link.launch_races) readRaceParams(params, private_nh, link);
+  return link;
+}
 
+void TorcsBridge::readRaceParams(const ParamReader& params, const ros::NodeHandle& private_nh, ScrLinkConfig& link) {
+  link.race.race_script = params.get<std::string>("race_script");
+  link.race.driver_dir = params.get<std::string>("driver_dir");
+  if (link.race.driver_dir.empty()) link.race.driver_dir = besideThisExecutable("torcs_driver");
+  link.race.track = params.get<std::string>("track");
+  link.race.laps = params.positiveInt("laps");
+  link.race.port = link.client.server_port;
+  link.race.sync = link.sync;
+  // One file for this bridge's races (active and spare race the same track): each writes it
+  // whole. In a directory of the bridge's own, made with a name no other user can foresee: a
+  // fixed name in /tmp could be a symlink planted to make the race write elsewhere.
+  if (publish_track_) {
+    char dir[] = "/tmp/bamddpg_bridge_XXXXXX";
+    if (::mkdtemp(dir) == nullptr)
+      throw ParamError(std::string("cannot make a directory in /tmp: ") + std::strerror(errno));
+    borders_dir_ = dir;
+    link.race.borders_file = borders_dir_ + "/track_borders.txt";
+  }
+  // The next race loads there while this one is driven (0: each race starts when needed).
+  link.spare_port = params.nonNegativeInt("spare_port");
+  if (link.spare_port == link.race.port || link.spare_port > 65535) {
+    throw ParamError("parameter " + private_nh.resolveName("spare_port") + " must be 0 or a UDP port other than port");
+  }
+}
+
+void TorcsBridge::advertise(bool track_markers) {
   state_pub_ = nh_.advertise<CarState>("car_state", 10);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   if (publish_odometry_) {
@@ -109,9 +92,7 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
     track_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("track_scan", 10);
     focus_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("focus_scan", 10);
   }
-  if (link.launch_races && publish_track_) {
-    track_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("track_markers", 1, true);
-  }
+  if (track_markers) track_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("track_markers", 1, true);
   command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
   ros::AdvertiseServiceOptions restart_options;
   restart_options.init<RestartRace::Request, RestartRace::Response>(
@@ -119,14 +100,41 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
       [this](RestartRace::Request& request, RestartRace::Response& response) { return onRestart(request, response); });
   restart_options.callback_queue = &restart_queue_;
   restart_srv_ = nh_.advertiseService(restart_options);
-  updater_.setHardwareIDf("scr:%s:%d", client.server_address.c_str(), client.server_port);
+}
+
+TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_(nh), updater_(nh, private_nh) {
+  const ParamReader params(private_nh);
+  min_rate_hz_ = params.positive("min_packet_rate");
+  publish_clock_ = params.get<bool>("publish_clock");
+  frames_.odom = params.get<std::string>(
+      "odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  frames_.base = params.get<std::string>(
+      "base_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
+  publish_odometry_ = params.get<bool>("publish_odometry");
+  publish_scans_ = params.get<bool>("publish_scans");
+  publish_track_ = params.get<bool>("publish_track");
+  const ScrLinkConfig link = readLinkParams(params, private_nh);
+  try {
+    track_rays_ = std::make_unique<RayLayout>(
+        std::vector<double>(link.client.track_angles.begin(), link.client.track_angles.end()));
+  } catch (const std::invalid_argument& e) {
+    throw ParamError("parameter " + private_nh.resolveName("track_angles") + ": " + e.what());
+  }
+  focus_rays_ = std::make_unique<RayLayout>(focusAngles(0.0));  // the bridge sends no focus: SCR's 0
+  try {
+    link_ = std::make_unique<ScrLink>(link);
+  } catch (const std::invalid_argument& e) {
+    throw ParamError(e.what());
+  }
+  advertise(link.launch_races && publish_track_);
+  updater_.setHardwareIDf("scr:%s:%d", link.client.server_address.c_str(), link.client.server_port);
   updater_.add("SCR link", this, &TorcsBridge::diagnose);
   // The packet rate: car_state over the last 5 s, a warning below min_packet_rate.
   rate_ = std::make_unique<diagnostic_updater::HeaderlessTopicDiagnostic>(
       "SCR link car_state", updater_, diagnostic_updater::FrequencyStatusParam(&min_rate_hz_, &max_rate_hz_, 0.0, 5));
   diagnostics_timer_ =
       nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
-  ROS_INFO("torcs_bridge: SCR server %s:%d, %s%s", client.server_address.c_str(), client.server_port,
+  ROS_INFO("torcs_bridge: SCR server %s:%d, %s%s", link.client.server_address.c_str(), link.client.server_port,
            link.sync ? "synchronous" : "answer window",
            link.launch_races ? (", racing on " + link.race.track).c_str() : "");
 }

@@ -22,6 +22,7 @@
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/torcs/scr_link.h"
 #include "car_views.h"
+#include "param_reader.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -36,6 +37,11 @@ class TorcsBridge : private ScrLinkObserver {
   int run();
 
  private:
+  // The SCR link's parameters (the client, the link, and with launch_races the races).
+  ScrLinkConfig readLinkParams(const ParamReader& params, const ros::NodeHandle& private_nh);
+  void readRaceParams(const ParamReader& params, const ros::NodeHandle& private_nh, ScrLinkConfig& link);
+  // The topics and the restart service (track_markers: the races' track for rviz).
+  void advertise(bool track_markers);
   void onSensors(const ScrSensors& sensors, uint32_t race, uint32_t step, double stamp_s) override;
   void onRepeat() override { state_pub_.publish(state_); }
   void onIdentified(uint32_t race, const std::string& track) override;

@@ -95,7 +95,8 @@ ToolRun parseToolRun(const std::vector<std::string>& given) {
   const std::string out = flags.text("out", "out/arm_seed" + std::to_string(t.spec.experiment.ensemble.seed));
   t.place.directory = line.resume.empty() ? out : line.resume;  // a run moved elsewhere resumes where it is now
   t.place.resume = !line.resume.empty();
-  t.place.overwrite = !t.place.resume && flags.flag("force");  // the saved flags may hold --force
+  const bool force = flags.flag("force");        // read on a resume too: the saved flags may hold it
+  t.place.overwrite = !t.place.resume && force;  // a run started with --force is resumed, not started over
   t.place.written_by = "bamddpg_arm_experiment";
   // The package's arm, beside the config directory: share/bamddpg/urdf installed, else the source's.
   t.urdf =

@@ -149,7 +149,8 @@ ToolRun parseToolRun(const std::vector<std::string>& given) {
   }
   if (!line.resume.empty()) t.place.directory = line.resume;  // a run moved elsewhere resumes where it is now
   t.place.resume = !line.resume.empty();
-  t.place.overwrite = !t.place.resume && flags.flag("force");  // a run started with --force is resumed
+  const bool force = flags.flag("force");        // read on a resume too: the saved flags may hold it
+  t.place.overwrite = !t.place.resume && force;  // a run started with --force is resumed, not started over
   t.place.stop_on_pass = flags.flag("stop-on-lap");
   t.place.keep_every_check = flags.flag("keep-checks");
   t.place.checks_file = "lap_checks.csv";

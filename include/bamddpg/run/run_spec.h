@@ -28,8 +28,8 @@ struct TorcsRunSpec {
   // The Tables 4-6 drives after training (empty: none): category/name, paper or road items
   // (expandTracks), expanded where they are driven, as the trainer may not have TORCS's tracks.
   std::vector<std::string> eval_tracks;
-  int eval_steps = 0;                    // each drive's steps, or its time limit with eval_laps
-  int eval_laps = 0;                     // > 0: a drive ends after this many laps
+  int eval_steps = 0;  // each drive's steps, or its time limit with eval_laps
+  int eval_laps = 0;   // > 0: a drive ends after this many laps
 };
 
 struct ArmRunSpec {

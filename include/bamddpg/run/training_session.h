@@ -43,8 +43,7 @@ class TrainingSession {
   // Throws SettingsError when a resume is given settings other than the run's (listing each key
   // with both values) unless place.accept_changed_settings, and what TrainingRun throws.
   TrainingSession(const Learner& learner, const RunPlan& plan, const RunPlace& place, const SettingsList& settings,
-                  std::vector<Environment*> environments, Validator validator,
-                  TrainingRun::CurveColumns columns = {});
+                  std::vector<Environment*> environments, Validator validator, TrainingRun::CurveColumns columns = {});
 
   Ensemble ensemble;
   CentralReplay replay;

@@ -102,6 +102,39 @@ double parameterCount(const MlpShape& shape) {
   return count;
 }
 
+void readFlags(Reader& r, CheckpointInfo& info) {
+  const auto flags = r.get<uint32_t>();
+  info.has_replay = (flags & kFlagReplay) != 0;
+  info.actors_only = (flags & kFlagActorsOnly) != 0;
+  info.twin_critics = (flags & kFlagTwinCritics) != 0;
+  info.has_run_state = (flags & kFlagRunState) != 0;
+  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState)) {
+    r.fail("unknown flags " + std::to_string(flags));
+  }
+  if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
+  if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
+  if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
+}
+
+void checkNetworksFit(Reader& r, const CheckpointInfo& info, size_t file_size) {
+  // A header whose networks could not fit is refused before anyone builds an ensemble of that
+  // size (a crafted header could ask for terabytes): every member's actor is in the file, and so
+  // are its critics unless the file holds actors only; those are bounded by kMaxEnsembleParameters.
+  const double in_file = info.actors_only ? parameterCount(info.actor) : info.parameters() / info.members;
+  if (in_file * info.members * sizeof(Scalar) > static_cast<double>(file_size)) {
+    r.fail("the header's networks are larger than the file (damaged or crafted)");
+  }
+  const double all_params = info.parameters();
+  if (all_params > kMaxEnsembleParameters) {
+    // Printed as a double: a crafted header's count can exceed every integer type (found by
+    // fuzz_checkpoint: converting 1.2e19 to long long was undefined behaviour).
+    char count[32];
+    std::snprintf(count, sizeof(count), "%.0f", all_params);
+    r.fail(std::string("the header's networks hold ") + count + " parameters, more than this build loads (" +
+           std::to_string(static_cast<long long>(kMaxEnsembleParameters)) + "; damaged or crafted)");
+  }
+}
+
 // Checks magic, checksum and version, and reads the header.
 CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const std::string& path) {
   const size_t minimum = sizeof(kMagic) + 2 * sizeof(uint32_t) + sizeof(uint32_t);
@@ -123,17 +156,7 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
     r.fail("format version " + std::to_string(info.version) + ", this build reads versions 1 to " +
            std::to_string(kCheckpointVersion));
   }
-  const auto flags = r.get<uint32_t>();
-  info.has_replay = (flags & kFlagReplay) != 0;
-  info.actors_only = (flags & kFlagActorsOnly) != 0;
-  info.twin_critics = (flags & kFlagTwinCritics) != 0;
-  info.has_run_state = (flags & kFlagRunState) != 0;
-  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState)) {
-    r.fail("unknown flags " + std::to_string(flags));
-  }
-  if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
-  if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
-  if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
+  readFlags(r, info);
   info.members = r.get<int32_t>();
   info.state_size = r.get<int32_t>();
   info.action_size = r.get<int32_t>();
@@ -148,22 +171,7 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
       critic.back() != 1) {
     r.fail("the header's network shapes do not fit its state and action sizes");
   }
-  // A header whose networks could not fit is refused before anyone builds an ensemble of that
-  // size (a crafted header could ask for terabytes): every member's actor is in the file, and so
-  // are its critics unless the file holds actors only; those are bounded by kMaxEnsembleParameters.
-  const double in_file = info.actors_only ? parameterCount(info.actor) : info.parameters() / info.members;
-  if (in_file * info.members * sizeof(Scalar) > static_cast<double>(bytes.size())) {
-    r.fail("the header's networks are larger than the file (damaged or crafted)");
-  }
-  const double all_params = info.parameters();
-  if (all_params > kMaxEnsembleParameters) {
-    // Printed as a double: a crafted header's count can exceed every integer type (found by
-    // fuzz_checkpoint: converting 1.2e19 to long long was undefined behaviour).
-    char count[32];
-    std::snprintf(count, sizeof(count), "%.0f", all_params);
-    r.fail(std::string("the header's networks hold ") + count + " parameters, more than this build loads (" +
-           std::to_string(static_cast<long long>(kMaxEnsembleParameters)) + "; damaged or crafted)");
-  }
+  checkNetworksFit(r, info, bytes.size());
   return info;
 }
 
@@ -187,19 +195,7 @@ void syncDirectoryOf(const std::string& path) {
   ::close(fd);
 }
 
-void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,
-                     const std::string* run_state) {
-  Writer w;
-  for (char c : kMagic) w.put<char>(c);
-  w.put<uint32_t>(kCheckpointVersion);
-  const bool twins = !actors_only && ensemble.config().member.twin_critics;
-  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
-                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u));
-  w.put<int32_t>(ensemble.size());
-  w.put<int32_t>(ensemble.stateSize());
-  w.put<int32_t>(ensemble.actionSize());
-  w.putShape(ensemble.config().member.actorShape());
-  w.putShape(ensemble.config().member.criticShape());
+void putMembers(Writer& w, const Ensemble& ensemble, bool actors_only, bool twins) {
   for (int i = 0; i < ensemble.size(); ++i) {
     const DdpgMember& m = ensemble.member(i);
     putVector(w, m.actor().params());
@@ -216,39 +212,36 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     }
     w.putEngine(m.rng());
   }
-  if (replay != nullptr) {
-    // Announced transitions are in the subsamples but not in the buffer yet: such a file would
-    // not load.
-    if (replay->hasAnnouncement())
-      throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
-    const ReplayBuffer& buffer = replay->buffer();
-    const BootstrapSampler& sampler = replay->sampler();
-    w.put<int64_t>(buffer.capacity());
-    w.put<int64_t>(buffer.size());
-    w.put<int64_t>(buffer.nextSlot());
-    // Only the slots in use: until the buffer is full they are the first `size` ones (the rest is
-    // zero), so an early checkpoint is small. Files that hold every slot load as well.
-    const size_t record_size = buffer.records().size() / static_cast<size_t>(buffer.capacity());
-    w.putArray(buffer.records().data(), static_cast<size_t>(buffer.size()) * record_size);
-    w.put<double>(sampler.ratio());
-    for (int i = 0; i < sampler.members(); ++i) {
-      w.putArray(sampler.subsample(i).data(), sampler.subsample(i).size());
-      w.putArray(sampler.complement(i).data(), sampler.complement(i).size());
-    }
-    w.putEngine(sampler.generator());
-  }
-  if (run_state != nullptr) {
-    if (run_state->size() > kMaxRunStateBytes) throw CheckpointError("checkpoint " + path + ": run state too large");
-    w.putString(*run_state);
-  }
-  const uint32_t crc = crcOf(w.bytes().data(), w.bytes().size());
-  w.put<uint32_t>(crc);
+}
 
+void putReplay(Writer& w, const CentralReplay& replay, const std::string& path) {
+  // Announced transitions are in the subsamples but not in the buffer yet: such a file would
+  // not load.
+  if (replay.hasAnnouncement()) throw std::logic_error("checkpoint " + path + ": the replay has announced transitions");
+  const ReplayBuffer& buffer = replay.buffer();
+  const BootstrapSampler& sampler = replay.sampler();
+  w.put<int64_t>(buffer.capacity());
+  w.put<int64_t>(buffer.size());
+  w.put<int64_t>(buffer.nextSlot());
+  // Only the slots in use: until the buffer is full they are the first `size` ones (the rest is
+  // zero), so an early checkpoint is small. Files that hold every slot load as well.
+  const size_t record_size = buffer.records().size() / static_cast<size_t>(buffer.capacity());
+  w.putArray(buffer.records().data(), static_cast<size_t>(buffer.size()) * record_size);
+  w.put<double>(sampler.ratio());
+  for (int i = 0; i < sampler.members(); ++i) {
+    w.putArray(sampler.subsample(i).data(), sampler.subsample(i).size());
+    w.putArray(sampler.complement(i).data(), sampler.complement(i).size());
+  }
+  w.putEngine(sampler.generator());
+}
+
+// Written to a temporary file, fsync'd and renamed: a crash leaves the old file or the new one.
+void writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   FILE* file = std::fopen(temporary.c_str(), "wb");
   if (file == nullptr) throw CheckpointError("checkpoint " + path + ": cannot create " + temporary);
-  const bool written = std::fwrite(w.bytes().data(), 1, w.bytes().size(), file) == w.bytes().size() &&
-                       std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size() && std::fflush(file) == 0 &&
+                       ::fsync(::fileno(file)) == 0;
   int error = written ? 0 : errno;
   const bool closed = std::fclose(file) == 0;
   if (error == 0 && !closed) error = errno;
@@ -259,6 +252,30 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
     throw CheckpointError("checkpoint " + path + ": write failed: " + std::strerror(error));
   }
   syncDirectoryOf(path);
+}
+
+void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,
+                     const std::string* run_state) {
+  Writer w;
+  for (char c : kMagic) w.put<char>(c);
+  w.put<uint32_t>(kCheckpointVersion);
+  const bool twins = !actors_only && ensemble.config().member.twin_critics;
+  w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
+                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u));
+  w.put<int32_t>(ensemble.size());
+  w.put<int32_t>(ensemble.stateSize());
+  w.put<int32_t>(ensemble.actionSize());
+  w.putShape(ensemble.config().member.actorShape());
+  w.putShape(ensemble.config().member.criticShape());
+  putMembers(w, ensemble, actors_only, twins);
+  if (replay != nullptr) putReplay(w, *replay, path);
+  if (run_state != nullptr) {
+    if (run_state->size() > kMaxRunStateBytes) throw CheckpointError("checkpoint " + path + ": run state too large");
+    w.putString(*run_state);
+  }
+  const uint32_t crc = crcOf(w.bytes().data(), w.bytes().size());
+  w.put<uint32_t>(crc);
+  writeAtomically(path, w.bytes());
 }
 
 }  // namespace
@@ -294,11 +311,11 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
   return config;
 }
 
-void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay, std::string* run_state) {
-  const std::vector<uint8_t> bytes = readFile(path);
-  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
-  const CheckpointInfo info = readHeader(r, bytes, path);
+namespace {
 
+// The file's networks and parts against the caller's ensemble and what it asks to load.
+void checkFits(Reader& r, const CheckpointInfo& info, const Ensemble& ensemble, bool wants_replay,
+               bool wants_run_state) {
   const DdpgConfig& expected = ensemble.config().member;
   if (info.members != ensemble.size()) {
     r.fail("holds " + std::to_string(info.members) + " members, the ensemble has " + std::to_string(ensemble.size()));
@@ -318,9 +335,11 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     r.fail(info.twin_critics ? "holds twin critics, the ensemble's members have one critic each"
                              : "holds one critic per member, the ensemble's members have twin critics");
   }
-  if (replay != nullptr && !info.has_replay) r.fail("holds no replay buffer");
-  if (run_state != nullptr && !info.has_run_state) r.fail("holds no run state (not a training run's checkpoint)");
+  if (wants_replay && !info.has_replay) r.fail("holds no replay buffer");
+  if (wants_run_state && !info.has_run_state) r.fail("holds no run state (not a training run's checkpoint)");
+}
 
+std::vector<StagedMember> readMembers(Reader& r, const CheckpointInfo& info, const Ensemble& ensemble) {
   std::vector<StagedMember> members(static_cast<size_t>(info.members));
   for (int i = 0; i < info.members; ++i) {
     const DdpgMember& m = ensemble.member(i);
@@ -341,65 +360,70 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     }
     s.rng = r.getEngine<Rng>();
   }
-  StagedReplay staged_replay;
-  if (info.has_replay) {
-    staged_replay.capacity = r.get<int64_t>();
-    staged_replay.size = r.get<int64_t>();
-    staged_replay.next = r.get<int64_t>();
-    const Index record_size = 2 * info.state_size + info.action_size + 2;
-    if (staged_replay.capacity < 1 || staged_replay.capacity > (Index(1) << 40) / record_size) {
-      r.fail("replay capacity out of range");
-    }
-    // The caller's buffer fixes the capacity, and only a buffer to load into needs the records
-    // laid out at full capacity: a crafted header with a few records stored and a capacity of
-    // billions asked for that much memory before (found by fuzz_checkpoint: 40 GB).
-    if (replay != nullptr && staged_replay.capacity != replay->buffer().capacity()) {
-      r.fail("replay capacity " + std::to_string(staged_replay.capacity) + " differs from the buffer's " +
-             std::to_string(replay->buffer().capacity()));
-    }
-    staged_replay.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged_replay.capacity * record_size));
-    const size_t stored = staged_replay.records.size(),
-                 every = static_cast<size_t>(staged_replay.capacity * record_size);
-    if (staged_replay.size < 0 || staged_replay.size > staged_replay.capacity ||
-        (stored != every && stored != static_cast<size_t>(staged_replay.size * record_size))) {
-      r.fail("replay records do not match its size");
-    }
-    if (replay != nullptr) staged_replay.records.resize(every, Scalar(0));
-    staged_replay.ratio = r.get<double>();
-    for (int i = 0; i < info.members; ++i) {
-      staged_replay.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
-      staged_replay.out.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged_replay.capacity)));
-    }
-    staged_replay.rng = r.getEngine<Rng>();
-  }
-  std::string staged_run_state;
-  if (info.has_run_state) {
-    const std::vector<char> chars = r.getAnyArray<char>(kMaxRunStateBytes);
-    staged_run_state.assign(chars.begin(), chars.end());
-  }
+  return members;
+}
 
-  if (replay != nullptr) {
-    // Validate the replay part against the caller's buffer on copies, so a failure changes nothing.
-    if (staged_replay.ratio != replay->sampler().ratio()) r.fail("bootstrap ratio differs from the configured one");
-    ReplayBuffer buffer = replay->buffer();
-    BootstrapSampler sampler = replay->sampler();
-    try {
-      buffer.restore(std::move(staged_replay.records), staged_replay.size, staged_replay.next);
-      sampler.restore(staged_replay.size, staged_replay.in, staged_replay.out);
-    } catch (const std::invalid_argument& e) {
-      r.fail(e.what());
-    }
-    sampler.generator() = staged_replay.rng;
-    replay->buffer() = std::move(buffer);
-    replay->sampler() = std::move(sampler);
+StagedReplay readReplay(Reader& r, const CheckpointInfo& info, const CentralReplay* replay) {
+  StagedReplay staged;
+  staged.capacity = r.get<int64_t>();
+  staged.size = r.get<int64_t>();
+  staged.next = r.get<int64_t>();
+  const Index record_size = 2 * info.state_size + info.action_size + 2;
+  if (staged.capacity < 1 || staged.capacity > (Index(1) << 40) / record_size) r.fail("replay capacity out of range");
+  // The caller's buffer fixes the capacity, and only a buffer to load into needs the records
+  // laid out at full capacity: a crafted header with a few records stored and a capacity of
+  // billions asked for that much memory before (found by fuzz_checkpoint: 40 GB).
+  if (replay != nullptr && staged.capacity != replay->buffer().capacity()) {
+    r.fail("replay capacity " + std::to_string(staged.capacity) + " differs from the buffer's " +
+           std::to_string(replay->buffer().capacity()));
   }
-  if (run_state != nullptr) *run_state = std::move(staged_run_state);
-  auto assign = [](Vector& target, const std::vector<Scalar>& values) {
-    target = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
-  };
+  staged.records = r.getAnyArray<Scalar>(static_cast<size_t>(staged.capacity * record_size));
+  const size_t stored = staged.records.size(), every = static_cast<size_t>(staged.capacity * record_size);
+  if (staged.size < 0 || staged.size > staged.capacity ||
+      (stored != every && stored != static_cast<size_t>(staged.size * record_size))) {
+    r.fail("replay records do not match its size");
+  }
+  if (replay != nullptr) staged.records.resize(every, Scalar(0));
+  staged.ratio = r.get<double>();
+  for (int i = 0; i < info.members; ++i) {
+    staged.in.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged.capacity)));
+    staged.out.push_back(r.getAnyArray<int32_t>(static_cast<size_t>(staged.capacity)));
+  }
+  staged.rng = r.getEngine<Rng>();
+  return staged;
+}
+
+// Validates the replay part against the caller's buffer on copies, so a failure changes nothing.
+void restoreReplay(Reader& r, StagedReplay& staged, CentralReplay& replay) {
+  if (staged.ratio != replay.sampler().ratio()) r.fail("bootstrap ratio differs from the configured one");
+  ReplayBuffer buffer = replay.buffer();
+  BootstrapSampler sampler = replay.sampler();
+  try {
+    buffer.restore(std::move(staged.records), staged.size, staged.next);
+    sampler.restore(staged.size, staged.in, staged.out);
+  } catch (const std::invalid_argument& e) {
+    r.fail(e.what());
+  }
+  sampler.generator() = staged.rng;
+  replay.buffer() = std::move(buffer);
+  replay.sampler() = std::move(sampler);
+}
+
+void assign(Vector& target, const std::vector<Scalar>& values) {
+  target = Eigen::Map<const Vector>(values.data(), static_cast<Index>(values.size()));
+}
+
+void assign(Adam<Scalar>& optimizer, const StagedAdam& staged) {
+  assign(optimizer.firstMoment(), staged.m);
+  assign(optimizer.secondMoment(), staged.v);
+  optimizer.setSteps(staged.steps);
+}
+
+// The last step of a load, once everything has been read and checked: it cannot fail.
+void installMembers(Ensemble& ensemble, const std::vector<StagedMember>& members, const CheckpointInfo& info) {
   for (int i = 0; i < info.members; ++i) {
     DdpgMember& m = ensemble.member(i);
-    StagedMember& s = members[static_cast<size_t>(i)];
+    const StagedMember& s = members[static_cast<size_t>(i)];
     assign(m.actor().params(), s.actor);
     if (info.actors_only) {
       assign(m.actorTarget().params(), s.actor);
@@ -408,21 +432,35 @@ void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* 
     assign(m.actorTarget().params(), s.actor_target);
     assign(m.critic().params(), s.critic);
     assign(m.criticTarget().params(), s.critic_target);
-    assign(m.actorOptimizer().firstMoment(), s.actor_adam.m);
-    assign(m.actorOptimizer().secondMoment(), s.actor_adam.v);
-    m.actorOptimizer().setSteps(s.actor_adam.steps);
-    assign(m.criticOptimizer().firstMoment(), s.critic_adam.m);
-    assign(m.criticOptimizer().secondMoment(), s.critic_adam.v);
-    m.criticOptimizer().setSteps(s.critic_adam.steps);
+    assign(m.actorOptimizer(), s.actor_adam);
+    assign(m.criticOptimizer(), s.critic_adam);
     if (info.twin_critics) {
       assign(m.twinCritic().params(), s.twin);
       assign(m.twinCriticTarget().params(), s.twin_target);
-      assign(m.twinCriticOptimizer().firstMoment(), s.twin_adam.m);
-      assign(m.twinCriticOptimizer().secondMoment(), s.twin_adam.v);
-      m.twinCriticOptimizer().setSteps(s.twin_adam.steps);
+      assign(m.twinCriticOptimizer(), s.twin_adam);
     }
     m.rng() = s.rng;
   }
+}
+
+}  // namespace
+
+void loadCheckpoint(const std::string& path, Ensemble& ensemble, CentralReplay* replay, std::string* run_state) {
+  const std::vector<uint8_t> bytes = readFile(path);
+  Reader r(bytes, bytes.size() >= 4 ? bytes.size() - 4 : 0, path);
+  const CheckpointInfo info = readHeader(r, bytes, path);
+  checkFits(r, info, ensemble, replay != nullptr, run_state != nullptr);
+  const std::vector<StagedMember> members = readMembers(r, info, ensemble);
+  StagedReplay staged_replay;
+  if (info.has_replay) staged_replay = readReplay(r, info, replay);
+  std::string staged_run_state;
+  if (info.has_run_state) {
+    const std::vector<char> chars = r.getAnyArray<char>(kMaxRunStateBytes);
+    staged_run_state.assign(chars.begin(), chars.end());
+  }
+  if (replay != nullptr) restoreReplay(r, staged_replay, *replay);
+  if (run_state != nullptr) *run_state = std::move(staged_run_state);
+  installMembers(ensemble, members, info);
 }
 
 }  // namespace bamddpg

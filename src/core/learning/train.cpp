@@ -4,9 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <iomanip>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 
 #include "bamddpg/util/lockstep_threads.h"
@@ -133,7 +131,7 @@ class Exploration {
   std::uniform_real_distribution<double> gate_draw_{0.0, 1.0};
 };
 
-void beginEpisode(Rollout& r, int episode, int members, int environments, double noise_scale, uint64_t seed) {
+void startEpisode(Rollout& r, int episode, int members, int environments, double noise_scale, uint64_t seed) {
   r.record = EpisodeRecord{};
   r.record.episode = episode;
   r.record.environment = r.index;
@@ -276,175 +274,175 @@ class EnvironmentTurns {
   std::unique_ptr<LockstepThreads> threads_;
 };
 
+// Algorithm 1's rounds as trainBamddpg reads them, and beneath them what makes them fast: the
+// environments stepping side by side (EnvironmentTurns), each member's updates overlapping the
+// steps (RoundUpdates, through the replay's announcement of the round's transitions), and the
+// profile of where the time goes. A round draws the noise of every running environment (in
+// environment order) and announces the round's transitions; then each environment acts and
+// steps, each member's update starting as soon as the member has acted and its minibatch allows;
+// the transitions are stored in environment order and the remaining updates submitted. The
+// replay, the minibatches and the updates are those of acting, stepping, storing and updating one
+// after another: an environment's action reads neither the replay nor the other environments, and
+// an update that goes ahead draws no transition of its round. Only a round with a refused
+// transition (NaN) differs: the updates that went ahead drew from the subsamples as if it had been
+// stored (from stored transitions all the same).
+class TrainingRounds {
+ public:
+  TrainingRounds(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
+                 const TrainConfig& config, TrainingProfile* profile)
+      : ensemble_(ensemble),
+        replay_(replay),
+        config_(config),
+        rollouts_(makeRollouts(ensemble, environments)),
+        results_(rollouts_.size()),
+        acts_(static_cast<size_t>(ensemble.size())),
+        turns_(rollouts_),
+        updates_(ensemble, replay, config.updates_per_step),
+        withdraw_on_error_(replay),
+        time_(profile ? *profile : unused_),
+        noise_seed_(deriveSeed(config.seed, 1000)) {}
+
+  // Every environment's episode: its member, s_1 and a fresh OU process.
+  void beginEpisode(int episode, double noise_scale) {
+    exploration_ = std::make_unique<Exploration>(config_, ensemble_.actionSize(), noise_scale, noise_seed_, episode,
+                                                 rollouts_.size());
+    timer_ = PartTimer();
+    const int n_env = static_cast<int>(rollouts_.size());
+    turns_.resets([&](int k) {
+      startEpisode(rollouts_[static_cast<size_t>(k)], episode, ensemble_.size(), n_env, noise_scale, config_.seed);
+    });
+    timer_.lap(time_.race_starts_s);
+  }
+
+  bool running() const { return countRunning(rollouts_) > 0; }
+
+  // N_t of every running environment, in environment order; the round's transitions announced.
+  void drawNoise() {
+    std::fill(acts_.begin(), acts_.end(), false);
+    for (Rollout& r : rollouts_) {
+      if (!r.running) continue;
+      exploration_->draw(r);
+      acts_[static_cast<size_t>(r.record.member)] = true;
+    }
+    timer_.lap(time_.acting_s);
+    replay_.announce(countRunning(rollouts_));
+    timer_.lap(time_.storing_s);
+  }
+
+  // The members that do not act in this round may start their updates now.
+  void updateIdleMembers() {
+    updates_.begin(replay_.announcedSize() >= config_.warmup_transitions);
+    for (int i = 0; i < ensemble_.size(); ++i) {
+      if (!acts_[static_cast<size_t>(i)]) updates_.ahead(i);
+    }
+    timer_.lap(time_.staging_s);
+  }
+
+  // Each environment acts as soon as its member's updates are done, submits the member's next
+  // update and steps. The profile is the loop thread's view: the waits, actions and updates
+  // submitted of the environments it runs itself; the rest of the phase is waiting for the others.
+  void actAndStep() {
+    double waited = 0.0, acted = 0.0, staged = 0.0, phase = 0.0;
+    turns_.steps([&](int k) {
+      Rollout& r = rollouts_[static_cast<size_t>(k)];
+      if (!r.running) return;
+      const bool mine = turns_.stepsOnLoopThread(k);
+      double unused_s = 0.0;
+      PartTimer own;
+      ensemble_.waitForMember(r.record.member);
+      own.lap(mine ? waited : unused_s);
+      exploration_->act(ensemble_, r);
+      own.lap(mine ? acted : unused_s);
+      updates_.ahead(r.record.member);
+      own.lap(mine ? staged : unused_s);
+      results_[static_cast<size_t>(k)] = r.env->step(r.action.data(), r.next_state.data());
+    });
+    timer_.lap(phase);
+    time_.update_wait_s += waited;
+    time_.acting_s += acted;
+    time_.staging_s += staged;
+    time_.environment_steps_s += phase - waited - acted - staged;
+  }
+
+  // All of the round's transitions, or (a refused one) one by one as storeTransition decides;
+  // then s_t <- s_t+1.
+  void store() {
+    arrived_.clear();
+    for (const Rollout& r : rollouts_) {
+      if (r.running) arrived_.push_back(transitionOf(r, results_[static_cast<size_t>(r.index)]));
+    }
+    const bool stored = replay_.storeAnnounced(arrived_);
+    ended_.clear();
+    for (Rollout& r : rollouts_) {
+      if (!r.running) continue;
+      ++time_.steps;
+      const StepResult& result = results_[static_cast<size_t>(r.index)];
+      if (advance(r, stored ? result : storeTransition(replay_, r, result), ++total_steps_, start_)) {
+        ended_.push_back(&r);
+      }
+    }
+    timer_.lap(time_.storing_s);
+  }
+
+  // The round's remaining updates, in the sequential order (the next member to act first).
+  void updateMembers() {
+    if (replay_.size() < config_.warmup_transitions) updates_.begin(false);
+    updates_.rest(rollouts_.front().record.member, time_);
+    timer_.lap(time_.staging_s);
+  }
+
+  // After the round's updates: a checkpoint the callback saves after episode k then holds what a
+  // run of k episodes ends with.
+  void reportEndedEpisodes(const EpisodeCallback& on_episode) {
+    for (const Rollout* r : ended_) {
+      if (on_episode) on_episode(r->record);
+    }
+    timer_.lap(time_.episode_ends_s);
+  }
+
+ private:
+  Ensemble& ensemble_;
+  CentralReplay& replay_;
+  const TrainConfig& config_;
+  std::vector<Rollout> rollouts_;
+  std::vector<StepResult> results_;
+  std::vector<TransitionView> arrived_;
+  std::vector<const Rollout*> ended_;
+  std::vector<bool> acts_;  // per member: acts in this round
+  EnvironmentTurns turns_;
+  RoundUpdates updates_;
+  AnnouncementGuard withdraw_on_error_;
+  std::unique_ptr<Exploration> exploration_;
+  TrainingProfile unused_;
+  TrainingProfile& time_;
+  PartTimer timer_;
+  uint64_t noise_seed_;
+  long total_steps_ = 0;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
 }  // namespace
 
 // Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
-// to environment k. A round draws the noise of every running environment (in environment order)
-// and announces the round's transitions to the replay; then each environment acts and steps (side
-// by side when they wait on simulators), each member's update starting as soon as the member has
-// acted and its minibatch allows (RoundUpdates); the transitions are stored in environment order
-// and the remaining updates submitted. The replay, the minibatches and the updates are those of
-// acting, stepping, storing and updating one after another: an environment's action reads neither
-// the replay nor the other environments, and an update that goes ahead draws no transition of its
-// round. Only a round with a refused transition (NaN) differs: the updates that went ahead drew
-// from the subsamples as if it had been stored (from stored transitions all the same).
+// to environment k.
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
                   const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile) {
   checkArguments(ensemble, environments, config);
-  const auto start = std::chrono::steady_clock::now();
-  const uint64_t noise_seed = deriveSeed(config.seed, 1000);
-  const int n_env = static_cast<int>(environments.size());
-  std::vector<Rollout> rollouts = makeRollouts(ensemble, environments);
-  std::vector<StepResult> results(rollouts.size());
-  std::vector<TransitionView> arrived;
-  std::vector<bool> acts(static_cast<size_t>(ensemble.size()));
-  EnvironmentTurns turns(rollouts);
-  RoundUpdates updates(ensemble, replay, config.updates_per_step);
-  AnnouncementGuard withdraw_on_error(replay);
-  TrainingProfile unused;
-  TrainingProfile& time = profile ? *profile : unused;
-  long total_steps = 0;
+  TrainingRounds rounds(ensemble, replay, environments, config, profile);
   double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
-
   for (int episode = config.first_episode; episode < config.first_episode + config.episodes; ++episode) {
-    Exploration exploration(config, ensemble.actionSize(), noise_scale, noise_seed, episode, rollouts.size());
-    PartTimer timer;
-    turns.resets([&](int k) {
-      beginEpisode(rollouts[static_cast<size_t>(k)], episode, ensemble.size(), n_env, noise_scale, config.seed);
-    });
-    timer.lap(time.race_starts_s);
-    while (countRunning(rollouts) > 0) {
-      std::fill(acts.begin(), acts.end(), false);
-      for (Rollout& r : rollouts) {
-        if (!r.running) continue;
-        exploration.draw(r);
-        acts[static_cast<size_t>(r.record.member)] = true;
-      }
-      timer.lap(time.acting_s);
-      replay.announce(countRunning(rollouts));
-      timer.lap(time.storing_s);
-      // Update w_i, theta_i, w'_i, theta'_i of every member (eq. 4-6): the members that do not
-      // act in this round may start now.
-      updates.begin(replay.announcedSize() >= config.warmup_transitions);
-      for (int i = 0; i < ensemble.size(); ++i) {
-        if (!acts[static_cast<size_t>(i)]) updates.ahead(i);
-      }
-      timer.lap(time.staging_s);
-      // Each environment acts as soon as its member's updates are done, submits the member's next
-      // update and steps (r_t, s_t+1). The profile is the loop thread's view: the waits, actions
-      // and updates submitted of the environments it runs itself; the rest of the phase is
-      // waiting for the environments.
-      double waited = 0.0, acted = 0.0, staged = 0.0, phase = 0.0;
-      turns.steps([&](int k) {
-        Rollout& r = rollouts[static_cast<size_t>(k)];
-        if (!r.running) return;
-        const bool mine = turns.stepsOnLoopThread(k);
-        double unused_s = 0.0;
-        PartTimer own;
-        ensemble.waitForMember(r.record.member);
-        own.lap(mine ? waited : unused_s);
-        exploration.act(ensemble, r);  // a_t = mu_i(s_t) + N_t
-        own.lap(mine ? acted : unused_s);
-        updates.ahead(r.record.member);
-        own.lap(mine ? staged : unused_s);
-        results[static_cast<size_t>(k)] = r.env->step(r.action.data(), r.next_state.data());
-      });
-      timer.lap(phase);
-      time.update_wait_s += waited;
-      time.acting_s += acted;
-      time.staging_s += staged;
-      time.environment_steps_s += phase - waited - acted - staged;
-      arrived.clear();
-      for (const Rollout& r : rollouts) {
-        if (r.running) arrived.push_back(transitionOf(r, results[static_cast<size_t>(r.index)]));
-      }
-      // All of them, or (a refused one) one by one as storeTransition decides.
-      const bool stored = replay.storeAnnounced(arrived);
-      std::vector<const Rollout*> finished;
-      for (Rollout& r : rollouts) {
-        if (!r.running) continue;
-        ++time.steps;
-        const StepResult& result = results[static_cast<size_t>(r.index)];
-        if (advance(r, stored ? result : storeTransition(replay, r, result), ++total_steps, start)) {
-          finished.push_back(&r);
-        }
-      }
-      timer.lap(time.storing_s);
-      if (replay.size() < config.warmup_transitions) updates.begin(false);
-      updates.rest(rollouts.front().record.member, time);
-      timer.lap(time.staging_s);
-      // After the step's updates: a checkpoint the callback saves after episode k then holds what
-      // a run of k episodes ends with.
-      for (const Rollout* r : finished) {
-        if (on_episode) on_episode(r->record);
-      }
-      timer.lap(time.episode_ends_s);
+    // Receive the initial state s_1 and a fresh random process N; member i acts in environment k.
+    rounds.beginEpisode(episode, noise_scale);
+    while (rounds.running()) {     // for t = 1 .. T
+      rounds.drawNoise();          //   N_t
+      rounds.updateIdleMembers();  //   (the members not acting now need no transition of this step)
+      rounds.actAndStep();         //   a_t = mu_i(s_t | theta_i) + N_t; execute a_t, observe r_t and s_t+1
+      rounds.store();              //   store (s_t, a_t, r_t, s_t+1) in R
+      rounds.updateMembers();      //   every member: a minibatch of its own subsample; eq. 4-6; soft targets
+      rounds.reportEndedEpisodes(on_episode);
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }
-}
-
-PolicyScore evaluatePolicy(Ensemble& ensemble, Environment& environment, int policy, int episodes, uint64_t seed) {
-  if (episodes < 1) throw std::invalid_argument("evaluate: episodes must be >= 1");
-  if (policy < 0 || policy > ensemble.size())
-    throw std::invalid_argument("evaluate: no policy " + std::to_string(policy));
-  const bool aggregate = policy == ensemble.size();
-  Vector state(ensemble.stateSize()), next(ensemble.stateSize()), action(ensemble.actionSize());
-  PolicyScore score;
-  score.name = aggregate ? "aggregated" : "subpolicy " + std::to_string(policy + 1);
-  score.episodes = episodes;
-  long steps = 0;
-  for (int e = 0; e < episodes; ++e) {
-    environment.reset(deriveSeed(seed, static_cast<uint64_t>(e)), state.data());
-    for (bool done = false; !done;) {
-      if (aggregate) {
-        ensemble.aggregateAct(state.data(), action.data());
-      } else {
-        ensemble.act(policy, state.data(), action.data());
-      }
-      const StepResult result = environment.step(action.data(), next.data());
-      score.total_reward += result.reward;
-      ++steps;
-      std::swap(state, next);
-      done = result.done();
-      if (result.success) ++score.successes;
-    }
-  }
-  score.average_reward = score.total_reward / episodes;
-  score.average_steps = static_cast<double>(steps) / episodes;
-  return score;
-}
-
-std::vector<PolicyScore> evaluatePolicies(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed) {
-  std::vector<PolicyScore> scores;
-  for (int p = 0; p <= ensemble.size(); ++p) scores.push_back(evaluatePolicy(ensemble, environment, p, episodes, seed));
-  return scores;
-}
-
-std::string scoresMarkdown(const std::vector<PolicyScore>& scores) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(2);
-  out << "| policy | episodes | total reward | average reward | successes | average steps |\n";
-  out << "| --- | ---: | ---: | ---: | ---: | ---: |\n";
-  for (const PolicyScore& s : scores) {
-    out << "| " << s.name << " | " << s.episodes << " | " << s.total_reward << " | " << s.average_reward << " | "
-        << s.successes << " | " << s.average_steps << " |\n";
-  }
-  return out.str();
-}
-
-std::string scoresJson(const std::vector<PolicyScore>& scores) {
-  std::ostringstream out;
-  out << std::setprecision(10);
-  out << "{\"policies\": [";
-  for (size_t i = 0; i < scores.size(); ++i) {
-    const PolicyScore& s = scores[i];
-    out << (i ? ", " : "") << "{\"name\": \"" << s.name << "\", \"episodes\": " << s.episodes
-        << ", \"total_reward\": " << s.total_reward << ", \"average_reward\": " << s.average_reward
-        << ", \"successes\": " << s.successes << ", \"average_steps\": " << s.average_steps << "}";
-  }
-  out << "]}\n";
-  return out.str();
 }
 
 }  // namespace bamddpg

@@ -159,6 +159,8 @@ class ScrLink {
   bool going(ScrLinkObserver& observer) const { return !stopping_ && observer.keepRunning(); }
   // Starts a race when the link launches them; then identifies. False when stopping.
   bool connect(ScrLinkObserver& observer);
+  // A race that ended before it identified: reported (throttled once they keep ending) and started again.
+  void restartFailedRace(ScrLinkObserver& observer, int failed_starts);
   // One race: packets in, commands out, until the race ends or a restart is asked for.
   void drive(ScrLinkObserver& observer);
   Answered answer(ScrLinkObserver& observer, const ScrSensors& sensors, uint32_t step,

@@ -158,6 +158,24 @@ void ScrLink::logThrottled(ScrLinkObserver& observer, Clock::time_point& last, d
   observer.onLog(level, text);
 }
 
+void ScrLink::restartFailedRace(ScrLinkObserver& observer, int failed_starts) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failed_starts_ = failed_starts;
+  }
+  if (failed_starts < kScrLinkFailedStartsReported) {
+    observer.onLog(ScrLinkLogLevel::kError, "the TORCS race ended before it identified; starting another");
+  } else {
+    // Races that keep ending at once (our robot ends a race whose port it cannot bind) are
+    // reported as such and retried every few seconds, not every half second for good.
+    logThrottled(observer, last_identify_log_, 30.0, ScrLinkLogLevel::kError,
+                 std::to_string(failed_starts) + " TORCS races in a row on port " + std::to_string(config_.race.port) +
+                     " ended before they identified: does another program hold that UDP port? still trying");
+    for (int i = 0; i < 10 && going(observer); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  races_->restartActive();
+}
+
 bool ScrLink::connect(ScrLinkObserver& observer) {
   std::string track;
   uint64_t serving;
@@ -179,25 +197,7 @@ bool ScrLink::connect(ScrLinkObserver& observer) {
   while (going(observer)) {
     if (client().identify(kPollSeconds)) break;
     snapshotCounters();
-    if (races_ && !races_->race().running()) {
-      ++failed_starts;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        failed_starts_ = failed_starts;
-      }
-      if (failed_starts < kScrLinkFailedStartsReported) {
-        observer.onLog(ScrLinkLogLevel::kError, "the TORCS race ended before it identified; starting another");
-      } else {
-        // Races that keep ending at once (our robot ends a race whose port it cannot bind) are
-        // reported as such and retried every few seconds, not every half second for good.
-        logThrottled(observer, last_identify_log_, 30.0, ScrLinkLogLevel::kError,
-                     std::to_string(failed_starts) + " TORCS races in a row on port " +
-                         std::to_string(config_.race.port) +
-                         " ended before they identified: does another program hold that UDP port? still trying");
-        for (int i = 0; i < 10 && going(observer); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      }
-      races_->restartActive();
-    }
+    if (races_ && !races_->race().running()) restartFailedRace(observer, ++failed_starts);
     if (Clock::now() > deadline) {
       logThrottled(observer, last_identify_log_, 30.0, ScrLinkLogLevel::kError,
                    "no SCR server identified on " + config_.client.server_address + ":" +

@@ -118,6 +118,45 @@ std::string withoutTrailingNewlines(std::string text) {
 
 }  // namespace
 
+namespace {
+
+std::vector<std::string> launcherArguments(const TorcsRaceConfig& config) {
+  std::vector<std::string> args = {"bash",
+                                   config.race_script,
+                                   "--serve",
+                                   "--driver-dir",
+                                   config.driver_dir,
+                                   "--track",
+                                   config.track,
+                                   "--laps",
+                                   std::to_string(config.laps),
+                                   "--port",
+                                   std::to_string(config.port)};
+  if (config.sync) args.push_back("--sync");
+  if (!config.work_dir.empty()) args.insert(args.end(), {"--work", config.work_dir});
+  if (!config.borders_file.empty()) args.insert(args.end(), {"--borders", config.borders_file});
+  return args;
+}
+
+// This process's environment with the launcher's variables and the zygote's socket set anew
+// (an inherited BAMDDPG_SCR_ZYGOTE_FD would name a descriptor of some other process).
+std::vector<std::string> raceEnvironment(const std::vector<std::string>& launcher_variables, int zygote_fd) {
+  std::vector<std::string> set = launcher_variables;
+  set.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(zygote_fd));
+  std::vector<std::string> environment;
+  for (char** variable = environ; *variable != nullptr; ++variable) {
+    const std::string entry = *variable;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const std::string& ours : set) replaced = replaced || ours.compare(0, name.size(), name) == 0;
+    if (!replaced) environment.push_back(entry);
+  }
+  environment.insert(environment.end(), set.begin(), set.end());
+  return environment;
+}
+
+}  // namespace
+
 void TorcsRace::startLauncher() {
   int guard[2], output[2];
   if (::pipe2(guard, O_CLOEXEC) != 0) {
@@ -128,20 +167,7 @@ void TorcsRace::startLauncher() {
     ::close(guard[1]);
     throw std::runtime_error(std::string("torcs race: cannot make the launcher's pipe: ") + std::strerror(errno));
   }
-  std::vector<std::string> args = {"bash",
-                                   config_.race_script,
-                                   "--serve",
-                                   "--driver-dir",
-                                   config_.driver_dir,
-                                   "--track",
-                                   config_.track,
-                                   "--laps",
-                                   std::to_string(config_.laps),
-                                   "--port",
-                                   std::to_string(config_.port)};
-  if (config_.sync) args.push_back("--sync");
-  if (!config_.work_dir.empty()) args.insert(args.end(), {"--work", config_.work_dir});
-  if (!config_.borders_file.empty()) args.insert(args.end(), {"--borders", config_.borders_file});
+  std::vector<std::string> args = launcherArguments(config_);
   std::vector<char*> argv = pointersTo(args);
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
@@ -180,19 +206,7 @@ void TorcsRace::startLauncher() {
     endLauncher();
     throw;
   }
-  // This process's environment with the launcher's variables and the zygote's socket set anew
-  // (an inherited BAMDDPG_SCR_ZYGOTE_FD would name a descriptor of some other process).
-  std::vector<std::string> set = spec_.env;
-  set.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(kZygoteFd));
-  environment_.clear();
-  for (char** variable = environ; *variable != nullptr; ++variable) {
-    const std::string entry = *variable;
-    const std::string name = entry.substr(0, entry.find('=') + 1);
-    bool replaced = false;
-    for (const std::string& ours : set) replaced = replaced || ours.compare(0, name.size(), name) == 0;
-    if (!replaced) environment_.push_back(entry);
-  }
-  environment_.insert(environment_.end(), set.begin(), set.end());
+  environment_ = raceEnvironment(spec_.env, kZygoteFd);
 }
 
 bool TorcsRace::launcherRunning() {
