@@ -1,6 +1,7 @@
 // Against the real simulator: TORCS (Debian's 1.3.7, headless) with our bamddpg_scr robot module,
 // started by scripts/torcs_race.sh, driven over UDP by the package's own SCR client.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include "../common/child_process.h"
+#include "../common/processes.h"
 #include "../common/shipped_settings.h"
 #include "../common/udp_peer.h"
 #include "bamddpg/envs/torcs/scr_client.h"
@@ -545,6 +547,44 @@ TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
   ::usleep(200000);
   EXPECT_TRUE(std::filesystem::is_empty(tmp)) << "temporary race directories left in " << tmp;
   EXPECT_TRUE(noTorcsLeft("tmpdir"));  // its races ran in /tmp/bamddpg_torcs_test_tmpdir/...
+}
+
+// A race's processes hold no descriptor of their owner (its log files; in the bridge, roscpp's
+// sockets), even one opened without close-on-exec: the launcher, its guard, the zygote and the
+// race it forks keep only their own.
+TEST(TorcsRace, ItsProcessesInheritNoDescriptorOfTheirOwner) {
+  int leak[2];
+  ASSERT_EQ(::pipe(leak), 0);  // without O_CLOEXEC, as a library that forgot it opens one
+  struct stat info {};
+  ASSERT_EQ(::fstat(leak[0], &info), 0);
+  const std::string leaked = "pipe:[" + std::to_string(info.st_ino) + "]";
+  const std::string marker = std::to_string(::getpid());
+  ::setenv("BAMDDPG_TEST_DESCRIPTORS", marker.c_str(), 1);
+  {
+    TorcsRaceConfig config;
+    config.race_script = BAMDDPG_TORCS_RACE;
+    config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+    config.port = 3116;
+    config.work_dir = "/tmp/bamddpg_torcs_test_descriptors";
+    TorcsRace race(config);
+    race.start();
+    ScrClient client = makeClient(3116);
+    ASSERT_TRUE(client.identify(30.0));  // the zygote has forked the race by now
+    const auto processes = bamddpg_test::processesWithVariable("BAMDDPG_TEST_DESCRIPTORS=" + marker);
+    EXPECT_GE(processes.size(), 3u) << "the launcher, its guard, the zygote and its race";
+    for (const auto& p : processes) {
+      std::error_code ignored;
+      for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(p.pid) + "/fd", ignored)) {
+        std::error_code error;
+        EXPECT_NE(std::filesystem::read_symlink(fd.path(), error).string(), leaked)
+            << p.name << " (" << p.pid << ") holds the owner's descriptor as " << fd.path().filename();
+      }
+    }
+  }
+  ::unsetenv("BAMDDPG_TEST_DESCRIPTORS");
+  ::close(leak[0]);
+  ::close(leak[1]);
+  EXPECT_TRUE(noTorcsLeft("descriptors"));
 }
 
 // A BAMDDPG_SCR_ZYGOTE_FD inherited from whoever started this process names no socket of ours:

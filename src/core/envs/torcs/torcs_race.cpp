@@ -174,6 +174,8 @@ void TorcsRace::startLauncher() {
   posix_spawn_file_actions_adddup2(&files, guard[0], 0);
   posix_spawn_file_actions_adddup2(&files, output[1], 1);
   posix_spawn_file_actions_adddup2(&files, output[1], 2);
+  // Nothing else of this process (its logs; in the bridge, roscpp's sockets), close-on-exec or not.
+  posix_spawn_file_actions_addclosefrom_np(&files, 3);
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
   // A group of its own: a Ctrl-C at the terminal goes to this program, which ends its races; the
@@ -253,6 +255,7 @@ void TorcsRace::startZygote() {
   posix_spawn_file_actions_addopen(&files, 1, spec_.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&files, 1, 2);
   posix_spawn_file_actions_adddup2(&files, theirs, kZygoteFd);
+  posix_spawn_file_actions_addclosefrom_np(&files, kZygoteFd + 1);  // and nothing else of this process
   posix_spawn_file_actions_addchdir_np(&files, spec_.dir.c_str());
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
