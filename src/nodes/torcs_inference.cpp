@@ -31,7 +31,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
 
 void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   const ros::WallTime arrived = ros::WallTime::now();
-  // The bridge publishes a packet again while its command is missing: answer it again, as before.
+  // The bridge publishes a packet again while its command is missing: answer it again with the same command.
   const bool repeat = state->race == race_ && state->step == step_ && answered_;
   // A new race, or the end of the held period: act on this packet's sensors. Sensors that are
   // not finite (a broken simulator or message) would make every member's action NaN: the packet

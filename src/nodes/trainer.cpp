@@ -4,7 +4,6 @@
 
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
-#include "bamddpg/util/text_file.h"
 
 namespace bamddpg {
 namespace nodes {

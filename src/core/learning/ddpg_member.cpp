@@ -69,7 +69,8 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
       slots_(static_cast<size_t>(config_.batch_size)),
       staged_(kStagingSlots, Matrix::Zero(2 * config_.state_size + config_.action_size + 2, config_.batch_size)),
       staged_noise_(kStagingSlots, Matrix::Zero(config_.action_size, config_.batch_size)) {
-  // Drawn after the first pair's weights, so that a member without a twin is initialised as before.
+  // Drawn after the first pair's weights: the actor and the first critic start the same with or
+  // without a twin.
   if (config_.twin_critics) {
     Net twin = makeInitialised(config_.criticShape(), rng_);
     Net target = twin;
