@@ -1,7 +1,7 @@
 # torcs_bridge_node: one car over the SCR protocol (shared/spec/scr-protocol.md).
 server_address: 127.0.0.1   # numeric IPv4 of the SCR server (TORCS with our bamddpg_scr robot or any other)
 port: 3001                  # 3001 + car index
-client_id: SCR
+client_id: SCR              # the id sent to a server the bridge does not start (launch_races: a random one)
 # Directions of the 19 track-edge sensors, degrees (the reference client's defaults).
 track_angles: [-90, -75, -60, -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45, 60, 75, 90]
 identify_resend: 0.05       # s between identification attempts (a new race listens within ~0.1 s)

@@ -4,8 +4,9 @@
 # (stock modules linked, our driver added) and a fresh local directory per run.
 #   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
 #                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR] [--address 127.0.0.1]
-#                 [--borders FILE] [--serve] [--robot MODULE:INDEX]
-# DIR holds bamddpg_scr.so. --robot: the race's one car is TORCS's own robot MODULE (berniw, bt,
+#                 [--borders FILE] [--serve] [--robot MODULE:INDEX] [--id SCR]
+# DIR holds bamddpg_scr.so. --id: the SCR id our robot answers (SCR(init ...) from the client);
+# TorcsRace gives every set of races a random one, so that no other local process can drive them. --robot: the race's one car is TORCS's own robot MODULE (berniw, bt,
 # inferno, ...) driving its car INDEX, no SCR client (scripts/robot_laps.py); no --driver-dir needed. --borders: the robot writes the track's borders to FILE (for rviz).
 # Exit status: 0 when the race ran and wrote results, 1 otherwise.
 # --serve (TorcsRace's mode, for a program that starts many races of one configuration): prepares
@@ -17,7 +18,7 @@
 # --time-limit does not apply: the program that starts the races ends them.
 set -euo pipefail
 
-track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0 robot=
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0 robot= id=SCR
 while [ $# -gt 0 ]; do
   case "$1" in
     --driver-dir) driver_dir=$2; shift 2 ;;
@@ -33,6 +34,7 @@ while [ $# -gt 0 ]; do
     --borders) borders=$2; shift 2 ;;
     --serve) serve=1; shift ;;
     --robot) robot=$2; shift 2 ;;
+    --id) id=$2; shift 2 ;;
     *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -52,6 +54,7 @@ else
 fi
 [ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
 [ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
+[[ "$id" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "torcs_race: --id must be 1-64 letters, digits, _ or -" >&2; exit 1; }
 
 # The guard: torcs-bin and the temporary directories must not outlive this script however it
 # ends, SIGKILL included, when no trap of ours runs. The guard holds the only read end of a pipe
@@ -164,7 +167,7 @@ race=$work/race.xml
   echo '</section></params>'
 } > "$race"
 
-race_env=(BAMDDPG_SCR_ADDRESS="$address" BAMDDPG_SCR_TRACK_BORDERS="$borders" BAMDDPG_SCR_PORT="$port"
+race_env=(BAMDDPG_SCR_ID="$id" BAMDDPG_SCR_ADDRESS="$address" BAMDDPG_SCR_TRACK_BORDERS="$borders" BAMDDPG_SCR_PORT="$port"
   BAMDDPG_SCR_SYNC="$sync" BAMDDPG_SCR_TIMEOUT_MS="$timeout_ms" LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}")
 race_command=("$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race")
 

@@ -205,3 +205,24 @@ TEST_F(RotationTest, ALauncherKilledBetweenRacesIsReplacedAtTheNextStart) {
   EXPECT_EQ(starts(2).size(), 2u);
   EXPECT_TRUE(race.running());
 }
+
+// Each set of races answers its own id, which no other process can foresee; an id the SCR init
+// could not carry is refused.
+TEST_F(RotationTest, EachRotationHasARandomScrIdAndABadIdIsRefused) {
+  const std::string a = randomScrId(), b = randomScrId();
+  EXPECT_NE(a, b);
+  ASSERT_EQ(a.size(), std::string("bamddpg-").size() + 16) << a;
+  EXPECT_EQ(a.rfind("bamddpg-", 0), 0u) << a;
+  EXPECT_EQ(a.find_first_not_of("0123456789abcdef", 8), std::string::npos) << a;
+  race_.client_id = a;
+  EXPECT_NO_THROW(race_.validate());
+  for (const char* bad : {"", "SCR(init", "two words"}) {
+    race_.client_id = bad;
+    try {
+      race_.validate();
+      ADD_FAILURE() << "'" << bad << "' was taken";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("client_id"), std::string::npos) << e.what();
+    }
+  }
+}

@@ -23,6 +23,7 @@
 #include "bamddpg/envs/torcs/scr_link.h"
 #include "bamddpg/envs/torcs/torcs_environment.h"
 #include "bamddpg/envs/torcs/torcs_race.h"
+#include "bamddpg/envs/torcs/torcs_race_rotation.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/torcs_experiment.h"
@@ -547,6 +548,30 @@ TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
   ::usleep(200000);
   EXPECT_TRUE(std::filesystem::is_empty(tmp)) << "temporary race directories left in " << tmp;
   EXPECT_TRUE(noTorcsLeft("tmpdir"));  // its races ran in /tmp/bamddpg_torcs_test_tmpdir/...
+}
+
+// Only our client drives a race we start: its robot answers the rotation's random SCR id, so a
+// local process sending SCR(init) with the protocol's default id (or a guess) is not answered.
+TEST(TorcsRace, OnlyTheRotationsOwnClientIdentifies) {
+  TorcsRaceConfig config;
+  config.race_script = BAMDDPG_TORCS_RACE;
+  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.port = 3116;
+  config.work_dir = "/tmp/bamddpg_torcs_test_intruder";
+  ScrClientConfig ours;
+  ours.identify_resend_s = 0.05;
+  {
+    TorcsRaceRotation races(config, 0, ours);
+    races.next();
+    ScrClient intruder = makeClient(3116);  // id "SCR", from another socket
+    EXPECT_FALSE(intruder.identify(3.0)) << "a client with the default id took the car";
+    ScrClientConfig guess = ours;
+    guess.server_port = 3116;
+    guess.id = "bamddpg-0000000000000000";
+    EXPECT_FALSE(ScrClient(guess).identify(0.5)) << "a guessed id took the car";
+    EXPECT_TRUE(races.client().identify(30.0)) << "our own client was not answered";
+  }
+  EXPECT_TRUE(noTorcsLeft("intruder"));
 }
 
 // A race's processes hold no descriptor of their owner (its log files; in the bridge, roscpp's

@@ -20,10 +20,11 @@ struct TorcsRaceConfig {
   std::string driver_dir;   // holds bamddpg_scr.so
   std::string track = "road/aalborg";
   int laps = 1;
-  int port = 3001;           // the car's SCR port
-  bool sync = true;          // the simulator waits for every answer (training, tests)
-  std::string work_dir;      // race files; empty: a temporary directory for this TorcsRace
-  std::string borders_file;  // the robot writes the track's borders here (empty: nowhere)
+  int port = 3001;                // the car's SCR port
+  bool sync = true;               // the simulator waits for every answer (training, tests)
+  std::string work_dir;           // race files; empty: a temporary directory for this TorcsRace
+  std::string borders_file;       // the robot writes the track's borders here (empty: nowhere)
+  std::string client_id = "SCR";  // the SCR id the robot answers (TorcsRaceRotation: a random one)
   // Throws std::invalid_argument naming the field (a missing script or robot module included).
   void validate() const;
 };

@@ -12,10 +12,15 @@
 
 namespace bamddpg {
 
+// An SCR id no other process can foresee ("bamddpg-" and 16 hexadecimal digits of the kernel's
+// randomness).
+std::string randomScrId();
+
 class TorcsRaceRotation {
  public:
   // `race.port` is the first slot's port; `spare_port` the second's (0: one slot, every race
-  // starts when it is needed). `client` is used for both, with the slot's port.
+  // starts when it is needed). `client` is used for both, with the slot's port; the races and
+  // their clients share a random SCR id (randomScrId), whatever `client.id` says.
   // Throws std::invalid_argument for a bad race configuration or a spare port equal to the race's.
   TorcsRaceRotation(const TorcsRaceConfig& race, int spare_port, const ScrClientConfig& client);
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -41,6 +42,11 @@ void TorcsRaceConfig::validate() const {
   if (track.empty()) throw std::invalid_argument("torcs race: track is empty");
   if (laps < 1) throw std::invalid_argument("torcs race: laps must be >= 1");
   if (port < 1 || port > 65535) throw std::invalid_argument("torcs race: port is not a UDP port");
+  const bool id_valid =
+      !client_id.empty() && client_id.size() <= 64 && std::all_of(client_id.begin(), client_id.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+      });
+  if (!id_valid) throw std::invalid_argument("torcs race: client_id must be 1-64 letters, digits, _ or -");
 }
 
 TorcsRace::TorcsRace(const TorcsRaceConfig& config) : config_((config.validate(), config)) {}
@@ -135,6 +141,7 @@ std::vector<std::string> launcherArguments(const TorcsRaceConfig& config) {
   if (config.sync) args.push_back("--sync");
   if (!config.work_dir.empty()) args.insert(args.end(), {"--work", config.work_dir});
   if (!config.borders_file.empty()) args.insert(args.end(), {"--borders", config.borders_file});
+  args.insert(args.end(), {"--id", config.client_id});
   return args;
 }
 

@@ -1,20 +1,34 @@
 #include "bamddpg/envs/torcs/torcs_race_rotation.h"
 
+#include <cstdio>
+#include <random>
 #include <stdexcept>
 
 namespace bamddpg {
+
+std::string randomScrId() {
+  std::random_device entropy;  // the kernel's random source: no other process can guess it
+  char id[32];
+  std::snprintf(id, sizeof(id), "bamddpg-%08x%08x", entropy(), entropy());
+  return id;
+}
 
 TorcsRaceRotation::TorcsRaceRotation(const TorcsRaceConfig& race, int spare_port, const ScrClientConfig& client) {
   if (spare_port != 0 && (spare_port < 1 || spare_port > 65535 || spare_port == race.port)) {
     throw std::invalid_argument("torcs races: the spare port must be 0 or a UDP port other than the race's");
   }
   const int slots = spare_port != 0 ? 2 : 1;
+  // These races answer only our clients: the SCR default id would let any local process that
+  // sends SCR(init) take the car.
+  const std::string id = randomScrId();
   for (int k = 0; k < slots; ++k) {
     TorcsRaceConfig slot_race = race;
     if (k == 1) slot_race.port = spare_port;
+    slot_race.client_id = id;
     races_[k] = std::make_unique<TorcsRace>(slot_race);
     ScrClientConfig slot_client = client;
     slot_client.server_port = slot_race.port;
+    slot_client.id = id;
     clients_[k] = std::make_unique<ScrClient>(slot_client);
   }
 }
