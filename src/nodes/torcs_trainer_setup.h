@@ -18,7 +18,7 @@ namespace nodes {
 // table4.json into `output_dir` (when not empty) and returns the Markdown.
 std::string evaluateTorcsDrives(Ensemble& ensemble, ros::NodeHandle& nh, const TorcsTaskConfig& task,
                                 const std::vector<std::string>& tracks, double step_timeout_s,
-                                const std::string& output_dir, int steps = kPaperDrivingSteps, int laps = 0);
+                                const std::string& output_dir, int steps, int laps);
 
 }  // namespace nodes
 }  // namespace bamddpg

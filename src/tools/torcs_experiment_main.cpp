@@ -103,12 +103,6 @@ struct ToolRun {
   std::string out() const { return place.directory; }
 };
 
-std::string textOfList(const std::vector<std::string>& items) {
-  std::string text;
-  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
-  return text;
-}
-
 // config/train_torcs.yaml and torcs_policy.yaml, then a new run's --paper (config/paper.yaml) and
 // --settings FILE, or a resumed run's settings.yaml (which holds what they said), then the flags.
 TextSettings resolveSettings(Flags& flags, const std::string& resume) {
@@ -139,7 +133,7 @@ ToolRun parseToolRun(const std::vector<std::string>& given) {
   race.driver_dir = flags.text("driver-dir", "");
   race.port = flags.number("port", race.port);
   t.spec.experiment.environment.spare_port = race.port + 1;  // the next episode's race loads there
-  if (!t.spec.eval_tracks.empty()) t.eval_tracks = expandTracks(textOfList(t.spec.eval_tracks));
+  if (!t.spec.eval_tracks.empty()) t.eval_tracks = expandTracks(t.spec.eval_tracks);
   t.evaluate = !flags.flag("no-eval") && !t.eval_tracks.empty();
   t.evaluate_only = flags.text("evaluate", "");
   t.place.directory = flags.text("out", "out/torcs_seed" + std::to_string(t.spec.experiment.ensemble.seed));

@@ -59,6 +59,16 @@ bool noTorcsLeft(const std::string& name) {
   return count == 0;
 }
 
+// A race on port 3116 whose files are in /tmp/bamddpg_torcs_test_NAME (noTorcsLeft(NAME)).
+TorcsRaceConfig testRace(const std::string& name) {
+  TorcsRaceConfig config;
+  config.race_script = BAMDDPG_TORCS_RACE;
+  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
+  config.port = 3116;
+  config.work_dir = "/tmp/bamddpg_torcs_test_" + name;
+  return config;
+}
+
 // Ends a race started by startRace(name) and checks that its torcs-bin went with it.
 void endRace(bamddpg_test::Child& race, const std::string& name) {
   race.terminate();
@@ -553,11 +563,7 @@ TEST(TorcsRace, StopLeavesNoProcessAndNoTemporaryDirectory) {
 // Only our client drives a race we start: its robot answers the rotation's random SCR id, so a
 // local process sending SCR(init) with the protocol's default id (or a guess) is not answered.
 TEST(TorcsRace, OnlyTheRotationsOwnClientIdentifies) {
-  TorcsRaceConfig config;
-  config.race_script = BAMDDPG_TORCS_RACE;
-  config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  config.port = 3116;
-  config.work_dir = "/tmp/bamddpg_torcs_test_intruder";
+  const TorcsRaceConfig config = testRace("intruder");
   ScrClientConfig ours;
   ours.identify_resend_s = 0.05;
   {
@@ -586,11 +592,7 @@ TEST(TorcsRace, ItsProcessesInheritNoDescriptorOfTheirOwner) {
   const std::string marker = std::to_string(::getpid());
   ::setenv("BAMDDPG_TEST_DESCRIPTORS", marker.c_str(), 1);
   {
-    TorcsRaceConfig config;
-    config.race_script = BAMDDPG_TORCS_RACE;
-    config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-    config.port = 3116;
-    config.work_dir = "/tmp/bamddpg_torcs_test_descriptors";
+    const TorcsRaceConfig config = testRace("descriptors");
     TorcsRace race(config);
     race.start();
     ScrClient client = makeClient(3116);
@@ -618,11 +620,7 @@ TEST(TorcsRace, ItsProcessesInheritNoDescriptorOfTheirOwner) {
 TEST(TorcsRace, AnInheritedZygoteVariableIsNotObeyed) {
   ::setenv("BAMDDPG_SCR_ZYGOTE_FD", "7", 1);
   {
-    TorcsRaceConfig config;
-    config.race_script = BAMDDPG_TORCS_RACE;
-    config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-    config.port = 3116;
-    config.work_dir = "/tmp/bamddpg_torcs_test_zygote_variable";
+    const TorcsRaceConfig config = testRace("zygote_variable");
     TorcsRace race(config);
     race.start();
     ScrClient client = makeClient(3116);

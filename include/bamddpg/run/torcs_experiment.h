@@ -47,9 +47,11 @@ constexpr int kPaperDrivingSteps = 5000;
 std::vector<std::string> paperTracks();
 // Every track of `category` under the TORCS track directory, as category/name, sorted.
 std::vector<std::string> installedTracks(const std::string& category, const std::string& track_dir = kTorcsTrackDir);
-// A list of tracks: `paper`, `road` (every road track installed), or category/name items,
-// comma-separated. Throws std::invalid_argument naming a track that is not installed.
-std::vector<std::string> expandTracks(const std::string& list, const std::string& track_dir = kTorcsTrackDir);
+// The tracks of `paper`, `road` (every road track installed) and category/name items, each of
+// `lists` one item or several comma-separated (a flag's value). Throws std::invalid_argument
+// naming a track that is not installed.
+std::vector<std::string> expandTracks(const std::vector<std::string>& lists,
+                                      const std::string& track_dir = kTorcsTrackDir);
 
 // A TORCS car as an evaluation sees it: the environment to drive and the task that judges it
 // (laps, lap times, why the episode ended).

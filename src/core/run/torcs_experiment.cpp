@@ -91,9 +91,11 @@ std::vector<std::string> installedTracks(const std::string& category, const std:
   return tracks;
 }
 
-std::vector<std::string> expandTracks(const std::string& list, const std::string& track_dir) {
+std::vector<std::string> expandTracks(const std::vector<std::string>& lists, const std::string& track_dir) {
   std::vector<std::string> tracks;
-  std::stringstream items(list);
+  std::string joined;
+  for (const std::string& list : lists) joined += (joined.empty() ? "" : ",") + list;
+  std::stringstream items(joined);
   for (std::string item; std::getline(items, item, ',');) {
     std::vector<std::string> these{item};
     if (item == "paper") these = paperTracks();
