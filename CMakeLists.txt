@@ -338,6 +338,7 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}")
     add_dependencies(test_torcs_training_real torcs_bridge_node trainer_node bamddpg_scr)
+    add_rostest(test/torcs/torcs_training_real_tracks.test DEPENDENCIES test_torcs_training_real)
     add_rostest_gtest(test_torcs_kills_over_ros test/torcs/torcs_kills_over_ros.test
                       test/torcs/test_torcs_kills_over_ros.cpp)
     target_link_libraries(test_torcs_kills_over_ros bamddpg_nodes)

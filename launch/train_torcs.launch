@@ -1,10 +1,13 @@
 <!-- Trains BAMDDPG on TORCS over ROS: one headless TORCS per environment, each behind a
      torcs_bridge_node, and trainer_node; then the Tables 4 / 6 laps on Aalborg, CG1 and CG2.
      roslaunch bamddpg train_torcs.launch track:=road/aalborg members:=3 episodes:=300 envs:=3
+     track:=road/forza,road/street-1: the episodes take the tracks in turn (env k begins at the k-th).
      envs:=members (up to 3, the default): member k drives env k, on port port+k; envs:=1: the members take turns.
      remote_envs:=true starts no environment here: run torcs_worker.launch on other machines. -->
 <launch>
-  <arg name="track" default="road/aalborg" doc="TORCS track of the training races"/>
+  <arg name="track" default="road/aalborg" doc="TORCS track of the training races; a comma-separated list: the episodes take them in turn"/>
+  <!-- A bridge starts on its environment's first track; the trainer asks for every race's. -->
+  <arg name="first_track" value="$(eval arg('track').split(',')[0].strip())"/>
   <arg name="members" default="3" doc="ensemble members N"/>
   <arg name="episodes" default="300" doc="training episodes"/>
   <arg name="envs" default="3" doc="N = members (up to 3): member k drives env k; 1: members take turns"/>
@@ -28,17 +31,17 @@
     <!-- Training races run ten laps: the step limit ends an episode, not the race. -->
     <include file="$(find bamddpg)/launch/torcs_env.launch">
       <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/>
-      <arg name="spare_port" value="$(eval (int(arg('port')) + 0 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 0 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
       <arg name="laps" value="10"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 1)">
       <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/>
-      <arg name="spare_port" value="$(eval (int(arg('port')) + 1 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 1 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
       <arg name="laps" value="10"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 2)">
       <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/>
-      <arg name="spare_port" value="$(eval (int(arg('port')) + 2 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg track)"/>
+      <arg name="spare_port" value="$(eval (int(arg('port')) + 2 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
       <arg name="laps" value="10"/>
     </include>
   </group>

@@ -28,7 +28,15 @@ class RosParamSource : public SettingsSource {
   bool read(const std::string& key, std::string& out) const override { return get(key, out); }
   bool read(const std::string& key, std::vector<int>& out) const override { return get(key, out); }
   bool read(const std::string& key, std::vector<double>& out) const override { return get(key, out); }
-  bool read(const std::string& key, std::vector<std::string>& out) const override { return get(key, out); }
+  // A string is a list of one or more comma-separated items (a launch argument: track:=a,b).
+  bool read(const std::string& key, std::vector<std::string>& out) const override {
+    std::string text;
+    if (nh_.getParam(key, text)) {
+      out = settingItems(text);
+      return true;
+    }
+    return get(key, out);
+  }
   std::string describe(const std::string& key) const override { return "parameter " + nh_.resolveName(key); }
 
  private:

@@ -67,6 +67,7 @@ void RosTorcsEnvironment::restartRace() {
   }
   RestartRace restart;
   restart.request.track = track_;
+  restart.request.next_track = next_track_;
   // A call that failed in transport (call() false: no connection or no answer, as seen with
   // three trainer threads calling their bridges at once) is made once more. Each request starts
   // a new race, so a repeated one only replaces a race nobody drives yet.
@@ -89,6 +90,11 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   // A first state that is not finite (a broken publisher on car_state) starts another race, a
   // few times, rather than ending the training run.
   constexpr int kAttempts = 3;
+  if (!rotation_.empty()) {
+    track_ = rotation_[episodes_ % rotation_.size()];
+    next_track_ = rotation_[(episodes_ + 1) % rotation_.size()];
+    ++episodes_;
+  }
   for (int attempt = 1;; ++attempt) {
     restartRace();
     if (torcsSensorsFinite(fromMessage(last_))) break;

@@ -10,6 +10,7 @@
 #include <deque>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
@@ -37,6 +38,12 @@ class RosTorcsEnvironment : public RosEnvironment {
 
   // The track of the next races (empty: the bridge's); needs a bridge that launches its races.
   void setTrack(const std::string& track) { track_ = track; }
+  // Training on several tracks: episode n from now on races on tracks[n % size], the bridge's
+  // spare loading the next one's meanwhile (as TorcsEnvironment's track_rotation).
+  void rotateTracks(const std::vector<std::string>& tracks) {
+    rotation_ = tracks;
+    episodes_ = 0;
+  }
   const TorcsTask& task() const { return task_; }
 
  private:
@@ -51,6 +58,9 @@ class RosTorcsEnvironment : public RosEnvironment {
   ros::WallDuration timeout_;
   double restart_timeout_s_;
   std::string track_;
+  std::string next_track_;  // for the bridge's spare (empty: track_)
+  std::vector<std::string> rotation_;
+  size_t episodes_ = 0;
   ros::NodeHandle nh_;
   ros::Publisher command_pub_;
   ros::Subscriber state_sub_;

@@ -196,7 +196,8 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
 }
 
 bool TorcsBridge::onRestart(RestartRace::Request& request, RestartRace::Response& response) {
-  const RestartOutcome outcome = link_->requestRestart(request.track, link_->config().identify_timeout_s + 15.0);
+  const RestartOutcome outcome =
+      link_->requestRestart(request.track, link_->config().identify_timeout_s + 15.0, request.next_track);
   response.success = outcome.success;
   response.race = outcome.race;
   response.message = outcome.message;

@@ -46,15 +46,30 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   setup.learner = {c.ensemble, c.replay, c.train};
   setup.plan = spec.plan;
   setup.settings = runSettings(spec);
+  // As bamddpg_torcs_experiment's races: on several tracks, environment k begins k tracks in.
+  const std::vector<TorcsEnvironmentConfig> races = trainingRaces(c.environment, spec.plan.envs);
   for (int k = 0; k < spec.plan.envs; ++k) {
-    setup.environments.push_back(std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k),
-                                                                       c.environment.task, envs.step_timeout_s, 60.0));
+    auto env = std::make_unique<RosTorcsEnvironment>(nh, "env" + std::to_string(k), c.environment.task,
+                                                     envs.step_timeout_s, 60.0);
+    env->rotateTracks(races[static_cast<size_t>(k)].track_rotation);
+    setup.environments.push_back(std::move(env));
   }
   // The lap check races on env0 between chunks, when no training episode is running; races are
-  // told apart by number, so the training environment there ignores its packets.
+  // told apart by number, so the training environment there ignores its packets. On several
+  // tracks it drives a lap of each; on one, the bridge's track.
   auto lap =
       std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s, 60.0);
-  setup.validate = [lap](Ensemble& ensemble, bool members) { return validateBySuccess(ensemble, *lap, 1, 1, members); };
+  const std::vector<std::string> check_tracks = c.environment.track_rotation;
+  setup.validate = [lap, check_tracks](Ensemble& ensemble, bool members) {
+    if (check_tracks.empty()) return validateBySuccess(ensemble, *lap, 1, 1, members);
+    return validateOnEach(
+        ensemble, static_cast<int>(check_tracks.size()),
+        [&](int i) -> Environment& {
+          lap->setTrack(check_tracks[static_cast<size_t>(i)]);
+          return *lap;
+        },
+        1, 1, members);
+  };
   setup.checks_file = "lap_checks.csv";
   const std::vector<std::string> tracks = namedTracks(spec.eval_tracks);
   if (!tracks.empty()) {

@@ -1,5 +1,5 @@
 // bamddpg_torcs_experiment: trains BAMDDPG on the real TORCS in one process (one race per member,
-// or one the members take turns on), checks the aggregate on a lap of the training track every few
+// or one the members take turns on), checks the aggregate on a lap of each training track every few
 // episodes, and at the end drives every subpolicy and the aggregate on the evaluation tracks: the
 // Tables 4-6 comparison.
 #include <cstdio>
@@ -27,7 +27,7 @@ namespace {
 
 const char* kUsage =
     "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 300]\n"
-    "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg] [--port 3001]\n"
+    "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg|LIST] [--port 3001]\n"
     "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
     "         [--updates-per-step 1] [--replay 100000] [--subsample-ratio 0.5] [--envs 3]\n"
@@ -44,8 +44,10 @@ const char* kUsage =
     "  --config-dir DIR for others), then the flags: every key there also works as a flag,\n"
     "  --key-with-dashes VALUE (--replay-capacity 1000000); the short flags above are aliases.\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
-    "  --check-every K   every K episodes the aggregate drives one lap of the training track\n"
-    "  --stop-on-lap     stop training once the aggregate completes that lap\n"
+    "  --track T         the training track; a comma-separated list: the episodes of each race\n"
+    "                    take the tracks in turn (race k begins at the k-th)\n"
+    "  --check-every K   every K episodes the aggregate drives one lap of each training track\n"
+    "  --stop-on-lap     stop training once the aggregate completes them\n"
     "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: most_members\n"
     "                    (each subpolicy then drives the lap alone too when the aggregate laps; the\n"
     "                    most subpolicies lapping, of equals the latest), the latest, or the fastest lap\n"
@@ -168,6 +170,17 @@ struct Races {
     check.race.port = env.race.port + 10;
     check.spare_port = 0;
     lap_check = std::make_unique<TorcsEnvironment>(check);
+    check_tracks = trainingTracks(env);
+  }
+  // A lap of each training track, in the lap check's race.
+  Validation checkLaps(Ensemble& ensemble, bool members) {
+    return validateOnEach(
+        ensemble, static_cast<int>(check_tracks.size()),
+        [this](int i) -> Environment& {
+          lap_check->setTrack(check_tracks[static_cast<size_t>(i)]);
+          return *lap_check;
+        },
+        1, 1, members);
   }
   const TorcsEnvironment& of(const EpisodeRecord& r) const { return *training[static_cast<size_t>(r.environment)]; }
   void close() {  // ends their races
@@ -178,6 +191,7 @@ struct Races {
   std::vector<std::unique_ptr<TorcsEnvironment>> training;
   std::vector<Environment*> environments;
   std::unique_ptr<TorcsEnvironment> lap_check;
+  std::vector<std::string> check_tracks;
 };
 
 // The Tables 4-6 drives of one ensemble, written to OUT/NAME/table4.{md,json}; returns the JSON.
@@ -221,11 +235,13 @@ class EpisodePrinter {
     const TrainingProfile& p = session_.run.profile();
     const TorcsEnvironment& race = races_.of(r);
     std::printf(
-        "%s  member %d  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
+        "%s  member %d%s%s  steps %5d  return %8.1f  laps %d  %-17s  %.0f steps/s  "
         "simulator %.0f%% (race starts %.0f%%)  updates running %.0f%%\n",
-        progress, r.member + 1, r.steps, r.total_reward, race.laps(), torcsEpisodeEndName(race.lastEnd()),
-        r.total_steps / std::max(r.wall_seconds, 1e-9), 100.0 * (p.environment_steps_s + p.race_starts_s) / session,
-        100.0 * p.race_starts_s / session, 100.0 * session_.ensemble.learningSeconds() / session);
+        progress, r.member + 1, races_.check_tracks.size() > 1 ? "  " : "",
+        races_.check_tracks.size() > 1 ? race.track().c_str() : "", r.steps, r.total_reward, race.laps(),
+        torcsEpisodeEndName(race.lastEnd()), r.total_steps / std::max(r.wall_seconds, 1e-9),
+        100.0 * (p.environment_steps_s + p.race_starts_s) / session, 100.0 * p.race_starts_s / session,
+        100.0 * session_.ensemble.learningSeconds() / session);
     std::fflush(stdout);
   }
 
@@ -281,13 +297,20 @@ std::string checkJson(const CheckRecord& c) {
   return out.str();
 }
 
+std::string jsonList(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", \"" : "\"") + items[i] + "\"";
+  return out + "]";
+}
+
 // result.json's training part: the run, its first lap, its lap checks.
 std::string trainingJson(const ToolRun& t, const TrainingSession& session) {
   const RunState& state = session.run.state();
   const TorcsExperimentConfig& c = t.spec.experiment;
   std::ostringstream result;
   result << std::setprecision(10) << "{\"seed\": " << c.ensemble.seed << ", \"members\": " << c.ensemble.members
-         << ", \"track\": \"" << c.environment.race.track << "\", \"minutes\": " << t.spec.plan.minutes
+         << ", \"track\": \"" << c.environment.race.track
+         << "\", \"tracks\": " << jsonList(trainingTracks(c.environment)) << ", \"minutes\": " << t.spec.plan.minutes
          << ", \"episodes\": " << state.episode << ", \"total_steps\": " << state.total_steps
          << ", \"wall_time\": " << session.run.elapsed() << ",\n\"first_lap\": ";
   if (state.first_pass >= 0) {
@@ -337,12 +360,15 @@ int run(int argc, char** argv) {
   // The lap check is the validation: the keep rule picks the lapping ensemble to keep (training
   // goes on and may forget; the last ensemble is saved too).
   const bool members = judgeMembers(t.spec.plan);
-  Validator lap_check = [&](Ensemble& e) { return validateBySuccess(e, *races.lap_check, 1, 1, members); };
-  TrainingRun::CurveColumns columns{",laps,ending", [&](const EpisodeRecord& r) {
-                                      const TorcsEnvironment& race = races.of(r);
-                                      return "," + std::to_string(race.laps()) + "," +
-                                             torcsEpisodeEndName(race.lastEnd());
-                                    }};
+  Validator lap_check = [&](Ensemble& e) { return races.checkLaps(e, members); };
+  // Training on several tracks, each episode's track too (a one-track run's curve as it always was).
+  const bool several_tracks = races.check_tracks.size() > 1;
+  TrainingRun::CurveColumns columns{
+      several_tracks ? ",laps,ending,track" : ",laps,ending", [&](const EpisodeRecord& r) {
+        const TorcsEnvironment& race = races.of(r);
+        return "," + std::to_string(race.laps()) + "," + torcsEpisodeEndName(race.lastEnd()) +
+               (several_tracks ? "," + race.track() : "");
+      }};
   TrainingSession session(learnerOf(t.spec.experiment), t.spec.plan, t.place, runSettings(t.spec), races.environments,
                           lap_check, columns);
   const int first_episode = session.run.state().episode;

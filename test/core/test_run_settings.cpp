@@ -140,6 +140,38 @@ TEST(RunSettings, EnvsMustBeOneOrTheMembers) {
   }
 }
 
+// Several training tracks: a list under `track` (or a flag's comma-separated one), written back
+// as a list; environment k begins k tracks into the rotation; one track stays as it was written.
+TEST(RunSettings, SeveralTrainingTracksRotateOverTheEnvironments) {
+  auto text = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
+  text->set("track", "road/forza, road/street-1,road/e-track-3", "--flag");
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(text));
+  const TorcsEnvironmentConfig& e = spec.experiment.environment;
+  EXPECT_EQ(e.race.track, "road/forza");
+  const std::vector<std::string> tracks{"road/forza", "road/street-1", "road/e-track-3"};
+  EXPECT_EQ(trainingTracks(e), tracks);
+  const SettingsList written = runSettings(spec);
+  const auto track = std::find_if(written.begin(), written.end(), [](const auto& kv) { return kv.first == "track"; });
+  ASSERT_NE(track, written.end());
+  EXPECT_EQ(track->second, "[road/forza, road/street-1, road/e-track-3]");
+
+  const std::vector<TorcsEnvironmentConfig> races = trainingRaces(e, 3);
+  EXPECT_EQ(races[1].race.track, "road/street-1");
+  EXPECT_EQ(races[1].track_rotation, (std::vector<std::string>{"road/street-1", "road/e-track-3", "road/forza"}));
+  EXPECT_EQ(races[2].track_rotation.front(), "road/e-track-3");
+  EXPECT_EQ(races[2].race.track, "road/e-track-3");
+  EXPECT_TRUE(lapCheckRace(e, "road/forza").track_rotation.empty());
+
+  text->set("track", "road/aalborg", "--flag");
+  const TorcsRunSpec one = readTorcsRunSpec(SettingsReader(text));
+  EXPECT_TRUE(one.experiment.environment.track_rotation.empty());
+  EXPECT_EQ(trainingTracks(one.experiment.environment), std::vector<std::string>{"road/aalborg"});
+  for (const char* bad : {"[]", "aalborg", "road/aalborg, forza"}) {
+    text->set("track", bad, "--flag");
+    EXPECT_THROW(readTorcsRunSpec(SettingsReader(text)), SettingsError) << bad;
+  }
+}
+
 // A resume compares the settings it is given with the run's settings.yaml, key by key.
 TEST(RunSettings, ChangedSettingsAreListedWithBothValues) {
   const SettingsList run = runSettings(testing_support::shippedTorcsRun());

@@ -102,6 +102,33 @@ TEST_F(RotationTest, TheSpareLoadsTheNextRaceAndTheSlotsTakeTurns) {
   EXPECT_FALSE(races.race().running());
 }
 
+// Training on several tracks: the spare loads the next episode's track, and is kept when the next
+// episode is on it.
+TEST_F(RotationTest, OnSeveralTracksTheSpareLoadsTheNextEpisodesTrack) {
+  TorcsRaceRotation races(race_, 5302, ScrClientConfig{});
+  races.setTrack("road/forza");
+  races.setSpareTrack("road/street-1");
+  races.next();
+  ASSERT_EQ(starts(1).size(), 1u);
+  races.startSpare();
+  EXPECT_EQ(starts(2), (std::vector<std::string>{"5301 road/forza", "5302 road/street-1"}));
+  races.setTrack("road/street-1");
+  races.setSpareTrack("road/e-track-3");
+  races.next();  // the spare holds this track: no start
+  EXPECT_EQ(races.config().port, 5302);
+  EXPECT_EQ(races.config().track, "road/street-1");
+  EXPECT_TRUE(races.race().running());
+  races.startSpare();
+  EXPECT_EQ(starts(3).back(), "5301 road/e-track-3");
+  // Another track than the spare's (a lap check's): the spare is dropped, the race starts now.
+  races.setTrack("road/forza");
+  races.next();
+  EXPECT_EQ(starts(4).back(), "5302 road/forza");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(starts(0).size(), 4u);
+  races.stopAll();
+}
+
 TEST_F(RotationTest, WithoutASpareEveryRaceStartsWhenItIsNeeded) {
   TorcsRaceRotation races(race_, 0, ScrClientConfig{});
   EXPECT_FALSE(races.hasSpare());

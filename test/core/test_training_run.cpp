@@ -344,3 +344,68 @@ TEST(TrainingRun, EachKeepRulePicksItsValidation) {
   }
   EXPECT_THROW(keepRuleFromName("best"), std::invalid_argument);
 }
+
+namespace {
+// An environment whose every episode ends after `steps` steps, a success or not whatever the
+// policy does; it counts its episodes.
+class FixedOutcome : public Environment {
+ public:
+  FixedOutcome(int steps, bool success) : steps_(steps), success_(success) {}
+  int stateSize() const override { return 4; }
+  int actionSize() const override { return 2; }
+  void reset(uint64_t, Scalar* state) override {
+    std::fill(state, state + 4, Scalar(0));
+    step_ = 0;
+    ++episodes;
+  }
+  StepResult step(const Scalar*, Scalar* next_state) override {
+    std::fill(next_state, next_state + 4, Scalar(0));
+    StepResult r;
+    r.reward = 1;
+    r.terminal = ++step_ == steps_;
+    r.success = r.terminal && success_;
+    return r;
+  }
+  int episodes = 0;
+
+ private:
+  int steps_, step_ = 0;
+  bool success_;
+};
+}  // namespace
+
+// A lap of each of several tracks: passed only when every one passed, the steps added up, the
+// subpolicies judged over all of them, and no drive after the first failure.
+TEST(TrainingRun, AValidationOnSeveralEnvironmentsPassesOnlyWhenEveryOnePasses) {
+  EnsembleConfig config;
+  config.members = 3;
+  config.threads = 1;
+  config.member.state_size = 4;
+  config.member.action_size = 2;
+  config.member.actor_hidden = {8};
+  config.member.critic_hidden = {8};
+  Ensemble ensemble(config);
+  FixedOutcome short_lap(5, true), long_lap(7, true), crash(3, false);
+  std::vector<Environment*> all{&short_lap, &long_lap};
+  auto on = [&](int i) -> Environment& { return *all[static_cast<size_t>(i)]; };
+
+  const Validation passed = validateOnEach(ensemble, 2, on, 1, 1, true);
+  EXPECT_TRUE(passed.passed);
+  EXPECT_EQ(passed.steps, 12.0);
+  EXPECT_EQ(passed.total_reward, 12.0);
+  EXPECT_EQ(passed.members_passed, 3);
+  EXPECT_EQ(passed.members, 3);
+  EXPECT_EQ(short_lap.episodes, 4) << "the aggregate and each of the 3 subpolicies";
+
+  all = {&crash, &long_lap};
+  const Validation failed = validateOnEach(ensemble, 2, on, 1, 1, true);
+  EXPECT_FALSE(failed.passed);
+  EXPECT_EQ(failed.steps, 3.0);
+  EXPECT_EQ(failed.members, 0) << "subpolicies are judged only when the aggregate passed";
+  EXPECT_EQ(long_lap.episodes, 4) << "nothing driven after the first failure";
+
+  const Validation one = validateBySuccess(ensemble, short_lap, 1, 1, false);
+  EXPECT_TRUE(one.passed);
+  EXPECT_EQ(one.steps, 5.0);
+  EXPECT_EQ(one.members, 0);
+}

@@ -1,7 +1,9 @@
 // Training over ROS (torcs_bridge_node + trainer_node) and in one process (TorcsEnvironment, as
 // bamddpg_torcs_experiment does) from the same settings and seed: the episodes, their returns and
 // the actors after them must be identical bit for bit. The car's state crosses the CarState
-// message in the core's own units, so nothing is converted on the way.
+// message in the core's own units, so nothing is converted on the way. torcs_training_real_tracks.test
+// runs it again on two tracks the episodes take in turn (the trainer asking its bridge for each
+// race's track, the in-process race rotating them itself).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -15,14 +17,13 @@
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/torcs_experiment.h"
+#include "bamddpg/util/settings.h"
 
 using bamddpg_test::waitUntil;
 
 namespace {
 
 constexpr int kEpisodes = 25;  // the trainer's check_every in the .test
-const char* const kRosActors = "/tmp/bamddpg_torcs_training_real/actors.ckpt";
-const char* const kInProcessActors = "/tmp/bamddpg_torcs_training_real_in_process.ckpt";
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -32,18 +33,25 @@ std::string readFile(const std::string& path) {
 }  // namespace
 
 TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
-  ros::NodeHandle nh;
+  ros::NodeHandle nh, private_nh("~");
+  // The .test's: the trainer's output_dir, the in-process race's port, the training tracks.
+  const std::string ros_actors_file = private_nh.param<std::string>("ros_dir", "") + "/actors.ckpt";
+  const std::string in_process_actors_file = private_nh.param<std::string>("ros_dir", "") + "_in_process.ckpt";
+  const int port = private_nh.param("in_process_port", 0);
+  const std::string tracks = private_nh.param<std::string>("tracks", "road/aalborg");
+  ASSERT_GT(port, 0) << "the .test sets in_process_port";
   bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::remove(kRosActors);  // a file left by an earlier run must not pass for this one's
+  std::remove(ros_actors_file.c_str());  // a file left by an earlier run must not pass for this one's
 
   // The in-process run, meanwhile: the tool's settings, which config/train_torcs.yaml equals.
   bamddpg::TorcsExperimentConfig c = bamddpg::testing_support::shippedTorcsExperiment();
   c.environment.race.race_script = BAMDDPG_TORCS_RACE;
   c.environment.race.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
-  c.environment.race.port = 3196;
-  c.environment.spare_port = 3197;
+  bamddpg::setTrainingTracks(c.environment, bamddpg::settingItems(tracks));
+  c.environment.race.port = port;
+  c.environment.spare_port = port + 1;
   c.ensemble.seed = 2;
   c.train.seed = 2;
   c.train.episodes = kEpisodes;
@@ -54,7 +62,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   std::vector<bamddpg::EpisodeRecord> in_process;
   bamddpg::trainBamddpg(ensemble, replay, {&torcs}, c.train,
                         [&](const bamddpg::EpisodeRecord& r) { in_process.push_back(r); });
-  bamddpg::saveActors(kInProcessActors, ensemble);
+  bamddpg::saveActors(in_process_actors_file, ensemble);
   ASSERT_EQ(static_cast<int>(in_process.size()), kEpisodes);
   long steps = 0;
   for (const auto& r : in_process) steps += r.steps;
@@ -62,7 +70,8 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
 
   // The trainer saves after its 25th episode (check_every) and goes on training.
   ASSERT_TRUE(waitUntil(
-      [&] { return static_cast<int>(episodes.size()) >= kEpisodes + 1 && std::ifstream(kRosActors).good(); }, 240.0))
+      [&] { return static_cast<int>(episodes.size()) >= kEpisodes + 1 && std::ifstream(ros_actors_file).good(); },
+      240.0))
       << "the ROS trainer did not reach episode " << kEpisodes;
   {
     const std::vector<bamddpg::EpisodeSummary> over_ros = episodes.messages();
@@ -74,9 +83,9 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
       ASSERT_EQ(ros_episode.total_reward, local.total_reward) << "episode " << k;
     }
   }
-  const std::string ros_actors = readFile(kRosActors);
+  const std::string ros_actors = readFile(ros_actors_file);
   EXPECT_FALSE(ros_actors.empty());
-  EXPECT_TRUE(ros_actors == readFile(kInProcessActors)) << "the actors after " << kEpisodes << " episodes differ";
+  EXPECT_TRUE(ros_actors == readFile(in_process_actors_file)) << "the actors after " << kEpisodes << " episodes differ";
 }
 
 int main(int argc, char** argv) {

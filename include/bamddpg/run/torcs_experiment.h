@@ -29,9 +29,14 @@ TorcsExperimentConfig torcsExperimentShape();
 // Evaluations end a drive that covers under 2 m in 100 steps, whatever the training's rule.
 TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, const std::string& track);
 TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training);
+// The tracks a training race drives: its rotation, or its one track.
+std::vector<std::string> trainingTracks(const TorcsEnvironmentConfig& training);
+// Sets the training tracks (one, or several in turn); std::invalid_argument for none.
+void setTrainingTracks(TorcsEnvironmentConfig& training, const std::vector<std::string>& tracks);
 
 // The training races of `envs` environments from one: race k on `training`'s port + 2k, its
 // spare on the port after it (one environment per member, or one the members take turns on).
+// With several training tracks, environment k begins k tracks into the rotation.
 std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& training, int envs);
 
 // Tables 4-6: a policy drives `steps` control steps without noise, on past its first lap (a race

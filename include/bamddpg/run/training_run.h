@@ -62,6 +62,12 @@ using Validator = std::function<Validation(Ensemble&)>;
 // `seed`) and passes when every one is a success (a completed lap, a reached goal); its steps are
 // the average. With `members`, when the aggregate passes, each subpolicy is judged alone the same way.
 Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed, bool members);
+// The same on `count` environments in turn (a lap of each of several training tracks;
+// `environment(i)` gives the i-th, valid until the next call): the aggregate passes when it passed
+// on every one (it stops at the first it fails), its steps and reward are the sums, and a subpolicy
+// passes when it passed every one.
+Validation validateOnEach(Ensemble& ensemble, int count, const std::function<Environment&(int)>& environment,
+                          int episodes, uint64_t seed, bool members);
 // Whether `candidate`, validated after `best`, replaces it as the one to keep.
 bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best);
 

@@ -21,6 +21,10 @@ class SettingsError : public std::invalid_argument {
 
 // A number as the shortest text that reads back to the same double, whatever the locale.
 std::string settingText(double value);
+// A list as settings files write it: [a, b, c].
+std::string settingList(const std::vector<std::string>& items);
+// The items of "[a, b]" or "a, b" (a flag's or a launch argument's list), trimmed; none of "" or "[]".
+std::vector<std::string> settingItems(const std::string& text);
 
 // Where settings come from. read() sets `out` and returns true when `key` is present, returns
 // false when it is absent, and throws SettingsError when it is present with another type.

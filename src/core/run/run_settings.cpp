@@ -17,15 +17,21 @@ OuParams readNoise(const SettingsReader& settings, const std::string& prefix, do
 }
 
 std::string sizes(const std::vector<int>& layers) {
-  std::string out = "[";
-  for (size_t i = 0; i < layers.size(); ++i) out += (i ? ", " : "") + std::to_string(layers[i]);
-  return out + "]";
+  std::vector<std::string> items;
+  for (int size : layers) items.push_back(std::to_string(size));
+  return settingList(items);
 }
 
 std::string speeds(const UpshiftSpeeds& upshifts) {
-  std::string out = "[";
-  for (size_t i = 0; i < upshifts.size(); ++i) out += (i ? ", " : "") + settingText(upshifts[i]);
-  return out + "]";
+  std::vector<std::string> items;
+  for (double speed : upshifts) items.push_back(settingText(speed));
+  return settingList(items);
+}
+
+// One track as itself (as settings files have always held it), several as a list.
+std::string tracks(const TorcsEnvironmentConfig& training) {
+  const std::vector<std::string> all = trainingTracks(training);
+  return all.size() == 1 ? all.front() : settingList(all);
 }
 
 void learning(SettingsList& s, const EnsembleConfig& e, const ReplayConfig& r, const TrainConfig& t) {
@@ -165,7 +171,7 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"action_repeat", std::to_string(task.action_repeat)},
                      {"brake_mapping", brakeMappingName(task.brake_mapping)},
                      {"gear_upshift_kmh", speeds(task.upshifts)},
-                     {"track", c.environment.race.track}});
+                     {"track", tracks(c.environment)}});
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "bamddpg/run/run_spec.h"
 
+#include <algorithm>
+
 namespace bamddpg {
 
 namespace {
@@ -25,19 +27,19 @@ void addPlan(SettingsList& s, const RunPlan& plan) {
                      {"minutes", settingText(plan.minutes)}});
 }
 
-std::string list(const std::vector<std::string>& items) {
-  std::string out = "[";
-  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
-  return out + "]";
-}
-
 }  // namespace
 
 TorcsRunSpec readTorcsRunSpec(const SettingsReader& settings) {
   TorcsRunSpec spec;
   spec.experiment = readTorcsExperiment(settings);
-  spec.experiment.environment.race.track = settings.get<std::string>(
-      "track", [](const std::string& v) { return v.find('/') != std::string::npos; }, "category/name");
+  const auto tracks = settings.get<std::vector<std::string>>(
+      "track",
+      [](const std::vector<std::string>& v) {
+        return !v.empty() &&
+               std::all_of(v.begin(), v.end(), [](const std::string& t) { return t.find('/') != std::string::npos; });
+      },
+      "category/name, or a list of them");
+  setTrainingTracks(spec.experiment.environment, tracks);
   spec.plan = readPlan(settings, spec.experiment.ensemble.members);
   spec.eval_tracks = settings.get<std::vector<std::string>>("eval_tracks");
   spec.eval_steps = settings.positiveInt("eval_steps");
@@ -56,7 +58,7 @@ ArmRunSpec readArmRunSpec(const SettingsReader& settings) {
 SettingsList runSettings(const TorcsRunSpec& spec) {
   SettingsList s = torcsSettings(spec.experiment);
   addPlan(s, spec.plan);
-  s.insert(s.end(), {{"eval_tracks", list(spec.eval_tracks)},
+  s.insert(s.end(), {{"eval_tracks", settingList(spec.eval_tracks)},
                      {"eval_steps", std::to_string(spec.eval_steps)},
                      {"eval_laps", std::to_string(spec.eval_laps)}});
   return s;

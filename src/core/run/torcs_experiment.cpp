@@ -44,9 +44,21 @@ TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training) {
 TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, const std::string& track) {
   TorcsEnvironmentConfig e = training;
   e.race.track = track;
+  e.track_rotation.clear();
   e.race.laps = 1;
   e.task = lapCheckTask(training.task);
   return e;
+}
+
+std::vector<std::string> trainingTracks(const TorcsEnvironmentConfig& training) {
+  if (training.track_rotation.empty()) return {training.race.track};
+  return training.track_rotation;
+}
+
+void setTrainingTracks(TorcsEnvironmentConfig& training, const std::vector<std::string>& tracks) {
+  if (tracks.empty()) throw std::invalid_argument("training tracks: none given");
+  training.race.track = tracks.front();
+  training.track_rotation = tracks.size() > 1 ? tracks : std::vector<std::string>{};
 }
 
 std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& training, int envs) {
@@ -55,6 +67,14 @@ std::vector<TorcsEnvironmentConfig> trainingRaces(const TorcsEnvironmentConfig& 
     TorcsEnvironmentConfig e = training;
     e.race.port = training.race.port + 2 * k;
     e.spare_port = e.race.port + 1;
+    // Environment k begins k tracks into the rotation, so that the environments drive different
+    // tracks at any time.
+    if (!e.track_rotation.empty()) {
+      const size_t shift = static_cast<size_t>(k) % e.track_rotation.size();
+      std::rotate(e.track_rotation.begin(), e.track_rotation.begin() + static_cast<long>(shift),
+                  e.track_rotation.end());
+      e.race.track = e.track_rotation.front();
+    }
     races.push_back(e);
   }
   return races;
@@ -71,6 +91,7 @@ TorcsEnvironmentConfig drivingRace(const TorcsEnvironmentConfig& training, const
                                    int laps) {
   TorcsEnvironmentConfig e = training;
   e.race.track = track;
+  e.track_rotation.clear();
   // A lap takes well over 300 ticks on every road track: the race outlasts the drive. One lap
   // more than a drive in laps needs, so the race is still on when the last one completes.
   e.race.laps = std::max({1, steps * training.task.action_repeat / 300, laps + 1});

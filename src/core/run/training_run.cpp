@@ -32,12 +32,28 @@ const char* keepRuleName(KeepRule rule) {
 }
 
 Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed, bool members) {
-  const PolicyScore aggregate = evaluatePolicy(ensemble, environment, ensemble.size(), episodes, seed);
-  Validation v{aggregate.successes == episodes, aggregate.average_steps, aggregate.total_reward};
-  if (v.passed && members) {
-    for (int member = 0; member < ensemble.size(); ++member) {
-      v.members_passed += evaluatePolicy(ensemble, environment, member, episodes, seed).successes == episodes ? 1 : 0;
+  return validateOnEach(
+      ensemble, 1, [&environment](int) -> Environment& { return environment; }, episodes, seed, members);
+}
+
+Validation validateOnEach(Ensemble& ensemble, int count, const std::function<Environment&(int)>& environment,
+                          int episodes, uint64_t seed, bool members) {
+  // Whether `policy` succeeds on every environment, adding up its steps and reward into `v`.
+  const auto succeeds = [&](int policy, Validation* v) {
+    for (int i = 0; i < count; ++i) {
+      const PolicyScore score = evaluatePolicy(ensemble, environment(i), policy, episodes, seed);
+      if (v != nullptr) {
+        v->steps += score.average_steps;
+        v->total_reward += score.total_reward;
+      }
+      if (score.successes != episodes) return false;
     }
+    return true;
+  };
+  Validation v;
+  v.passed = succeeds(ensemble.size(), &v);
+  if (v.passed && members) {
+    for (int member = 0; member < ensemble.size(); ++member) v.members_passed += succeeds(member, nullptr) ? 1 : 0;
     v.members = ensemble.size();
   }
   return v;

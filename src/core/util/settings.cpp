@@ -31,6 +31,26 @@ std::string settingText(double v) {
   return std::string(buffer, result.ptr);
 }
 
+std::string settingList(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
+  return out + "]";
+}
+
+std::vector<std::string> settingItems(const std::string& text) {
+  std::string inner = text;
+  if (inner.size() >= 2 && inner.front() == '[' && inner.back() == ']') inner = inner.substr(1, inner.size() - 2);
+  std::vector<std::string> out;
+  if (trimmed(inner).empty()) return out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = inner.find(',', start);
+    out.push_back(trimmed(inner.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
 int SettingsReader::positiveInt(const std::string& key) const {
   return get<int>(
       key, [](const int& v) { return v > 0; }, "a positive integer");
@@ -107,20 +127,9 @@ SettingsError TextSettings::wrongType(const std::string& key, const Value& value
 }
 
 std::vector<std::string> TextSettings::items(const std::string& key, const Value& value) const {
-  std::string inner = value.text;
-  if (!inner.empty() && inner.front() == '[') {
-    if (inner.back() != ']') throw wrongType(key, value, "a [list]");
-    inner = inner.substr(1, inner.size() - 2);
-  }
-  std::vector<std::string> out;
-  if (trimmed(inner).empty()) return out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = inner.find(',', start);
-    out.push_back(trimmed(inner.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
+  const std::string& text = value.text;
+  if (!text.empty() && text.front() == '[' && text.back() != ']') throw wrongType(key, value, "a [list]");
+  return settingItems(text);
 }
 
 bool TextSettings::read(const std::string& key, bool& out) const {

@@ -147,9 +147,10 @@ class ScrLink {
   // Thread-safe: a driver's command. Only the one answering the packet being answered is sent.
   CommandVerdict offerCommand(const DriveCommand& command);
   // Thread-safe: a new race (on `track`, when not empty: only with launch_races, and an installed
-  // track). Blocks until a race begun after the request has identified, up to `timeout_s`, or
+  // track; the spare after it then loads `next_track`, the next episode's, or `track` when that is
+  // empty). Blocks until a race begun after the request has identified, up to `timeout_s`, or
   // until the link stops; refuses at once what it cannot serve, saying why.
-  RestartOutcome requestRestart(const std::string& track, double timeout_s);
+  RestartOutcome requestRestart(const std::string& track, double timeout_s, const std::string& next_track = "");
   // Thread-safe.
   ScrLinkStatus status() const;
   const ScrLinkConfig& config() const { return config_; }
@@ -188,6 +189,7 @@ class ScrLink {
   uint64_t restart_requests_ = 0;
   uint64_t restarts_served_ = 0;
   std::string restart_track_;
+  std::string restart_next_track_;
   uint32_t race_number_ = 0;
   bool identified_ = false;
   int failed_starts_ = 0;

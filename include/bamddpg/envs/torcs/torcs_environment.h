@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bamddpg/envs/environment.h"
 #include "bamddpg/envs/torcs/scr_client.h"
@@ -21,6 +22,9 @@ struct TorcsEnvironmentConfig {
   // loads there, so a reset only identifies with it (starting TORCS costs more than most
   // training episodes). 0: no spare, each reset starts its race.
   int spare_port = 0;
+  // Training on several tracks: episode n of this environment races on track_rotation[n % size]
+  // (race.track is its first). Empty: every episode on race.track.
+  std::vector<std::string> track_rotation;
   void validate() const;
 };
 
@@ -35,10 +39,15 @@ class TorcsEnvironment : public Environment {
   void reset(uint64_t episode_seed, Scalar* state) override;
   StepResult step(const Scalar* action, Scalar* next_state) override;
   bool waitsOnASimulator() const override { return true; }
+  // The episodes from the next reset on race on `track` (a lap check's several tracks; without
+  // a track_rotation, which sets each episode's).
+  void setTrack(const std::string& track) { races_.setTrack(track); }
 
   const ScrSensors& sensors() const { return task_.sensors(); }
   TorcsEpisodeEnd lastEnd() const { return task_.end(); }
   int laps() const { return task_.laps(); }
+  // The track of the race being driven (or last driven).
+  const std::string& track() const { return races_.config().track; }
   const TorcsTask& task() const { return task_; }
 
  private:
@@ -50,6 +59,7 @@ class TorcsEnvironment : public Environment {
   TorcsRaceRotation races_;
   TorcsTask task_;
   ScrSensors packet_;
+  size_t episodes_ = 0;  // resets so far: the place in track_rotation
 };
 
 }  // namespace bamddpg

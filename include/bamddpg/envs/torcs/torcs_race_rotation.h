@@ -31,8 +31,12 @@ class TorcsRaceRotation {
   void startSpare();
   // Starts the active slot's race again (it died, or did not identify).
   void restartActive();
-  // Races from now on are on this track; a spare loaded for another track is dropped.
+  // The next race is on this track, and so is the spare after it unless setSpareTrack says
+  // another. A spare already loading for this track is kept; one for another track is dropped.
   void setTrack(const std::string& track);
+  // The spare started next (startSpare) loads this track (training on several tracks: the next
+  // episode's); empty: the track of the race being driven.
+  void setSpareTrack(const std::string& track) { spare_track_ = track; }
   // Ends both races.
   void stopAll();
 
@@ -44,10 +48,14 @@ class TorcsRaceRotation {
   ScrClientCounters counters() const;
 
  private:
+  // `slot`'s next race is on `track` (the race it holds ends when the track is another).
+  void putOnTrack(int slot, const std::string& track);
+
   std::unique_ptr<TorcsRace> races_[2];
   std::unique_ptr<ScrClient> clients_[2];
   int active_ = 0;
   bool spare_started_ = false;
+  std::string spare_track_;
 };
 
 }  // namespace bamddpg

@@ -106,20 +106,23 @@ CommandVerdict ScrLink::offerCommand(const DriveCommand& command) {
   return CommandVerdict::kTaken;
 }
 
-RestartOutcome ScrLink::requestRestart(const std::string& track, double timeout_s) {
+RestartOutcome ScrLink::requestRestart(const std::string& track, double timeout_s, const std::string& next_track) {
   RestartOutcome outcome;
-  if (!track.empty() && !config_.launch_races) {
+  if ((!track.empty() || !next_track.empty()) && !config_.launch_races) {
     outcome.message = "this bridge does not launch races, so it cannot change the track";
     return outcome;
   }
-  if (!track.empty() && !torcsTrackInstalled(track)) {
-    // Refused here: queued, it would make the link thread restart a failing race forever.
-    outcome.message = "no track '" + track + "' under " + kTorcsTrackDir;
-    return outcome;
+  for (const std::string& wanted : {track, next_track}) {
+    if (!wanted.empty() && !torcsTrackInstalled(wanted)) {
+      // Refused here: queued, it would make the link thread restart a failing race forever.
+      outcome.message = "no track '" + wanted + "' under " + kTorcsTrackDir;
+      return outcome;
+    }
   }
   std::unique_lock<std::mutex> lock(mutex_);
   const uint64_t mine = ++restart_requests_;
   restart_track_ = track;
+  restart_next_track_ = next_track;
   changed_.notify_all();
   const bool served = changed_.wait_for(lock, seconds(timeout_s),
                                         [&] { return stopping_ || (restarts_served_ >= mine && identified_); });
@@ -177,16 +180,18 @@ void ScrLink::restartFailedRace(ScrLinkObserver& observer, int failed_starts) {
 }
 
 bool ScrLink::connect(ScrLinkObserver& observer) {
-  std::string track;
+  std::string track, next_track;
   uint64_t serving;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     identified_ = false;
     track = restart_track_;
+    next_track = restart_next_track_;
     serving = restart_requests_;
   }
   if (races_) {
     if (!track.empty()) races_->setTrack(track);
+    races_->setSpareTrack(next_track);
     races_->next();
     std::lock_guard<std::mutex> lock(mutex_);
     ++counters_.races_started;

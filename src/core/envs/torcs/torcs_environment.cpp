@@ -14,6 +14,12 @@ void TorcsEnvironmentConfig::validate() const {
   if (spare_port != 0 && (spare_port < 1 || spare_port > 65535 || spare_port == race.port)) {
     throw std::invalid_argument("torcs environment: spare_port must be 0 or a UDP port other than the race's");
   }
+  if (!track_rotation.empty() && track_rotation.front() != race.track) {
+    throw std::invalid_argument("torcs environment: track_rotation must begin with race.track");
+  }
+  for (const std::string& track : track_rotation) {
+    if (track.empty()) throw std::invalid_argument("torcs environment: an empty track in track_rotation");
+  }
 }
 
 namespace {
@@ -30,6 +36,12 @@ TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
       task_(config.task) {}
 
 void TorcsEnvironment::reset(uint64_t, Scalar* state) {
+  const std::vector<std::string>& rotation = config_.track_rotation;
+  if (!rotation.empty()) {  // this episode's track, and the next one's for the spare to load
+    races_.setTrack(rotation[episodes_ % rotation.size()]);
+    races_.setSpareTrack(rotation[(episodes_ + 1) % rotation.size()]);
+  }
+  ++episodes_;
   races_.next();
   // A race that fails to start (TORCS crashed while loading, say) is tried again before giving up:
   // one bad start must not end a long training run.

@@ -47,6 +47,7 @@ void TorcsRaceRotation::next() {
 void TorcsRaceRotation::startSpare() {
   if (!hasSpare()) return;
   // The race just left ends here; the next one loads on its port meanwhile.
+  putOnTrack(1 - active_, spare_track_.empty() ? races_[active_]->config().track : spare_track_);
   races_[1 - active_]->start();
   spare_started_ = true;
 }
@@ -54,13 +55,21 @@ void TorcsRaceRotation::startSpare() {
 void TorcsRaceRotation::restartActive() { races_[active_]->start(); }
 
 void TorcsRaceRotation::setTrack(const std::string& track) {
-  for (auto& race : races_) {
-    if (race == nullptr || race->config().track == track) continue;
-    TorcsRaceConfig changed = race->config();
-    changed.track = track;
-    race = std::make_unique<TorcsRace>(changed);  // the old one ends its race on the way out
+  const int spare = 1 - active_;
+  if (spare_started_ && races_[spare]->config().track != track) {
+    races_[spare]->stop();  // loaded for another track
     spare_started_ = false;
   }
+  // The race left behind is done with (next() starts this slot or leaves it for the spare).
+  putOnTrack(active_, track);
+}
+
+void TorcsRaceRotation::putOnTrack(int slot, const std::string& track) {
+  std::unique_ptr<TorcsRace>& race = races_[slot];
+  if (race->config().track == track) return;
+  TorcsRaceConfig changed = race->config();
+  changed.track = track;
+  race = std::make_unique<TorcsRace>(changed);  // the old one ends its race on the way out
 }
 
 void TorcsRaceRotation::stopAll() {
