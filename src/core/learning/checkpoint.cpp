@@ -1,15 +1,13 @@
 #include "bamddpg/learning/checkpoint.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
 
+#include "bamddpg/util/text_file.h"
 #include "binary_io.h"
 
 namespace bamddpg {
@@ -185,16 +183,6 @@ std::string describe(const MlpShape& shape) {
 
 namespace {
 
-// After a rename only a sync of the directory makes the new name survive a power cut.
-void syncDirectoryOf(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const std::string directory = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 void putMembers(Writer& w, const Ensemble& ensemble, bool actors_only, bool twins) {
   for (int i = 0; i < ensemble.size(); ++i) {
     const DdpgMember& m = ensemble.member(i);
@@ -235,23 +223,13 @@ void putReplay(Writer& w, const CentralReplay& replay, const std::string& path) 
   w.putEngine(sampler.generator());
 }
 
-// Written to a temporary file, fsync'd and renamed: a crash leaves the old file or the new one.
+// A crash leaves the old file or the new one.
 void writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes) {
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (file == nullptr) throw CheckpointError("checkpoint " + path + ": cannot create " + temporary);
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size() && std::fflush(file) == 0 &&
-                       ::fsync(::fileno(file)) == 0;
-  int error = written ? 0 : errno;
-  const bool closed = std::fclose(file) == 0;
-  if (error == 0 && !closed) error = errno;
-  const bool renamed = written && closed && std::rename(temporary.c_str(), path.c_str()) == 0;
-  if (error == 0 && !renamed) error = errno;
-  if (!renamed) {
-    std::remove(temporary.c_str());
-    throw CheckpointError("checkpoint " + path + ": write failed: " + std::strerror(error));
+  try {
+    writeFileAtomically(path, bytes.data(), bytes.size());
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError("checkpoint " + path + ": write failed: " + e.what());
   }
-  syncDirectoryOf(path);
 }
 
 void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,

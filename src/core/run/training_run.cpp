@@ -147,7 +147,7 @@ void removeStaleTemporaries(const std::string& directory) {
   std::error_code error;
   std::vector<std::filesystem::path> stale;
   for (const auto& entry : std::filesystem::directory_iterator(directory, error)) {
-    if (entry.path().filename().string().find(".ckpt.tmp.") != std::string::npos) stale.push_back(entry.path());
+    if (entry.path().filename().string().find(".tmp.") != std::string::npos) stale.push_back(entry.path());
   }
   for (const auto& path : stale) std::filesystem::remove(path, error);
 }

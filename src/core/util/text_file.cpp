@@ -1,5 +1,11 @@
 #include "bamddpg/util/text_file.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -8,15 +14,43 @@
 
 namespace bamddpg {
 
+namespace {
+
+// After a rename only a sync of the directory makes the new name survive a power cut.
+void syncDirectoryOf(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const int fd = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::string& path, const void* data, size_t size) {
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  FILE* file = std::fopen(temporary.c_str(), "wb");
+  if (file == nullptr) throw std::runtime_error("cannot create " + temporary + ": " + std::strerror(errno));
+  const bool written =
+      std::fwrite(data, 1, size, file) == size && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  int error = written ? 0 : errno;
+  const bool closed = std::fclose(file) == 0;
+  if (error == 0 && !closed) error = errno;
+  const bool renamed = written && closed && std::rename(temporary.c_str(), path.c_str()) == 0;
+  if (error == 0 && !renamed) error = errno;
+  if (!renamed) {
+    std::remove(temporary.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(error));
+  }
+  syncDirectoryOf(path);
+}
+
 void writeTextFile(const std::string& path, const std::string& text) {
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   std::error_code error;
   if (!parent.empty()) std::filesystem::create_directories(parent, error);
   if (error) throw std::runtime_error("cannot create the directory " + parent.string() + ": " + error.message());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path);
+  writeFileAtomically(path, text.data(), text.size());
 }
 
 std::string readTextFile(const std::string& path) {
