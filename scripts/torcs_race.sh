@@ -4,10 +4,14 @@
 # (stock modules linked, our driver added) and a fresh local directory per run.
 #   torcs_race.sh --driver-dir DIR [--track road/aalborg] [--laps 1] [--cars 1] [--port 3001]
 #                 [--sync] [--timeout-ms 10] [--time-limit 600] [--work DIR] [--address 127.0.0.1]
-#                 [--borders FILE] [--serve] [--robot MODULE:INDEX] [--id SCR]
+#                 [--borders FILE] [--serve] [--robot MODULE:INDEX] [--id SCR] [--identify-s 60]
+#                 [--sync-limit-s 30]
 # DIR holds bamddpg_scr.so. --id: the SCR id our robot answers (SCR(init ...) from the client);
 # TorcsRace gives every set of races a random one, so that no other local process can drive them. --robot: the race's one car is TORCS's own robot MODULE (berniw, bt,
 # inferno, ...) driving its car INDEX, no SCR client (scripts/robot_laps.py); no --driver-dir needed. --borders: the robot writes the track's borders to FILE (for rviz).
+# --identify-s: how long a race waits for its client's init; --sync-limit-s: how long a --sync race
+# waits for an answer. Every BAMDDPG_SCR_* variable the robot reads is set here from these options,
+# and no other is passed on: the caller's shell cannot change a race.
 # Exit status: 0 when the race ran and wrote results, 1 otherwise.
 # --serve (TorcsRace's mode, for a program that starts many races of one configuration): prepares
 # the race files once and, instead of racing, prints how to start torcs-bin, one item a line
@@ -18,7 +22,7 @@
 # --time-limit does not apply: the program that starts the races ends them.
 set -euo pipefail
 
-track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0 robot= id=SCR
+track=road/aalborg laps=1 cars=1 port=3001 sync=0 timeout_ms=10 time_limit=600 driver_dir= work= address=127.0.0.1 borders= serve=0 robot= id=SCR identify_s=60 sync_limit_s=30
 while [ $# -gt 0 ]; do
   case "$1" in
     --driver-dir) driver_dir=$2; shift 2 ;;
@@ -35,6 +39,8 @@ while [ $# -gt 0 ]; do
     --serve) serve=1; shift ;;
     --robot) robot=$2; shift 2 ;;
     --id) id=$2; shift 2 ;;
+    --identify-s) identify_s=$2; shift 2 ;;
+    --sync-limit-s) sync_limit_s=$2; shift 2 ;;
     *) echo "torcs_race: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -55,6 +61,10 @@ fi
 [ -d "$data/tracks/$track" ] || { echo "torcs_race: no track $track under $data/tracks" >&2; exit 1; }
 [ "$cars" -ge 1 ] && [ "$cars" -le 10 ] || { echo "torcs_race: --cars must be 1..10" >&2; exit 1; }
 [[ "$id" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "torcs_race: --id must be 1-64 letters, digits, _ or -" >&2; exit 1; }
+for seconds in "$identify_s" "$sync_limit_s" "$timeout_ms"; do
+  [[ "$seconds" =~ ^[0-9]+([.][0-9]+)?$ && ! "$seconds" =~ ^0+([.]0+)?$ ]] \
+    || { echo "torcs_race: --identify-s, --sync-limit-s and --timeout-ms must be positive numbers, not '$seconds'" >&2; exit 1; }
+done
 
 # The guard: torcs-bin and the temporary directories must not outlive this script however it
 # ends, SIGKILL included, when no trap of ours runs. The guard holds the only read end of a pipe
@@ -81,7 +91,9 @@ guard() {
   done
   [ "${#left[@]}" -eq 0 ] || rm -rf -- "${left[@]}"
 }
-exec {guard_fd}> >(guard > /dev/null 2>&1)
+# In a session of its own: a SIGKILL of this script's process group (a shell's job kill, `timeout
+# -s KILL` of a process group) must not take the guard with it.
+exec {guard_fd}> >(exec setsid bash -c "$(declare -f guard); guard" > /dev/null 2>&1)
 # A guard gone (killed by hand) makes a tell fail, not kill this script before its cleanup.
 trap '' PIPE
 tell_guard() { echo "$1" >&"$guard_fd" 2> /dev/null || true; }
@@ -168,7 +180,8 @@ race=$work/race.xml
 } > "$race"
 
 race_env=(BAMDDPG_SCR_ID="$id" BAMDDPG_SCR_ADDRESS="$address" BAMDDPG_SCR_TRACK_BORDERS="$borders" BAMDDPG_SCR_PORT="$port"
-  BAMDDPG_SCR_SYNC="$sync" BAMDDPG_SCR_TIMEOUT_MS="$timeout_ms" LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}")
+  BAMDDPG_SCR_SYNC="$sync" BAMDDPG_SCR_TIMEOUT_MS="$timeout_ms" BAMDDPG_SCR_IDENTIFY_S="$identify_s"
+  BAMDDPG_SCR_SYNC_LIMIT_S="$sync_limit_s" LD_LIBRARY_PATH="$stock/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}")
 race_command=("$stock/torcs-bin" -l "$local" -L "$lib" -D "$data" -r "$race")
 
 if [ "$serve" = 1 ]; then
@@ -220,14 +233,15 @@ cleanup() {
 trap cleanup EXIT
 trap 'exec 2> /dev/null; exit 130' INT TERM  # quiet: bash would report the job it kills
 cd "$data"
-# The address is set here, not inherited: a stray BAMDDPG_SCR_ADDRESS in the caller's shell
-# would open every race to the network. The child tells the guard its number before it can
-# start anything, and keeps no write end of the guard's pipe.
+# The robot's variables are set here, none inherited: a stray BAMDDPG_SCR_ADDRESS in the caller's
+# shell would open every race to the network, a BAMDDPG_SCR_ZYGOTE_FD name another process's
+# socket (this torcs-bin drives its one race itself). The child tells the guard its number before
+# it can start anything, and keeps no write end of the guard's pipe.
 (
   tell_guard "group $BASHPID"
   exec {guard_fd}>&- < /dev/null
+  for inherited in $(compgen -e BAMDDPG_SCR_ || true); do unset "$inherited"; done
   export "${race_env[@]}"
-  unset BAMDDPG_SCR_ZYGOTE_FD  # this torcs-bin drives its one race itself
   exec setsid timeout --signal=KILL "$time_limit" "${race_command[@]}"
 ) > "$work/torcs.log" 2>&1 &
 pid=$!

@@ -71,7 +71,6 @@ void RosArmEnvironment::reset(uint64_t episode_seed, Scalar* state) {
 }
 
 StepResult RosArmEnvironment::step(const Scalar* action, Scalar* next_state) {
-  betweenSteps();
   command_.header.stamp = last_.header.stamp;
   command_.step = last_.step;
   command_.action.assign(action, action + 2);

@@ -3,7 +3,6 @@
 
 #include <ros/ros.h>
 
-#include <functional>
 #include <stdexcept>
 
 #include "bamddpg/envs/environment.h"
@@ -19,8 +18,6 @@ class Interrupted : public std::runtime_error {
 
 class RosEnvironment : public Environment {
  public:
-  // Called at the start of every step, from the training thread (checkpoint requests).
-  void setBetweenSteps(std::function<void()> hook) { between_steps_ = std::move(hook); }
   // Subscribers of the command topic: the environment's node, and a recorder when there is one.
   virtual uint32_t commandSubscribers() const = 0;
   // Simulated time of the latest observation.
@@ -30,14 +27,6 @@ class RosEnvironment : public Environment {
   // The simulator is another node: steps and resets side by side (each environment calls its own
   // bridge's restart_race).
   bool waitsOnASimulator() const override { return true; }
-
- protected:
-  void betweenSteps() {
-    if (between_steps_) between_steps_();
-  }
-
- private:
-  std::function<void()> between_steps_;
 };
 
 }  // namespace nodes

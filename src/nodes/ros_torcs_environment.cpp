@@ -109,7 +109,6 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
 }
 
 StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
-  betweenSteps();
   // One command for the step; the bridge answers the step's other ticks with it at once, so a
   // step waits for one round trip through ROS instead of one per tick. The car gets what it would
   // get from a command per tick: the same steer, throttle and brake, the bridge's gear per tick.

@@ -37,10 +37,7 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : upd
   wait_for_recorder_ = params.get<bool>("wait_for_recorder");
   const RunPlace place = runPlace(params);
   std::vector<Environment*> environments;
-  for (auto& env : setup_.environments) {
-    env->setBetweenSteps([this] { serveSaveRequest(); });
-    environments.push_back(env.get());
-  }
+  for (auto& env : setup_.environments) environments.push_back(env.get());
   try {
     session_ = std::make_unique<TrainingSession>(setup_.learner, setup_.plan, place, setup_.settings, environments,
                                                  validator());
@@ -219,7 +216,10 @@ int TrainerNode::run() {
     training_ = true;
   }
   try {
-    session_->run.run([this](const EpisodeRecord& r) { onEpisode(r); }, [this](const CheckRecord& c) { onCheck(c); });
+    // Saves requested meanwhile are served between rounds of steps, where no update runs: a save
+    // from inside an environment's step could read a member that another environment's worker writes.
+    session_->run.run([this](const EpisodeRecord& r) { onEpisode(r); }, [this](const CheckRecord& c) { onCheck(c); },
+                      [this] { serveSaveRequest(); });
   } catch (const Interrupted&) {
     ROS_WARN("trainer: interrupted; saving what was learned (resume:=true goes on from the last checkpoint)");
     save("shutdown");

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "bamddpg/learning/train.h"
 
@@ -133,6 +136,47 @@ TEST(Train, SeveralEnvironmentsBindOneMemberEach) {
 
   CountingTask c(3);
   EXPECT_THROW(trainBamddpg(ensemble, replay, {&a, &b, &c}, config), std::invalid_argument);
+}
+
+namespace {
+// A CountingTask stepped on a thread of its own (as a simulator is), counting the steps under way.
+class SimulatedTask : public CountingTask {
+ public:
+  SimulatedTask(int length, std::atomic<int>& stepping) : CountingTask(length), stepping_(stepping) {}
+  bool waitsOnASimulator() const override { return true; }
+  StepResult step(const Scalar* action, Scalar* next) override {
+    ++stepping_;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const StepResult r = CountingTask::step(action, next);
+    --stepping_;
+    return r;
+  }
+
+ private:
+  std::atomic<int>& stepping_;
+};
+}  // namespace
+
+// The save service's moment: between rounds, on the training thread, no environment steps.
+TEST(Train, BetweenRoundsNoEnvironmentStepsAndTheCallerThreadRunsIt) {
+  Ensemble ensemble(tinyEnsemble(2));
+  CentralReplay replay(ReplayConfig{}, 2, 1, 2, 1);
+  std::atomic<int> stepping{0};
+  SimulatedTask a(5, stepping), b(8, stepping);
+  TrainConfig config;
+  config.episodes = 2;
+  config.warmup_transitions = 1;
+  int rounds = 0, while_stepping = 0, elsewhere = 0;
+  const std::thread::id caller = std::this_thread::get_id();
+  trainBamddpg(ensemble, replay, {&a, &b}, config, {}, nullptr, [&] {
+    ++rounds;
+    if (stepping.load() != 0) ++while_stepping;
+    if (std::this_thread::get_id() != caller) ++elsewhere;
+    EXPECT_TRUE(ensemble.member(0).actor().params().allFinite());
+  });
+  EXPECT_GE(rounds, 16) << "a round per step of the longer episodes";
+  EXPECT_EQ(while_stepping, 0);
+  EXPECT_EQ(elsewhere, 0);
 }
 
 TEST(Evaluate, EveryPolicyRunsTheSameEpisodes) {

@@ -5,6 +5,7 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <std_srvs/Trigger.h>
 
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include <numeric>
 
 #include "bamddpg/EpisodeSummary.h"
+#include "bamddpg/learning/checkpoint.h"
 #include "test_helpers.h"
 
 namespace {
@@ -45,10 +47,22 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
         }
       });
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
+  bool saved = false;
   for (;;) {
+    int done = 0;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      if (static_cast<int>(episodes.size()) >= kEpisodes) break;
+      done = static_cast<int>(episodes.size());
+      if (done >= kEpisodes) break;
+    }
+    if (!saved && done >= kEpisodes / 2) {
+      // The save service in the middle of training: a whole ensemble, served between two steps.
+      std_srvs::Trigger save;
+      ASSERT_TRUE(ros::service::call("/trainer/save", save));
+      EXPECT_TRUE(save.response.success) << save.response.message;
+      const bamddpg::CheckpointInfo info = bamddpg::inspectCheckpoint(save.response.message);
+      EXPECT_EQ(info.members, 3);
+      saved = true;
     }
     ASSERT_LT(ros::WallTime::now(), deadline) << "training over ROS did not finish in time";
     ros::WallDuration(0.1).sleep();

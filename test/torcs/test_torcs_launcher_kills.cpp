@@ -4,8 +4,11 @@
 // temporary directory, nor a half-made TORCS set-up may be left. Every process of a launch carries
 // the variable BAMDDPG_LAUNCH_UNDER_TEST=K, whoever started it, which is how the test finds what
 // is left of launch K.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,12 +31,15 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kKills = 200;
 constexpr int kOwnerKills = 100;
+constexpr int kGroupKills = 40;
 constexpr int kPort = 3118;
 // Cleaning up after a kill must take less than this (the guard needs milliseconds).
 constexpr double kCleanLimitS = 5.0;
 
-// In a forked child: what every process of launch K inherits.
+// In a forked child: what every process of launch K inherits, and a process group of its own
+// (as a shell's job), which a kill of the group ends whole.
 void becomeLaunch(int launch, const fs::path& tmp, const fs::path& cache) {
+  ::setpgid(0, 0);
   ::setenv("BAMDDPG_LAUNCH_UNDER_TEST", std::to_string(launch).c_str(), 1);
   ::setenv("TMPDIR", tmp.c_str(), 1);
   ::setenv("XDG_CACHE_HOME", cache.c_str(), 1);
@@ -82,10 +88,23 @@ bool torcsBinRuns(int launch) {
               .empty();
 }
 
-// What the launch left: its live processes by name, and the entries of its temporary directory
-// and of the cache beside TORCS's completed set-up.
+// Whether a UDP socket can bind the races' port. A killed torcs-bin whose memory is being torn
+// down no longer shows its environment but still holds its port for a moment.
+bool portFree() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(kPort);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool bound = ::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0;
+  ::close(fd);
+  return bound;
+}
+
+// What the launch left: its live processes by name, its port held, and the entries of its
+// temporary directory and of the cache beside TORCS's completed set-up.
 std::string leftovers(int launch, const fs::path& tmp, const fs::path& cache) {
-  std::string text;
+  std::string text = portFree() ? "" : "port " + std::to_string(kPort) + " held ";
   for (const auto& p : bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch))) {
     text += p.name + "(" + std::to_string(p.pid) + ") ";
   }
@@ -128,11 +147,13 @@ bool cleanedUp(int launch, const fs::path& tmp, const fs::path& cache, double& s
 }
 
 // Starts `kills` launches (numbered from `first_launch`) with `start` and SIGKILLs each after a
-// seeded random time: the even ones within `setup_max_ms`, the odd ones 0.1-1.5 s in. Nothing
-// may be left of any of them, and the schedule must reach both stages (with and without a
-// torcs-bin running), or the test would show half of what it says.
+// seeded random time: the even ones within `setup_max_ms`, the odd ones 0.1-1.5 s in; with
+// `whole_group`, every process of its process group at once (the launch's guard among them unless
+// it keeps out of it). Nothing may be left of any of them, and the schedule must reach both stages
+// (with and without a torcs-bin running), or the test would show half of what it says.
 void killAtRandomMoments(const std::string& what, int first_launch, int kills, unsigned seed, int setup_max_ms,
-                         const std::function<pid_t(int, const fs::path&, const fs::path&)>& start) {
+                         const std::function<pid_t(int, const fs::path&, const fs::path&)>& start,
+                         bool whole_group = false) {
   const fs::path tmp = "/tmp/bamddpg_" + what + "_kills_tmp";
   const fs::path cache = "/tmp/bamddpg_" + what + "_kills_cache";  // empty: the first launches set TORCS up
   fs::remove_all(tmp);
@@ -146,9 +167,10 @@ void killAtRandomMoments(const std::string& what, int first_launch, int kills, u
   for (int launch = first_launch; launch < first_launch + kills; ++launch) {
     const pid_t victim = start(launch, tmp, cache);
     ASSERT_GT(victim, 0);
+    ::setpgid(victim, victim);  // as the child does: the group exists before the kill, whoever runs first
     std::this_thread::sleep_for(std::chrono::milliseconds(launch % 2 == 0 ? setup_ms(rng) : later_ms(rng)));
     if (torcsBinRuns(launch)) ++with_torcs;
-    ::kill(victim, SIGKILL);
+    ::kill(whole_group ? -victim : victim, SIGKILL);
     int status = 0;
     ::waitpid(victim, &status, 0);
     EXPECT_TRUE(WIFSIGNALED(status)) << "launch " << launch << ": it ended before its kill";
@@ -181,4 +203,14 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
 // the zygote's loading, and between one race and the next.
 TEST(TorcsLauncher, NothingOutlivesARaceOwnerKilledAtRandomMoments) {
   killAtRandomMoments("race_owner", kKills, kOwnerKills, 20261218, 25, startRaceOwner);
+}
+
+// A shell's job kill, `timeout -s KILL` of a group: the launcher's whole process group at once.
+TEST(TorcsLauncher, NothingOutlivesALauncherWhoseProcessGroupIsKilled) {
+  killAtRandomMoments("launcher_group", kKills + kOwnerKills, kGroupKills, 20261220, 15, startLauncher, true);
+}
+
+TEST(TorcsLauncher, NothingOutlivesARaceOwnerWhoseProcessGroupIsKilled) {
+  killAtRandomMoments("race_owner_group", kKills + kOwnerKills + kGroupKills, kGroupKills, 20261221, 25, startRaceOwner,
+                      true);
 }

@@ -351,8 +351,8 @@ TEST(TorcsEnvironment, HeldTicksShiftAtTheTasksUpshiftSpeeds) {
 // itself, and the next reset starts it again instead of trying to identify with a parked car until
 // the launcher's time limit. The robot's wait is cut to 2 s for the test.
 TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
-  ::setenv("BAMDDPG_SCR_IDENTIFY_S", "2", 1);
-  const TorcsEnvironmentConfig config = testRaces(3124, 3125, "spare");
+  TorcsEnvironmentConfig config = testRaces(3124, 3125, "spare");
+  config.race.identify_s = 2.0;
   float state[kTorcsStateSize], next[kTorcsStateSize];
   const float coast[3] = {0.0f, 0.0f, -1.0f};
   {
@@ -367,7 +367,6 @@ TEST(TorcsEnvironment, ASpareThatGaveUpWaitingIsStartedAgain) {
     EXPECT_NO_THROW(env.step(coast, next));
     EXPECT_LT(env.sensors().cur_lap_time, 1.0) << "a fresh race from the grid";
   }
-  ::unsetenv("BAMDDPG_SCR_IDENTIFY_S");
   ::usleep(200000);
   EXPECT_TRUE(noTorcsLeft("spare"));
 }
@@ -614,11 +613,15 @@ TEST(TorcsRace, ItsProcessesInheritNoDescriptorOfTheirOwner) {
   EXPECT_TRUE(noTorcsLeft("descriptors"));
 }
 
-// A BAMDDPG_SCR_ZYGOTE_FD inherited from whoever started this process names no socket of ours:
-// TorcsRace sets its own, and a race started by hand drops it, so both races identify instead
-// of ending with "not a packet socket".
-TEST(TorcsRace, AnInheritedZygoteVariableIsNotObeyed) {
-  ::setenv("BAMDDPG_SCR_ZYGOTE_FD", "7", 1);
+// The robot's variables inherited from whoever started this process are not obeyed: a
+// BAMDDPG_SCR_ZYGOTE_FD names no socket of ours, and times the robot refuses would end every race.
+// TorcsRace and a race started by hand set each one themselves, so both races identify.
+TEST(TorcsRace, NoInheritedRobotVariableIsObeyed) {
+  const std::vector<std::pair<const char*, const char*>> stray{{"BAMDDPG_SCR_ZYGOTE_FD", "7"},
+                                                               {"BAMDDPG_SCR_IDENTIFY_S", "0"},
+                                                               {"BAMDDPG_SCR_SYNC_LIMIT_S", "never"},
+                                                               {"BAMDDPG_SCR_TIMEOUT_MS", "-1"}};
+  for (const auto& [name, value] : stray) ::setenv(name, value, 1);
   {
     const TorcsRaceConfig config = testRace("zygote_variable");
     TorcsRace race(config);
@@ -630,6 +633,6 @@ TEST(TorcsRace, AnInheritedZygoteVariableIsNotObeyed) {
   ScrClient client = makeClient(3116);
   EXPECT_TRUE(client.identify(30.0)) << "torcs_race.sh's race";
   endRace(by_hand, "zygote_variable_by_hand");
-  ::unsetenv("BAMDDPG_SCR_ZYGOTE_FD");
+  for (const auto& entry : stray) ::unsetenv(entry.first);
   EXPECT_TRUE(noTorcsLeft("zygote_variable"));
 }

@@ -64,10 +64,12 @@ int actingMember(int episode, int environment, int members, int environments);
 // with (waiting for a member, as reading it does, finishes them). The ensemble and the replay keep
 // their state, so a run can continue where another stopped. Environments that wait on a simulator
 // reset and step side by side, on a thread each; the results are the same as one after the other.
-// `profile`, when given, has this call's time per part added to it.
+// `profile`, when given, has this call's time per part added to it. `between_rounds`, when given,
+// is called on this thread after every round of steps, when no environment steps and no update is
+// submitted until it returns: what it reads of a member (waiting for it) is whole (a save service).
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
-                  const TrainConfig& config, const EpisodeCallback& on_episode = {},
-                  TrainingProfile* profile = nullptr);
+                  const TrainConfig& config, const EpisodeCallback& on_episode = {}, TrainingProfile* profile = nullptr,
+                  const std::function<void()>& between_rounds = {});
 
 // Score of one policy over the evaluation episodes.
 struct PolicyScore {

@@ -118,8 +118,10 @@ class TrainingRun {
               TrainingRunConfig config, Validator validator = {}, CurveColumns columns = {});
 
   // Trains until train.episodes are done, the budget is spent or (stop_on_pass) a validation
-  // passed; `on_episode` sees every episode, `on_check` every validation.
-  void run(const EpisodeCallback& on_episode = {}, const std::function<void(const CheckRecord&)>& on_check = {});
+  // passed; `on_episode` sees every episode, `on_check` every validation, and `between_rounds`
+  // runs between rounds of steps (trainBamddpg's).
+  void run(const EpisodeCallback& on_episode = {}, const std::function<void(const CheckRecord&)>& on_check = {},
+           const std::function<void()>& between_rounds = {});
 
   const RunState& state() const { return state_; }
   // The members' updates during the episode `on_episode` is being told about.

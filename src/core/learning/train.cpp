@@ -426,7 +426,8 @@ class TrainingRounds {
 // Algorithm 1. #Env == 1: the members take turns, one episode each; #Env > 1: member k is bound
 // to environment k.
 void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& environments,
-                  const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile) {
+                  const TrainConfig& config, const EpisodeCallback& on_episode, TrainingProfile* profile,
+                  const std::function<void()>& between_rounds) {
   checkArguments(ensemble, environments, config);
   TrainingRounds rounds(ensemble, replay, environments, config, profile);
   double noise_scale = std::max(std::pow(config.noise_decay, config.first_episode), config.min_noise_scale);
@@ -440,6 +441,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       rounds.store();              //   store (s_t, a_t, r_t, s_t+1) in R
       rounds.updateMembers();      //   every member: a minibatch of its own subsample; eq. 4-6; soft targets
       rounds.reportEndedEpisodes(on_episode);
+      if (between_rounds) between_rounds();
     }
     noise_scale = std::max(noise_scale * config.noise_decay, config.min_noise_scale);
   }

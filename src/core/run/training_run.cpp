@@ -294,7 +294,8 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
   timer.lap(profile_.checkpoints_s);
 }
 
-void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<void(const CheckRecord&)>& on_check) {
+void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<void(const CheckRecord&)>& on_check,
+                      const std::function<void()>& between_rounds) {
   const int chunk = config_.chunk_episodes > 0 ? config_.chunk_episodes : std::max(train_.episodes, 1);
   auto budget_left = [&] { return config_.minutes == 0.0 || elapsed() < config_.minutes * 60.0; };
   auto stopped_on_pass = [&] { return config_.stop_on_pass && state_.first_pass >= 0; };
@@ -321,7 +322,7 @@ void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<voi
                  << std::endl;
           if (on_episode) on_episode(record);
         },
-        &profile_);
+        &profile_, between_rounds);
     PartTimer timer;
     ensemble_.synchronize();
     timer.lap(profile_.update_wait_s);

@@ -25,6 +25,8 @@ struct TorcsRaceConfig {
   std::string work_dir;           // race files; empty: a temporary directory for this TorcsRace
   std::string borders_file;       // the robot writes the track's borders here (empty: nowhere)
   std::string client_id = "SCR";  // the SCR id the robot answers (TorcsRaceRotation: a random one)
+  double identify_s = 60.0;       // a race ends when no client identified within this
+  double sync_limit_s = 30.0;     // a sync race ends when an answer takes longer than this
   // Throws std::invalid_argument naming the field (a missing script or robot module included).
   void validate() const;
 };

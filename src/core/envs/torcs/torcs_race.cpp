@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "bamddpg/util/settings.h"
+
 extern char** environ;
 
 namespace bamddpg {
@@ -47,6 +49,11 @@ void TorcsRaceConfig::validate() const {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
       });
   if (!id_valid) throw std::invalid_argument("torcs race: client_id must be 1-64 letters, digits, _ or -");
+  for (double seconds : {identify_s, sync_limit_s}) {
+    if (!(seconds >= 0.01 && seconds <= 86400.0)) {
+      throw std::invalid_argument("torcs race: identify_s and sync_limit_s must be 0.01 to 86400 s");
+    }
+  }
 }
 
 TorcsRace::TorcsRace(const TorcsRaceConfig& config) : config_((config.validate(), config)) {}
@@ -141,12 +148,15 @@ std::vector<std::string> launcherArguments(const TorcsRaceConfig& config) {
   if (config.sync) args.push_back("--sync");
   if (!config.work_dir.empty()) args.insert(args.end(), {"--work", config.work_dir});
   if (!config.borders_file.empty()) args.insert(args.end(), {"--borders", config.borders_file});
-  args.insert(args.end(), {"--id", config.client_id});
+  args.insert(args.end(), {"--id", config.client_id, "--identify-s", settingText(config.identify_s), "--sync-limit-s",
+                           settingText(config.sync_limit_s)});
   return args;
 }
 
-// This process's environment with the launcher's variables and the zygote's socket set anew
-// (an inherited BAMDDPG_SCR_ZYGOTE_FD would name a descriptor of some other process).
+// This process's environment with the launcher's variables and the zygote's socket set anew, and
+// no other robot variable: the races obey only their configuration (an inherited
+// BAMDDPG_SCR_ZYGOTE_FD would name a descriptor of some other process, a BAMDDPG_SCR_ADDRESS open
+// them to the network).
 std::vector<std::string> raceEnvironment(const std::vector<std::string>& launcher_variables, int zygote_fd) {
   std::vector<std::string> set = launcher_variables;
   set.push_back(std::string("BAMDDPG_SCR_ZYGOTE_FD=") + std::to_string(zygote_fd));
@@ -154,7 +164,7 @@ std::vector<std::string> raceEnvironment(const std::vector<std::string>& launche
   for (char** variable = environ; *variable != nullptr; ++variable) {
     const std::string entry = *variable;
     const std::string name = entry.substr(0, entry.find('=') + 1);
-    bool replaced = false;
+    bool replaced = name.rfind("BAMDDPG_SCR_", 0) == 0;
     for (const std::string& ours : set) replaced = replaced || ours.compare(0, name.size(), name) == 0;
     if (!replaced) environment.push_back(entry);
   }
