@@ -1,0 +1,91 @@
+// RosTorcsEnvironment against a stand-in bridge in this process (its restart_race service and
+// car_state topic): a race whose first state is not finite is replaced by another, and a bridge
+// that only ever sends such states is reported after three races, instead of a NaN reaching
+// TorcsTask, which would end the whole training run.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "../../src/nodes/ros_torcs_environment.h"
+#include "bamddpg/RestartRace.h"
+
+namespace {
+
+// restart_race answers race n and, before it answers, publishes race n's first state: not finite
+// (speed_x NaN) for the first `broken_races` races.
+class StandInBridge {
+ public:
+  StandInBridge(ros::NodeHandle& nh, const std::string& ns, int broken_races) : broken_races_(broken_races) {
+    state_pub_ = nh.advertise<bamddpg::CarState>(ns + "/car_state", 10);
+    restart_srv_ = nh.advertiseService(ns + "/restart_race", &StandInBridge::onRestart, this);
+  }
+  int races() const { return races_; }
+  uint32_t subscribers() const { return state_pub_.getNumSubscribers(); }
+
+ private:
+  bool onRestart(bamddpg::RestartRace::Request&, bamddpg::RestartRace::Response& response) {
+    ++races_;
+    bamddpg::CarState state;
+    state.race = static_cast<uint32_t>(races_);
+    state.step = 0;
+    state.cur_lap_time = -1.0;
+    state.fuel = 94.0;
+    state.speed_x = races_ <= broken_races_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    for (double& edge : state.track) edge = 10.0;
+    state_pub_.publish(state);
+    response.success = true;
+    response.race = state.race;
+    response.message = "race " + std::to_string(races_);
+    return true;
+  }
+
+  int broken_races_;
+  int races_ = 0;
+  ros::Publisher state_pub_;
+  ros::ServiceServer restart_srv_;
+};
+
+void waitForSubscriber(const StandInBridge& bridge) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
+  while (bridge.subscribers() == 0 && ros::WallTime::now() < deadline) ros::WallDuration(0.01).sleep();
+  ASSERT_GT(bridge.subscribers(), 0u);
+}
+
+}  // namespace
+
+TEST(RosTorcsEnvironment, ARaceWhoseFirstStateIsNotFiniteIsReplacedByAnother) {
+  ros::NodeHandle nh;
+  StandInBridge bridge(nh, "/nan_once", 1);
+  bamddpg::nodes::RosTorcsEnvironment env(nh, "/nan_once", bamddpg::TorcsTaskConfig{}, 5.0, 5.0);
+  waitForSubscriber(bridge);
+  bamddpg::Scalar state[bamddpg::kTorcsStateSize];
+  ASSERT_NO_THROW(env.reset(0, state));
+  EXPECT_EQ(bridge.races(), 2) << "the broken race is left for the next one";
+  for (bamddpg::Scalar v : state) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(RosTorcsEnvironment, ABridgeSendingOnlyNonFiniteFirstStatesIsReportedAfterThreeRaces) {
+  ros::NodeHandle nh;
+  StandInBridge bridge(nh, "/nan_always", 1000);
+  bamddpg::nodes::RosTorcsEnvironment env(nh, "/nan_always", bamddpg::TorcsTaskConfig{}, 5.0, 5.0);
+  waitForSubscriber(bridge);
+  bamddpg::Scalar state[bamddpg::kTorcsStateSize];
+  try {
+    env.reset(0, state);
+    ADD_FAILURE() << "a NaN first state was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("was not finite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(bridge.races(), 3);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_ros_torcs_environment");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
