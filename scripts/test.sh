@@ -23,6 +23,13 @@ else
   junit_one_case "$results/bamddpg/fuzz_replay.xml" fuzz_replay build failed "the fuzzers did not build"
 fi
 
+# The core's threaded tests under ThreadSanitizer (clang-14): a data race fails the run.
+if ! bash "$here/tsan.sh" "$results/bamddpg/tsan.xml" > "$workspace/tsan.log" 2>&1; then
+  tail -40 "$workspace/tsan.log"
+  [ -e "$results/bamddpg/tsan.xml" ] || junit_one_case "$results/bamddpg/tsan.xml" tsan build failed "see tsan.log"
+fi
+grep '^tsan:' "$workspace/tsan.log" || true
+
 # The C++ tree against .clang-format (clang-format-14).
 failure=$(bash "$here/check_format.sh" 2>&1) && failure=
 echo "${failure:-check_format: the tree matches .clang-format}" | head -5
