@@ -13,6 +13,7 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -232,7 +233,11 @@ bool TorcsRace::launcherRunning() {
   if (launcher_ <= 0) return false;
   int status = 0;
   if (::waitpid(launcher_, &status, WNOHANG) == 0) return true;
-  // Gone (killed by hand): its guard has killed the races' group.
+  // Gone (killed by hand, or by the OOM killer): its guard has killed the races' group. Said, as the
+  // race under way is lost; the caller starts another launcher.
+  std::fprintf(stderr, "torcs race: the launcher of port %d ended (%s %d); starting another\n", config_.port,
+               WIFSIGNALED(status) ? "signal" : "exit status",
+               WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
   launcher_ = -1;
   ::close(guard_fd_);
   guard_fd_ = -1;
