@@ -29,6 +29,16 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
       bamddpg_test::spawn({"rosbag", "record", "-O", kBag, "/env0/observation", "/env0/command", "/env0/joint_states",
                            "/env0/transition", "/trainer/episode", "/tf", "__name:=e2e_recorder"},
                           "/tmp/bamddpg_e2e_recorder.log");
+  // A failed ASSERT returns early: the recorder must not outlive the test (nor load the next ones).
+  struct StopOnReturn {
+    bamddpg_test::Child& child;
+    ~StopOnReturn() {
+      if (::waitpid(child.pid, nullptr, WNOHANG) == 0) {
+        child.interrupt();
+        child.wait(10.0);
+      }
+    }
+  } stop_recorder{recorder};
   ros::NodeHandle nh;
   std::mutex mutex;
   std::vector<bamddpg::EpisodeSummary> episodes;

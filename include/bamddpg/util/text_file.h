@@ -14,7 +14,8 @@ void writeTextFile(const std::string& path, const std::string& text);
 
 // Writes to PATH.tmp.PID, fsyncs it and renames it over `path`: a kill, a crash or a full disk
 // leaves the old file or the new one, never a part (a run's learning curve is in no checkpoint).
-// Throws std::runtime_error naming the path and the reason; no temporary is left but a killed one.
+// Throws std::system_error (the OS's error, what() naming the path); no temporary is left but a
+// killed one.
 void writeFileAtomically(const std::string& path, const void* data, size_t size);
 
 // The whole file. Throws std::runtime_error naming the path when it cannot be read.

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
+#include <system_error>
 
 #include "bamddpg/util/text_file.h"
 #include "binary_io.h"
@@ -227,8 +228,8 @@ void putReplay(Writer& w, const CentralReplay& replay, const std::string& path) 
 void writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes) {
   try {
     writeFileAtomically(path, bytes.data(), bytes.size());
-  } catch (const std::runtime_error& e) {
-    throw CheckpointError("checkpoint " + path + ": write failed: " + e.what());
+  } catch (const std::system_error& e) {
+    throw CheckpointError("checkpoint " + path + ": write failed: " + e.code().message());
   }
 }
 

@@ -5,7 +5,6 @@
 
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -30,7 +29,7 @@ void syncDirectoryOf(const std::string& path) {
 void writeFileAtomically(const std::string& path, const void* data, size_t size) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (file == nullptr) throw std::runtime_error("cannot create " + temporary + ": " + std::strerror(errno));
+  if (file == nullptr) throw std::system_error(errno, std::generic_category(), "cannot create " + temporary);
   const bool written =
       std::fwrite(data, 1, size, file) == size && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
   int error = written ? 0 : errno;
@@ -40,7 +39,7 @@ void writeFileAtomically(const std::string& path, const void* data, size_t size)
   if (error == 0 && !renamed) error = errno;
   if (!renamed) {
     std::remove(temporary.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(error));
+    throw std::system_error(error, std::generic_category(), "cannot write " + path);
   }
   syncDirectoryOf(path);
 }
