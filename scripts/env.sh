@@ -24,3 +24,27 @@ junit_one_case() {
   printf '<?xml version="1.0"?>\n<testsuite name="%s" tests="1" failures="%d" errors="0" skipped="%d"><testcase name="%s" classname="%s">%s</testcase></testsuite>\n' \
     "$suite" "$failures" "$skipped" "$name" "$suite" "$body" > "$file"
 }
+
+# The core's sources (src/core) compiled into OUT/libcore.a by CXX with the flags after it, two at a
+# time; an object is compiled again when its source or any header is newer (the fuzzers' and the
+# ThreadSanitizer tests' instrumented builds).
+#   build_core_library OUT CXX FLAG...
+build_core_library() {
+  local out=$1 cxx=$2
+  shift 2
+  mkdir -p "$out/obj"
+  local objects=() pids=() src obj
+  for src in $(find "$repo_root/src/core" -name "*.cpp" | sort); do
+    obj="$out/obj/$(basename "$src" .cpp).o"
+    objects+=("$obj")
+    if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] \
+      || [ -n "$(find "$repo_root/include" "$repo_root/src/core" -name '*.h' -newer "$obj" -print -quit)" ]; then
+      "$cxx" "$@" -c "$src" -o "$obj" &
+      pids+=($!)
+      if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
+    fi
+  done
+  for pid in "${pids[@]}"; do wait "$pid"; done
+  rm -f "$out/libcore.a"
+  ar rcs "$out/libcore.a" "${objects[@]}"
+}

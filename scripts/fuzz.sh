@@ -20,21 +20,8 @@ flags=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -f
 
 build() {
   command -v "$cxx" > /dev/null || { echo "fuzz: $cxx is missing (scripts/install_deps.sh installs it)"; exit 1; }
-  mkdir -p "$out/obj"
   # The core's sources once, instrumented for coverage; each harness links what it uses.
-  local objects=() pids=() src obj
-  for src in $(find "$repo_root/src/core" -name "*.cpp" | sort); do
-    obj="$out/obj/$(basename "$src" .cpp).o"
-    objects+=("$obj")
-    if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] || [ -n "$(find "$repo_root/include" "$repo_root/src/core" -name '*.h' -newer "$obj" -print -quit)" ]; then
-      "$cxx" "${flags[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj" &
-      pids+=($!)
-      if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
-    fi
-  done
-  for pid in "${pids[@]}"; do wait "$pid"; done
-  rm -f "$out/libcore.a"
-  ar rcs "$out/libcore.a" "${objects[@]}"
+  build_core_library "$out" "$cxx" "${flags[@]}" -fsanitize=fuzzer-no-link
   local t
   for t in "${targets_all[@]}"; do
     "$cxx" "${flags[@]}" -fsanitize=fuzzer "$repo_root/test/fuzz/fuzz_$t.cpp" "$out/libcore.a" \

@@ -14,23 +14,7 @@ out="$workspace/tsan"
 cxx=clang++-14
 flags=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=thread -I"$repo_root/include" -I/usr/include/eigen3)
 command -v "$cxx" > /dev/null || { echo "tsan: $cxx is missing (scripts/install_deps.sh installs it)"; exit 1; }
-mkdir -p "$out/obj"
-
-# The core once (rebuilt when a source or header is newer than its object), two compilers at a time.
-objects=() pids=()
-for src in $(find "$repo_root/src/core" -name "*.cpp" | sort); do
-  obj="$out/obj/$(basename "$src" .cpp).o"
-  objects+=("$obj")
-  if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] \
-    || [ -n "$(find "$repo_root/include" "$repo_root/src/core" -name '*.h' -newer "$obj" -print -quit)" ]; then
-    "$cxx" "${flags[@]}" -c "$src" -o "$obj" &
-    pids+=($!)
-    if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
-  fi
-done
-for pid in "${pids[@]}"; do wait "$pid"; done
-rm -f "$out/libcore.a"
-ar rcs "$out/libcore.a" "${objects[@]}"
+build_core_library "$out" "$cxx" "${flags[@]}"
 
 xml=${1:-}
 cases="" failures=0
