@@ -14,6 +14,7 @@
 
 #include "../common/shipped_settings.h"
 #include "../ros/test_helpers.h"
+#include "bamddpg/CarCommand.h"
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/torcs_experiment.h"
@@ -41,6 +42,10 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   const std::string tracks = private_nh.param<std::string>("tracks", "road/aalborg");
   ASSERT_GT(port, 0) << "the .test sets in_process_port";
   bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
+  // The .test's trainer waits for a recorder (wait_for_recorder): this test is one, on the episodes
+  // and the car's commands, so no episode ends before the log above is subscribed.
+  const boost::function<void(const bamddpg::CarCommand::ConstPtr&)> ignore = [](const bamddpg::CarCommand::ConstPtr&) {};
+  const ros::Subscriber as_recorder = nh.subscribe<bamddpg::CarCommand>("/env0/car_command", 1, ignore);
   ros::AsyncSpinner spinner(1);
   spinner.start();
   std::remove(ros_actors_file.c_str());  // a file left by an earlier run must not pass for this one's
@@ -78,6 +83,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
     for (int k = 0; k < kEpisodes; ++k) {
       const auto& ros_episode = over_ros[static_cast<size_t>(k)];
       const auto& local = in_process[static_cast<size_t>(k)];
+      ASSERT_EQ(static_cast<int>(ros_episode.episode), local.episode) << "the log missed an episode";
       ASSERT_EQ(static_cast<int>(ros_episode.member), local.member) << "episode " << k;
       ASSERT_EQ(static_cast<int>(ros_episode.steps), local.steps) << "episode " << k;
       ASSERT_EQ(ros_episode.total_reward, local.total_reward) << "episode " << k;
