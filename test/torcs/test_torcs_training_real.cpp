@@ -44,7 +44,8 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   // The .test's trainer waits for a recorder (wait_for_recorder): this test is one, on the episodes
   // and the car's commands, so no episode ends before the log above is subscribed.
-  const boost::function<void(const bamddpg::CarCommand::ConstPtr&)> ignore = [](const bamddpg::CarCommand::ConstPtr&) {};
+  const boost::function<void(const bamddpg::CarCommand::ConstPtr&)> ignore = [](const bamddpg::CarCommand::ConstPtr&) {
+  };
   const ros::Subscriber as_recorder = nh.subscribe<bamddpg::CarCommand>("/env0/car_command", 1, ignore);
   ros::AsyncSpinner spinner(1);
   spinner.start();
