@@ -265,7 +265,7 @@ if(CATKIN_ENABLE_TESTING)
   # Without the robot module its tests are not built: scripts/test.sh reports them by name, as
   # skipped, or as failed where TORCS is required (CI), so none disappears quietly.
   set(BAMDDPG_TORCS_TESTS test_torcs_robot test_torcs_learning test_torcs_bridge_real test_torcs_training_real
-      test_torcs_kills_over_ros test_torcs_launcher_kills)
+      test_torcs_kills_over_ros test_torcs_launcher_kills test_torcs_restart_stress)
   if(BAMDDPG_HAVE_TORCS_ROBOT)
     file(REMOVE "${PROJECT_BINARY_DIR}/tests_not_built.txt")
   else()
@@ -343,5 +343,10 @@ if(CATKIN_ENABLE_TESTING)
                       test/torcs/test_torcs_kills_over_ros.cpp)
     target_link_libraries(test_torcs_kills_over_ros bamddpg_nodes)
     add_dependencies(test_torcs_kills_over_ros torcs_bridge_node trainer_node bamddpg_scr)
+    add_rostest_gtest(test_torcs_restart_stress test/torcs/torcs_restart_stress.test
+                      test/torcs/test_torcs_restart_stress.cpp)
+    target_link_libraries(test_torcs_restart_stress bamddpg_nodes)
+    target_include_directories(test_torcs_restart_stress PRIVATE src/nodes)
+    add_dependencies(test_torcs_restart_stress torcs_bridge_node bamddpg_scr)
   endif()
 endif()

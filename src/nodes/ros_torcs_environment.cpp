@@ -12,7 +12,6 @@ RosTorcsEnvironment::RosTorcsEnvironment(ros::NodeHandle& nh, const std::string&
     : task_(task), timeout_(timeout_s), restart_timeout_s_(restart_timeout_s), nh_(nh, ns) {
   command_pub_ = nh_.advertise<CarCommand>("car_command", 10);
   state_sub_ = nh_.subscribe("car_state", 10, &RosTorcsEnvironment::onState, this, ros::TransportHints().tcpNoDelay());
-  restart_client_ = nh_.serviceClient<RestartRace>("restart_race");
 }
 
 void RosTorcsEnvironment::onState(const CarState::ConstPtr& state) {
@@ -59,36 +58,57 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   return true;
 }
 
-void RosTorcsEnvironment::restartRace() {
-  if (!ros::ok()) throw Interrupted("ROS is shutting down");
+void RosTorcsEnvironment::connectRestart() {
+  // One connection for the run's races (persistent): roscpp now and then loses a call on a
+  // connection of its own (non-persistent) when several threads of a process set theirs up at
+  // once: call() false within milliseconds, the bridge never asked (6 of 48000 calls from 6
+  // threads against stand-in bridges; none of 96000 on persistent connections; docs/testing.md).
+  restart_client_ = nh_.serviceClient<RestartRace>("restart_race", true);
   if (!restart_client_.waitForExistence(ros::Duration(restart_timeout_s_))) {
     if (!ros::ok()) throw Interrupted("ROS is shutting down");
     throw std::runtime_error(restart_client_.getService() + " is not available (is torcs_bridge_node running?)");
   }
+}
+
+bool RosTorcsEnvironment::restartRace() {
+  if (!ros::ok()) throw Interrupted("ROS is shutting down");
+  // Made when there is none: the first race, or the bridge dropped it (a remote worker restarted,
+  // say); then to whichever bridge serves restart_race now.
+  const bool new_connection = !restart_client_.isValid();
+  if (new_connection) connectRestart();
   RestartRace restart;
   restart.request.track = track_;
   restart.request.next_track = next_track_;
-  // A call that failed in transport (call() false: no connection or no answer, as seen with
-  // three trainer threads calling their bridges at once) is made once more. Each request starts
-  // a new race, so a repeated one only replaces a race nobody drives yet.
   bool answered = restart_client_.call(restart);
-  if (!answered && ros::ok()) {
-    ROS_WARN("%s: no answer; asking once more", restart_client_.getService().c_str());
+  if (!answered && new_connection && ros::ok()) {
+    // The first call on a new connection is the one roscpp still loses now and then (3 threads
+    // starting against real bridges: 9 of 48 new connections, in 8 of 16 starts); the bridge
+    // never saw it.
+    ROS_WARN("%s: the first call on a new connection got no answer; calling on another",
+             restart_client_.getService().c_str());
+    connectRestart();
     answered = restart_client_.call(restart);
   }
   if (!answered || !restart.response.success) {
     if (!ros::ok()) throw Interrupted("ROS is shutting down");
-    throw std::runtime_error(restart_client_.getService() + " failed: " + restart.response.message);
+    throw std::runtime_error(
+        restart_client_.getService() + " failed: " +
+        (restart.response.message.empty() ? "no answer (did the bridge end?)" : restart.response.message));
   }
-  if (!waitFor(restart.response.race, 0, nullptr, last_)) {
-    throw std::runtime_error(nh_.resolveName("car_state") + ": race " + std::to_string(restart.response.race) +
-                             " ended before its first packet");
+  try {
+    if (waitFor(restart.response.race, 0, nullptr, last_)) return true;
+    ROS_WARN("%s: race %u ended before its first packet", nh_.resolveName("car_state").c_str(), restart.response.race);
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    ROS_WARN("%s", e.what());
   }
+  return false;
 }
 
 void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
-  // A first state that is not finite (a broken publisher on car_state) starts another race, a
-  // few times, rather than ending the training run.
+  // A race that sends no first state (within the step time-out), or not a finite one (a broken
+  // publisher on car_state), is replaced by another, a few times, rather than ending the run.
   constexpr int kAttempts = 3;
   if (!rotation_.empty()) {
     track_ = rotation_[episodes_ % rotation_.size()];
@@ -96,14 +116,16 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
     ++episodes_;
   }
   for (int attempt = 1;; ++attempt) {
-    restartRace();
-    if (torcsSensorsFinite(fromMessage(last_))) break;
+    const bool started = restartRace();
+    if (started && torcsSensorsFinite(fromMessage(last_))) break;
     if (attempt == kAttempts) {
-      throw std::runtime_error(nh_.resolveName("car_state") + ": the first state of " + std::to_string(kAttempts) +
-                               " races in a row was not finite");
+      throw std::runtime_error(nh_.resolveName("car_state") + ": " + std::to_string(kAttempts) +
+                               " races in a row sent no first state, or not a finite one");
     }
-    ROS_WARN("%s: race %u's first state is not finite; starting another", nh_.resolveName("car_state").c_str(),
-             last_.race);
+    if (started) {
+      ROS_WARN("%s: race %u's first state is not finite; starting another", nh_.resolveName("car_state").c_str(),
+               last_.race);
+    }
   }
   task_.begin(fromMessage(last_), state);
 }

@@ -45,11 +45,16 @@ class RosTorcsEnvironment : public RosEnvironment {
     episodes_ = 0;
   }
   const TorcsTask& task() const { return task_; }
+  // The race of the last reset (CarState.race).
+  uint32_t race() const { return last_.race; }
 
  private:
   void onState(const CarState::ConstPtr& state);
-  // A new race through restart_race, its first state in last_.
-  void restartRace();
+  // A new race through restart_race, its first state in last_; false (said) when the race sent
+  // none within the time-out or ended first.
+  bool restartRace();
+  // A new persistent connection to restart_race, once the bridge serves it.
+  void connectRestart();
   // The packet (race, step), publishing `resend` again while it is missing; false when the race
   // ended first (the bridge moved on to another race). Earlier packets are dropped.
   bool waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state);

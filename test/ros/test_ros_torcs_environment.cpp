@@ -1,13 +1,19 @@
-// RosTorcsEnvironment against a stand-in bridge in this process (its restart_race service and
-// car_state topic): a race whose first state is not finite is replaced by another, and a bridge
-// that only ever sends such states is reported after three races, instead of a NaN reaching
-// TorcsTask, which would end the whole training run.
+// RosTorcsEnvironment against stand-in bridges (a restart_race service and a car_state topic): a
+// race whose first state is not finite is replaced by another, and a bridge that only ever sends
+// such states is reported after three races, instead of a NaN reaching TorcsTask, which would end
+// the whole training run (a stand-in in this process). And six environment threads restart their
+// own stand-ins (other processes, as bridges are) thousands of times side by side: not one
+// restart may be lost.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "../../src/nodes/ros_torcs_environment.h"
 #include "bamddpg/RestartRace.h"
@@ -18,8 +24,10 @@ namespace {
 // (speed_x NaN) for the first `broken_races` races.
 class StandInBridge {
  public:
-  StandInBridge(ros::NodeHandle& nh, const std::string& ns, int broken_races) : broken_races_(broken_races) {
-    state_pub_ = nh.advertise<bamddpg::CarState>(ns + "/car_state", 10);
+  // `latch`: the first race's state also reaches a subscriber that connects after it was sent.
+  StandInBridge(ros::NodeHandle& nh, const std::string& ns, int broken_races, bool latch = false)
+      : broken_races_(broken_races) {
+    state_pub_ = nh.advertise<bamddpg::CarState>(ns + "/car_state", 10, latch);
     restart_srv_ = nh.advertiseService(ns + "/restart_race", &StandInBridge::onRestart, this);
   }
   int races() const { return races_; }
@@ -77,12 +85,57 @@ TEST(RosTorcsEnvironment, ABridgeSendingOnlyNonFiniteFirstStatesIsReportedAfterT
     env.reset(0, state);
     ADD_FAILURE() << "a NaN first state was taken";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("was not finite"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a finite one"), std::string::npos) << e.what();
   }
   EXPECT_EQ(bridge.races(), 3);
 }
 
+// The .test's stand-in nodes, /stress0 ... /stress5.
+constexpr int kStressEnvironments = 6;
+constexpr int kStressRestarts = 15000;
+
+TEST(RosTorcsEnvironment, SixThreadsRestartTheirBridgesSideBySideAndLoseNoRestart) {
+  ros::NodeHandle nh;
+  std::vector<int> lost(kStressEnvironments, 0), done(kStressEnvironments, 0);
+  std::vector<std::string> first_error(kStressEnvironments);
+  std::vector<std::thread> threads;
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < kStressEnvironments; ++k) {
+    threads.emplace_back([&, k] {
+      bamddpg::nodes::RosTorcsEnvironment env(nh, "/stress" + std::to_string(k), bamddpg::TorcsTaskConfig{}, 10.0,
+                                              30.0);
+      bamddpg::Scalar state[bamddpg::kTorcsStateSize];
+      for (int n = 0; n < kStressRestarts; ++n) {
+        try {
+          env.reset(0, state);
+          ++done[static_cast<size_t>(k)];
+        } catch (const std::runtime_error& e) {
+          if (lost[static_cast<size_t>(k)]++ == 0) first_error[static_cast<size_t>(k)] = e.what();
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int all_lost = 0, all_done = 0;
+  for (int k = 0; k < kStressEnvironments; ++k) {
+    all_lost += lost[static_cast<size_t>(k)];
+    all_done += done[static_cast<size_t>(k)];
+    EXPECT_EQ(lost[static_cast<size_t>(k)], 0) << "/stress" << k << ": " << first_error[static_cast<size_t>(k)];
+  }
+  std::printf("restart stress: %d threads x %d restarts in %.1f s: %d done, %d lost\n", kStressEnvironments,
+              kStressRestarts, seconds, all_done, all_lost);
+}
+
 int main(int argc, char** argv) {
+  // The .test starts this program as a stand-in bridge too: --stand-in NAMESPACE.
+  if (argc >= 3 && std::string(argv[1]) == "--stand-in") {  // roslaunch adds __name:= and __log:=
+    ros::init(argc, argv, "stand_in", ros::init_options::AnonymousName);
+    ros::NodeHandle nh;
+    StandInBridge bridge(nh, argv[2], 0, true);
+    ros::spin();
+    return 0;
+  }
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "test_ros_torcs_environment");
   ros::AsyncSpinner spinner(2);

@@ -16,8 +16,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -31,7 +34,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kKills = 200;
 constexpr int kOwnerKills = 100;
-constexpr int kGroupKills = 40;
+constexpr int kGroupKills = 50;
+constexpr int kPartKills = 50;
 constexpr int kPort = 3118;
 // Cleaning up after a kill must take less than this (the guard needs milliseconds).
 constexpr double kCleanLimitS = 5.0;
@@ -59,11 +63,15 @@ pid_t startLauncher(int launch, const fs::path& tmp, const fs::path& cache) {
 }
 
 // A program that starts a race on its TorcsRace every 0-400 ms, until it is killed. (The test
-// process has one thread, so the child may do anything after fork.)
-pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache) {
+// process has one thread, so the child may do anything after fork.) What its TorcsRace says goes
+// to `log`, when given.
+pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache, const fs::path& log = {}) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     becomeLaunch(launch, tmp, cache);
+    if (!log.empty() && std::freopen(log.c_str(), "a", stderr) != nullptr) {
+      std::setvbuf(stderr, nullptr, _IONBF, 0);  // a file makes it fully buffered: lines lost at the kill
+    }
     bamddpg::TorcsRaceConfig config;
     config.race_script = BAMDDPG_TORCS_RACE;
     config.driver_dir = BAMDDPG_TORCS_DRIVER_DIR;
@@ -73,7 +81,13 @@ pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache) {
     try {
       bamddpg::TorcsRace race(config);
       while (true) {
-        race.start();
+        try {
+          race.start();
+        } catch (const std::runtime_error& e) {
+          // A launcher killed while it prepared the race: said, and another one started, as a
+          // trainer's environment does with a race that did not start.
+          std::fprintf(stderr, "race owner: %s\n", e.what());
+        }
         std::this_thread::sleep_for(std::chrono::milliseconds(race_ms(rng)));
       }
     } catch (...) {
@@ -81,6 +95,32 @@ pid_t startRaceOwner(int launch, const fs::path& tmp, const fs::path& cache) {
     ::_exit(1);
   }
   return pid;
+}
+
+std::set<pid_t> pidsOf(int launch, const std::string& name = "") {
+  std::set<pid_t> pids;
+  for (const auto& p :
+       bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch), name)) {
+    pids.insert(p.pid);
+  }
+  return pids;
+}
+
+// The live children of `parent` whose command name is `name`.
+std::vector<pid_t> childrenNamed(pid_t parent, const std::string& name) {
+  const std::string base = "/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children";
+  std::istringstream children(bamddpg_test::readProcFile(base));
+  std::vector<pid_t> found;
+  for (pid_t pid; children >> pid;) {
+    std::string comm = bamddpg_test::readProcFile("/proc/" + std::to_string(pid) + "/comm");
+    if (!comm.empty() && comm.back() == '\n') comm.pop_back();
+    if (comm == name) found.push_back(pid);
+  }
+  return found;
+}
+
+pid_t ownerOfNoLog(int launch, const fs::path& tmp, const fs::path& cache) {
+  return startRaceOwner(launch, tmp, cache);
 }
 
 bool torcsBinRuns(int launch) {
@@ -188,6 +228,93 @@ void killAtRandomMoments(const std::string& what, int first_launch, int kills, u
   fs::remove_all(cache);
 }
 
+// Waits up to `limit_s` for `done`.
+bool within(double limit_s, const std::function<bool()>& done) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(limit_s);
+  while (!done()) {
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+std::set<std::string> entriesOf(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.insert(entry.path().string());
+  return names;
+}
+
+// One SIGKILL of the owner's part (its child named `part`) at a random moment: what went with the
+// part must be gone within kCleanLimitS (the processes in `doomed`; for the launcher, the race files
+// it had made too), and the owner must start a race again. Returns what went wrong, or "".
+std::string killPart(pid_t owner, int launch, const std::string& part, const fs::path& tmp) {
+  std::vector<pid_t> victims;
+  if (!within(20.0, [&] { return !(victims = childrenNamed(owner, part)).empty(); })) return "no " + part + " to kill";
+  const bool launcher = part == "bash";
+  // The launcher's guard ends the races' whole group (the zygote's too); a zygote takes its races.
+  std::set<pid_t> doomed = pidsOf(launch, launcher ? "" : "torcs-bin");
+  doomed.erase(owner);
+  doomed.insert(victims.front());
+  const std::set<std::string> files = launcher ? entriesOf(tmp) : std::set<std::string>{};
+  ::kill(victims.front(), SIGKILL);
+  const bool cleaned = within(kCleanLimitS, [&] {
+    const std::set<pid_t> now = pidsOf(launch);
+    for (pid_t pid : doomed) {
+      if (now.count(pid)) return false;
+    }
+    for (const std::string& file : files) {
+      if (fs::exists(file)) return false;
+    }
+    return true;
+  });
+  if (!cleaned) return "what went with the " + part + " is still there after " + std::to_string(kCleanLimitS) + " s";
+  const bool went_on = within(20.0, [&] {
+    for (pid_t pid : pidsOf(launch, "torcs-bin")) {
+      if (!doomed.count(pid)) return true;
+    }
+    return false;
+  });
+  return went_on ? "" : "the owner started no race after it";
+}
+
+// A race owner (a trainer, say) lives through `kills` SIGKILLs of one of its parts, each 0.1-1.5 s
+// after the last: `part` "bash" is its --serve launcher, "torcs-bin" its race zygote. Each loss is
+// cleaned up, said in the owner's log, and followed by a new race; once its whole group is killed
+// at the end, nothing of it is left.
+void killPartOfALiveOwner(const std::string& what, const std::string& part, int launch, int kills, unsigned seed) {
+  const fs::path tmp = "/tmp/bamddpg_" + what + "_kills_tmp", cache = "/tmp/bamddpg_" + what + "_kills_cache";
+  const fs::path log = "/tmp/bamddpg_" + what + "_kills_owner.log";
+  for (const fs::path& p : {tmp, cache, log}) fs::remove_all(p);
+  fs::create_directories(tmp);
+  const pid_t owner = startRaceOwner(launch, tmp, cache, log);
+  ASSERT_GT(owner, 0);
+  ::setpgid(owner, owner);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> pause_ms(100, 1500);
+  int failed = 0;
+  for (int k = 0; k < kills; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
+    const std::string wrong = killPart(owner, launch, part, tmp);
+    if (!wrong.empty()) ADD_FAILURE() << what << " kill " << k << ": " << wrong;
+    failed += !wrong.empty();
+  }
+  ::kill(-owner, SIGKILL);
+  ::waitpid(owner, nullptr, 0);
+  double slowest_clean_s = 0.0;
+  EXPECT_TRUE(cleanedUp(launch, tmp, cache, slowest_clean_s));
+  std::ifstream said(log);
+  int reports = 0;
+  for (std::string line; std::getline(said, line);) reports += line.find("ended") != std::string::npos;
+  std::printf(
+      "%s kills: %d SIGKILLs of the %s with its owner alive; kills not cleaned up or not followed by a race: %d; "
+      "losses the owner reported: %d\n",
+      what.c_str(), kills, part == "bash" ? "launcher" : "zygote", failed, reports);
+  EXPECT_EQ(failed, 0);
+  EXPECT_GE(reports, kills) << "see " << log;
+  fs::remove_all(tmp);
+  fs::remove_all(cache);
+}
+
 }  // namespace
 
 // Half the kills in the launcher's set-up (torcs-bin starts after about 25 ms on an idle machine
@@ -202,7 +329,7 @@ TEST(TorcsLauncher, NothingOutlivesALauncherKilledAtRandomMoments) {
 // preparation (the first launches also run TORCS's own set-up; later ones take about 20 ms), in
 // the zygote's loading, and between one race and the next.
 TEST(TorcsLauncher, NothingOutlivesARaceOwnerKilledAtRandomMoments) {
-  killAtRandomMoments("race_owner", kKills, kOwnerKills, 20261218, 25, startRaceOwner);
+  killAtRandomMoments("race_owner", kKills, kOwnerKills, 20261218, 25, ownerOfNoLog);
 }
 
 // A shell's job kill, `timeout -s KILL` of a group: the launcher's whole process group at once.
@@ -211,6 +338,15 @@ TEST(TorcsLauncher, NothingOutlivesALauncherWhoseProcessGroupIsKilled) {
 }
 
 TEST(TorcsLauncher, NothingOutlivesARaceOwnerWhoseProcessGroupIsKilled) {
-  killAtRandomMoments("race_owner_group", kKills + kOwnerKills + kGroupKills, kGroupKills, 20261221, 25, startRaceOwner,
+  killAtRandomMoments("race_owner_group", kKills + kOwnerKills + kGroupKills, kGroupKills, 20261221, 25, ownerOfNoLog,
                       true);
+}
+
+// The trainer lives on: its launcher killed alone (the OOM killer's pick, say), then its zygote.
+TEST(TorcsLauncher, ARaceOwnerGoesOnWhenItsLauncherIsKilled) {
+  killPartOfALiveOwner("serve_launcher", "bash", kKills + kOwnerKills + 2 * kGroupKills, kPartKills, 20261222);
+}
+
+TEST(TorcsLauncher, ARaceOwnerGoesOnWhenItsZygoteIsKilled) {
+  killPartOfALiveOwner("zygote", "torcs-bin", kKills + kOwnerKills + 2 * kGroupKills + 1, kPartKills, 20261223);
 }

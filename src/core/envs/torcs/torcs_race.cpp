@@ -302,6 +302,12 @@ bool TorcsRace::zygoteRunning() {
   if (zygote_ <= 0) return false;
   int status = 0;
   if (::waitpid(zygote_, &status, WNOHANG) == 0) return true;
+  // Killed (by hand, or by the OOM killer) or crashed: said, as the race under way is lost with it;
+  // the next start() starts another.
+  std::fprintf(stderr,
+               "torcs race: the race zygote of port %d (pid %d) ended (%s %d); starting another with the next race\n",
+               config_.port, static_cast<int>(zygote_), WIFSIGNALED(status) ? "signal" : "exit status",
+               WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
   zygote_ = -1;  // its race died with it
   ::close(zygote_socket_);
   zygote_socket_ = -1;
