@@ -61,8 +61,8 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
 void RosTorcsEnvironment::connectRestart() {
   // One connection for the run's races (persistent): roscpp now and then loses a call on a
   // connection of its own (non-persistent) when several threads of a process set theirs up at
-  // once: call() false within milliseconds, the bridge never asked (6 of 48000 calls from 6
-  // threads against stand-in bridges; none of 96000 on persistent connections; docs/testing.md).
+  // once: call() false within milliseconds, the bridge never asked (7 of 90000 calls from 6
+  // threads against stand-in bridges, none of 90000 on persistent connections; docs/testing.md).
   restart_client_ = nh_.serviceClient<RestartRace>("restart_race", true);
   if (!restart_client_.waitForExistence(ros::Duration(restart_timeout_s_))) {
     if (!ros::ok()) throw Interrupted("ROS is shutting down");

@@ -127,6 +127,59 @@ TEST(RosTorcsEnvironment, SixThreadsRestartTheirBridgesSideBySideAndLoseNoRestar
               kStressRestarts, seconds, all_done, all_lost);
 }
 
+// The fault the persistent connection avoids, measured: the same stand-ins called directly by
+// six threads, on a connection per call and then on one connection each. roscpp loses calls of
+// the first kind now and then (a count printed, not asserted: it is roscpp's); none of the
+// second once the connection has answered (a lost first call, which RosTorcsEnvironment makes
+// again on another connection, is counted apart).
+struct CallsLost {
+  int calls = 0;
+  int first_calls = 0;  // persistent: the first call on a connection
+};
+
+CallsLost callsLost(bool persistent, int calls_per_thread) {
+  std::vector<CallsLost> lost(kStressEnvironments);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kStressEnvironments; ++k) {
+    threads.emplace_back([&, k] {
+      ros::NodeHandle nh;
+      const std::string service = "/stress" + std::to_string(k) + "/restart_race";
+      ros::ServiceClient client = nh.serviceClient<bamddpg::RestartRace>(service, persistent);
+      client.waitForExistence(ros::Duration(30.0));
+      bool answered_once = false;
+      for (int n = 0; n < calls_per_thread; ++n) {
+        bamddpg::RestartRace restart;
+        if (client.call(restart)) {
+          answered_once = true;
+        } else if (persistent && !answered_once) {
+          ++lost[static_cast<size_t>(k)].first_calls;
+          client = nh.serviceClient<bamddpg::RestartRace>(service, true);
+        } else {
+          ++lost[static_cast<size_t>(k)].calls;
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  CallsLost all;
+  for (const CallsLost& l : lost) {
+    all.calls += l.calls;
+    all.first_calls += l.first_calls;
+  }
+  return all;
+}
+
+TEST(RosTorcsEnvironment, RoscppLosesCallsOnConnectionsOfTheirOwnNotOnPersistentOnes) {
+  constexpr int kCalls = 5000;
+  const CallsLost per_call = callsLost(false, kCalls);
+  const CallsLost persistent = callsLost(true, kCalls);
+  std::printf(
+      "restart_race calls from %d threads, %d each: a connection per call lost %d; one persistent connection "
+      "each lost %d (and %d first calls)\n",
+      kStressEnvironments, kCalls, per_call.calls, persistent.calls, persistent.first_calls);
+  EXPECT_EQ(persistent.calls, 0);
+}
+
 int main(int argc, char** argv) {
   // The .test starts this program as a stand-in bridge too: --stand-in NAMESPACE.
   if (argc >= 3 && std::string(argv[1]) == "--stand-in") {  // roslaunch adds __name:= and __log:=

@@ -71,8 +71,9 @@ TEST(TorcsRestartStress, ThreeThreadsRestartTheirBridges200TimesEach) {
     all.not_new += t.not_new;
     all.slowest_s = std::max(all.slowest_s, t.slowest_s);
   }
-  std::printf("restart stress: %d threads x %d restarts: %d done, %d lost, %d not a new race; the slowest took %.2f s\n",
-              kEnvironments, kRestarts, all.done, all.lost, all.not_new, all.slowest_s);
+  std::printf(
+      "restart stress: %d threads x %d restarts: %d done, %d lost, %d not a new race; the slowest took %.2f s\n",
+      kEnvironments, kRestarts, all.done, all.lost, all.not_new, all.slowest_s);
   EXPECT_EQ(all.done, kEnvironments * kRestarts);
   EXPECT_EQ(all.not_new, 0);
 }
