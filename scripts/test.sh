@@ -59,6 +59,20 @@ if [ -f "$workspace/devel/lib/bamddpg/torcs_driver/bamddpg_scr.so" ]; then
   grep "remote_workers_check:" "$workspace/remote_workers.log"
   junit_one_case "$results/bamddpg/remote_workers.xml" remote_workers three_workers_then_one_stopped \
     "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
+  # The same with each host in a network namespace of its own, a slow link and a cut one (root:
+  # CI is; elsewhere skipped, saying so).
+  if [ "$(id -u)" = 0 ]; then
+    failure=
+    bash "$here/remote_workers_check.sh" --netns --out "$workspace/netns_workers" \
+      > "$workspace/netns_workers.log" 2>&1 \
+      || failure=$(grep -m1 FAILED "$workspace/netns_workers.log" || echo "remote_workers_check.sh --netns failed")
+    grep "netns_workers_check:" "$workspace/netns_workers.log"
+    junit_one_case "$results/bamddpg/netns_workers.xml" netns_workers faults_across_namespaces \
+      "$([ -n "$failure" ] && echo failed || echo passed)" "$failure"
+  else
+    junit_one_case "$results/bamddpg/netns_workers.xml" netns_workers faults_across_namespaces skipped \
+      "network namespaces need root"
+  fi
 fi
 
 # Tests CMake could not build (the TORCS ones without TORCS's robot headers): skipped by name, or

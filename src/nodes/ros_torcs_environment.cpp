@@ -41,12 +41,23 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   };
   // Wake up every 100 ms to notice a shutdown and to resend: a command published before the
   // connection is up is lost, and the bridge takes only the one for its packet, so resending is safe.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(timeout_.toNSec());
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::nanoseconds(timeout_.toNSec());
+  // A bridge that ended (its node shut down or killed: its connection closed) is reported after
+  // kBridgeGone rather than the whole time-out; a cut link keeps the connection and is waited for.
+  constexpr auto kBridgeGone = std::chrono::seconds(5);
+  auto connected_at = start;
   while (!arrived_.wait_for(lock, std::chrono::milliseconds(100), settled)) {
-    if (std::chrono::steady_clock::now() >= deadline) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
       throw std::runtime_error(nh_.resolveName("car_state") + ": no packet for race " + std::to_string(race) +
                                " step " + std::to_string(step) + " within " + std::to_string(timeout_.toSec()) +
                                " s (is torcs_bridge_node running, in sync mode?)");
+    }
+    if (state_sub_.getNumPublishers() > 0) connected_at = now;
+    if (now - connected_at > kBridgeGone) {
+      throw std::runtime_error(nh_.resolveName("car_state") + ": its bridge left (no publisher for 5 s) during race " +
+                               std::to_string(race));
     }
     if (resend != nullptr) command_pub_.publish(*resend);
   }
