@@ -199,6 +199,7 @@ check "$ended" "the trainer ended ${took} s after worker 2 stopped"
 reason=$(grep -m1 "training stopped" "$out/trainer.log" | sed 's/\x1b\[[0-9;]*m//g')
 check "$([ -n "$reason" ] && echo "$reason" | grep -q env2 && echo 0 || echo 1)" "the trainer named the missing worker: ${reason:-nothing}"
 check "$([ -f "$out/run/run.ckpt" ] && echo 0 || echo 1)" "what was learned is saved ($out/run/run.ckpt)"
-echo "$name: faults injected $injected, survived $survived, ended the run as designed $((1 - ended))"
+designed=$((1 - ended))  # a stopped worker ends the run, saved
+echo "$name: faults injected $injected, survived $survived, ended the run as designed $designed, lost $((injected - survived - designed))"
 echo "$name: logs in $out"
 exit $failed

@@ -62,13 +62,7 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   const std::vector<std::string> check_tracks = c.environment.track_rotation;
   setup.validate = [lap, check_tracks](Ensemble& ensemble, bool members) {
     if (check_tracks.empty()) return validateBySuccess(ensemble, *lap, 1, 1, members);
-    return validateOnEach(
-        ensemble, static_cast<int>(check_tracks.size()),
-        [&](int i) -> Environment& {
-          lap->setTrack(check_tracks[static_cast<size_t>(i)]);
-          return *lap;
-        },
-        1, 1, members);
+    return validateOnTracks(ensemble, *lap, check_tracks, members);
   };
   setup.checks_file = "lap_checks.csv";
   const std::vector<std::string> tracks = namedTracks(spec.eval_tracks);

@@ -174,13 +174,7 @@ struct Races {
   }
   // A lap of each training track, in the lap check's race.
   Validation checkLaps(Ensemble& ensemble, bool members) {
-    return validateOnEach(
-        ensemble, static_cast<int>(check_tracks.size()),
-        [this](int i) -> Environment& {
-          lap_check->setTrack(check_tracks[static_cast<size_t>(i)]);
-          return *lap_check;
-        },
-        1, 1, members);
+    return validateOnTracks(ensemble, *lap_check, check_tracks, members);
   }
   const TorcsEnvironment& of(const EpisodeRecord& r) const { return *training[static_cast<size_t>(r.environment)]; }
   void close() {  // ends their races

@@ -1,5 +1,7 @@
 // SIGKILLs at random moments, as the OOM killer would send them: first to the race launcher run on
-// its own (a race by hand), then to a program whose TorcsRace starts race after race (a trainer).
+// its own (a race by hand), then to a program whose TorcsRace starts race after race (a trainer),
+// then to each one's whole process group, and last, with that program alive, to its launcher alone
+// and to its race zygote alone, which it must report and get over.
 // No trap runs, yet neither a torcs-bin, nor a `timeout`, nor a launcher or its guard, nor a
 // temporary directory, nor a half-made TORCS set-up may be left. Every process of a launch carries
 // the variable BAMDDPG_LAUNCH_UNDER_TEST=K, whoever started it, which is how the test finds what

@@ -68,6 +68,19 @@ Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int e
 // passes when it passed every one.
 Validation validateOnEach(Ensemble& ensemble, int count, const std::function<Environment&(int)>& environment,
                           int episodes, uint64_t seed, bool members);
+// A lap check of each of `tracks` in one environment whose setTrack(track) moves its next races
+// there (TorcsEnvironment in one process, RosTorcsEnvironment over ROS): one episode per track.
+template <class TrackEnvironment>
+Validation validateOnTracks(Ensemble& ensemble, TrackEnvironment& environment, const std::vector<std::string>& tracks,
+                            bool members) {
+  return validateOnEach(
+      ensemble, static_cast<int>(tracks.size()),
+      [&](int i) -> Environment& {
+        environment.setTrack(tracks[static_cast<size_t>(i)]);
+        return environment;
+      },
+      1, 1, members);
+}
 // Whether `candidate`, validated after `best`, replaces it as the one to keep.
 bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best);
 
