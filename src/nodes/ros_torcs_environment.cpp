@@ -93,7 +93,7 @@ bool RosTorcsEnvironment::restartRace() {
   bool answered = restart_client_.call(restart);
   if (!answered && new_connection && ros::ok()) {
     // The first call on a new connection is the one roscpp still loses now and then (3 threads
-    // starting against real bridges: 9 of 48 new connections, in 8 of 16 starts); the bridge
+    // starting against real bridges: 9 of 54 new connections, in 8 of 18 starts); the bridge
     // never saw it.
     ROS_WARN("%s: the first call on a new connection got no answer; calling on another",
              restart_client_.getService().c_str());
