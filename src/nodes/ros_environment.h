@@ -27,6 +27,8 @@ class RosEnvironment : public Environment {
   // The simulator is another node: steps and resets side by side (each environment calls its own
   // bridge's restart_race).
   bool waitsOnASimulator() const override { return true; }
+  // States that were not finite and so ended an episode or replaced a race (for diagnostics).
+  virtual uint64_t nonFiniteStates() const { return 0; }
 };
 
 }  // namespace nodes

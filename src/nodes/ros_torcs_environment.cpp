@@ -129,6 +129,7 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   for (int attempt = 1;; ++attempt) {
     const bool started = restartRace();
     if (started && torcsSensorsFinite(fromMessage(last_))) break;
+    if (started) ++non_finite_;
     if (attempt == kAttempts) {
       throw std::runtime_error(nh_.resolveName("car_state") + ": " + std::to_string(kAttempts) +
                                " races in a row sent no first state, or not a finite one");
@@ -157,6 +158,7 @@ StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
     last_ = next;
     step_over = task_.tick(fromMessage(last_));
   }
+  if (task_.end() == TorcsEpisodeEnd::kBadSensors) ++non_finite_;
   return task_.finishStep(next_state);
 }
 

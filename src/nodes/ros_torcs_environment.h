@@ -6,6 +6,7 @@
 
 #include <ros/ros.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -47,6 +48,8 @@ class RosTorcsEnvironment : public RosEnvironment {
   const TorcsTask& task() const { return task_; }
   // The race of the last reset (CarState.race).
   uint32_t race() const { return last_.race; }
+  // Races whose first state was not finite, and episodes cut by a state that was not.
+  uint64_t nonFiniteStates() const override { return non_finite_; }
 
  private:
   void onState(const CarState::ConstPtr& state);
@@ -77,6 +80,7 @@ class RosTorcsEnvironment : public RosEnvironment {
   std::deque<CarState::ConstPtr> arrivals_;
   CarState last_;
   CarCommand command_;
+  std::atomic<uint64_t> non_finite_{0};  // read by the diagnostics thread
 };
 
 }  // namespace nodes

@@ -147,6 +147,9 @@ void TrainerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.addf("episodes per second", "%.2f", (episodes - last_episodes_) / seconds);
   status.addf("member updates per second", "%.1f", (updates - last_updates_) / seconds);
   status.addf("replay size", "%ld", static_cast<long>(replay_size_));
+  uint64_t non_finite = 0;
+  for (const auto& env : setup_.environments) non_finite += env->nonFiniteStates();
+  status.addf("states not finite (episodes cut, races replaced)", "%lu", static_cast<unsigned long>(non_finite));
   last_report_ = now;
   last_episodes_ = episodes;
   last_updates_ = updates;

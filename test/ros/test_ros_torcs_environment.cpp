@@ -72,6 +72,7 @@ TEST(RosTorcsEnvironment, ARaceWhoseFirstStateIsNotFiniteIsReplacedByAnother) {
   bamddpg::Scalar state[bamddpg::kTorcsStateSize];
   ASSERT_NO_THROW(env.reset(0, state));
   EXPECT_EQ(bridge.races(), 2) << "the broken race is left for the next one";
+  EXPECT_EQ(env.nonFiniteStates(), 1u) << "counted for the trainer's diagnostics";
   for (bamddpg::Scalar v : state) EXPECT_TRUE(std::isfinite(v));
 }
 
@@ -88,6 +89,7 @@ TEST(RosTorcsEnvironment, ABridgeSendingOnlyNonFiniteFirstStatesIsReportedAfterT
     EXPECT_NE(std::string(e.what()).find("not a finite one"), std::string::npos) << e.what();
   }
   EXPECT_EQ(bridge.races(), 3);
+  EXPECT_EQ(env.nonFiniteStates(), 3u);
 }
 
 // The .test's stand-in nodes, /stress0 ... /stress5.
