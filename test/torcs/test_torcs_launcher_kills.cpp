@@ -125,10 +125,7 @@ pid_t ownerOfNoLog(int launch, const fs::path& tmp, const fs::path& cache) {
   return startRaceOwner(launch, tmp, cache);
 }
 
-bool torcsBinRuns(int launch) {
-  return !bamddpg_test::processesWithVariable("BAMDDPG_LAUNCH_UNDER_TEST=" + std::to_string(launch), "torcs-bin")
-              .empty();
-}
+bool torcsBinRuns(int launch) { return !pidsOf(launch, "torcs-bin").empty(); }
 
 // Whether a UDP socket can bind the races' port. A killed torcs-bin whose memory is being torn
 // down no longer shows its environment but still holds its port for a moment.
