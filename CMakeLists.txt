@@ -33,6 +33,7 @@ add_message_files(FILES
   ArmObservation.msg
   CarCommand.msg
   CarState.msg
+  CarStep.msg
   EpisodeSummary.msg
   Transition.msg
 )

@@ -10,7 +10,9 @@ sync: true                  # true: wait for the command of every packet (traini
 answer_window: 0.01         # s after a packet within which its command is sent (sync: false)
 command_timeout: 20.0       # s (sync: true) before the car goes on with the last command
 min_packet_rate: 1.0        # Hz: car_state slower than this over 5 s is a warning in /diagnostics
-publish_clock: false        # /clock from the simulated time (0.02 s per packet), for /use_sim_time
+publish_clock: false        # /clock from the simulated time, for /use_sim_time: at each packet whose
+                            # command is awaited (each step of a held command) and while the race waits
+clock_rate_limit: 100.0     # Hz of wall time at most for those (0: no limit): every node reads /clock
 # The car in tf (REP 105): odom -> base_link from the pose extension, and nav_msgs/Odometry on
 # odom; the launch files prefix both with the environment's namespace (env0/odom, ...).
 odom_frame: odom

@@ -9,9 +9,10 @@ learnt exactly what the in-process run did.
   scripts/bench_torcs_learning.py [--episodes 100] [--seed 1] [--skip-ros] [--skip-in-process]
                                   [--perf] [--ws DIR] [--port 3701]
 
---perf runs the in-process training under `perf sched record` (Debian's linux-perf, as root) and
-adds the CPU seconds of each process kind: torcs-bin, the race launcher's commands, the training
-loop's thread, the environment threads and the update workers, and the idle share of the cores.
+--perf runs both trainings under `perf sched record` (Debian's linux-perf, as root) and adds the
+CPU seconds of each process kind: torcs-bin, the race launcher's commands, the training loop's
+thread, the environment threads and the update workers, over ROS the bridges, the trainer's loop
+and roscpp threads and the master with roslaunch, and the idle share of the cores.
 Training is deterministic: the same seed and settings always take the same number of steps.
 """
 import argparse
@@ -65,12 +66,21 @@ def cpu_kind(comm):
         return "environment_threads"
     if comm.startswith("bamddpg_torcs_e"):
         return "training_loop"
+    if comm.startswith("torcs_bridge"):  # the bridges over ROS (each its link, spinners and roscpp threads)
+        return "bridges"
+    if comm.startswith("trainer_node"):  # over ROS: the training loop and roscpp's threads
+        return "trainer_loop_and_ros"
+    if comm in ("rosmaster", "roslaunch", "rosout", "python3"):
+        return "ros_master_and_launch"
     if comm in ("bash", "rm", "mkdir", "ln", "cp", "timeout", "stat", "mktemp", "setsid", "cat", "sh", "sleep"):
         return "race_launcher"
     return "other"
 
 
-def perf_cpu(data, wall_s):
+KINDS_ALWAYS_PRINTED = ("torcs_bin", "update_workers", "other")
+
+
+def perf_cpu(data, wall_s, prefix):
     summary = subprocess.run(["perf", "sched", "timehist", "-i", data, "-s"], check=True, capture_output=True,
                              text=True).stdout
     seconds = {}
@@ -85,10 +95,12 @@ def perf_cpu(data, wall_s):
                 continue
         if line.strip().startswith("CPU") and "idle for" in line:
             idle = (idle or 0.0) + float(line.split("idle for")[1].split()[0]) / 1000.0
-    for kind in ("torcs_bin", "race_launcher", "training_loop", "environment_threads", "update_workers", "other"):
-        print(f"cpu_s_{kind}: {seconds.get(kind, 0.0):.2f}")
+    for kind in ("torcs_bin", "race_launcher", "training_loop", "environment_threads", "update_workers", "bridges",
+                 "trainer_loop_and_ros", "ros_master_and_launch", "other"):
+        if kind in seconds or kind in KINDS_ALWAYS_PRINTED:
+            print(f"{prefix}cpu_s_{kind}: {seconds.get(kind, 0.0):.2f}")
     if idle is not None:
-        print(f"cpu_idle_share: {idle / (wall_s * os.cpu_count()):.4f}")
+        print(f"{prefix}cpu_idle_share: {idle / (wall_s * os.cpu_count()):.4f}")
 
 
 def run_in_process(args, work):
@@ -102,7 +114,7 @@ def run_in_process(args, work):
     breakdown = read_key_values(os.path.join(out, "time_breakdown.txt"))
     print_run("in_process_", "torcs_learning_steps_per_s", breakdown)
     if args.perf:
-        perf_cpu(data, float(breakdown["wall_s"]))
+        perf_cpu(data, float(breakdown["wall_s"]), "in_process_")
     return out
 
 
@@ -126,13 +138,18 @@ def run_ros(args, work):
     env["PATH"] = "/usr/bin:" + env.get("PATH", "")
     env["ROS_HOME"] = os.path.join(work, "ros_home")
     setup = os.path.join(args.ws, "devel", "setup.bash")
+    data = os.path.join(work, "perf_sched_ros.data")
+    perf = f'perf sched record -o "{data}" -- ' if args.perf else ""
     with open(os.path.join(work, "ros.log"), "w") as log:
-        subprocess.run(["bash", "-c", f'source "{setup}" && exec roslaunch "{launch}"'], check=True, env=env,
+        subprocess.run(["bash", "-c", f'source "{setup}" && exec {perf}roslaunch "{launch}"'], check=True, env=env,
                        stdout=log, stderr=subprocess.STDOUT, timeout=3600)
     path = os.path.join(out, "time_breakdown.txt")
     if not os.path.exists(path):
         sys.exit(f"bench_torcs_learning: the ROS run wrote no {path}; its log: {work}/ros.log")
-    print_run("ros_", "torcs_learning_ros_steps_per_s", read_key_values(path))
+    breakdown = read_key_values(path)
+    print_run("ros_", "torcs_learning_ros_steps_per_s", breakdown)
+    if args.perf:
+        perf_cpu(data, float(breakdown["wall_s"]), "ros_")
     return out
 
 

@@ -1,5 +1,8 @@
 #include "ros_torcs_environment.h"
 
+#include <algorithm>
+#include <chrono>
+
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "car_state_conversions.h"
@@ -7,34 +10,41 @@
 namespace bamddpg {
 namespace nodes {
 
+namespace {
+// States (and messages) kept unread: every tick of a held command many times over; a reader that far behind
+// has lost the race anyway (its waitFor sees a later step and cuts the episode).
+constexpr uint32_t kMaxUnread = 256;
+}  // namespace
+
 RosTorcsEnvironment::RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task,
                                          double timeout_s, double restart_timeout_s)
     : task_(task), timeout_(timeout_s), restart_timeout_s_(restart_timeout_s), nh_(nh, ns) {
   command_pub_ = nh_.advertise<CarCommand>("car_command", 10);
-  state_sub_ = nh_.subscribe("car_state", 10, &RosTorcsEnvironment::onState, this, ros::TransportHints().tcpNoDelay());
+  // One message per command rather than one per packet (car_state): a step of action_repeat
+  // ticks crosses ROS once. Room for a pause between steps (the bridge repeats the last step
+  // every 0.1 s while it waits; the repeats are dropped on reading).
+  ros::SubscribeOptions options = ros::SubscribeOptions::create<CarStep>(
+      "car_step", kMaxUnread, [this](const CarStep::ConstPtr& step) { onStep(*step); }, ros::VoidPtr(), &state_queue_);
+  options.transport_hints = ros::TransportHints().tcpNoDelay();
+  state_sub_ = nh_.subscribe(options);
 }
 
-void RosTorcsEnvironment::onState(const CarState::ConstPtr& state) {
-  // Enough for every tick of a held command many times over; a reader that far behind has lost
-  // the race anyway (its waitFor sees a later step and cuts the episode).
-  constexpr size_t kMaxUnread = 256;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    // The bridge publishes a state again while its command is missing: keep it once.
+void RosTorcsEnvironment::onStep(const CarStep& step) {
+  for (const CarState& state : step.states) {
+    // The bridge publishes a step again while its command is missing: keep each state once.
     const bool again =
-        !arrivals_.empty() && arrivals_.back()->race == state->race && arrivals_.back()->step == state->step;
+        !arrivals_.empty() && (arrivals_.back().race > state.race ||
+                               (arrivals_.back().race == state.race && arrivals_.back().step >= state.step));
     if (!again) arrivals_.push_back(state);
-    if (arrivals_.size() > kMaxUnread) arrivals_.pop_front();
   }
-  arrived_.notify_all();
+  while (arrivals_.size() > kMaxUnread) arrivals_.pop_front();
 }
 
 bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand* resend, CarState& state) {
-  std::unique_lock<std::mutex> lock(mutex_);
   // Packets of earlier races or steps are late arrivals and dropped; a later race means this one is over.
   const auto settled = [&] {
     while (!arrivals_.empty() &&
-           (arrivals_.front()->race < race || (arrivals_.front()->race == race && arrivals_.front()->step < step))) {
+           (arrivals_.front().race < race || (arrivals_.front().race == race && arrivals_.front().step < step))) {
       arrivals_.pop_front();
     }
     return !ros::ok() || !arrivals_.empty();
@@ -47,25 +57,32 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   // kBridgeGone rather than the whole time-out; a cut link keeps the connection and is waited for.
   constexpr auto kBridgeGone = std::chrono::seconds(5);
   auto connected_at = start;
-  while (!arrived_.wait_for(lock, std::chrono::milliseconds(100), settled)) {
+  auto next_look = start + std::chrono::milliseconds(100);
+  for (;;) {
+    if (settled()) break;
+    // Runs onState on this thread for every state that came, waiting up to the next look for one.
+    const double until_look = std::chrono::duration<double>(next_look - std::chrono::steady_clock::now()).count();
+    state_queue_.callAvailable(ros::WallDuration(std::max(0.0, until_look)));
+    if (settled()) break;
     const auto now = std::chrono::steady_clock::now();
+    if (now < next_look) continue;
+    next_look = now + std::chrono::milliseconds(100);
     if (now >= deadline) {
-      throw std::runtime_error(nh_.resolveName("car_state") + ": no packet for race " + std::to_string(race) +
-                               " step " + std::to_string(step) + " within " + std::to_string(timeout_.toSec()) +
+      throw std::runtime_error(nh_.resolveName("car_step") + ": no packet for race " + std::to_string(race) + " step " +
+                               std::to_string(step) + " within " + std::to_string(timeout_.toSec()) +
                                " s (is torcs_bridge_node running, in sync mode?)");
     }
     if (state_sub_.getNumPublishers() > 0) connected_at = now;
     if (now - connected_at > kBridgeGone) {
-      throw std::runtime_error(nh_.resolveName("car_state") + ": its bridge left (no publisher for 5 s) during race " +
+      throw std::runtime_error(nh_.resolveName("car_step") + ": its bridge left (no publisher for 5 s) during race " +
                                std::to_string(race));
     }
     if (resend != nullptr) command_pub_.publish(*resend);
   }
   if (!ros::ok()) throw Interrupted("ROS is shutting down");
-  const CarState::ConstPtr next = arrivals_.front();
-  if (next->race != race || next->step != step) return false;
+  if (arrivals_.front().race != race || arrivals_.front().step != step) return false;
+  state = arrivals_.front();
   arrivals_.pop_front();
-  state = *next;
   return true;
 }
 
@@ -108,7 +125,7 @@ bool RosTorcsEnvironment::restartRace() {
   }
   try {
     if (waitFor(restart.response.race, 0, nullptr, last_)) return true;
-    ROS_WARN("%s: race %u ended before its first packet", nh_.resolveName("car_state").c_str(), restart.response.race);
+    ROS_WARN("%s: race %u ended before its first packet", nh_.resolveName("car_step").c_str(), restart.response.race);
   } catch (const Interrupted&) {
     throw;
   } catch (const std::runtime_error& e) {
@@ -119,7 +136,7 @@ bool RosTorcsEnvironment::restartRace() {
 
 void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
   // A race that sends no first state (within the step time-out), or not a finite one (a broken
-  // publisher on car_state), is replaced by another, a few times, rather than ending the run.
+  // publisher on car_step), is replaced by another, a few times, rather than ending the run.
   constexpr int kAttempts = 3;
   if (!rotation_.empty()) {
     track_ = rotation_[episodes_ % rotation_.size()];
@@ -131,11 +148,11 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
     if (started && torcsSensorsFinite(fromMessage(last_))) break;
     if (started) ++non_finite_;
     if (attempt == kAttempts) {
-      throw std::runtime_error(nh_.resolveName("car_state") + ": " + std::to_string(kAttempts) +
+      throw std::runtime_error(nh_.resolveName("car_step") + ": " + std::to_string(kAttempts) +
                                " races in a row sent no first state, or not a finite one");
     }
     if (started) {
-      ROS_WARN("%s: race %u's first state is not finite; starting another", nh_.resolveName("car_state").c_str(),
+      ROS_WARN("%s: race %u's first state is not finite; starting another", nh_.resolveName("car_step").c_str(),
                last_.race);
     }
   }

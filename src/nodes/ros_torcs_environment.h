@@ -1,20 +1,21 @@
 // A TORCS car behind a torcs_bridge_node, seen through the core's Environment interface: reset()
 // asks the bridge for a new race, step() sends one command that the bridge holds for the step's
-// action_repeat ticks (CarCommand::hold) and reads every tick's state. Observation, reward and
+// action_repeat ticks (CarCommand::hold) and reads every tick's state from the one CarStep the
+// bridge publishes for them (car_step). Observation, reward and
 // episode end are the core's TorcsTask, so training over ROS and in-process learn the same task.
 #pragma once
 
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <deque>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
+#include "bamddpg/CarStep.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "ros_environment.h"
 
@@ -23,8 +24,10 @@ namespace nodes {
 
 class RosTorcsEnvironment : public RosEnvironment {
  public:
-  // `ns` is the bridge's namespace (env0, env1, ...). Callbacks must be served by another thread
-  // (an AsyncSpinner) while reset() and step() wait.
+  // `ns` is the bridge's namespace (env0, env1, ...). The states arrive on a callback queue of
+  // the environment's own, which reset() and step() serve on their caller's thread: a state wakes
+  // the thread that waits for it, not a spinner that would then wake it. Other callbacks (the
+  // node's) need a spinner as usual.
   RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task, double timeout_s,
                       double restart_timeout_s);
 
@@ -52,7 +55,7 @@ class RosTorcsEnvironment : public RosEnvironment {
   uint64_t nonFiniteStates() const override { return non_finite_; }
 
  private:
-  void onState(const CarState::ConstPtr& state);
+  void onStep(const CarStep& step);
   // A new race through restart_race, its first state in last_; false (said) when the race sent
   // none within the time-out or ended first.
   bool restartRace();
@@ -71,13 +74,13 @@ class RosTorcsEnvironment : public RosEnvironment {
   size_t episodes_ = 0;
   ros::NodeHandle nh_;
   ros::Publisher command_pub_;
+  ros::CallbackQueue state_queue_;  // before state_sub_: the subscription goes first
   ros::Subscriber state_sub_;
   ros::ServiceClient restart_client_;
 
-  std::mutex mutex_;
-  std::condition_variable arrived_;
   // States not read yet, oldest first: a held command's ticks come faster than they are read.
-  std::deque<CarState::ConstPtr> arrivals_;
+  // Only the thread in reset() or step() touches them (onState runs there).
+  std::deque<CarState> arrivals_;
   CarState last_;
   CarCommand command_;
   std::atomic<uint64_t> non_finite_{0};  // read by the diagnostics thread

@@ -49,6 +49,7 @@ ScrLinkConfig TorcsBridge::readLinkParams(const ParamReader& params, const ros::
   link.command_timeout_s = params.positive("command_timeout");
   link.identify_timeout_s = params.positive("identify_timeout");
   link.launch_races = params.get<bool>("launch_races");
+  link.server_holds = link.launch_races;  // its races run our robot module
   if (link.launch_races) readRaceParams(params, private_nh, link);
   return link;
 }
@@ -80,6 +81,7 @@ void TorcsBridge::readRaceParams(const ParamReader& params, const ros::NodeHandl
 
 void TorcsBridge::advertise(bool track_markers) {
   state_pub_ = nh_.advertise<CarState>("car_state", 10);
+  step_pub_ = nh_.advertise<CarStep>("car_step", 10);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   if (publish_odometry_) {
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
@@ -93,7 +95,13 @@ void TorcsBridge::advertise(bool track_markers) {
     focus_scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("focus_scan", 10);
   }
   if (track_markers) track_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("track_markers", 1, true);
-  command_sub_ = nh_.subscribe("car_command", 10, &TorcsBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
+  // Commands are handed to the link where they arrive (roscpp's network thread): the link thread
+  // waiting for one wakes once, not after a spinner thread woke first.
+  ros::SubscribeOptions command_options = ros::SubscribeOptions::create<CarCommand>(
+      "car_command", 10, [this](const CarCommand::ConstPtr& command) { onCommand(command); }, ros::VoidPtr(),
+      &command_queue_);
+  command_options.transport_hints = ros::TransportHints().tcpNoDelay();
+  command_sub_ = nh_.subscribe(command_options);
   ros::AdvertiseServiceOptions restart_options;
   restart_options.init<RestartRace::Request, RestartRace::Response>(
       "restart_race",
@@ -106,6 +114,7 @@ TorcsBridge::TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : nh_
   const ParamReader params(private_nh);
   min_rate_hz_ = params.positive("min_packet_rate");
   publish_clock_ = params.get<bool>("publish_clock");
+  clock_rate_limit_ = params.nonNegative("clock_rate_limit");
   frames_.odom = params.get<std::string>(
       "odom_frame", [](const std::string& v) { return !v.empty(); }, "a frame name");
   frames_.base = params.get<std::string>(
@@ -248,14 +257,45 @@ void TorcsBridge::onSensors(const ScrSensors& sensors, uint32_t race, uint32_t s
   state_.race = race;
   state_.step = step;
   toMessage(sensors, state_);
-  if (publish_clock_) {
-    rosgraph_msgs::Clock clock;
-    clock.clock = stamp;
-    clock_pub_.publish(clock);
-  }
   state_pub_.publish(state_);
+  step_.states.push_back(state_);
   rate_->tick();
   publishViews();
+}
+
+void TorcsBridge::publishClock(bool limited) {
+  if (!publish_clock_) return;
+  // Every node of a sim-time system reads /clock: one message per packet (thousands a second
+  // while training) would cost them all more than the driving does.
+  const ros::WallTime now = ros::WallTime::now();
+  if (limited && clock_rate_limit_ > 0.0 && (now - last_clock_).toSec() < 1.0 / clock_rate_limit_) return;
+  last_clock_ = now;
+  rosgraph_msgs::Clock clock;
+  clock.clock = state_.header.stamp;
+  clock_pub_.publish(clock);
+}
+
+void TorcsBridge::publishStep() {
+  last_step_.header = state_.header;
+  last_step_.states.swap(step_.states);
+  step_.states.clear();
+  step_pub_.publish(last_step_);
+}
+
+void TorcsBridge::onCommandAwaited(uint32_t /*race*/, uint32_t /*step*/) {
+  publishClock(true);
+  publishStep();
+}
+
+void TorcsBridge::onRaceEnd(uint32_t /*race*/) {
+  // The ticks a held command drove before the race ended, for a driver that sums them.
+  if (!step_.states.empty()) publishStep();
+}
+
+void TorcsBridge::onRepeat() {
+  publishClock(false);  // a paused race's time, whatever the limit skipped
+  state_pub_.publish(state_);
+  if (!last_step_.states.empty()) step_pub_.publish(last_step_);
 }
 
 void TorcsBridge::publishViews() {

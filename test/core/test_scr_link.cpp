@@ -54,8 +54,9 @@ class Recorder : public ScrLinkObserver {
   std::atomic<int> repeats{0};
 };
 
-ScrLinkConfig linkConfig(bool sync) {
+ScrLinkConfig linkConfig(bool sync, bool server_holds = false) {
   ScrLinkConfig config;
+  config.server_holds = server_holds;
   config.client.server_port = kPort;
   config.client.identify_resend_s = 0.05;
   config.sync = sync;
@@ -120,8 +121,9 @@ DriveCommand command(uint32_t race, uint32_t step, double steer, double throttle
 // when set, answers each packet the link hands on.
 class RunningLink {
  public:
-  explicit RunningLink(bool sync, std::function<void(ScrLink&, const Seen&)> driver = nullptr)
-      : link(linkConfig(sync)) {
+  explicit RunningLink(bool sync, std::function<void(ScrLink&, const Seen&)> driver = nullptr,
+                       bool server_holds = false)
+      : link(linkConfig(sync, server_holds)) {
     if (driver) recorder.driver = [this, driver](const Seen& seen) { driver(link, seen); };
     thread_ = std::thread([this] { link.run(recorder); });
   }
@@ -218,6 +220,45 @@ TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
   EXPECT_EQ(c.commands_sent, 3u);
   EXPECT_EQ(c.held_commands, 2u);
   EXPECT_EQ(c.late_commands, 1u);
+}
+
+TEST(ScrLink, AServerThatHoldsIsToldTheHoldAndItsHeldPacketsAreLeftUnanswered) {
+  RunningLink running(true, nullptr, true);
+  UdpPeer& server = running.server;
+  ScrLink& link = running.link;
+  ASSERT_TRUE(server.bound());
+  running.identified();
+  server.answer(packet(5.0));
+  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 1; }));
+  DriveCommand held = command(1, 0, 0.3);
+  held.hold = 2;
+  held.upshifts = kCar1Trb1RpmUpshifts;
+  EXPECT_EQ(link.offerCommand(held), CommandVerdict::kTaken);
+  const ScrCommand sent = nextCommand(server);
+  EXPECT_DOUBLE_EQ(sent.steer, 0.3);
+  EXPECT_EQ(sent.hold, 2) << "the server drives the held ticks itself";
+  EXPECT_EQ(sent.upshifts, kCar1Trb1RpmUpshifts) << "with the command's gearbox";
+  // Steps 1 and 2 go out unanswered by the server: handed on, and nothing sent for them.
+  server.answer(packet(30.0));
+  server.answer(packet(40.0));
+  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 3; }));
+  server.setTimeout(0.3);
+  EXPECT_EQ(server.receive(), "") << "a packet the server held was answered";
+  // Step 3 is the server's to wait for again: answered by its own command, which holds nothing.
+  server.answer(packet(40.0));
+  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 4; }));
+  EXPECT_EQ(link.offerCommand(command(1, 3, -0.2)), CommandVerdict::kTaken);
+  server.setTimeout(2.0);
+  const ScrCommand next = nextCommand(server);
+  EXPECT_DOUBLE_EQ(next.steer, -0.2);
+  EXPECT_EQ(next.hold, 0);
+  running.stop();
+  const std::vector<Seen> seen = running.recorder.snapshot();
+  for (uint32_t k = 0; k < seen.size(); ++k) EXPECT_EQ(seen[k].step, k);
+  const ScrLinkCounters c = link.status().counters;
+  EXPECT_EQ(c.commands_sent, 2u);
+  EXPECT_EQ(c.held_commands, 2u);
+  EXPECT_EQ(c.late_commands, 0u);
 }
 
 TEST(ScrLink, OutsideTheAnswerWindowTheServerDrivesOn) {

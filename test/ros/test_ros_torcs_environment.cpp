@@ -1,4 +1,4 @@
-// RosTorcsEnvironment against stand-in bridges (a restart_race service and a car_state topic): a
+// RosTorcsEnvironment against stand-in bridges (a restart_race service and a car_step topic): a
 // race whose first state is not finite is replaced by another, and a bridge that only ever sends
 // such states is reported after three races, instead of a NaN reaching TorcsTask, which would end
 // the whole training run (a stand-in in this process). And six environment threads restart their
@@ -27,7 +27,7 @@ class StandInBridge {
   // `latch`: the first race's state also reaches a subscriber that connects after it was sent.
   StandInBridge(ros::NodeHandle& nh, const std::string& ns, int broken_races, bool latch = false)
       : broken_races_(broken_races) {
-    state_pub_ = nh.advertise<bamddpg::CarState>(ns + "/car_state", 10, latch);
+    state_pub_ = nh.advertise<bamddpg::CarStep>(ns + "/car_step", 10, latch);
     restart_srv_ = nh.advertiseService(ns + "/restart_race", &StandInBridge::onRestart, this);
   }
   int races() const { return races_; }
@@ -43,7 +43,10 @@ class StandInBridge {
     state.fuel = 94.0;
     state.speed_x = races_ <= broken_races_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
     for (double& edge : state.track) edge = 10.0;
-    state_pub_.publish(state);
+    bamddpg::CarStep step;
+    step.header = state.header;
+    step.states.push_back(state);
+    state_pub_.publish(step);
     response.success = true;
     response.race = state.race;
     response.message = "race " + std::to_string(races_);

@@ -33,6 +33,11 @@ struct ScrLinkConfig {
   bool launch_races = false;         // the link starts its races itself (TORCS with our robot)
   TorcsRaceConfig race;              // launch_races: the races (race.port is client.server_port)
   int spare_port = 0;                // launch_races: the next race loads there meanwhile (0: none)
+  // The server is our robot module (bamddpg_scr, as in the races the link launches): a held
+  // command goes to it with the ticks it holds for (ScrCommand::hold), and it drives them alone,
+  // not waiting for an answer per tick; the link then answers none of those packets. False:
+  // the link answers every packet itself, as any SCR server needs.
+  bool server_holds = false;
   // Throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -86,8 +91,14 @@ class ScrLinkObserver {
  public:
   virtual ~ScrLinkObserver() = default;
   // A sensor packet of race `race`, step `step` (0 at each race's first packet), at `stamp_s`
-  // seconds of the simulated clock. Its command is awaited once this returns.
+  // seconds of the simulated clock. Its command is awaited once this returns, unless a held
+  // command answers it.
   virtual void onSensors(const ScrSensors& sensors, uint32_t race, uint32_t step, double stamp_s) = 0;
+  // Right after onSensors of a packet whose command is awaited (none holds for it): the packets
+  // since the last such one are the ticks of one command.
+  virtual void onCommandAwaited(uint32_t /*race*/, uint32_t /*step*/) {}
+  // The race being driven ended (by the server, a restart, a dead simulator or the link's stop).
+  virtual void onRaceEnd(uint32_t /*race*/) {}
   // Sync mode, every 100 ms while a command is awaited: the last packet again (a subscriber that
   // connected after it was handed on has missed it).
   virtual void onRepeat() {}
@@ -164,8 +175,14 @@ class ScrLink {
   void restartFailedRace(ScrLinkObserver& observer, int failed_starts);
   // One race: packets in, commands out, until the race ends or a restart is asked for.
   void drive(ScrLinkObserver& observer);
+  // Sends the command for packet `step`; `server_holds` is set to the packets after it that the
+  // server then drives with it alone (ScrLinkConfig::server_holds), which the link must then
+  // leave unanswered.
   Answered answer(ScrLinkObserver& observer, const ScrSensors& sensors, uint32_t step,
-                  std::chrono::steady_clock::time_point arrived);
+                  std::chrono::steady_clock::time_point arrived, uint32_t& server_holds);
+  // Whether the newest command, one for an earlier packet, holds for packet `step` too (the
+  // link answers such packets itself when the server does not hold).
+  bool heldByLink(uint32_t step) const;
   void snapshotCounters();
   ScrClient& client() { return races_ ? races_->client() : *client_; }
   ScrClientCounters linkCounters() const { return races_ ? races_->counters() : client_->counters(); }

@@ -230,7 +230,8 @@ bool ScrLink::connect(ScrLinkObserver& observer) {
 }
 
 ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& sensors, uint32_t step,
-                                  Clock::time_point arrived) {
+                                  Clock::time_point arrived, uint32_t& server_holds) {
+  server_holds = 0;
   const Clock::time_point deadline =
       arrived + seconds(config_.sync ? config_.command_timeout_s : config_.answer_window_s);
   std::unique_lock<std::mutex> lock(mutex_);
@@ -259,7 +260,9 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
     logThrottled(observer, last_late_log_, 5.0, ScrLinkLogLevel::kWarn,
                  "no car_command for step " + std::to_string(step) + " within " +
                      std::to_string(config_.command_timeout_s) + " s; repeating the last one");
-    client().send(last_command_);
+    ScrCommand repeated = last_command_;
+    repeated.hold = 0;  // the link answers the next packet itself again
+    client().send(repeated);
     return Answered::kLate;
   }
   last_command_ = ScrCommand{};
@@ -267,6 +270,15 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   last_command_.accel = std::clamp(newest_.throttle, 0.0, 1.0);
   last_command_.brake = std::clamp(newest_.brake, 0.0, 1.0);
   last_command_.gear = automaticGear(sensors.speed_x, newest_.upshifts);
+  if (config_.server_holds) {
+    // Our robot module drives the held packets itself, each with the gear this link would
+    // give it, without waiting for an answer: the race runs on instead of waiting a round trip
+    // per tick. A server of another kind ignores the key, so there the link answers them.
+    server_holds = newest_.step + newest_.hold - step;
+    last_command_.hold = static_cast<int>(std::min<uint32_t>(server_holds, kScrMaxHold));
+    server_holds = static_cast<uint32_t>(last_command_.hold);
+    last_command_.upshifts = newest_.upshifts;
+  }
   ++counters_.commands_sent;
   if (newest_.step != step) ++counters_.held_commands;
   lock.unlock();
@@ -277,8 +289,14 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   return Answered::kSent;
 }
 
+bool ScrLink::heldByLink(uint32_t step) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return have_command_ && newest_.step < step && step <= uint64_t{newest_.step} + newest_.hold;
+}
+
 void ScrLink::drive(ScrLinkObserver& observer) {
   ScrSensors sensors;
+  uint32_t server_holds = 0;  // the next packets the server drives alone: no answer is read for them
   for (uint32_t step = 0; going(observer);) {
     const ScrClientEvent event = client().receive(kPollSeconds, sensors);
     const Clock::time_point arrived = Clock::now();
@@ -317,8 +335,16 @@ void ScrLink::drive(ScrLinkObserver& observer) {
       last_packet_ = arrived;
       if (refused) ++counters_.bad_times;
     }
+    const bool held = server_holds > 0 || heldByLink(step);
     observer.onSensors(sensors, race, step, stamp_s);
-    if (answer(observer, sensors, step, arrived) == Answered::kInterrupted) return;
+    if (!held) observer.onCommandAwaited(race, step);
+    if (server_holds > 0) {
+      --server_holds;
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++counters_.held_commands;
+    } else if (answer(observer, sensors, step, arrived, server_holds) == Answered::kInterrupted) {
+      return;
+    }
     ++step;
   }
 }
@@ -340,6 +366,12 @@ void ScrLink::run(ScrLinkObserver& observer) {
     }
     if (!connect(observer)) break;
     drive(observer);
+    uint32_t ended;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ended = race_number_;
+    }
+    observer.onRaceEnd(ended);
   }
   if (races_) races_->stopAll();
   {
