@@ -131,6 +131,7 @@ add_library(bamddpg_nodes
   src/nodes/arm_sim.cpp
   src/nodes/car_state_conversions.cpp
   src/nodes/car_views.cpp
+  src/nodes/hosted_bridges.cpp
   src/nodes/inference.cpp
   src/nodes/policy_loader.cpp
   src/nodes/ros_arm_environment.cpp

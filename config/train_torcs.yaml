@@ -64,5 +64,8 @@ resume: false            # true: go on from output_dir's run.ckpt
 accept_changed_settings: false  # resume: go on with settings other than the run's settings.yaml (else refused)
 force: false             # true: start over in an output_dir that holds a run (else refused)
 step_timeout: 30.0       # s to wait for a packet before giving up
+bridges_in_trainer: false  # true: the bridges run in trainer_node's process (train_torcs.launch
+                         # bridges_in_trainer:=true): steps pass within it, faster; a failing bridge
+                         # then ends the trainer too
 publish_transitions: false
 wait_for_recorder: false # true: start only once rosbag record subscribed (train_torcs.launch record:=true)

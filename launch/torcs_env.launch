@@ -12,20 +12,23 @@
   <arg name="driver_dir" default="" doc="directory of bamddpg_scr.so (empty: the one built beside the nodes)"/>  <!-- empty: the bamddpg_scr.so built beside the nodes -->
   <!-- the next race loads on this port while one is driven (0: none) -->
   <arg name="spare_port" default="$(eval int(arg('port')) + 100)" doc="the next race loads on this port while one is driven (0: none)"/>
+  <arg name="node" default="true" doc="true: start torcs_bridge_node; false: only its parameters, for a bridge in trainer_node (bridges_in_trainer)"/>
+  <!-- The bridge's parameters, where torcs_bridge_node (and a bridge hosted by trainer_node) reads them. -->
+  <group ns="$(arg ns)/torcs_bridge">
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="track" value="$(arg track)"/>
+    <param name="laps" value="$(arg laps)"/>
+    <param name="sync" value="$(arg sync)"/>
+    <param name="publish_clock" value="$(arg publish_clock)"/>
+    <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
+    <param name="driver_dir" value="$(arg driver_dir)"/>
+    <param name="spare_port" value="$(arg spare_port)"/>
+    <!-- one car per namespace, so one pair of frames each -->
+    <param name="odom_frame" value="$(arg ns)/odom"/>
+    <param name="base_frame" value="$(arg ns)/base_link"/>
+  </group>
   <group ns="$(arg ns)">
-    <node pkg="bamddpg" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="true">
-      <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
-      <param name="port" value="$(arg port)"/>
-      <param name="track" value="$(arg track)"/>
-      <param name="laps" value="$(arg laps)"/>
-      <param name="sync" value="$(arg sync)"/>
-      <param name="publish_clock" value="$(arg publish_clock)"/>
-      <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
-      <param name="driver_dir" value="$(arg driver_dir)"/>
-      <param name="spare_port" value="$(arg spare_port)"/>
-      <!-- one car per namespace, so one pair of frames each -->
-      <param name="odom_frame" value="$(arg ns)/odom"/>
-      <param name="base_frame" value="$(arg ns)/base_link"/>
-    </node>
+    <node if="$(arg node)" pkg="bamddpg" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="true"/>
   </group>
 </launch>

@@ -24,6 +24,7 @@
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
   <arg name="spare_races" default="true" doc="true: each environment's next race loads on port + k + 100 while one is driven"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml is the racing configuration"/>
+  <arg name="bridges_in_trainer" default="false" doc="true: the bridges run inside trainer_node (steps pass within one process: faster; a failing bridge ends the trainer)"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
@@ -33,16 +34,17 @@
       <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 0 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
       <arg name="laps" value="10"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
+      <arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 1)">
       <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 1 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
-      <arg name="laps" value="10"/>
+      <arg name="laps" value="10"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 2)">
       <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 2 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
-      <arg name="laps" value="10"/>
+      <arg name="laps" value="10"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
   </group>
 
@@ -60,6 +62,7 @@
     <param name="accept_changed_settings" value="$(arg accept_changed_settings)"/>
     <param name="track" value="$(arg track)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
+    <param name="bridges_in_trainer" value="$(arg bridges_in_trainer)"/>
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
   </node>
 

@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """TORCS learning throughput: the default training (config/train_torcs.yaml: 3 members, 3 races,
 128-128 networks, action repeat 4) for a fixed number of episodes from a fixed seed, in one process
-(bamddpg_torcs_experiment) and over ROS (train_torcs.launch: bridges and trainer_node), without
-lap checks or evaluation. Prints `key: value` lines: the learning steps per second of each, where
-the training loop's wall time went (TrainingRun's time_breakdown.txt), and whether the ROS run
-learnt exactly what the in-process run did.
+(bamddpg_torcs_experiment) and over ROS (train_torcs.launch: bridges and trainer_node), twice:
+with the bridges as nodes of their own (`ros_`) and inside trainer_node (`bridges_in_trainer:=true`,
+`ros_in_trainer_`), without lap checks or evaluation. Prints `key: value` lines: the learning
+steps per second of each and their ratio to the in-process run, where the training loop's wall
+time went (TrainingRun's time_breakdown.txt), and whether each ROS run learnt exactly what the
+in-process run did.
 
   scripts/bench_torcs_learning.py [--episodes 100] [--seed 1] [--skip-ros] [--skip-in-process]
                                   [--perf] [--ws DIR] [--port 3701]
@@ -115,42 +117,44 @@ def run_in_process(args, work):
     print_run("in_process_", "torcs_learning_steps_per_s", breakdown)
     if args.perf:
         perf_cpu(data, float(breakdown["wall_s"]), "in_process_")
-    return out
+    return out, float(breakdown["steps_per_s"])
 
 
 LAUNCH = """<launch>
   <include file="$(find bamddpg)/launch/train_torcs.launch">
     <arg name="episodes" value="{episodes}"/><arg name="seed" value="{seed}"/><arg name="evaluate" value="false"/>
     <arg name="force" value="true"/><arg name="out" value="{out}"/><arg name="port" value="{port}"/>
-    <arg name="diagnostics" value="false"/>
+    <arg name="diagnostics" value="false"/><arg name="bridges_in_trainer" value="{in_trainer}"/>
   </include>
   <param name="/trainer/check_every" value="0"/>
 </launch>
 """
 
 
-def run_ros(args, work):
-    out = os.path.join(work, "ros")
-    launch = os.path.join(work, "bench.launch")
+def run_ros(args, work, in_trainer):
+    name = "ros_in_trainer" if in_trainer else "ros"
+    out = os.path.join(work, name)
+    launch = os.path.join(work, name + ".launch")
     with open(launch, "w") as f:
-        f.write(LAUNCH.format(episodes=args.episodes, seed=args.seed, out=out, port=args.port + 50))
+        f.write(LAUNCH.format(episodes=args.episodes, seed=args.seed, out=out, port=args.port + 50,
+                              in_trainer="true" if in_trainer else "false"))
     env = dict(os.environ)
     env["PATH"] = "/usr/bin:" + env.get("PATH", "")
     env["ROS_HOME"] = os.path.join(work, "ros_home")
     setup = os.path.join(args.ws, "devel", "setup.bash")
-    data = os.path.join(work, "perf_sched_ros.data")
+    data = os.path.join(work, f"perf_sched_{name}.data")
     perf = f'perf sched record -o "{data}" -- ' if args.perf else ""
-    with open(os.path.join(work, "ros.log"), "w") as log:
+    with open(os.path.join(work, name + ".log"), "w") as log:
         subprocess.run(["bash", "-c", f'source "{setup}" && exec {perf}roslaunch "{launch}"'], check=True, env=env,
                        stdout=log, stderr=subprocess.STDOUT, timeout=3600)
     path = os.path.join(out, "time_breakdown.txt")
     if not os.path.exists(path):
-        sys.exit(f"bench_torcs_learning: the ROS run wrote no {path}; its log: {work}/ros.log")
+        sys.exit(f"bench_torcs_learning: the ROS run wrote no {path}; its log: {work}/{name}.log")
     breakdown = read_key_values(path)
-    print_run("ros_", "torcs_learning_ros_steps_per_s", breakdown)
+    print_run(name + "_", f"torcs_learning_{name}_steps_per_s", breakdown)
     if args.perf:
-        perf_cpu(data, float(breakdown["wall_s"]), "ros_")
-    return out
+        perf_cpu(data, float(breakdown["wall_s"]), name + "_")
+    return out, float(breakdown["steps_per_s"])
 
 
 def main():
@@ -171,10 +175,14 @@ def main():
     try:
         print(f"config: default TORCS training, {args.episodes} episodes, seed {args.seed}, no lap checks")
         in_process = None if args.skip_in_process else run_in_process(args, work)
-        ros = None if args.skip_ros else run_ros(args, work)
-        if in_process and ros:
-            same = curve(os.path.join(in_process, "learning_curve.csv")) == curve(os.path.join(ros, "learning_curve.csv"))
-            print(f"ros_learnt_the_same_episodes: {'true' if same else 'false'}")
+        for in_trainer in ([] if args.skip_ros else [False, True]):
+            out, rate = run_ros(args, work, in_trainer)
+            name = "ros_in_trainer" if in_trainer else "ros"
+            if in_process:
+                same = curve(os.path.join(in_process[0], "learning_curve.csv")) == curve(
+                    os.path.join(out, "learning_curve.csv"))
+                print(f"{name}_learnt_the_same_episodes: {'true' if same else 'false'}")
+                print(f"{name}_over_in_process_steps_per_s: {rate / in_process[1]:.3f}")
     finally:
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)

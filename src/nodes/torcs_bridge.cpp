@@ -308,20 +308,23 @@ void TorcsBridge::publishViews() {
     }
     last_yaw_ = state_.yaw;
     last_yaw_stamp_s_ = stamp_s;
-    odom_pub_.publish(toOdometry(state_, frames_, yaw_rate));
+    // Built only for a subscriber: per packet, thousands a second in training, read by none.
+    if (odom_pub_.getNumSubscribers() > 0) odom_pub_.publish(toOdometry(state_, frames_, yaw_rate));
     tf_broadcaster_->sendTransform(toTransform(state_, frames_));
     if (driven_path_->add(state_)) path_pub_.publish(driven_path_->path());
   }
-  if (publish_scans_) {
+  if (publish_scans_ && track_scan_pub_.getNumSubscribers() > 0) {
     track_scan_pub_.publish(track_rays_->scan(state_.track.data(), state_.header, kScrRayRange));
+  }
+  if (publish_scans_ && focus_scan_pub_.getNumSubscribers() > 0) {
     focus_scan_pub_.publish(focus_rays_->scan(state_.focus.data(), state_.header, kScrRayRange));
   }
 }
 
-int TorcsBridge::run() {
-  ros::AsyncSpinner spinner(1);  // commands and timers arrive while the link waits
+int TorcsBridge::run(bool spin_node) {
+  ros::AsyncSpinner spinner(1);  // timers and the track markers while the link waits
   ros::AsyncSpinner restarts(1, &restart_queue_);
-  spinner.start();
+  if (spin_node) spinner.start();
   restarts.start();
   link_->run(*this);  // until ROS shuts down; wakes the restart requests still waiting
   return 0;

@@ -35,8 +35,11 @@ class TorcsBridge : private ScrLinkObserver {
   // Throws ParamError for a missing or invalid parameter (config/torcs_bridge.yaml).
   TorcsBridge(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   ~TorcsBridge() override;
-  // Drives the link until ROS shuts down; returns the exit code.
-  int run();
+  // Drives the link until ROS shuts down or stop(); returns the exit code. `spin_node` serves
+  // the node's callback queue on a spinner of its own (false: a host process spins it).
+  int run(bool spin_node = true);
+  // Thread-safe: ends run() within half a second.
+  void stop() { link_->stop(); }
 
  private:
   // The SCR link's parameters (the client, the link, and with launch_races the races).

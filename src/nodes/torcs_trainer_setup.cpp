@@ -1,5 +1,6 @@
 #include "torcs_trainer_setup.h"
 
+#include "hosted_bridges.h"
 #include "ros_torcs_environment.h"
 #include "trainer.h"
 
@@ -43,6 +44,7 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   const TorcsRunSpec spec = readTorcsRunSpec(params);
   const TorcsExperimentConfig& c = spec.experiment;
   TrainerSetup setup;
+  if (params.get<bool>("bridges_in_trainer")) setup.hosted = std::make_shared<HostedBridges>(nh, spec.plan.envs);
   setup.learner = {c.ensemble, c.replay, c.train};
   setup.plan = spec.plan;
   setup.settings = runSettings(spec);

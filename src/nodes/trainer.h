@@ -29,6 +29,9 @@ namespace nodes {
 // What a task hands the trainer: its run's settings (read once, written once into settings.yaml),
 // its environments, and its evaluation.
 struct TrainerSetup {
+  // What else the trainer's process hosts for the environments (bridges_in_trainer), first so
+  // that it goes last: after every environment that talks to it.
+  std::shared_ptr<void> hosted;
   Learner learner;
   RunPlan plan;
   SettingsList settings;  // the run specification's lines (run_spec.h)

@@ -2,7 +2,9 @@
 //
 // The configuration is the one of the speed issue: obs 29, actions 3, actor 29-300-600-3,
 // critic (29+3)-300-600-1, batch 64, Adam, tau 0.001, gamma 0.99, replay capacity 100000 filled
-// with random transitions, N = 5 members, one update per member per step.
+// with random transitions, N = 5 members, one update per member per step. The torcs_defaults_
+// figures are the TORCS training defaults' update (config/train_torcs.yaml: 3 members, 128-128
+// networks, TD3's twin critics, target noise and policy delay 2) on the same replay.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -20,6 +22,27 @@ namespace {
 
 constexpr int kState = 29;
 constexpr int kAction = 3;
+
+// The TORCS training defaults' members (config/train_torcs.yaml).
+EnsembleConfig torcsDefaultsEnsemble(int threads, int batch) {
+  EnsembleConfig c;
+  c.members = 3;
+  c.threads = threads;
+  c.seed = 1;
+  c.member.state_size = kState;
+  c.member.action_size = kAction;
+  c.member.actor_hidden = {128, 128};
+  c.member.critic_hidden = {128, 128};
+  c.member.batch_size = batch;
+  c.member.tau = 0.005;
+  c.member.gamma = 0.99;
+  c.member.actor_preactivation_penalty = 0.01;
+  c.member.twin_critics = true;
+  c.member.target_noise = 0.2;
+  c.member.target_noise_clip = 0.5;
+  c.member.policy_delay = 2;
+  return c;
+}
 
 EnsembleConfig benchEnsemble(int members, int threads, int batch) {
   EnsembleConfig c;
@@ -54,8 +77,9 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 // F(net) = 2 * batch * sum(in * out) is one forward pass; a backward pass with weight gradients
 // costs F for dW plus F minus the first layer for the gradients flowing down; the actor step
 // needs only the critic's input gradient (F, no dW).
-// update = target actor F_a + target critic F_c + critic F_c + critic backward (2 F_c - first_c)
-//        + actor F_a + critic F_c + critic input gradient F_c + actor backward (2 F_a - first_a).
+// update = target actor F_a + per critic (target F_c + forward F_c + backward 2 F_c - first_c)
+//        + once per policy_delay: actor F_a + critic F_c + critic input gradient F_c
+//          + actor backward (2 F_a - first_a).
 double updateFlop(const DdpgConfig& c) {
   auto forward = [&](const MlpShape& s) {
     double sum = 0;
@@ -64,12 +88,14 @@ double updateFlop(const DdpgConfig& c) {
   };
   auto first = [&](const MlpShape& s) { return 2.0 * c.batch_size * s.layer_sizes[0] * s.layer_sizes[1]; };
   const double fa = forward(c.actorShape()), fc = forward(c.criticShape());
-  return 4 * fa - first(c.actorShape()) + 6 * fc - first(c.criticShape());
+  const double critics = c.twin_critics ? 2 : 1;
+  return fa + critics * (4 * fc - first(c.criticShape())) + (3 * fa + 2 * fc - first(c.actorShape())) / c.policy_delay;
 }
 
-// Member updates per second for `members` members, over about `duration` seconds.
-double memberUpdatesPerSecond(int members, int threads, int batch, double duration, const CentralReplay& replay) {
-  Ensemble ensemble(benchEnsemble(members, threads, batch));
+// Member updates per second of an ensemble, over about `duration` seconds.
+double memberUpdatesPerSecond(const EnsembleConfig& config, double duration, const CentralReplay& replay) {
+  const int members = config.members;
+  Ensemble ensemble(config);
   for (int warm = 0; warm < 3; ++warm) ensemble.updateAll(replay);
   ensemble.synchronize();
   long steps = 0;
@@ -181,7 +207,7 @@ int run(int argc, char** argv) {
 
   const DdpgConfig shape = benchEnsemble(members, threads, batch).member;
   const double flop = updateFlop(shape);
-  const double updates = memberUpdatesPerSecond(members, threads, batch, duration, replay);
+  const double updates = memberUpdatesPerSecond(benchEnsemble(members, threads, batch), duration, replay);
   const double gflops = gemmGflops(shape, duration / 2);
   const double roofline = gflops * 1e9 * std::min(threads, members) / flop;
   std::printf("config: members %d, batch %d, threads %d, actor 29-300-600-3, critic 32-300-600-1\n", members, batch,
@@ -193,9 +219,21 @@ int run(int argc, char** argv) {
   std::printf("efficiency: %.3f\n", updates / roofline);
 
   // Per-member cost growth, one thread for both so that only the cost of more members shows.
-  const double one = memberUpdatesPerSecond(1, 1, batch, duration / 2, replay);
-  const double thirty = memberUpdatesPerSecond(30, 1, batch, duration, replay);
+  const double one = memberUpdatesPerSecond(benchEnsemble(1, 1, batch), duration / 2, replay);
+  const double thirty = memberUpdatesPerSecond(benchEnsemble(30, 1, batch), duration, replay);
   std::printf("per_member_cost_ratio_n30_vs_n1: %.3f\n", one / thirty);
+
+  const EnsembleConfig defaults = torcsDefaultsEnsemble(threads, batch);
+  const double defaults_flop = updateFlop(defaults.member);
+  const double defaults_updates = memberUpdatesPerSecond(defaults, duration, replay);
+  const double defaults_gflops = gemmGflops(defaults.member, duration / 2);
+  const double defaults_roofline = defaults_gflops * 1e9 * std::min(threads, defaults.members) / defaults_flop;
+  std::printf("torcs_defaults_config: members 3, actor 29-128-128-3, twin critics 32-128-128-1, policy delay 2\n");
+  std::printf("torcs_defaults_update_mflop: %.2f\n", defaults_flop / 1e6);
+  std::printf("torcs_defaults_member_updates_per_s: %.1f\n", defaults_updates);
+  std::printf("torcs_defaults_gemm_gflops: %.1f\n", defaults_gflops);
+  std::printf("torcs_defaults_roofline_member_updates_per_s: %.1f\n", defaults_roofline);
+  std::printf("torcs_defaults_efficiency: %.3f\n", defaults_updates / defaults_roofline);
 
   const double small = sampleNanoseconds(10000, batch, duration / 3);
   const double large = sampleNanoseconds(1000000, batch, duration / 3);

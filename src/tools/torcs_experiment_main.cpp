@@ -91,8 +91,14 @@ const std::vector<FlagAlias> kAliases{
 };
 
 // Keys of config/train_torcs.yaml that only trainer_node reads.
-const std::vector<std::string> kNodeKeys{
-    "task", "resume", "force", "accept_changed_settings", "step_timeout", "publish_transitions", "wait_for_recorder"};
+const std::vector<std::string> kNodeKeys{"task",
+                                         "resume",
+                                         "force",
+                                         "accept_changed_settings",
+                                         "step_timeout",
+                                         "publish_transitions",
+                                         "wait_for_recorder",
+                                         "bridges_in_trainer"};
 
 // The run's settings and what this process adds: where its races are, where it writes.
 struct ToolRun {

@@ -71,7 +71,8 @@ void expectEveryKeyReadsBack(const SettingsList& written, Config (*read)(const S
 
 // What trainer_node alone reads of config/train_*.yaml; the run specification reads all the rest.
 const std::vector<std::string> kTorcsNodeKeys{
-    "accept_changed_settings", "force", "publish_transitions", "resume", "step_timeout", "task", "wait_for_recorder"};
+    "accept_changed_settings", "bridges_in_trainer", "force", "publish_transitions", "resume", "step_timeout", "task",
+    "wait_for_recorder"};
 
 TEST(RunSettings, TheRunSpecificationReadsEveryKeyOfTheShippedTorcsYamlButTheNodes) {
   const auto yaml = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml"});
@@ -108,6 +109,7 @@ TEST(RunSettings, TheRunSpecificationReadsEveryKeyOfTheShippedArmYamlButTheNodes
   const auto yaml = yamlFiles({"train_arm.yaml"});
   readArmRunSpec(SettingsReader(yaml));
   std::vector<std::string> node_keys = kTorcsNodeKeys;
+  node_keys.erase(std::find(node_keys.begin(), node_keys.end(), "bridges_in_trainer"));  // TORCS's alone
   node_keys.insert(node_keys.begin() + 1, "env_dt");
   EXPECT_EQ(yaml->unread(), node_keys);
 }

@@ -19,6 +19,7 @@
 #include "../common/udp_peer.h"
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
+#include "bamddpg/CarStep.h"
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/torcs/scr_protocol.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
@@ -43,6 +44,7 @@ class BridgeTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(server_.bound()) << "port 3191 is taken";
     state_sub_ = nh_.subscribe("/bridge_test/car_state", 100, &BridgeTest::onState, this);
+    step_sub_ = nh_.subscribe("/bridge_test/car_step", 100, &BridgeTest::onStep, this);
     diagnostics_sub_ = nh_.subscribe("/diagnostics", 10, &BridgeTest::onDiagnostics, this);
     command_pub_ = nh_.advertise<bamddpg::CarCommand>("/bridge_test/car_command", 10);
     spinner_.start();
@@ -53,6 +55,21 @@ class BridgeTest : public ::testing::Test {
   void onState(const bamddpg::CarState::ConstPtr& state) {
     std::lock_guard<std::mutex> lock(mutex_);
     states_.push_back(*state);
+  }
+  void onStep(const bamddpg::CarStep::ConstPtr& step) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<uint32_t> steps;
+    for (const auto& state : step->states) steps.push_back(state.step);
+    if (!step->states.empty()) car_steps_.emplace_back(step->states.front().race, steps);
+  }
+  // The steps of each CarStep of `race`, the repeats of a step kept once.
+  std::vector<std::vector<uint32_t>> carSteps(uint32_t race) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::vector<uint32_t>> out;
+    for (const auto& step : car_steps_) {
+      if (step.first == race && (out.empty() || out.back() != step.second)) out.push_back(step.second);
+    }
+    return out;
   }
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -76,8 +93,9 @@ class BridgeTest : public ::testing::Test {
         },
         5.0);
   }
-  void command(uint32_t race, uint32_t step, double steer, double throttle, double brake) {
+  void command(uint32_t race, uint32_t step, double steer, double throttle, double brake, uint32_t hold = 0) {
     bamddpg::CarCommand c;
+    c.hold = hold;
     c.race = race;
     c.step = step;
     c.steer = steer;
@@ -93,6 +111,10 @@ class BridgeTest : public ::testing::Test {
     }
     return "";
   }
+  bamddpg::ScrCommand nextParsedCommand() {
+    const std::string reply = nextCommand();
+    return bamddpg::parseScrCommand(reply.data(), reply.size());
+  }
   double diagnostic(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = diagnostics_.find(key);
@@ -102,11 +124,12 @@ class BridgeTest : public ::testing::Test {
   ros::NodeHandle nh_;
   UdpPeer server_{3191};
   UdpPeer stranger_;
-  ros::Subscriber state_sub_, diagnostics_sub_;
+  ros::Subscriber state_sub_, step_sub_, diagnostics_sub_;
   ros::Publisher command_pub_;
   ros::AsyncSpinner spinner_{2};
   std::mutex mutex_;
   std::vector<bamddpg::CarState> states_;
+  std::vector<std::pair<uint32_t, std::vector<uint32_t>>> car_steps_;  // race, the steps in each CarStep
   std::map<std::string, double> diagnostics_;
 };
 
@@ -176,11 +199,24 @@ TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
   EXPECT_EQ(restarted.get(), 2u);
   server_.answer(sensorPacket(0.0, -0.5));
   ASSERT_TRUE(stateFor(2, 0, state)) << "a new race counts its steps from 0";
-  command(2, 0, 0.0, 1.0, 0.0);
+  command(2, 0, 0.0, 1.0, 0.0, 2);
   reply = nextCommand();
   sent = bamddpg::parseScrCommand(reply.data(), reply.size());
   EXPECT_DOUBLE_EQ(sent.accel, 1.0);
   EXPECT_EQ(sent.gear, 1);
+  EXPECT_EQ(sent.hold, 0) << "a server the bridge does not launch is not asked to hold";
+  // That command holds for steps 1 and 2, which the bridge answers at once; step 3 awaits a
+  // command of its own. car_step carries each command's packets together: [0], then [1, 2, 3].
+  for (int held = 1; held <= 2; ++held) {
+    server_.answer(sensorPacket(10.0, -0.5 + 0.02 * held));
+    EXPECT_DOUBLE_EQ(nextParsedCommand().accel, 1.0);
+  }
+  server_.answer(sensorPacket(10.0, -0.44));
+  ASSERT_TRUE(stateFor(2, 3, state));
+  ASSERT_TRUE(waitUntil([&] { return carSteps(2).size() == 2; }, 5.0));
+  EXPECT_EQ(carSteps(2), (std::vector<std::vector<uint32_t>>{{0}, {1, 2, 3}}));
+  command(2, 3, 0.0, 0.5, 0.0);
+  EXPECT_DOUBLE_EQ(nextParsedCommand().accel, 0.5);
 
   // The server shuts the race down: the bridge identifies again and waits for the next one.
   server_.answer("***shutdown***");
@@ -193,11 +229,12 @@ TEST_F(BridgeTest, DrivesAMisbehavingServerAndCountsEverything) {
   EXPECT_EQ(diagnostic("stale commands"), 1.0);
   EXPECT_EQ(diagnostic("invalid commands"), 1.0);
   EXPECT_EQ(diagnostic("late commands"), 1.0);
-  EXPECT_EQ(diagnostic("sensor packets"), 4.0);
-  EXPECT_EQ(diagnostic("commands sent"), 3.0);
+  EXPECT_EQ(diagnostic("sensor packets"), 7.0);
+  EXPECT_EQ(diagnostic("commands sent"), 6.0);
+  EXPECT_EQ(diagnostic("held commands"), 2.0);
   EXPECT_EQ(diagnostic("identifications"), 2.0);
   // The packet rate: diagnostic_updater's frequency status of car_state.
-  ASSERT_TRUE(waitUntil([&] { return rate.value("Events since startup") == "4"; }, 5.0))
+  ASSERT_TRUE(waitUntil([&] { return rate.value("Events since startup") == "7"; }, 5.0))
       << "car_state events: " << rate.value("Events since startup");
   EXPECT_NE(rate.value("Actual frequency (Hz)"), "");
 }
