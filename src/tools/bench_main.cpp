@@ -184,6 +184,21 @@ std::pair<double, double> aggregateLatency(int members, int threads, int samples
   return {us[us.size() / 2], us[us.size() * 99 / 100]};
 }
 
+// The TORCS training defaults' update and its roofline (torcs_defaults_ keys).
+void printTorcsDefaults(int threads, int batch, double duration, const CentralReplay& replay) {
+  const EnsembleConfig defaults = torcsDefaultsEnsemble(threads, batch);
+  const double flop = updateFlop(defaults.member);
+  const double updates = memberUpdatesPerSecond(defaults, duration, replay);
+  const double gflops = gemmGflops(defaults.member, duration / 2);
+  const double roofline = gflops * 1e9 * std::min(threads, defaults.members) / flop;
+  std::printf("torcs_defaults_config: members 3, actor 29-128-128-3, twin critics 32-128-128-1, policy delay 2\n");
+  std::printf("torcs_defaults_update_mflop: %.2f\n", flop / 1e6);
+  std::printf("torcs_defaults_member_updates_per_s: %.1f\n", updates);
+  std::printf("torcs_defaults_gemm_gflops: %.1f\n", gflops);
+  std::printf("torcs_defaults_roofline_member_updates_per_s: %.1f\n", roofline);
+  std::printf("torcs_defaults_efficiency: %.3f\n", updates / roofline);
+}
+
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help"});
   if (flags.flag("help")) {
@@ -223,18 +238,7 @@ int run(int argc, char** argv) {
   const double thirty = memberUpdatesPerSecond(benchEnsemble(30, 1, batch), duration, replay);
   std::printf("per_member_cost_ratio_n30_vs_n1: %.3f\n", one / thirty);
 
-  const EnsembleConfig defaults = torcsDefaultsEnsemble(threads, batch);
-  const double defaults_flop = updateFlop(defaults.member);
-  const double defaults_updates = memberUpdatesPerSecond(defaults, duration, replay);
-  const double defaults_gflops = gemmGflops(defaults.member, duration / 2);
-  const double defaults_roofline = defaults_gflops * 1e9 * std::min(threads, defaults.members) / defaults_flop;
-  std::printf("torcs_defaults_config: members 3, actor 29-128-128-3, twin critics 32-128-128-1, policy delay 2\n");
-  std::printf("torcs_defaults_update_mflop: %.2f\n", defaults_flop / 1e6);
-  std::printf("torcs_defaults_member_updates_per_s: %.1f\n", defaults_updates);
-  std::printf("torcs_defaults_gemm_gflops: %.1f\n", defaults_gflops);
-  std::printf("torcs_defaults_roofline_member_updates_per_s: %.1f\n", defaults_roofline);
-  std::printf("torcs_defaults_efficiency: %.3f\n", defaults_updates / defaults_roofline);
-
+  printTorcsDefaults(threads, batch, duration, replay);
   const double small = sampleNanoseconds(10000, batch, duration / 3);
   const double large = sampleNanoseconds(1000000, batch, duration / 3);
   std::printf("sample_ns_1e4: %.0f\n", small);
