@@ -13,13 +13,19 @@ is what counts:
   over the stacked parameters (foreach), so the N updates are single kernels.
 
 Prints `key: value` lines: pytorch_<form>_<threads>t_member_updates_per_s and
-pytorch_best_member_updates_per_s. Needs Debian's python3-torch (scripts/bench_update.sh runs it
-beside bamddpg_bench).
+pytorch_best_member_updates_per_s. Needs Debian's python3-torch and libopenblas0-pthread (Debian's
+torch takes whichever libblas.so.3 is the system's; the reference BLAS is far slower);
+scripts/bench_update.sh installs them and runs this beside bamddpg_bench.
 """
 import argparse
+import os
 import time
 
-import torch
+# One BLAS thread: torch's own threads (set_num_threads) parallelise the work, and OpenBLAS's
+# pool beside them oversubscribes the cores (measured here: 38-77 updates/s on 2 threads with
+# both pools, 198-243 with this). Set OPENBLAS_NUM_THREADS to try others.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import torch  # noqa: E402 (after the environment it reads)
 
 STATE, ACTION, HIDDEN, BATCH, CAPACITY = 29, 3, (300, 600), 64, 100000
 

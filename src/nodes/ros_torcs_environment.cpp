@@ -1,5 +1,7 @@
 #include "ros_torcs_environment.h"
 
+#include <boost/make_shared.hpp>
+
 #include <algorithm>
 #include <chrono>
 
@@ -160,12 +162,14 @@ void RosTorcsEnvironment::reset(uint64_t, Scalar* state) {
 }
 
 StepResult RosTorcsEnvironment::step(const Scalar* action, Scalar* next_state) {
-  // One command for the step; the bridge answers the step's other ticks with it at once, so a
-  // step waits for one round trip through ROS instead of one per tick. The car gets what it would
-  // get from a command per tick: the same steer, throttle and brake, the bridge's gear per tick.
+  // One command for the step, held for its other ticks (by our robot module in the bridge's
+  // races, else by the bridge), and the step's states back as one CarStep: a step waits for one
+  // round trip through ROS instead of one per tick. The car gets what it would get from a
+  // command per tick: the same steer, throttle and brake, each tick's gear from its own speed.
   command_ = toCommand(task_.command(action), last_);
   command_.hold = static_cast<uint32_t>(task_.config().action_repeat - 1);
-  command_pub_.publish(command_);
+  // By pointer: a bridge in this process (bridges_in_trainer) takes it without serialisation.
+  command_pub_.publish(boost::make_shared<CarCommand>(command_));
   for (bool step_over = false; !step_over;) {
     CarState next;
     if (!waitFor(last_.race, last_.step + 1, &command_, next)) {

@@ -2,6 +2,7 @@
 
 #include <rosgraph_msgs/Clock.h>
 #include <unistd.h>
+#include <boost/make_shared.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -276,9 +277,13 @@ void TorcsBridge::publishClock(bool limited) {
 }
 
 void TorcsBridge::publishStep() {
-  last_step_.header = state_.header;
-  last_step_.states.swap(step_.states);
-  step_.states.clear();
+  // A message of its own each time, published by pointer: a subscriber in this process (a
+  // trainer hosting its bridges) gets it without a copy or serialisation.
+  auto step = boost::make_shared<CarStep>();
+  step->header = state_.header;
+  step->states.swap(step_.states);
+  step_.states.reserve(step->states.size());
+  last_step_ = step;
   step_pub_.publish(last_step_);
 }
 
@@ -295,7 +300,7 @@ void TorcsBridge::onRaceEnd(uint32_t /*race*/) {
 void TorcsBridge::onRepeat() {
   publishClock(false);  // a paused race's time, whatever the limit skipped
   state_pub_.publish(state_);
-  if (!last_step_.states.empty()) step_pub_.publish(last_step_);
+  if (last_step_) step_pub_.publish(last_step_);
 }
 
 void TorcsBridge::publishViews() {

@@ -144,6 +144,21 @@ double gemmGflops(const DdpgConfig& c, double duration) {
   return flop_per_round * rounds / elapsed / 1e9;
 }
 
+// The same products on `threads` threads at once, each its own copies: the GFLOP/s they reach
+// together, where the cores share the L3, the memory and the power budget as the update's
+// workers do (the one-thread figure times the threads is the roofline the efficiency uses).
+double concurrentGemmGflops(const DdpgConfig& c, double duration, int threads) {
+  std::vector<double> rates(static_cast<size_t>(threads));
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads; ++t) {
+    workers.emplace_back([&, t] { rates[static_cast<size_t>(t)] = gemmGflops(c, duration); });
+  }
+  for (std::thread& w : workers) w.join();
+  double sum = 0;
+  for (double r : rates) sum += r;
+  return sum;
+}
+
 // Nanoseconds to draw one minibatch from a member's subsample and copy its records into the
 // member's staging slot (DdpgMember::stage, the sampling part of an update), from a full buffer of
 // `capacity` transitions.
@@ -232,6 +247,10 @@ int run(int argc, char** argv) {
   std::printf("gemm_gflops: %.1f\n", gflops);
   std::printf("roofline_member_updates_per_s: %.1f\n", roofline);
   std::printf("efficiency: %.3f\n", updates / roofline);
+  const int busy = std::min(threads, members);
+  const double together = concurrentGemmGflops(shape, duration / 2, busy);
+  std::printf("gemm_gflops_%d_threads_together: %.1f\n", busy, together);
+  std::printf("efficiency_against_threads_together: %.3f\n", updates / (together * 1e9 / flop));
 
   // Per-member cost growth, one thread for both so that only the cost of more members shows.
   const double one = memberUpdatesPerSecond(benchEnsemble(1, 1, batch), duration / 2, replay);

@@ -274,8 +274,8 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
     // Our robot module drives the held packets itself, each with the gear this link would
     // give it, without waiting for an answer: the race runs on instead of waiting a round trip
     // per tick. A server of another kind ignores the key, so there the link answers them.
-    server_holds = newest_.step + newest_.hold - step;
-    last_command_.hold = static_cast<int>(std::min<uint32_t>(server_holds, kScrMaxHold));
+    const uint32_t left = newest_.step + newest_.hold - step;  // covers(): not negative
+    last_command_.hold = static_cast<int>(std::min<uint32_t>(left, kScrMaxHold));
     server_holds = static_cast<uint32_t>(last_command_.hold);
     last_command_.upshifts = newest_.upshifts;
   }
