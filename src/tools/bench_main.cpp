@@ -23,27 +23,6 @@ namespace {
 constexpr int kState = 29;
 constexpr int kAction = 3;
 
-// The TORCS training defaults' members (config/train_torcs.yaml).
-EnsembleConfig torcsDefaultsEnsemble(int threads, int batch) {
-  EnsembleConfig c;
-  c.members = 3;
-  c.threads = threads;
-  c.seed = 1;
-  c.member.state_size = kState;
-  c.member.action_size = kAction;
-  c.member.actor_hidden = {128, 128};
-  c.member.critic_hidden = {128, 128};
-  c.member.batch_size = batch;
-  c.member.tau = 0.005;
-  c.member.gamma = 0.99;
-  c.member.actor_preactivation_penalty = 0.01;
-  c.member.twin_critics = true;
-  c.member.target_noise = 0.2;
-  c.member.target_noise_clip = 0.5;
-  c.member.policy_delay = 2;
-  return c;
-}
-
 EnsembleConfig benchEnsemble(int members, int threads, int batch) {
   EnsembleConfig c;
   c.members = members;
@@ -56,6 +35,20 @@ EnsembleConfig benchEnsemble(int members, int threads, int batch) {
   c.member.batch_size = batch;
   c.member.tau = 0.001;
   c.member.gamma = 0.99;
+  return c;
+}
+
+// The TORCS training defaults' members (config/train_torcs.yaml).
+EnsembleConfig torcsDefaultsEnsemble(int threads, int batch) {
+  EnsembleConfig c = benchEnsemble(3, threads, batch);
+  c.member.actor_hidden = {128, 128};
+  c.member.critic_hidden = {128, 128};
+  c.member.tau = 0.005;
+  c.member.actor_preactivation_penalty = 0.01;
+  c.member.twin_critics = true;
+  c.member.target_noise = 0.2;
+  c.member.target_noise_clip = 0.5;
+  c.member.policy_delay = 2;
   return c;
 }
 

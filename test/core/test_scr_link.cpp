@@ -133,6 +133,13 @@ class RunningLink {
     identify(server);
     ASSERT_TRUE(waitFor([&] { return link.status().identified; }));
   }
+  // Identified, and race 1's first packet (5 m/s) handed on.
+  void firstPacketHandedOn() {
+    ASSERT_TRUE(server.bound());
+    identified();
+    server.answer(packet(5.0));
+    ASSERT_TRUE(waitFor([&] { return recorder.snapshot().size() == 1; }));
+  }
   void stop() {
     if (!thread_.joinable()) return;
     link.stop();
@@ -192,10 +199,7 @@ TEST(ScrLink, AHeldCommandAnswersTheNextPacketsAtOnce) {
   RunningLink running(true);
   UdpPeer& server = running.server;
   ScrLink& link = running.link;
-  ASSERT_TRUE(server.bound());
-  running.identified();
-  server.answer(packet(5.0));
-  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 1; }));
+  ASSERT_NO_FATAL_FAILURE(running.firstPacketHandedOn());
   DriveCommand held = command(1, 0, 0.3);
   held.hold = 2;
   EXPECT_EQ(link.offerCommand(held), CommandVerdict::kTaken);
@@ -226,10 +230,7 @@ TEST(ScrLink, AServerThatHoldsIsToldTheHoldAndItsHeldPacketsAreLeftUnanswered) {
   RunningLink running(true, nullptr, true);
   UdpPeer& server = running.server;
   ScrLink& link = running.link;
-  ASSERT_TRUE(server.bound());
-  running.identified();
-  server.answer(packet(5.0));
-  ASSERT_TRUE(waitFor([&] { return running.recorder.snapshot().size() == 1; }));
+  ASSERT_NO_FATAL_FAILURE(running.firstPacketHandedOn());
   DriveCommand held = command(1, 0, 0.3);
   held.hold = 2;
   held.upshifts = kCar1Trb1RpmUpshifts;
