@@ -68,5 +68,5 @@
 
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
-        args="-O $(arg out)/torcs.bag -e '/env[0-9]+/(car_state|car_command)|/trainer/episode|/diagnostics|/clock'"/>
+        args="-O $(arg out)/torcs.bag -e '/env[0-9]+/(car_state|car_step|car_command)|/trainer/episode|/diagnostics|/clock'"/>
 </launch>
