@@ -1,6 +1,6 @@
 <!-- One TORCS environment in namespace `ns`: torcs_bridge_node, which starts a headless TORCS race
      on `port` (3001 + index), the next one loading on `port` + 100, and bridges its car to
-     car_state / car_command. Also the launch file
+     car_state (and car_step) / car_command. Also the launch file
      for a remote worker machine: see torcs_worker.launch. -->
 <launch>
   <arg name="ns" default="env0" doc="namespace of this environment (env0, env1, ...); also its frames prefix"/>

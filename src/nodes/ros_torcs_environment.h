@@ -79,7 +79,7 @@ class RosTorcsEnvironment : public RosEnvironment {
   ros::ServiceClient restart_client_;
 
   // States not read yet, oldest first: a held command's ticks come faster than they are read.
-  // Only the thread in reset() or step() touches them (onState runs there).
+  // Only the thread in reset() or step() touches them (onStep runs there).
   std::deque<CarState> arrivals_;
   CarState last_;
   CarCommand command_;
