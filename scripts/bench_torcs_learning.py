@@ -154,7 +154,7 @@ def run_ros(args, work, in_trainer):
     print_run(name + "_", f"torcs_learning_{name}_steps_per_s", breakdown)
     if args.perf:
         perf_cpu(data, float(breakdown["wall_s"]), name + "_")
-    return out, float(breakdown["steps_per_s"])
+    return name, out, float(breakdown["steps_per_s"])
 
 
 def main():
@@ -176,8 +176,7 @@ def main():
         print(f"config: default TORCS training, {args.episodes} episodes, seed {args.seed}, no lap checks")
         in_process = None if args.skip_in_process else run_in_process(args, work)
         for in_trainer in ([] if args.skip_ros else [False, True]):
-            out, rate = run_ros(args, work, in_trainer)
-            name = "ros_in_trainer" if in_trainer else "ros"
+            name, out, rate = run_ros(args, work, in_trainer)
             if in_process:
                 same = curve(os.path.join(in_process[0], "learning_curve.csv")) == curve(
                     os.path.join(out, "learning_curve.csv"))

@@ -62,7 +62,7 @@ bool RosTorcsEnvironment::waitFor(uint32_t race, uint32_t step, const CarCommand
   auto next_look = start + std::chrono::milliseconds(100);
   for (;;) {
     if (settled()) break;
-    // Runs onState on this thread for every state that came, waiting up to the next look for one.
+    // Runs onStep on this thread for every step that came, waiting up to the next look for one.
     const double until_look = std::chrono::duration<double>(next_look - std::chrono::steady_clock::now()).count();
     state_queue_.callAvailable(ros::WallDuration(std::max(0.0, until_look)));
     if (settled()) break;

@@ -259,7 +259,7 @@ void TorcsBridge::onSensors(const ScrSensors& sensors, uint32_t race, uint32_t s
   state_.step = step;
   toMessage(sensors, state_);
   state_pub_.publish(state_);
-  step_.states.push_back(state_);
+  step_states_.push_back(state_);
   rate_->tick();
   publishViews();
 }
@@ -281,8 +281,8 @@ void TorcsBridge::publishStep() {
   // trainer hosting its bridges) gets it without a copy or serialisation.
   auto step = boost::make_shared<CarStep>();
   step->header = state_.header;
-  step->states.swap(step_.states);
-  step_.states.reserve(step->states.size());
+  step->states.swap(step_states_);
+  step_states_.reserve(step->states.size());
   last_step_ = step;
   step_pub_.publish(last_step_);
 }
@@ -294,7 +294,7 @@ void TorcsBridge::onCommandAwaited(uint32_t /*race*/, uint32_t /*step*/) {
 
 void TorcsBridge::onRaceEnd(uint32_t /*race*/) {
   // The ticks a held command drove before the race ended, for a driver that sums them.
-  if (!step_.states.empty()) publishStep();
+  if (!step_states_.empty()) publishStep();
 }
 
 void TorcsBridge::onRepeat() {

@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
@@ -60,7 +61,7 @@ class TorcsBridge : private ScrLinkObserver {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   // /clock at state_'s time; `limited`: at most clock_rate_limit a second.
   void publishClock(bool limited);
-  // step_ as a CarStep (last_step_ then), after the last of its states.
+  // step_states_ as a CarStep (last_step_ then), after the last of its states.
   void publishStep();
   // Odometry, tf and the scans of the state just published.
   void publishViews();
@@ -92,12 +93,12 @@ class TorcsBridge : private ScrLinkObserver {
   ros::WallTimer diagnostics_timer_;
 
   // The link thread's own.
-  CarState state_;               // the packet being answered, published again while its command is missing
-  CarStep step_;                 // the packets since the last one whose command was awaited (its states only)
-  CarStep::ConstPtr last_step_;  // the step published last, published again with state_
-  ros::WallTime last_clock_;     // when /clock was last published
-  std::string track_shown_;      // the track whose markers track_pub_ holds
-  double last_yaw_ = 0.0;        // the previous packet's heading and stamp, for the odometry's yaw rate
+  CarState state_;                     // the packet being answered, published again while its command is missing
+  std::vector<CarState> step_states_;  // the packets since the last one whose command was awaited
+  CarStep::ConstPtr last_step_;        // the step published last, published again with state_
+  ros::WallTime last_clock_;           // when /clock was last published
+  std::string track_shown_;            // the track whose markers track_pub_ holds
+  double last_yaw_ = 0.0;              // the previous packet's heading and stamp, for the odometry's yaw rate
   double last_yaw_stamp_s_ = -1.0;
   std::unique_ptr<DrivenPath> driven_path_;  // with publish_odometry
   std::string borders_dir_;                  // with publish_track: this bridge's own, removed with it
