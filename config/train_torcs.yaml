@@ -42,8 +42,9 @@ noise_decay: 0.99        # sigma x this after every episode ...
 min_noise_scale: 0.1     # ... down to this fraction of its start value
 brake_keep_probability: 1.0  # exploring, the actor's brake acts in this share of steps, else released
 # The task (eq. 14 and the episode's end); action_repeat is in torcs_policy.yaml.
-reward: eq14             # eq14: the paper's; progress: v cos(angle) - reward_center_penalty v |trackPos|
-reward_center_penalty: 0.0  # progress only
+reward: eq14             # eq14: the paper's; progress: v cos(angle); distance: the track's length covered per
+                         # tick, as km/h (both less reward_center_penalty v |trackPos|)
+reward_center_penalty: 0.0  # progress and distance
 reward_scale: 0.0025     # learning reward = the reward summed over a step's ticks x this
 reward_alpha: 120.0
 reward_beta: 180.0

@@ -221,7 +221,7 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("twin_critics", "maybe", "not true or false");
   expectRefused("actor_hidden", "[128, x]", "not a list of integers");
   expectRefused("actor_hidden", "[]", "must be a non-empty list");
-  expectRefused("reward", "speed", "must be eq14 or progress");
+  expectRefused("reward", "speed", "must be eq14, progress or distance");
   expectRefused("gear_upshift_kmh", "[50, 80, 110]", "must be a list of 5 speeds");
   expectRefused("gear_upshift_kmh", "[50, 80, 70, 140, 170]", "must be finite, positive and ascending");
   expectRefused("reward_center_penalty", "-1", "setting reward_center_penalty (from --flag)");

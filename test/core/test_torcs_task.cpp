@@ -22,24 +22,24 @@ ScrSensors straight(double speed_kmh) {
 TEST(TorcsReward, EquationFourteenAtHandComputedStates) {
   const TorcsRewardConfig c;
   // On the axis, aligned, nothing close ahead: r = v.
-  EXPECT_DOUBLE_EQ(torcsReward(straight(100), c), 100.0);
+  EXPECT_DOUBLE_EQ(torcsReward(straight(100), straight(100), c), 100.0);
   // Edge 30 m ahead: eq. 16 scales by 30 / 50.
   ScrSensors s = straight(100);
   s.track[9] = 30;
-  EXPECT_NEAR(torcsReward(s, c), 60.0, 1e-12);
+  EXPECT_NEAR(torcsReward(s, s, c), 60.0, 1e-12);
   // A turn (edge 8 m ahead) at 90.5 km/h: 90.5 * (181 - 90.5) / 120 * 8 / 50.
   s = straight(90.5);
   s.track[9] = 8;
-  EXPECT_NEAR(torcsReward(s, c), 90.5 * 90.5 / 120.0 * 0.16, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 90.5 * 90.5 / 120.0 * 0.16, 1e-9);
   // Heading 0.3 rad off and halfway to the edge: x cos(0.3) (1 - sin(0.3)) x 0.5.
   s = straight(100);
   s.angle = 0.3;
   s.track_pos = 0.5;
-  EXPECT_NEAR(torcsReward(s, c), 100.0 * std::cos(0.3) * (1.0 - std::sin(0.3)) * 0.5, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 100.0 * std::cos(0.3) * (1.0 - std::sin(0.3)) * 0.5, 1e-9);
   // Off the track the (1 - |d2|) factor turns the reward negative.
   s = straight(50);
   s.track_pos = 1.5;
-  EXPECT_LT(torcsReward(s, c), 0.0);
+  EXPECT_LT(torcsReward(s, s, c), 0.0);
 }
 
 TEST(TorcsReward, EquationFourteenAtItsCorners) {
@@ -47,19 +47,19 @@ TEST(TorcsReward, EquationFourteenAtItsCorners) {
   ScrSensors s = straight(200);
   // Above beta in a turn, eq. 15 goes negative: 200 (181 - 200) / 120 = -31.667, x 10 / 50.
   s.track[9] = 10.0;  // exactly 10 m: a turn
-  EXPECT_NEAR(torcsReward(s, c), -6.333333333, 1e-8);
+  EXPECT_NEAR(torcsReward(s, s, c), -6.333333333, 1e-8);
   s.track[9] = 10.5;  // just beyond: no turn, v itself, x 10.5 / 50
-  EXPECT_NEAR(torcsReward(s, c), 42.0, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 42.0, 1e-9);
   s = straight(100);
   s.track[9] = 10.0;  // 100 (181 - 100) / 120 = 67.5, x 0.2
-  EXPECT_NEAR(torcsReward(s, c), 13.5, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 13.5, 1e-9);
   s = straight(120);
   s.track[9] = 50.0;  // exactly 50 m: d1 / 50 = 1, the same as farther
-  EXPECT_NEAR(torcsReward(s, c), 120.0, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 120.0, 1e-9);
   s.track[9] = 49.0;
-  EXPECT_NEAR(torcsReward(s, c), 117.6, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 117.6, 1e-9);
   s.track[9] = -1.0;  // off track the sensors read -1: |d1| = 1, a turn: 120 x 61 / 120 / 50
-  EXPECT_NEAR(torcsReward(s, c), 1.22, 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, c), 1.22, 1e-9);
 }
 
 TEST(TorcsReward, TurnSpeedTermPeaksAt90Point5KmH) {
@@ -67,7 +67,7 @@ TEST(TorcsReward, TurnSpeedTermPeaksAt90Point5KmH) {
   auto at = [&](double v) {
     ScrSensors s = straight(v);
     s.track[9] = 5;
-    return torcsReward(s, c);
+    return torcsReward(s, s, c);
   };
   EXPECT_GT(at(90.5), at(90.0));
   EXPECT_GT(at(90.5), at(91.0));
@@ -84,14 +84,58 @@ TEST(TorcsReward, ProgressPaysTheSpeedAlongTheTrackWithoutACap) {
   s.track_pos = 0.5;
   TorcsRewardConfig progress;
   progress.kind = TorcsRewardKind::kProgress;
-  EXPECT_NEAR(torcsReward(s, progress), 200.0 * std::cos(0.3), 1e-9);
+  EXPECT_NEAR(torcsReward(s, s, progress), 200.0 * std::cos(0.3), 1e-9);
   progress.center_penalty = 0.4;
-  EXPECT_NEAR(torcsReward(s, progress), 200.0 * std::cos(0.3) - 0.4 * 200.0 * 0.5, 1e-9);
-  EXPECT_EQ(torcsReward(s, TorcsRewardConfig{}), torcsEq14Reward(s, progress));
+  EXPECT_NEAR(torcsReward(s, s, progress), 200.0 * std::cos(0.3) - 0.4 * 200.0 * 0.5, 1e-9);
+  EXPECT_EQ(torcsReward(s, s, TorcsRewardConfig{}), torcsEq14Reward(s, progress));
   EXPECT_EQ(torcsRewardKindFromName(torcsRewardKindName(TorcsRewardKind::kProgress)), TorcsRewardKind::kProgress);
   EXPECT_THROW(torcsRewardKindFromName("speed"), std::invalid_argument);
   progress.center_penalty = -1.0;
   EXPECT_THROW(progress.validate(), std::invalid_argument);
+}
+
+// The distance reward: the metres along the track's middle since the last tick, in km/h over the
+// nominal 0.02 s tick, whatever the heading or speed reads; a renumbered lap pays nothing.
+TEST(TorcsReward, DistancePaysTheTrackCoveredSinceTheLastTick) {
+  ScrSensors before = straight(150);
+  before.dist_raced = 1000.0;
+  ScrSensors after = before;
+  after.dist_raced = 1000.5;
+  after.angle = 0.4;  // the heading does not matter: the distance is what a lap's time measures
+  TorcsRewardConfig distance;
+  distance.kind = TorcsRewardKind::kDistance;
+  EXPECT_NEAR(torcsReward(before, after, distance), 0.5 * 180.0, 1e-9);
+  after.track_pos = -0.5;
+  distance.center_penalty = 0.2;
+  EXPECT_NEAR(torcsReward(before, after, distance), 90.0 - 0.2 * 150.0 * 0.5, 1e-9);
+  distance.center_penalty = 0.0;
+  after.dist_raced = 999.8;  // backwards along the track
+  EXPECT_NEAR(torcsReward(before, after, distance), -0.2 * 180.0, 1e-9);
+  after.dist_raced = 1000.0 + 3608.0;  // a lap's length at once: TORCS renumbered the lap
+  EXPECT_EQ(torcsReward(before, after, distance), 0.0);
+  EXPECT_EQ(torcsRewardKindFromName(torcsRewardKindName(TorcsRewardKind::kDistance)), TorcsRewardKind::kDistance);
+}
+
+// The task pays each tick the distance since the tick before, from the episode's first packet on.
+TEST(TorcsTask, TheDistanceRewardSumsTheStepsDistance) {
+  TorcsTaskConfig config;
+  config.action_repeat = 3;
+  config.reward.kind = TorcsRewardKind::kDistance;
+  TorcsTask task(config);
+  Scalar state[kTorcsStateSize], next[kTorcsStateSize];
+  ScrSensors s = straight(100);
+  s.dist_raced = 10.0;
+  task.begin(s, state);
+  for (double raced : {10.4, 11.0, 11.5}) {
+    s.dist_raced = raced;
+    task.tick(s);
+  }
+  EXPECT_NEAR(task.finishStep(next).reward, 1.5 * 180.0, 1e-4);
+  s.dist_raced = 12.0;
+  task.tick(s);
+  EXPECT_FALSE(task.tick(s));
+  EXPECT_TRUE(task.tick(s));
+  EXPECT_NEAR(task.finishStep(next).reward, 0.5 * 180.0, 1e-4) << "the next step starts from the last tick";
 }
 
 // NaN anywhere ends the episode, never the run: a first state that is not finite is refused (the

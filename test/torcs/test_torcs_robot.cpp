@@ -290,7 +290,7 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
       r = env.step(full_throttle, next);
       ASSERT_TRUE(std::isfinite(r.reward));
       total += r.reward;
-      EXPECT_NEAR(r.reward, torcsReward(env.sensors(), TorcsRewardConfig{}), 1e-3);
+      EXPECT_NEAR(r.reward, torcsEq14Reward(env.sensors(), TorcsRewardConfig{}), 1e-3);
     }
     EXPECT_GT(env.sensors().speed_x * kKmhPerMs, 30.0) << "km/h after full throttle for " << steps << " steps";
     EXPECT_GT(total, 0.0);

@@ -113,7 +113,7 @@ TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
   t.action_repeat = settings.positiveInt("action_repeat");
   t.brake_mapping = readBrakeMapping(settings);
   t.upshifts = readUpshifts(settings);
-  t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress"}));
+  t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress", "distance"}));
   t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
   t.reward_scale = settings.positive("reward_scale");
   t.reward.alpha = settings.positive("reward_alpha");

@@ -39,15 +39,20 @@ BrakeMapping brakeMappingFromName(const std::string& name);
 // kEq14: the paper's reward (below), which pays at most 90.5 km/h wherever the edge straight ahead
 //   is nearer than 10 m and scales the pay down near turns: a cautious driver's.
 // kProgress: the speed along the track axis, v cos(phi) in km/h, less center_penalty * v * |d2|.
-//   No speed is capped: leaving the track (terminal) is what a too-fast turn costs.
-enum class TorcsRewardKind { kEq14, kProgress };
+//   No speed is capped: leaving the track (terminal) is what a too-fast turn costs. It pays the
+//   same speed on every line through a turn, so the wider outside line, which allows more speed,
+//   pays more than the shorter inside one.
+// kDistance: the distance along the track's middle since the last tick (distRaced), as km/h over
+//   the nominal 0.02 s tick (x 180), less the same center penalty: what a lap's time measures, so
+//   the inside of a turn is paid for the track it covers, as a racing line needs.
+enum class TorcsRewardKind { kEq14, kProgress, kDistance };
 const char* torcsRewardKindName(TorcsRewardKind kind);
-// "eq14" or "progress"; throws std::invalid_argument naming the value otherwise.
+// "eq14", "progress" or "distance"; throws std::invalid_argument naming the value otherwise.
 TorcsRewardKind torcsRewardKindFromName(const std::string& name);
 
 struct TorcsRewardConfig {
   TorcsRewardKind kind = TorcsRewardKind::kEq14;
-  double center_penalty = 0.0;  // kProgress only
+  double center_penalty = 0.0;  // kProgress and kDistance
   double alpha = 120.0;         // eq. 15 scale
   double beta = 180.0;          // eq. 15: best turn speed (1 + beta) / 2 km/h
   double turn_distance = 10.0;  // m: edge ahead closer than this means a turn (eq. 15)
@@ -62,8 +67,9 @@ struct TorcsRewardConfig {
 // As printed, eq. 15 reads v (1 - |v - beta|) / alpha, which has a minimum, not a maximum, near
 // 90 km/h; the text and Fig. 7 (maximum 90.5 km/h for alpha 120, beta 180) describe the parabola
 // v (1 + beta - v) / alpha, whose vertex is (1 + beta) / 2 = 90.5. We use that one.
-// The kind's reward; evaluations always report eq. 14 (torcsEq14Reward) beside lap times.
-double torcsReward(const ScrSensors& sensors, const TorcsRewardConfig& config);
+// The kind's reward for the tick that brought `sensors`, after `previous` (the tick before; only
+// kDistance reads it). Evaluations always report eq. 14 (torcsEq14Reward) beside lap times.
+double torcsReward(const ScrSensors& previous, const ScrSensors& sensors, const TorcsRewardConfig& config);
 double torcsEq14Reward(const ScrSensors& sensors, const TorcsRewardConfig& config);
 
 enum class TorcsEpisodeEnd { kRunning, kOffTrack, kBackwards, kNoProgress, kStepLimit, kLapComplete, kBadSensors };

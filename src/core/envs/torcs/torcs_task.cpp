@@ -24,12 +24,23 @@ void torcsObservation(const ScrSensors& s, Scalar* state) {
   state[k++] = static_cast<Scalar>(s.rpm / 10000.0);
 }
 
-const char* torcsRewardKindName(TorcsRewardKind kind) { return kind == TorcsRewardKind::kEq14 ? "eq14" : "progress"; }
+const char* torcsRewardKindName(TorcsRewardKind kind) {
+  switch (kind) {
+    case TorcsRewardKind::kEq14:
+      return "eq14";
+    case TorcsRewardKind::kProgress:
+      return "progress";
+    case TorcsRewardKind::kDistance:
+      return "distance";
+  }
+  return "unknown";
+}
 
 TorcsRewardKind torcsRewardKindFromName(const std::string& name) {
   if (name == "eq14") return TorcsRewardKind::kEq14;
   if (name == "progress") return TorcsRewardKind::kProgress;
-  throw std::invalid_argument("torcs reward '" + name + "' is neither eq14 nor progress");
+  if (name == "distance") return TorcsRewardKind::kDistance;
+  throw std::invalid_argument("torcs reward '" + name + "' is none of eq14, progress and distance");
 }
 
 void TorcsRewardConfig::validate() const {
@@ -43,10 +54,26 @@ void TorcsRewardConfig::validate() const {
   }
 }
 
-double torcsReward(const ScrSensors& s, const TorcsRewardConfig& c) {
+namespace {
+
+// distRaced moves at most about 2 m per tick at any speed a car reaches; a larger step is TORCS
+// renumbering the lap (crossing the line backwards), not distance driven, and pays nothing.
+constexpr double kMaxTickDistance = 10.0;           // m
+constexpr double kKmhPerMetrePerTick = 3.6 / 0.02;  // m per nominal tick -> km/h
+
+double tickDistance(const ScrSensors& previous, const ScrSensors& s) {
+  const double moved = s.dist_raced - previous.dist_raced;
+  return std::abs(moved) <= kMaxTickDistance ? moved : 0.0;
+}
+
+}  // namespace
+
+double torcsReward(const ScrSensors& previous, const ScrSensors& s, const TorcsRewardConfig& c) {
   if (c.kind == TorcsRewardKind::kEq14) return torcsEq14Reward(s, c);
   const double v = s.speed_x * kKmhPerMs;
-  return v * std::cos(s.angle) - c.center_penalty * v * std::abs(s.track_pos);
+  const double pay =
+      c.kind == TorcsRewardKind::kProgress ? v * std::cos(s.angle) : tickDistance(previous, s) * kKmhPerMetrePerTick;
+  return pay - c.center_penalty * v * std::abs(s.track_pos);
 }
 
 double torcsEq14Reward(const ScrSensors& s, const TorcsRewardConfig& c) {
@@ -199,8 +226,8 @@ bool TorcsTask::tick(const ScrSensors& sensors) {
     result_.truncated = true;
     return true;
   }
+  reward_ += torcsReward(sensors_, sensors, config_.reward);
   sensors_ = sensors;
-  reward_ += torcsReward(sensors_, config_.reward);
   ++ticks_;
   end_ = judge_.judge(sensors_);
   // A car that stopped making progress failed like one that left the track: no value beyond. As a
