@@ -24,7 +24,10 @@
   <!-- true: each environment's next race loads on port + k + 100 while one is driven -->
   <arg name="spare_races" default="true" doc="true: each environment's next race loads on port + k + 100 while one is driven"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml is the racing configuration"/>
-  <arg name="bridges_in_trainer" default="false" doc="true: the bridges run inside trainer_node (steps pass within one process: faster; a failing bridge ends the trainer)"/>
+  <!-- In one process the steps pass without sockets or roscpp's network thread (0.92 of in-process
+       training's speed against 0.68 as nodes, docs/experiments/speed.md); a failing bridge ends the
+       launch either way (its node is required). Remote workers' bridges run where their TORCS is. -->
+  <arg name="bridges_in_trainer" default="$(eval not arg('remote_envs'))" doc="true (unless remote_envs): the bridges run inside trainer_node, steps pass within one process; false: torcs_bridge_node per environment"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
@@ -62,7 +65,7 @@
     <param name="accept_changed_settings" value="$(arg accept_changed_settings)"/>
     <param name="track" value="$(arg track)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
-    <param name="bridges_in_trainer" value="$(arg bridges_in_trainer)"/>
+    <param name="bridges_in_trainer" value="$(eval arg('bridges_in_trainer') and not arg('remote_envs'))"/>
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>
   </node>
 
