@@ -11,6 +11,7 @@ brake_keep_probability: 1.0
 reward: eq14
 reward_center_penalty: 0.0
 gear_upshift_kmh: [50, 80, 110, 140, 170]
+gear_downshift_margin_kmh: 0.0
 no_progress_steps: 5000    # = max_steps: only leaving the track, running backwards and the step limit end an episode
 envs: 1                    # one race, the members taking turns (Algorithm 1 with one environment)
 keep_rule: latest

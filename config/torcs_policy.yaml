@@ -5,3 +5,7 @@ brake_mapping: positive_part  # the actor's brake b in [-1, 1] -> pedal max(b, 0
 # The automatic gearbox: gear k + 1 above the k-th speed (km/h). These are the usual SCR client's;
 # [83, 131, 178, 227, 277] shifts car1-trb1 at 9000 rpm, near its power peak (config/racing.yaml).
 gear_upshift_kmh: [50, 80, 110, 140, 170]
+# Hysteresis: a gear is left downwards only below its upshift speed less this (km/h). At 0 a car at
+# a threshold shifts up, loses speed in the 0.15 s shift and shifts down again, for as long as it
+# stays there (docs/racing.md).
+gear_downshift_margin_kmh: 0.0

@@ -71,6 +71,7 @@ CarCommand toCommand(const ScrCommand& command, const CarState& answering) {
   c.throttle = command.accel;
   c.brake = command.brake;
   if (command.upshifts != kStandardUpshifts) c.upshift_kmh.assign(command.upshifts.begin(), command.upshifts.end());
+  c.downshift_margin_kmh = command.downshift_margin;
   return c;
 }
 

@@ -190,6 +190,7 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   drive.throttle = command->throttle;
   drive.brake = command->brake;
   drive.hold = command->hold;
+  drive.downshift_margin = command->downshift_margin_kmh;
   if (!command->upshift_kmh.empty()) {
     // A wrong count is as unusable as a NaN: the link refuses and counts both.
     drive.upshifts.fill(std::numeric_limits<double>::quiet_NaN());
@@ -199,8 +200,8 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   }
   if (link_->offerCommand(drive) == CommandVerdict::kInvalid) {
     ROS_ERROR_THROTTLE(1.0,
-                       "torcs_bridge: refused %lu car_commands with NaN or infinite fields, or upshift_kmh "
-                       "not 5 ascending speeds",
+                       "torcs_bridge: refused %lu car_commands with NaN or infinite fields, upshift_kmh "
+                       "not 5 ascending speeds, or a negative downshift_margin_kmh",
                        static_cast<unsigned long>(link_->status().counters.invalid_commands));
   }
 }

@@ -17,6 +17,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   action_repeat_ = params.positiveInt("action_repeat");
   brake_mapping_ = readBrakeMapping(params);
   upshifts_ = readUpshifts(params);
+  downshift_margin_ = params.nonNegative("gear_downshift_margin_kmh");
   ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
   state_ = Vector::Zero(kTorcsStateSize);
   mean_ = Vector::Zero(kTorcsActionSize);
@@ -59,7 +60,8 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, upshifts_), *state);
+  const CarCommand command =
+      toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, upshifts_, 0, downshift_margin_), *state);
   command_pub_.publish(command);
   if (refused) {
     diagnostics_->refused();

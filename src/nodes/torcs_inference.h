@@ -28,6 +28,7 @@ class TorcsInferenceNode {
   int action_repeat_ = 1;
   BrakeMapping brake_mapping_ = BrakeMapping::kAffine;
   UpshiftSpeeds upshifts_ = kStandardUpshifts;
+  double downshift_margin_ = 0.0;  // km/h
   ros::Publisher command_pub_, spread_pub_;
   ros::Subscriber state_sub_;
   Vector state_, mean_, spread_;

@@ -107,8 +107,9 @@ void drive(int index, tCarElt* car, tSituation* s) {
       bamddpg::parseScrServerMessage(packet.data(), packet.size(), seen);
     } catch (const bamddpg::ScrParseError&) {
       seen.speed_x = c.sensors.speed_x;  // a packet the client refuses too: the car's own speed
+      seen.gear = c.sensors.gear;
     }
-    c.command.gear = bamddpg::automaticGear(seen.speed_x, c.command.upshifts);
+    c.command.gear = bamddpg::automaticGear(seen.speed_x, seen.gear, c.command.upshifts, c.command.downshift_margin);
   } else if (c.server->exchange(c.sensors, c.command)) {
     c.held = c.command.hold;
   }

@@ -226,6 +226,45 @@ TEST(ScrProtocol, UpshiftSpeedsTravelWithAHoldAndAreRefusedUnlessAscending) {
   EXPECT_THROW(parse("(hold 3)(upshift 50 80 110 140 x)"), ScrParseError);
 }
 
+// The downshift margin travels with a hold when it is not 0; a negative or garbled one is refused.
+TEST(ScrProtocol, TheDownshiftMarginTravelsWithAHold) {
+  ScrCommand c;
+  c.hold = 3;
+  EXPECT_EQ(formatScrCommand(c).find("downshift"), std::string::npos) << "no margin, no extension";
+  c.downshift_margin = 7.5;
+  const std::string text = formatScrCommand(c);
+  EXPECT_NE(text.find("(downshift 7.5)"), std::string::npos) << text;
+  EXPECT_DOUBLE_EQ(parseScrCommand(text.data(), text.size()).downshift_margin, 7.5);
+  EXPECT_DOUBLE_EQ(parseScrCommand("(hold 3)", 8).downshift_margin, 0.0);
+  const auto parse = [](const std::string& t) { return parseScrCommand(t.data(), t.size()); };
+  EXPECT_THROW(parse("(hold 3)(downshift -1)"), ScrParseError);
+  EXPECT_THROW(parse("(hold 3)(downshift x)"), ScrParseError);
+}
+
+// With a margin, the gear the car is in holds until the speed falls that far below the speed
+// that shifts into it; upwards nothing changes, and a margin of 0 is the plain gearbox.
+TEST(ScrProtocol, AutomaticGearsWithAMarginShiftDownOnlyBelowIt) {
+  const auto gear = [](double kmh, int current, double margin) {
+    return automaticGear(kmh / kKmhPerMs, current, kCar1Trb1RpmUpshifts, margin);
+  };
+  EXPECT_EQ(gear(130.9, 3, 10.0), 3) << "just shifted up at 131 km/h and lost speed in the shift";
+  EXPECT_EQ(gear(130.9, 3, 0.0), 2) << "without a margin it shifts straight back";
+  EXPECT_EQ(gear(121.5, 3, 10.0), 3);
+  EXPECT_EQ(gear(120.9, 3, 10.0), 2) << "10 km/h below the upshift speed";
+  EXPECT_EQ(gear(100.0, 5, 10.0), 2) << "braking hard, down several gears at once";
+  EXPECT_EQ(gear(175.0, 5, 10.0), 4) << "down to the highest gear the margin keeps";
+  EXPECT_EQ(gear(140.0, 2, 10.0), 3) << "upshifts as without a margin";
+  EXPECT_EQ(gear(140.0, 0, 10.0), 3) << "from neutral: the speed's gear";
+  for (double kmh = 0.0; kmh < 300.0; kmh += 0.5) {
+    for (int current = -1; current <= 6; ++current) {
+      ASSERT_EQ(gear(kmh, current, 0.0), automaticGear(kmh / kKmhPerMs, kCar1Trb1RpmUpshifts)) << kmh;
+    }
+  }
+  EXPECT_TRUE(downshiftMarginValid(0.0));
+  EXPECT_FALSE(downshiftMarginValid(-0.5));
+  EXPECT_FALSE(downshiftMarginValid(std::nan("")));
+}
+
 TEST(ScrProtocol, AutomaticGearsShiftAtTheGivenSpeeds) {
   const double kmh = 1.0 / kKmhPerMs;
   EXPECT_EQ(automaticGear(0.0), 1);

@@ -137,11 +137,11 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   // A list cannot be given on a node's command line: the racing gearbox goes on the server first.
   ros::param::set("/torcs_inference/gear_upshift_kmh",
                   std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
-  auto node =
-      bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference",
-                           "_checkpoint:=" + path, "_action_repeat:=2", "_brake_mapping:=positive_part",
-                           "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
-                          "/tmp/bamddpg_torcs_inference_test.log");
+  auto node = bamddpg_test::spawn(
+      {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
+       "_action_repeat:=2", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=7.5",
+       "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
+      "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
   std::mutex mutex;
@@ -183,7 +183,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     bamddpg::torcsObservation(bamddpg::nodes::fromMessage(acted_on), observation);
     ensemble.aggregateAct(observation, mean, spread);
     return bamddpg::nodes::toCommand(
-        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts),
+        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts, 0, 7.5),
         answering);
   };
   // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
@@ -198,6 +198,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     EXPECT_NEAR(commands[k].throttle, want.throttle, 1e-6) << "step " << k;
     EXPECT_NEAR(commands[k].brake, want.brake, 1e-6) << "step " << k;
     EXPECT_EQ(commands[k].upshift_kmh, want.upshift_kmh) << "the policy's gearbox, for the bridge";
+    EXPECT_EQ(commands[k].downshift_margin_kmh, 7.5) << "and its hysteresis";
   }
   EXPECT_EQ(commands[0].upshift_kmh.size(), 5u);
   EXPECT_GT(std::abs(commands[3].steer - commands[0].steer), 1e-3) << "the members must act differently on new sensors";

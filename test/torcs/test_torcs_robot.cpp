@@ -347,6 +347,37 @@ TEST(TorcsEnvironment, HeldTicksShiftAtTheTasksUpshiftSpeeds) {
   EXPECT_GT(second_gear_steps, 20) << "the car never held 95-125 km/h";
 }
 
+// Full throttle from the grid with car1-trb1's 9000 rpm gearbox: at 0 km/h of margin the car,
+// near second gear's limiter at 131 km/h, shifts up, loses speed in the shift and shifts back down
+// (in the ticks our robot module holds as in the ones the client answers); a 10 km/h margin keeps
+// every upshift.
+TEST(TorcsEnvironment, ADownshiftMarginStopsTheGearboxShiftingBackAtFullThrottle) {
+  const auto downshifts = [](double margin, int port) {
+    TorcsEnvironmentConfig config = testRaces(port, 0, "margin");
+    config.task.action_repeat = 4;
+    config.task.brake_mapping = BrakeMapping::kPositivePart;
+    config.task.upshifts = kCar1Trb1RpmUpshifts;
+    config.task.downshift_margin = margin;
+    TorcsEnvironment env(config);
+    float state[kTorcsStateSize], next[kTorcsStateSize];
+    env.reset(0, state);
+    int count = 0;
+    int gear = env.sensors().gear;
+    // Aalborg's start straight: about 7.5 s from the start signal to the first turn's braking.
+    while (env.sensors().cur_lap_time < 7.0) {
+      const ScrCommand target = followTrackAxis(env.sensors(), 300.0);
+      const float action[3] = {static_cast<float>(target.steer), 1.0f, -1.0f};
+      if (env.step(action, next).done()) break;
+      if (env.sensors().gear < gear && env.sensors().cur_lap_time > 0.0) ++count;
+      gear = env.sensors().gear;
+    }
+    EXPECT_GE(gear, 3) << "margin " << margin << ": the car did not reach third gear";
+    return count;
+  };
+  EXPECT_GT(downshifts(0.0, 3120), 0) << "the plain gearbox no longer shifts back here: the test shows nothing";
+  EXPECT_EQ(downshifts(10.0, 3122), 0);
+}
+
 // A spare race whose wait for a client runs out (an episode before it outlasted the wait) ends
 // itself, and the next reset starts it again instead of trying to identify with a parked car until
 // the launcher's time limit. The robot's wait is cut to 2 s for the test.

@@ -113,6 +113,7 @@ TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
   t.action_repeat = settings.positiveInt("action_repeat");
   t.brake_mapping = readBrakeMapping(settings);
   t.upshifts = readUpshifts(settings);
+  t.downshift_margin = settings.nonNegative("gear_downshift_margin_kmh");
   t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress", "distance"}));
   t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
   t.reward_scale = settings.positive("reward_scale");
@@ -171,6 +172,7 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"action_repeat", std::to_string(task.action_repeat)},
                      {"brake_mapping", brakeMappingName(task.brake_mapping)},
                      {"gear_upshift_kmh", speeds(task.upshifts)},
+                     {"gear_downshift_margin_kmh", settingText(task.downshift_margin)},
                      {"track", tracks(c.environment)}});
   return s;
 }

@@ -74,6 +74,7 @@ struct DriveCommand {
   // its action (TORCS training: 4 ticks per step) waits for one answer's round trip, not four.
   uint32_t hold = 0;
   UpshiftSpeeds upshifts = kStandardUpshifts;  // the gears of this command's ticks
+  double downshift_margin = 0.0;               // km/h (automaticGear)
 };
 
 enum class CommandVerdict { kTaken, kStale, kInvalid };

@@ -83,12 +83,21 @@ struct ScrCommand {
   // automaticGear would. A client holding an action then waits for one packet per tick only.
   int hold = 0;
   // Extension, sent with `hold` when not the standard ones: the thresholds those held ticks'
-  // automatic gears use.
+  // automatic gears use, and (when > 0) their downshift margin.
   UpshiftSpeeds upshifts = kStandardUpshifts;
+  double downshift_margin = 0;  // km/h, >= 0
 };
 
 // Gear for a speed (m/s): 1, plus one for each threshold the speed is above (1..6).
 int automaticGear(double speed, const UpshiftSpeeds& upshifts = kStandardUpshifts);
+// The same with hysteresis: from `current_gear` (the car's, as its sensors read) the gearbox
+// shifts down to a gear only below that gear's upshift speed less `downshift_margin` (km/h).
+// Without it a car whose speed sits at a threshold (an upshift loses speed for the shift's 0.15
+// s; at 9000 rpm a gear is near its limiter) shifts up and down for as long as it stays there.
+// A margin of 0 is the gearbox above.
+int automaticGear(double speed, int current_gear, const UpshiftSpeeds& upshifts, double downshift_margin);
+// True when the margin is finite and >= 0.
+bool downshiftMarginValid(double downshift_margin);
 
 enum class ScrServerMessage { kSensors, kIdentified, kRestart, kShutdown };
 

@@ -241,6 +241,7 @@ std::string formatScrCommand(const ScrCommand& c) {
   if (c.hold > 0) {
     appendGroup(out, "hold", std::min(c.hold, kScrMaxHold));
     if (c.upshifts != kStandardUpshifts) appendGroup(out, "upshift", c.upshifts.data(), c.upshifts.size());
+    if (c.downshift_margin > 0) appendGroup(out, "downshift", c.downshift_margin);
   }
   return out;
 }
@@ -289,6 +290,8 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
     std::copy(values.begin(), values.end(), c.upshifts.begin());
     if (!upshiftsValid(c.upshifts)) throw ScrParseError("'upshift' speeds are not positive and ascending");
   }
+  c.downshift_margin = one("downshift", 0.0);
+  if (!downshiftMarginValid(c.downshift_margin)) throw ScrParseError("'downshift' margin is not a number >= 0");
   return c;
 }
 
@@ -312,6 +315,18 @@ int automaticGear(double speed, const UpshiftSpeeds& upshifts) {
   int gear = 1;
   for (double threshold : upshifts) gear += speed_kmh > threshold ? 1 : 0;
   return gear;
+}
+
+int automaticGear(double speed, int current_gear, const UpshiftSpeeds& upshifts, double downshift_margin) {
+  int gear = automaticGear(speed, upshifts);
+  const double speed_kmh = speed * kKmhPerMs;
+  // gear < 6 here: upshifts[gear - 1] is the speed that would take it one up.
+  while (gear < current_gear && speed_kmh > upshifts[static_cast<size_t>(gear - 1)] - downshift_margin) ++gear;
+  return gear;
+}
+
+bool downshiftMarginValid(double downshift_margin) {
+  return std::isfinite(downshift_margin) && downshift_margin >= 0.0;
 }
 
 std::string formatScrSensors(const ScrSensors& s) {
