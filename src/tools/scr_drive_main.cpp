@@ -1,10 +1,14 @@
 // bamddpg_scr_drive: drives one SCR car with a fixed hand-written controller and reports the
 // simulator's step rate and the laps; a trivial policy for checking TORCS, the robot module and
-// the protocol end to end, and for timing the loop without any learning.
+// the protocol end to end, for timing the loop without any learning, and (--speed 300: full
+// throttle, --seconds) for comparing gearboxes by the distance a car covers from the grid.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
+#include <string>
 
 #include "bamddpg/envs/torcs/scr_client.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
@@ -14,10 +18,33 @@ using namespace bamddpg;
 
 namespace {
 
+// "a,b,c,d,e" (km/h), ascending; empty: the standard gearbox.
+UpshiftSpeeds upshiftsFlag(const std::string& text) {
+  UpshiftSpeeds upshifts = kStandardUpshifts;
+  if (text.empty()) return upshifts;
+  std::stringstream in(text);
+  std::string item;
+  size_t k = 0;
+  bool numbers = true;
+  for (; k < upshifts.size() && std::getline(in, item, ','); ++k) {
+    char* end = nullptr;
+    upshifts[k] = std::strtod(item.c_str(), &end);
+    numbers = numbers && end != item.c_str() && *end == '\0';
+  }
+  if (!numbers || k != upshifts.size() || std::getline(in, item) || !upshiftsValid(upshifts)) {
+    throw std::invalid_argument("--upshifts '" + text + "' is not 5 ascending speeds");
+  }
+  return upshifts;
+}
+
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help"});
   if (flags.flag("help")) {
-    std::cout << "usage: bamddpg_scr_drive [--port 3001] [--steps 2000] [--speed 80] [--restart-after 0]\n";
+    std::cout << "usage: bamddpg_scr_drive [--port 3001] [--steps 2000] [--speed 80] [--restart-after 0]\n"
+                 "         [--upshifts 50,80,110,140,170] [--downshift-margin 0] [--seconds 0]\n"
+                 "  --upshifts, --downshift-margin  the automatic gearbox (km/h; gear_upshift_kmh,\n"
+                 "                    gear_downshift_margin_kmh)\n"
+                 "  --seconds S       stop S s of race time after the start signal (0: at the step limit)\n";
     return 0;
   }
   ScrClientConfig config;
@@ -25,6 +52,10 @@ int run(int argc, char** argv) {
   const int max_steps = flags.number("steps", 2000);
   const double speed = flags.number("speed", 80.0);
   const int restart_after = flags.number("restart-after", 0);
+  const UpshiftSpeeds upshifts = upshiftsFlag(flags.text("upshifts", ""));
+  const double margin = flags.number("downshift-margin", 0.0);
+  const double seconds = flags.number("seconds", 0.0);
+  if (!downshiftMarginValid(margin)) throw std::invalid_argument("--downshift-margin must be a number >= 0");
   flags.rejectUnknown();
   ScrClient client(config);
   if (!client.identify(30.0))
@@ -50,11 +81,18 @@ int run(int argc, char** argv) {
     }
     ++steps;
     ScrCommand command = followTrackAxis(sensors, speed);
+    command.gear = automaticGear(sensors.speed_x, sensors.gear, upshifts, margin);
+    // On the grid the throttle would only spin the wheels at the start signal.
+    if (sensors.cur_lap_time <= 0.0) command.accel = 0.0;
     command.meta = restart_after > 0 && steps >= restart_after;
     client.send(command);
     const TorcsEpisodeEnd end = judge.judge(sensors);
     if (end != TorcsEpisodeEnd::kRunning && end != TorcsEpisodeEnd::kStepLimit) {
       ending = torcsEpisodeEndName(end);
+      break;
+    }
+    if (seconds > 0.0 && sensors.cur_lap_time >= seconds) {
+      ending = "time";
       break;
     }
     if (steps >= max_steps) {
@@ -63,9 +101,11 @@ int run(int argc, char** argv) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("steps: %d\nsteps_per_s: %.0f\nlaps: %d\ndist_raced_m: %.1f\nlast_speed_kmh: %.1f\nending: %s\n", steps,
-              steps / std::max(wall, 1e-9), judge.laps(), sensors.dist_raced, sensors.speed_x * kKmhPerMs,
-              ending.c_str());
+  std::printf(
+      "steps: %d\nsteps_per_s: %.0f\nlaps: %d\nrace_time_s: %.2f\ndist_raced_m: %.1f\nlast_speed_kmh: %.1f\n"
+      "ending: %s\n",
+      steps, steps / std::max(wall, 1e-9), judge.laps(), sensors.cur_lap_time, sensors.dist_raced,
+      sensors.speed_x * kKmhPerMs, ending.c_str());
   std::printf("bad_packets: %lu\nforeign_packets: %lu\n", static_cast<unsigned long>(client.counters().bad_packets),
               static_cast<unsigned long>(client.counters().foreign_packets));
   return 0;
