@@ -57,10 +57,6 @@ const std::vector<FlagAlias> kAliases{
     {"sigma", {"noise_sigma"}},
 };
 
-// Keys of config/train_arm.yaml that only trainer_node reads.
-const std::vector<std::string> kNodeKeys{
-    "task",  "resume", "force", "accept_changed_settings", "step_timeout", "publish_transitions", "wait_for_recorder",
-    "env_dt"};
 constexpr int kPaperEvalEpisodes = 20;
 
 std::string formatDuration(double seconds) {
@@ -87,7 +83,7 @@ ToolRun parseToolRun(const std::vector<std::string>& given) {
   loadYamlFile(flags.text("config-dir", configDirectory()) + "/train_arm.yaml", *text);
   loadRunSettings(line.resume, *text);
   applySettingFlags(flags, *text, kAliases);
-  for (const std::string& key : kNodeKeys) text->ignore(key);
+  for (const std::string& key : armNodeOnlyKeys()) text->ignore(key);
   ToolRun t;
   t.spec = readArmRunSpec(SettingsReader(text));
   rejectUnreadSettings(*text);

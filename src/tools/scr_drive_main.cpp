@@ -37,6 +37,60 @@ UpshiftSpeeds upshiftsFlag(const std::string& text) {
   return upshifts;
 }
 
+struct DriveOptions {
+  int max_steps = 2000;
+  double speed = 80.0;  // km/h the driver holds
+  int restart_after = 0;
+  UpshiftSpeeds upshifts = kStandardUpshifts;
+  double margin = 0.0;   // km/h
+  double seconds = 0.0;  // of race time; 0: no limit
+};
+
+struct DriveResult {
+  int steps = 0;
+  std::string ending = "shutdown";
+  ScrSensors last;
+  int laps = 0;
+};
+
+DriveResult drive(ScrClient& client, const DriveOptions& o) {
+  TorcsEpisodeConfig episode;
+  episode.max_steps = o.max_steps;
+  TorcsEpisodeJudge judge(episode);
+  DriveResult r;
+  ScrSensors& sensors = r.last;
+  for (;;) {
+    const ScrClientEvent event = client.receive(10.0, sensors);
+    if (event == ScrClientEvent::kShutdown) break;
+    if (event != ScrClientEvent::kSensors) {
+      r.ending = event == ScrClientEvent::kRestart ? "restart" : "server silent for 10 s";
+      break;
+    }
+    ++r.steps;
+    ScrCommand command = followTrackAxis(sensors, o.speed);
+    command.gear = automaticGear(sensors.speed_x, sensors.gear, o.upshifts, o.margin);
+    // On the grid the throttle would only spin the wheels at the start signal.
+    if (sensors.cur_lap_time <= 0.0) command.accel = 0.0;
+    command.meta = o.restart_after > 0 && r.steps >= o.restart_after;
+    client.send(command);
+    const TorcsEpisodeEnd end = judge.judge(sensors);
+    r.laps = judge.laps();
+    if (end != TorcsEpisodeEnd::kRunning && end != TorcsEpisodeEnd::kStepLimit) {
+      r.ending = torcsEpisodeEndName(end);
+      break;
+    }
+    if (o.seconds > 0.0 && sensors.cur_lap_time >= o.seconds) {
+      r.ending = "time";
+      break;
+    }
+    if (r.steps >= o.max_steps) {
+      r.ending = "step limit";
+      break;
+    }
+  }
+  return r;
+}
+
 int run(int argc, char** argv) {
   tools::Flags flags(argc, argv, {"help"});
   if (flags.flag("help")) {
@@ -49,63 +103,26 @@ int run(int argc, char** argv) {
   }
   ScrClientConfig config;
   config.server_port = flags.number("port", 3001);
-  const int max_steps = flags.number("steps", 2000);
-  const double speed = flags.number("speed", 80.0);
-  const int restart_after = flags.number("restart-after", 0);
-  const UpshiftSpeeds upshifts = upshiftsFlag(flags.text("upshifts", ""));
-  const double margin = flags.number("downshift-margin", 0.0);
-  const double seconds = flags.number("seconds", 0.0);
-  if (!downshiftMarginValid(margin)) throw std::invalid_argument("--downshift-margin must be a number >= 0");
+  DriveOptions o;
+  o.max_steps = flags.number("steps", o.max_steps);
+  o.speed = flags.number("speed", o.speed);
+  o.restart_after = flags.number("restart-after", 0);
+  o.upshifts = upshiftsFlag(flags.text("upshifts", ""));
+  o.margin = flags.number("downshift-margin", 0.0);
+  o.seconds = flags.number("seconds", 0.0);
+  if (!downshiftMarginValid(o.margin)) throw std::invalid_argument("--downshift-margin must be a number >= 0");
   flags.rejectUnknown();
   ScrClient client(config);
   if (!client.identify(30.0))
     throw std::runtime_error("no SCR server answered on port " + std::to_string(config.server_port));
-
-  TorcsEpisodeConfig episode;
-  episode.max_steps = max_steps;
-  TorcsEpisodeJudge judge(episode);
-  ScrSensors sensors;
-  int steps = 0;
   const auto start = std::chrono::steady_clock::now();
-  std::string ending = "shutdown";
-  for (;;) {
-    const ScrClientEvent event = client.receive(10.0, sensors);
-    if (event == ScrClientEvent::kShutdown) break;
-    if (event == ScrClientEvent::kRestart) {
-      ending = "restart";
-      break;
-    }
-    if (event == ScrClientEvent::kTimeout) {
-      ending = "server silent for 10 s";
-      break;
-    }
-    ++steps;
-    ScrCommand command = followTrackAxis(sensors, speed);
-    command.gear = automaticGear(sensors.speed_x, sensors.gear, upshifts, margin);
-    // On the grid the throttle would only spin the wheels at the start signal.
-    if (sensors.cur_lap_time <= 0.0) command.accel = 0.0;
-    command.meta = restart_after > 0 && steps >= restart_after;
-    client.send(command);
-    const TorcsEpisodeEnd end = judge.judge(sensors);
-    if (end != TorcsEpisodeEnd::kRunning && end != TorcsEpisodeEnd::kStepLimit) {
-      ending = torcsEpisodeEndName(end);
-      break;
-    }
-    if (seconds > 0.0 && sensors.cur_lap_time >= seconds) {
-      ending = "time";
-      break;
-    }
-    if (steps >= max_steps) {
-      ending = "step limit";
-      break;
-    }
-  }
+  const DriveResult r = drive(client, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
       "steps: %d\nsteps_per_s: %.0f\nlaps: %d\nrace_time_s: %.2f\ndist_raced_m: %.1f\nlast_speed_kmh: %.1f\n"
       "ending: %s\n",
-      steps, steps / std::max(wall, 1e-9), judge.laps(), sensors.cur_lap_time, sensors.dist_raced,
-      sensors.speed_x * kKmhPerMs, ending.c_str());
+      r.steps, r.steps / std::max(wall, 1e-9), r.laps, r.last.cur_lap_time, r.last.dist_raced,
+      r.last.speed_x * kKmhPerMs, r.ending.c_str());
   std::printf("bad_packets: %lu\nforeign_packets: %lu\n", static_cast<unsigned long>(client.counters().bad_packets),
               static_cast<unsigned long>(client.counters().foreign_packets));
   return 0;

@@ -90,16 +90,6 @@ const std::vector<FlagAlias> kAliases{
     {"noise-sigma", {"noise_steer_sigma", "noise_throttle_sigma", "noise_brake_sigma"}, true},
 };
 
-// Keys of config/train_torcs.yaml that only trainer_node reads.
-const std::vector<std::string> kNodeKeys{"task",
-                                         "resume",
-                                         "force",
-                                         "accept_changed_settings",
-                                         "step_timeout",
-                                         "publish_transitions",
-                                         "wait_for_recorder",
-                                         "bridges_in_trainer"};
-
 // The run's settings and what this process adds: where its races are, where it writes.
 struct ToolRun {
   TorcsRunSpec spec;
@@ -133,7 +123,7 @@ ToolRun parseToolRun(const std::vector<std::string>& given) {
   ToolRun t;
   t.args = line.args;
   const auto text = std::make_shared<TextSettings>(resolveSettings(flags, line.resume));
-  for (const std::string& key : kNodeKeys) text->ignore(key);
+  for (const std::string& key : torcsNodeOnlyKeys()) text->ignore(key);
   t.spec = readTorcsRunSpec(SettingsReader(text));
   rejectUnreadSettings(*text);
   TorcsRaceConfig& race = t.spec.experiment.environment.race;

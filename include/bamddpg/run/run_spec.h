@@ -42,6 +42,11 @@ struct ArmRunSpec {
 TorcsRunSpec readTorcsRunSpec(const SettingsReader& settings);
 ArmRunSpec readArmRunSpec(const SettingsReader& settings);
 
+// The keys of config/train_torcs.yaml and train_arm.yaml that only trainer_node reads (how it
+// finds its environments and starts); the readers above read all the others.
+const std::vector<std::string>& torcsNodeOnlyKeys();
+const std::vector<std::string>& armNodeOnlyKeys();
+
 // The lines of the run's settings.yaml; read back by the readers above, they give the same spec.
 SettingsList runSettings(const TorcsRunSpec& spec);
 SettingsList runSettings(const ArmRunSpec& spec);

@@ -71,4 +71,23 @@ SettingsList runSettings(const ArmRunSpec& spec) {
   return s;
 }
 
+const std::vector<std::string>& torcsNodeOnlyKeys() {
+  static const std::vector<std::string> keys{"task",
+                                             "resume",
+                                             "force",
+                                             "accept_changed_settings",
+                                             "step_timeout",
+                                             "publish_transitions",
+                                             "wait_for_recorder",
+                                             "bridges_in_trainer"};
+  return keys;
+}
+
+const std::vector<std::string>& armNodeOnlyKeys() {
+  static const std::vector<std::string> keys{
+      "task",  "resume", "force", "accept_changed_settings", "step_timeout", "publish_transitions", "wait_for_recorder",
+      "env_dt"};
+  return keys;
+}
+
 }  // namespace bamddpg
