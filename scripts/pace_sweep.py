@@ -3,7 +3,7 @@
 list of road tracks against TORCS's own robots (scripts/road_table.py), then the figures the
 race pace targets ask for, per seed and over the seeds (median and worst).
 
-  scripts/pace_sweep.py SWEEP_DIR [--checkpoint best_actors.ckpt|actors.ckpt|fastest] [--settings FILE]
+  scripts/pace_sweep.py SWEEP_DIR [--checkpoint best_actors.ckpt|actors.ckpt|fastest] [--settings FILE|run]
                         [--tracks road] [--laps 2] [--robots out/robot_laps] [--out DIR]
 
 SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's table goes to
@@ -123,7 +123,8 @@ def main():
     parser.add_argument("sweep")
     parser.add_argument("--checkpoint", default="best_actors.ckpt",
                         help="a file of each run directory, or `fastest`: the fastest lapping lap check's actors")
-    parser.add_argument("--settings", default="")
+    parser.add_argument("--settings", default="",
+                        help="the settings the policies act with (their gearbox); `run`: each seed's own settings.yaml")
     parser.add_argument("--tracks", default="road")
     parser.add_argument("--laps", type=int, default=2)
     parser.add_argument("--robots", default=os.path.join(os.path.dirname(HERE), "out", "robot_laps"))
@@ -143,7 +144,7 @@ def main():
                    args.tracks, "--laps", str(args.laps), "--robots", args.robots, "--port", str(args.port),
                    "--out", seed_out]
         if args.settings:
-            command += ["--settings", args.settings]
+            command += ["--settings", os.path.join(run_dir, "settings.yaml") if args.settings == "run" else args.settings]
         print("pace_sweep: seed %d" % seed, flush=True)
         if subprocess.run(command, stdout=subprocess.DEVNULL).returncode != 0:
             raise SystemExit("pace_sweep: road_table.py failed for seed %d (%s)" % (seed, seed_out))
