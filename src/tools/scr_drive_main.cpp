@@ -5,37 +5,19 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
-#include <sstream>
+#include <memory>
 #include <string>
 
 #include "bamddpg/envs/torcs/scr_client.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/run/run_settings.h"
+#include "bamddpg/util/settings.h"
 #include "flags.h"
 
 using namespace bamddpg;
 
 namespace {
-
-// "a,b,c,d,e" (km/h), ascending; empty: the standard gearbox.
-UpshiftSpeeds upshiftsFlag(const std::string& text) {
-  UpshiftSpeeds upshifts = kStandardUpshifts;
-  if (text.empty()) return upshifts;
-  std::stringstream in(text);
-  std::string item;
-  size_t k = 0;
-  bool numbers = true;
-  for (; k < upshifts.size() && std::getline(in, item, ','); ++k) {
-    char* end = nullptr;
-    upshifts[k] = std::strtod(item.c_str(), &end);
-    numbers = numbers && end != item.c_str() && *end == '\0';
-  }
-  if (!numbers || k != upshifts.size() || std::getline(in, item) || !upshiftsValid(upshifts)) {
-    throw std::invalid_argument("--upshifts '" + text + "' is not 5 ascending speeds");
-  }
-  return upshifts;
-}
 
 struct DriveOptions {
   int max_steps = 2000;
@@ -74,7 +56,6 @@ DriveResult drive(ScrClient& client, const DriveOptions& o) {
     command.meta = o.restart_after > 0 && r.steps >= o.restart_after;
     client.send(command);
     const TorcsEpisodeEnd end = judge.judge(sensors);
-    r.laps = judge.laps();
     if (end != TorcsEpisodeEnd::kRunning && end != TorcsEpisodeEnd::kStepLimit) {
       r.ending = torcsEpisodeEndName(end);
       break;
@@ -88,6 +69,7 @@ DriveResult drive(ScrClient& client, const DriveOptions& o) {
       break;
     }
   }
+  r.laps = judge.laps();
   return r;
 }
 
@@ -107,10 +89,14 @@ int run(int argc, char** argv) {
   o.max_steps = flags.number("steps", o.max_steps);
   o.speed = flags.number("speed", o.speed);
   o.restart_after = flags.number("restart-after", 0);
-  o.upshifts = upshiftsFlag(flags.text("upshifts", ""));
-  o.margin = flags.number("downshift-margin", 0.0);
+  // The gearbox through the settings' own readers: the same lists and checks as the policy's.
+  auto gearbox = std::make_shared<TextSettings>();
+  gearbox->set("gear_upshift_kmh", flags.text("upshifts", "[50, 80, 110, 140, 170]"), "--upshifts");
+  gearbox->set("gear_downshift_margin_kmh", flags.text("downshift-margin", "0"), "--downshift-margin");
+  const SettingsReader gears(gearbox);
+  o.upshifts = readUpshifts(gears);
+  o.margin = gears.nonNegative("gear_downshift_margin_kmh");
   o.seconds = flags.number("seconds", 0.0);
-  if (!downshiftMarginValid(o.margin)) throw std::invalid_argument("--downshift-margin must be a number >= 0");
   flags.rejectUnknown();
   ScrClient client(config);
   if (!client.identify(30.0))
