@@ -61,6 +61,7 @@ check_every: 9           # episodes: then a lap check of the training track (one
                          # 0: one chunk, no lap checks
 keep_rule: most_members  # which passed check is best_actors.ckpt: latest, fastest, most_members
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
+step_budget: 0           # environment steps over all resumes: training stops at the first check after them (0: none)
 resume: false            # true: go on from output_dir's run.ckpt
 accept_changed_settings: false  # resume: go on with settings other than the run's settings.yaml (else refused)
 force: false             # true: start over in an output_dir that holds a run (else refused)

@@ -29,7 +29,7 @@ const char* kUsage =
     "         [--hidden 128,128] [--batch N] [--warmup N] [--actor-lr X] [--critic-lr X]\n"
     "         [--gamma X] [--tau X] [--sigma X] [--noise-decay X] [--check-every 25]\n"
     "         [--check-episodes 20] [--keep-rule latest|fastest|most_members] [--minutes 0]\n"
-    "         [--envs 1] [--force] [--quiet] [--config-dir DIR] [--KEY VALUE]\n"
+    "         [--step-budget 0] [--envs 1] [--force] [--quiet] [--config-dir DIR] [--KEY VALUE]\n"
     "       bamddpg_arm_experiment --resume DIR\n"
     "Trains N DDPG members on the arm (one environment: members take turns; --envs N: member k\n"
     "drives environment k, the paper's section 4.1.2): every --check-every\n"

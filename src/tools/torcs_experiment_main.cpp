@@ -27,8 +27,9 @@ namespace {
 
 const char* kUsage =
     "usage: bamddpg_torcs_experiment --race-script FILE --driver-dir DIR [--members 3] [--episodes 300]\n"
-    "         [--minutes 0] [--check-every 9] [--stop-on-lap] [--track road/aalborg|LIST] [--port 3001]\n"
-    "         [--seed 1] [--hidden 128,128] [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
+    "         [--minutes 0] [--step-budget 0] [--check-every 9] [--stop-on-lap]\n"
+    "         [--track road/aalborg|LIST] [--port 3001] [--seed 1] [--hidden 128,128]\n"
+    "         [--actor-lr 1e-4] [--critic-lr 1e-3] [--tau 0.005]\n"
     "         [--action-repeat 4] [--reward-scale 0.0025] [--preactivation-penalty 0.01] [--threads 0]\n"
     "         [--updates-per-step 1] [--replay 100000] [--subsample-ratio 0.5] [--envs 3]\n"
     "         [--brake-keep 1] [--eval-steps 5000]\n"
@@ -44,6 +45,7 @@ const char* kUsage =
     "  --config-dir DIR for others), then the flags: every key there also works as a flag,\n"
     "  --key-with-dashes VALUE (--replay-capacity 1000000); the short flags above are aliases.\n"
     "  --minutes M       stop training after M minutes of wall time (0: run all episodes)\n"
+    "  --step-budget S   stop training at the first lap check after S steps (the same on any load)\n"
     "  --track T         the training track; a comma-separated list: the episodes of each race\n"
     "                    take the tracks in turn (race k begins at the k-th)\n"
     "  --check-every K   every K episodes the aggregate drives one lap of each training track\n"
@@ -301,8 +303,9 @@ std::string trainingJson(const ToolRun& t, const TrainingSession& session) {
   result << std::setprecision(10) << "{\"seed\": " << c.ensemble.seed << ", \"members\": " << c.ensemble.members
          << ", \"track\": \"" << c.environment.race.track
          << "\", \"tracks\": " << jsonList(trainingTracks(c.environment)) << ", \"minutes\": " << t.spec.plan.minutes
-         << ", \"episodes\": " << state.episode << ", \"total_steps\": " << state.total_steps
-         << ", \"wall_time\": " << session.run.elapsed() << ",\n\"first_lap\": ";
+         << ", \"step_budget\": " << t.spec.plan.step_budget << ", \"episodes\": " << state.episode
+         << ", \"total_steps\": " << state.total_steps << ", \"wall_time\": " << session.run.elapsed()
+         << ",\n\"first_lap\": ";
   if (state.first_pass >= 0) {
     const CheckRecord& first = state.checks[static_cast<size_t>(state.first_pass)];
     result << "{\"episode\": " << first.episode << ", \"total_steps\": " << first.total_steps

@@ -54,8 +54,8 @@ struct Trained {
   Index replay_size = 0;
 };
 
-Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {},
-                 bool keep_checks = false) {
+Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}, bool keep_checks = false,
+                 long step_budget = 0) {
   ArmExperimentConfig c = smallArm();
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, replaySeed(1));
@@ -67,6 +67,7 @@ Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator 
   rc.resume = resume;
   rc.overwrite = !resume;
   rc.keep_every_check = keep_checks;
+  rc.step_budget = step_budget;
   TrainConfig train = c.train;
   train.episodes = stop_after;
   auto validator = [&](Ensemble& e) {
@@ -165,6 +166,20 @@ TEST(TrainingRun, TheCurveCarriesTheLearningMetricsOfEachEpisode) {
   EXPECT_DOUBLE_EQ(noise.front(), 1.0);
   EXPECT_NEAR(noise.back(), std::pow(0.99, 11), 1e-9);  // the arm's decay per episode (10 digits)
   for (size_t k = 1; k < updates.size(); ++k) EXPECT_GE(updates[k], updates[k - 1]);
+}
+
+TEST(TrainingRun, AStepBudgetEndsTheRunAtTheFirstChunkThatReachesItAcrossAResume) {
+  const std::string free_run = tempDir("unbudgeted"), whole = tempDir("budget"), parts = tempDir("budget_parts");
+  trainFor(free_run, false, 12);
+  const std::vector<double> steps = curveColumn(free_run, "total_steps");
+  ASSERT_EQ(steps.size(), 12u);
+  // One step past the first chunk's (episodes 0-3): the run ends with the second chunk, not mid-way.
+  const long budget = static_cast<long>(steps[3]) + 1;
+  trainFor(whole, false, 12, {}, false, budget);
+  EXPECT_EQ(curveColumn(whole, "total_steps"), std::vector<double>(steps.begin(), steps.begin() + 8));
+  trainFor(parts, false, 4, {}, false, budget);
+  trainFor(parts, true, 12, {}, false, budget);
+  EXPECT_EQ(curveEpisodes(parts).size(), 8u) << "the budget counts the steps before the resume too";
 }
 
 TEST(TrainingRun, EpisodesAfterTheLastCheckpointAreRunAgainAndLoggedOnce) {

@@ -90,6 +90,7 @@ TEST(TrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "trainer", {"_keep_rule:=best"}, "keep_rule must be fastest, latest or most_members");
   expectRejected("trainer_node", "trainer", {"_check_episodes:=0"}, "/check_episodes must be a positive integer");
   expectRejected("trainer_node", "trainer", {"_minutes:=-1.0"}, "/minutes must be >= 0");
+  expectRejected("trainer_node", "trainer", {"_step_budget:=-5"}, "/step_budget must be an integer >= 0");
   expectRejected("trainer_node", "trainer", {"_resume:=true", "_force:=true"}, "resume and force exclude each other");
 }
 

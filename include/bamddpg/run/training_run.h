@@ -35,7 +35,10 @@ struct TrainingRunConfig {
   std::string directory;
   // Episodes per chunk: after each, a validation and a checkpoint (0: one chunk, no validation).
   int chunk_episodes = 9;
-  double minutes = 0.0;       // wall-time budget over all resumes (0: none)
+  double minutes = 0.0;  // wall-time budget over all resumes (0: none)
+  // Environment steps over all resumes (0: none): the run stops at the end of the first chunk that
+  // reaches them, so that a budget in steps (a replay buffer wrapped k times) is the same on any load.
+  long step_budget = 0;
   bool stop_on_pass = false;  // stop after the first passed validation
   bool resume = false;        // go on from the directory's checkpoint
   // Without resume, a directory that already holds a run is refused unless this is set.

@@ -77,6 +77,7 @@ void TrainingRunConfig::validate() const {
   if (directory.empty()) throw std::invalid_argument("training run: no directory");
   if (chunk_episodes < 0) throw std::invalid_argument("training run: chunk_episodes must be >= 0");
   if (!(minutes >= 0.0)) throw std::invalid_argument("training run: minutes must be >= 0");
+  if (step_budget < 0) throw std::invalid_argument("training run: step_budget must be >= 0");
   if (resume && overwrite) throw std::invalid_argument("training run: resume and overwrite exclude each other");
 }
 
@@ -297,7 +298,10 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
 void TrainingRun::run(const EpisodeCallback& on_episode, const std::function<void(const CheckRecord&)>& on_check,
                       const std::function<void()>& between_rounds) {
   const int chunk = config_.chunk_episodes > 0 ? config_.chunk_episodes : std::max(train_.episodes, 1);
-  auto budget_left = [&] { return config_.minutes == 0.0 || elapsed() < config_.minutes * 60.0; };
+  auto budget_left = [&] {
+    return (config_.minutes == 0.0 || elapsed() < config_.minutes * 60.0) &&
+           (config_.step_budget == 0 || state_.total_steps < config_.step_budget);
+  };
   auto stopped_on_pass = [&] { return config_.stop_on_pass && state_.first_pass >= 0; };
   while (state_.episode < train_.episodes && budget_left() && !stopped_on_pass()) {
     TrainConfig part = train_;

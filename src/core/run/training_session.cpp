@@ -36,6 +36,7 @@ TrainingRunConfig runConfig(const RunPlan& plan, const RunPlace& place) {
   rc.directory = place.directory;
   rc.chunk_episodes = plan.check_every;
   rc.minutes = plan.minutes;
+  rc.step_budget = plan.step_budget;
   rc.keep_rule = plan.keep_rule;
   rc.stop_on_pass = place.stop_on_pass;
   rc.resume = place.resume;
