@@ -126,10 +126,14 @@ def seconds(value):
     return "%.1f s (%.1f min)" % (value, value / 60.0)
 
 
+def budget_text(minutes):
+    return "%g minutes each" % minutes if minutes > 0 else "no wall-time budget (the flags bound them)"
+
+
 def markdown(summary):
     n = summary["finished"]
     lines = [
-        "# Seed sweep: %d of %d seeds finished, %.0f minutes each" % (n, len(summary["seeds"]), summary["minutes"]),
+        "# Seed sweep: %d of %d seeds finished, %s" % (n, len(summary["seeds"]), budget_text(summary["minutes"])),
         "",
         "Flags: `%s`" % (" ".join(summary["flags"]) or "(the defaults)"),
         "",
@@ -238,8 +242,8 @@ def main():
 
     results = load_results(args.out, seeds)
     todo = [seed for seed in seeds if seed not in results]
-    print("seed_sweep: %d seeds, %d done, %d to run, %d at a time, %.0f min each"
-          % (len(seeds), len(results), len(todo), args.jobs, args.minutes), flush=True)
+    print("seed_sweep: %d seeds, %d done, %d to run, %d at a time, %s"
+          % (len(seeds), len(results), len(todo), args.jobs, budget_text(args.minutes)), flush=True)
 
     running = {}  # slot -> (seed, process, started)
     free_slots = list(range(args.jobs))
