@@ -154,6 +154,8 @@ def fig8_pair(out, label, bam_name, ddpg_name, episodes_budget):
     by_seed = {r["seed"]: r for r in ddpg}
     ratios = [r["curve"][common - 1][0] / by_seed[r["seed"]]["curve"][common - 1][0] for r in bam
               if r["seed"] in by_seed]
+    if not ratios:
+        return lines + ["No seed was run in both configurations yet.", ""], None
     lines.append("Episodes are episodes of experience (with three races, three per round). Every run of the pair "
                  "reached %d of the %d episodes budgeted (the wall-time cap ended the rest)%s. BAMDDPG's wall time "
                  "to episode %d over DDPG's, seed by seed: %s; median %.2f (the paper: %.2f for 6000 episodes)." % (
@@ -312,6 +314,11 @@ def table5_section(out, budget):
     groups = {name: runs(out, name) for name, _, _ in TABLE5}
     lines += table(["subpolicies N"] + FINAL_HEADER[1:], [final_row(label, groups[name]) for name, label, _ in TABLE5
                                                             if groups[name]])
+    short = ["%s seed %d" % (label, r["seed"]) for name, label, _ in TABLE5 for r in groups[name]
+             if r["result"]["total_steps"] < budget["wraps"] * 100000]
+    if short:
+        lines += ["Ended by the %g-minute safety cap before the step budget: %s." % (budget["steps_cap_minutes"],
+                                                                                   ", ".join(short)), ""]
     lines += ["The paper's Table 5 (one run each, 6000 episodes):", ""]
     lines += table(["subpolicies", "training time (h)", "steps driven (Aalborg)", "pass Aalborg / CG1 / CG2"],
                    [[n, "%.2f" % h, s, p] for n, (h, s, p) in PAPER_TABLE5.items()])
@@ -489,7 +496,10 @@ def main():
     parser.add_argument("--fig8-minutes", type=float, default=15.0)
     parser.add_argument("--wraps", type=int, default=3)
     args = parser.parse_args()
-    write(args.out, args.parts.split(","), {"fig8_minutes": args.fig8_minutes, "wraps": args.wraps, "episodes": 6000})
+    import paper_experiments  # its budgets (it imports this module: here, not at the top)
+    write(args.out, args.parts.split(","), {"fig8_minutes": args.fig8_minutes, "wraps": args.wraps,
+                                            "episodes": paper_experiments.EPISODES,
+                                            "steps_cap_minutes": paper_experiments.STEPS_CAP_MINUTES})
 
 
 if __name__ == "__main__":
