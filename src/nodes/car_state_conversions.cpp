@@ -70,8 +70,9 @@ CarCommand toCommand(const ScrCommand& command, const CarState& answering) {
   c.steer = command.steer;
   c.throttle = command.accel;
   c.brake = command.brake;
-  if (command.upshifts != kStandardUpshifts) c.upshift_kmh.assign(command.upshifts.begin(), command.upshifts.end());
-  c.downshift_margin_kmh = command.downshift_margin;
+  const Gearbox& gearbox = command.gearbox;
+  if (gearbox.upshifts != kStandardUpshifts) c.upshift_kmh.assign(gearbox.upshifts.begin(), gearbox.upshifts.end());
+  c.downshift_margin_kmh = gearbox.downshift_margin;
   return c;
 }
 

@@ -190,12 +190,13 @@ void TorcsBridge::onCommand(const CarCommand::ConstPtr& command) {
   drive.throttle = command->throttle;
   drive.brake = command->brake;
   drive.hold = command->hold;
-  drive.downshift_margin = command->downshift_margin_kmh;
+  drive.gearbox.downshift_margin = command->downshift_margin_kmh;
+  UpshiftSpeeds& upshifts = drive.gearbox.upshifts;
   if (!command->upshift_kmh.empty()) {
     // A wrong count is as unusable as a NaN: the link refuses and counts both.
-    drive.upshifts.fill(std::numeric_limits<double>::quiet_NaN());
-    if (command->upshift_kmh.size() == drive.upshifts.size()) {
-      std::copy(command->upshift_kmh.begin(), command->upshift_kmh.end(), drive.upshifts.begin());
+    upshifts.fill(std::numeric_limits<double>::quiet_NaN());
+    if (command->upshift_kmh.size() == upshifts.size()) {
+      std::copy(command->upshift_kmh.begin(), command->upshift_kmh.end(), upshifts.begin());
     }
   }
   if (link_->offerCommand(drive) == CommandVerdict::kInvalid) {

@@ -16,8 +16,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   const std::string path = params.get<std::string>("checkpoint");
   action_repeat_ = params.positiveInt("action_repeat");
   brake_mapping_ = readBrakeMapping(params);
-  upshifts_ = readUpshifts(params);
-  downshift_margin_ = params.nonNegative("gear_downshift_margin_kmh");
+  gearbox_ = readGearbox(params);
   ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
   state_ = Vector::Zero(kTorcsStateSize);
   mean_ = Vector::Zero(kTorcsActionSize);
@@ -60,8 +59,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const CarCommand command =
-      toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, upshifts_, 0, downshift_margin_), *state);
+  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, gearbox_), *state);
   command_pub_.publish(command);
   if (refused) {
     diagnostics_->refused();

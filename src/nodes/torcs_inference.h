@@ -27,8 +27,7 @@ class TorcsInferenceNode {
   std::unique_ptr<Ensemble> ensemble_;
   int action_repeat_ = 1;
   BrakeMapping brake_mapping_ = BrakeMapping::kAffine;
-  UpshiftSpeeds upshifts_ = kStandardUpshifts;
-  double downshift_margin_ = 0.0;  // km/h
+  Gearbox gearbox_;
   ros::Publisher command_pub_, spread_pub_;
   ros::Subscriber state_sub_;
   Vector state_, mean_, spread_;

@@ -23,8 +23,7 @@ struct DriveOptions {
   int max_steps = 2000;
   double speed = 80.0;  // km/h the driver holds
   int restart_after = 0;
-  UpshiftSpeeds upshifts = kStandardUpshifts;
-  double margin = 0.0;   // km/h
+  Gearbox gearbox;
   double seconds = 0.0;  // of race time; 0: no limit
 };
 
@@ -50,7 +49,7 @@ DriveResult drive(ScrClient& client, const DriveOptions& o) {
     }
     ++r.steps;
     ScrCommand command = followTrackAxis(sensors, o.speed);
-    command.gear = automaticGear(sensors.speed_x, sensors.gear, o.upshifts, o.margin);
+    command.gear = o.gearbox.gear(sensors.speed_x, sensors.gear);
     // On the grid the throttle would only spin the wheels at the start signal.
     if (sensors.cur_lap_time <= 0.0) command.accel = 0.0;
     command.meta = o.restart_after > 0 && r.steps >= o.restart_after;
@@ -90,12 +89,10 @@ int run(int argc, char** argv) {
   o.speed = flags.number("speed", o.speed);
   o.restart_after = flags.number("restart-after", 0);
   // The gearbox through the settings' own readers: the same lists and checks as the policy's.
-  auto gearbox = std::make_shared<TextSettings>();
-  gearbox->set("gear_upshift_kmh", flags.text("upshifts", "[50, 80, 110, 140, 170]"), "--upshifts");
-  gearbox->set("gear_downshift_margin_kmh", flags.text("downshift-margin", "0"), "--downshift-margin");
-  const SettingsReader gears(gearbox);
-  o.upshifts = readUpshifts(gears);
-  o.margin = gears.nonNegative("gear_downshift_margin_kmh");
+  auto gear_flags = std::make_shared<TextSettings>();
+  gear_flags->set("gear_upshift_kmh", flags.text("upshifts", "[50, 80, 110, 140, 170]"), "--upshifts");
+  gear_flags->set("gear_downshift_margin_kmh", flags.text("downshift-margin", "0"), "--downshift-margin");
+  o.gearbox = readGearbox(SettingsReader(gear_flags));
   o.seconds = flags.number("seconds", 0.0);
   flags.rejectUnknown();
   ScrClient client(config);

@@ -109,7 +109,7 @@ void drive(int index, tCarElt* car, tSituation* s) {
       seen.speed_x = c.sensors.speed_x;  // a packet the client refuses too: the car's own speed
       seen.gear = c.sensors.gear;
     }
-    c.command.gear = bamddpg::automaticGear(seen.speed_x, seen.gear, c.command.upshifts, c.command.downshift_margin);
+    c.command.gear = c.command.gearbox.gear(seen.speed_x, seen.gear);
   } else if (c.server->exchange(c.sensors, c.command)) {
     c.held = c.command.hold;
   }

@@ -89,7 +89,7 @@ TEST(RunSettings, TheRacingYamlSetsTheRewardTheGearboxAndTheKeepRule) {
   const auto racing = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing.yaml"});
   const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(racing));
   EXPECT_EQ(spec.experiment.environment.task.reward.kind, TorcsRewardKind::kProgress);
-  EXPECT_EQ(spec.experiment.environment.task.upshifts, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(spec.experiment.environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts);
   EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
   EXPECT_EQ(racing->unread(), kTorcsNodeKeys);
 }
@@ -100,7 +100,7 @@ TEST(RunSettings, ThePaperYamlPinsTheTaskAndTakesTurnsOnOneRace) {
   const auto paper = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing.yaml", "paper.yaml"});
   const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(paper));
   EXPECT_EQ(spec.experiment.environment.task.reward.kind, TorcsRewardKind::kEq14);
-  EXPECT_EQ(spec.experiment.environment.task.upshifts, kStandardUpshifts);
+  EXPECT_EQ(spec.experiment.environment.task.gearbox.upshifts, kStandardUpshifts);
   EXPECT_EQ(spec.plan.envs, 1);
   EXPECT_EQ(spec.plan.keep_rule, KeepRule::kLatest);
 }

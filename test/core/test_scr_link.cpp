@@ -233,12 +233,12 @@ TEST(ScrLink, AServerThatHoldsIsToldTheHoldAndItsHeldPacketsAreLeftUnanswered) {
   ASSERT_NO_FATAL_FAILURE(running.firstPacketHandedOn());
   DriveCommand held = command(1, 0, 0.3);
   held.hold = 2;
-  held.upshifts = kCar1Trb1RpmUpshifts;
+  held.gearbox.upshifts = kCar1Trb1RpmUpshifts;
   EXPECT_EQ(link.offerCommand(held), CommandVerdict::kTaken);
   const ScrCommand sent = nextCommand(server);
   EXPECT_DOUBLE_EQ(sent.steer, 0.3);
   EXPECT_EQ(sent.hold, 2) << "the server drives the held ticks itself";
-  EXPECT_EQ(sent.upshifts, kCar1Trb1RpmUpshifts) << "with the command's gearbox";
+  EXPECT_EQ(sent.gearbox.upshifts, kCar1Trb1RpmUpshifts) << "with the command's gearbox";
   // Steps 1 and 2 go out unanswered by the server: handed on, and nothing sent for them.
   server.answer(packet(30.0));
   server.answer(packet(40.0));

@@ -210,15 +210,15 @@ TEST(ScrProtocol, AHoldIsSentOnlyWhenThereIsOneAndReadWithinItsRange) {
 // The held ticks' gearbox travels with the hold, and only when it is not the standard one.
 TEST(ScrProtocol, UpshiftSpeedsTravelWithAHoldAndAreRefusedUnlessAscending) {
   ScrCommand c;
-  c.upshifts = kCar1Trb1RpmUpshifts;
+  c.gearbox.upshifts = kCar1Trb1RpmUpshifts;
   EXPECT_EQ(formatScrCommand(c).find("upshift"), std::string::npos) << "no hold, no extension";
   c.hold = 3;
   const std::string text = formatScrCommand(c);
   EXPECT_NE(text.find("(upshift 83 131 178 227 277)"), std::string::npos) << text;
-  EXPECT_EQ(parseScrCommand(text.data(), text.size()).upshifts, kCar1Trb1RpmUpshifts);
-  c.upshifts = kStandardUpshifts;
+  EXPECT_EQ(parseScrCommand(text.data(), text.size()).gearbox.upshifts, kCar1Trb1RpmUpshifts);
+  c.gearbox.upshifts = kStandardUpshifts;
   EXPECT_EQ(formatScrCommand(c).find("upshift"), std::string::npos);
-  EXPECT_EQ(parseScrCommand("(hold 3)", 8).upshifts, kStandardUpshifts);
+  EXPECT_EQ(parseScrCommand("(hold 3)", 8).gearbox.upshifts, kStandardUpshifts);
   const auto parse = [](const std::string& t) { return parseScrCommand(t.data(), t.size()); };
   EXPECT_THROW(parse("(hold 3)(upshift 50 80 110 140)"), ScrParseError);
   EXPECT_THROW(parse("(hold 3)(upshift 50 80 70 140 170)"), ScrParseError);
@@ -231,11 +231,11 @@ TEST(ScrProtocol, TheDownshiftMarginTravelsWithAHold) {
   ScrCommand c;
   c.hold = 3;
   EXPECT_EQ(formatScrCommand(c).find("downshift"), std::string::npos) << "no margin, no extension";
-  c.downshift_margin = 7.5;
+  c.gearbox.downshift_margin = 7.5;
   const std::string text = formatScrCommand(c);
   EXPECT_NE(text.find("(downshift 7.5)"), std::string::npos) << text;
-  EXPECT_DOUBLE_EQ(parseScrCommand(text.data(), text.size()).downshift_margin, 7.5);
-  EXPECT_DOUBLE_EQ(parseScrCommand("(hold 3)", 8).downshift_margin, 0.0);
+  EXPECT_DOUBLE_EQ(parseScrCommand(text.data(), text.size()).gearbox.downshift_margin, 7.5);
+  EXPECT_DOUBLE_EQ(parseScrCommand("(hold 3)", 8).gearbox.downshift_margin, 0.0);
   const auto parse = [](const std::string& t) { return parseScrCommand(t.data(), t.size()); };
   EXPECT_THROW(parse("(hold 3)(downshift -1)"), ScrParseError);
   EXPECT_THROW(parse("(hold 3)(downshift x)"), ScrParseError);
@@ -245,7 +245,7 @@ TEST(ScrProtocol, TheDownshiftMarginTravelsWithAHold) {
 // that shifts into it; upwards nothing changes, and a margin of 0 is the plain gearbox.
 TEST(ScrProtocol, AutomaticGearsWithAMarginShiftDownOnlyBelowIt) {
   const auto gear = [](double kmh, int current, double margin) {
-    return automaticGear(kmh / kKmhPerMs, current, kCar1Trb1RpmUpshifts, margin);
+    return Gearbox{kCar1Trb1RpmUpshifts, margin}.gear(kmh / kKmhPerMs, current);
   };
   EXPECT_EQ(gear(130.9, 3, 10.0), 3) << "just shifted up at 131 km/h and lost speed in the shift";
   EXPECT_EQ(gear(130.9, 3, 0.0), 2) << "without a margin it shifts straight back";
@@ -260,9 +260,11 @@ TEST(ScrProtocol, AutomaticGearsWithAMarginShiftDownOnlyBelowIt) {
       ASSERT_EQ(gear(kmh, current, 0.0), automaticGear(kmh / kKmhPerMs, kCar1Trb1RpmUpshifts)) << kmh;
     }
   }
-  EXPECT_TRUE(downshiftMarginValid(0.0));
-  EXPECT_FALSE(downshiftMarginValid(-0.5));
-  EXPECT_FALSE(downshiftMarginValid(std::nan("")));
+  EXPECT_TRUE((Gearbox{kCar1Trb1RpmUpshifts, 0.0}.valid()));
+  EXPECT_FALSE((Gearbox{kCar1Trb1RpmUpshifts, -0.5}.valid()));
+  EXPECT_FALSE((Gearbox{kCar1Trb1RpmUpshifts, std::nan("")}.valid()));
+  EXPECT_THROW((Gearbox{kCar1Trb1RpmUpshifts, -0.5}.validate()), std::invalid_argument);
+  EXPECT_THROW((Gearbox{{50, 50, 110, 140, 170}, 0.0}.validate()), std::invalid_argument);
 }
 
 TEST(ScrProtocol, AutomaticGearsShiftAtTheGivenSpeeds) {

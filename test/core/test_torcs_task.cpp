@@ -179,10 +179,10 @@ TEST(TorcsTask, LimitsWhoseTicksOverflowAnIntAreRefused) {
 TEST(TorcsExperiment, EvaluationsScoreByEquationFourteenWhateverTheTrainingReward) {
   TorcsTaskConfig training = testing_support::shippedTorcsExperiment().environment.task;
   training.reward.kind = TorcsRewardKind::kProgress;
-  training.upshifts = kCar1Trb1RpmUpshifts;
+  training.gearbox.upshifts = kCar1Trb1RpmUpshifts;
   EXPECT_EQ(lapCheckTask(training).reward.kind, TorcsRewardKind::kEq14);
   EXPECT_EQ(drivingTask(training, 100).reward.kind, TorcsRewardKind::kEq14);
-  EXPECT_EQ(drivingTask(training, 100).upshifts, kCar1Trb1RpmUpshifts) << "the gearbox is how the policy acts";
+  EXPECT_EQ(drivingTask(training, 100).gearbox.upshifts, kCar1Trb1RpmUpshifts) << "the gearbox is how the policy acts";
 }
 
 TEST(TorcsObservation, ScalesThe29Values) {
@@ -277,12 +277,12 @@ TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
   EXPECT_DOUBLE_EQ(c.accel, 1.0);
   EXPECT_DOUBLE_EQ(c.brake, 0.0);
   EXPECT_EQ(c.gear, 3);
-  const ScrCommand rpm = torcsCommand(action, 90 / kKmhPerMs, BrakeMapping::kAffine, kCar1Trb1RpmUpshifts);
+  const ScrCommand rpm = torcsCommand(action, 90 / kKmhPerMs, BrakeMapping::kAffine, {kCar1Trb1RpmUpshifts});
   EXPECT_EQ(rpm.gear, 2) << "car1-trb1 holds second gear to 131 km/h";
-  EXPECT_EQ(rpm.upshifts, kCar1Trb1RpmUpshifts) << "the held ticks shift alike";
-  const ScrCommand held = torcsCommand(action, 125 / kKmhPerMs, BrakeMapping::kAffine, kCar1Trb1RpmUpshifts, 3, 10.0);
+  EXPECT_EQ(rpm.gearbox.upshifts, kCar1Trb1RpmUpshifts) << "the held ticks shift alike";
+  const ScrCommand held = torcsCommand(action, 125 / kKmhPerMs, BrakeMapping::kAffine, {kCar1Trb1RpmUpshifts, 10.0}, 3);
   EXPECT_EQ(held.gear, 3) << "third gear holds to 121 km/h with a 10 km/h margin";
-  EXPECT_EQ(held.downshift_margin, 10.0) << "and the held ticks with it";
+  EXPECT_EQ(held.gearbox.downshift_margin, 10.0) << "and the held ticks with it";
   const float centre[3] = {0.0f, 0.0f, 0.0f};
   EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, BrakeMapping::kAffine).accel, 0.5);
   // An actor output of 0: half brake as the paper's affine map has it, released as the positive part.

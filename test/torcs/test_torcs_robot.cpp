@@ -326,7 +326,7 @@ TEST(TorcsEnvironment, HeldTicksShiftAtTheTasksUpshiftSpeeds) {
   TorcsEnvironmentConfig config = testRaces(3130, 0, "gears");
   config.task.action_repeat = 4;
   config.task.brake_mapping = BrakeMapping::kPositivePart;
-  config.task.upshifts = kCar1Trb1RpmUpshifts;
+  config.task.gearbox.upshifts = kCar1Trb1RpmUpshifts;
   TorcsEnvironment env(config);
   float state[kTorcsStateSize], next[kTorcsStateSize];
   env.reset(0, state);
@@ -356,8 +356,8 @@ TEST(TorcsEnvironment, ADownshiftMarginStopsTheGearboxShiftingBackAtFullThrottle
     TorcsEnvironmentConfig config = testRaces(port, 0, "margin");
     config.task.action_repeat = 4;
     config.task.brake_mapping = BrakeMapping::kPositivePart;
-    config.task.upshifts = kCar1Trb1RpmUpshifts;
-    config.task.downshift_margin = margin;
+    config.task.gearbox.upshifts = kCar1Trb1RpmUpshifts;
+    config.task.gearbox.downshift_margin = margin;
     TorcsEnvironment env(config);
     float state[kTorcsStateSize], next[kTorcsStateSize];
     env.reset(0, state);
@@ -531,7 +531,7 @@ void expectTheAggregateLapsThePaperTracks(const std::string& path, const Upshift
   Ensemble policy(ensembleConfigFor(info));
   loadCheckpoint(path, policy);
   TorcsEnvironmentConfig defaults = testing_support::shippedTorcsExperiment().environment;
-  defaults.task.upshifts = upshifts;
+  defaults.task.gearbox.upshifts = upshifts;
   const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
   for (const std::string& track : paperTracks()) {
     TorcsEnvironment env(lapCheckRace(training, track));

@@ -97,23 +97,23 @@ BrakeMapping readBrakeMapping(const SettingsReader& settings) {
   return brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
 }
 
-UpshiftSpeeds readUpshifts(const SettingsReader& settings) {
+Gearbox readGearbox(const SettingsReader& settings) {
   const auto values = settings.get<std::vector<double>>(
       "gear_upshift_kmh", [](const std::vector<double>& v) { return v.size() == kScrUpshifts; }, "a list of 5 speeds");
-  UpshiftSpeeds upshifts{};
-  std::copy(values.begin(), values.end(), upshifts.begin());
-  if (!upshiftsValid(upshifts)) {
+  Gearbox gearbox;
+  std::copy(values.begin(), values.end(), gearbox.upshifts.begin());
+  if (!upshiftsValid(gearbox.upshifts)) {
     throw SettingsError(settings.source().describe("gear_upshift_kmh") + " must be finite, positive and ascending");
   }
-  return upshifts;
+  gearbox.downshift_margin = settings.nonNegative("gear_downshift_margin_kmh");
+  return gearbox;
 }
 
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
   TorcsTaskConfig t = torcsExperimentShape().environment.task;
   t.action_repeat = settings.positiveInt("action_repeat");
   t.brake_mapping = readBrakeMapping(settings);
-  t.upshifts = readUpshifts(settings);
-  t.downshift_margin = settings.nonNegative("gear_downshift_margin_kmh");
+  t.gearbox = readGearbox(settings);
   t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress", "distance"}));
   t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
   t.reward_scale = settings.positive("reward_scale");
@@ -171,8 +171,8 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"min_progress", settingText(task.episode.min_progress)},
                      {"action_repeat", std::to_string(task.action_repeat)},
                      {"brake_mapping", brakeMappingName(task.brake_mapping)},
-                     {"gear_upshift_kmh", speeds(task.upshifts)},
-                     {"gear_downshift_margin_kmh", settingText(task.downshift_margin)},
+                     {"gear_upshift_kmh", speeds(task.gearbox.upshifts)},
+                     {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)},
                      {"track", tracks(c.environment)}});
   return s;
 }

@@ -73,8 +73,7 @@ struct DriveCommand {
   // The command also answers the next `hold` packets of the race, at once: a driver that repeats
   // its action (TORCS training: 4 ticks per step) waits for one answer's round trip, not four.
   uint32_t hold = 0;
-  UpshiftSpeeds upshifts = kStandardUpshifts;  // the gears of this command's ticks
-  double downshift_margin = 0.0;               // km/h (automaticGear)
+  Gearbox gearbox;  // the gears of this command's ticks
 };
 
 enum class CommandVerdict { kTaken, kStale, kInvalid };

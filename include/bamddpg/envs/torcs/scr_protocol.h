@@ -64,10 +64,28 @@ constexpr UpshiftSpeeds kStandardUpshifts{50, 80, 110, 140, 170};
 // 1.4, 1.1, 0.9; final drive 4.5; 0.331 m wheels): each gear is used up to where the next one
 // gives more power (its torque peaks at 8000 rpm and falls only 14 % by 9000).
 constexpr UpshiftSpeeds kCar1Trb1RpmUpshifts{83, 131, 178, 227, 277};
-// True when the speeds are finite, positive and ascending; validateUpshifts throws
-// std::invalid_argument otherwise.
+// True when the speeds are finite, positive and ascending.
 bool upshiftsValid(const UpshiftSpeeds& upshifts);
-void validateUpshifts(const UpshiftSpeeds& upshifts);
+
+// Gear for a speed (m/s): 1, plus one for each threshold the speed is above (1..6).
+int automaticGear(double speed, const UpshiftSpeeds& upshifts = kStandardUpshifts);
+
+// The automatic gearbox a policy drives with: where it shifts up, and how far below that it
+// shifts back down.
+struct Gearbox {
+  UpshiftSpeeds upshifts = kStandardUpshifts;
+  // km/h, >= 0: from the car's gear it shifts down only below that gear's upshift speed less
+  // this. Without it a car whose speed sits at a threshold (an upshift loses speed for the shift's
+  // 0.15 s; at 9000 rpm a gear is near its limiter) shifts up and down for as long as it stays there.
+  double downshift_margin = 0.0;
+  // The gear for `speed` (m/s) from `current_gear`, the car's as its sensors read (0: none yet).
+  // With a margin of 0 it is automaticGear(speed, upshifts) whatever the current gear.
+  int gear(double speed, int current_gear) const;
+  // Finite, positive, ascending upshifts and a finite margin >= 0; validate() throws
+  // std::invalid_argument naming what is wrong.
+  bool valid() const;
+  void validate() const;
+};
 
 struct ScrCommand {
   double accel = 0;   // [0, 1]
@@ -79,25 +97,13 @@ struct ScrCommand {
   bool meta = false;  // true asks the server to restart the race
   // Extension of our robot module (other servers skip the key; sent only when > 0): the server
   // drives this many more ticks with this command itself, without waiting for an answer, each
-  // with the automatic gear of its own packet's speed, as a client repeating the command with
-  // automaticGear would. A client holding an action then waits for one packet per tick only.
+  // in the gear `gearbox` gives its own packet's speed and gear, as a client repeating the
+  // command would. A client holding an action then waits for one packet per tick only.
   int hold = 0;
-  // Extension, sent with `hold` when not the standard ones: the thresholds those held ticks'
-  // automatic gears use, and (when > 0) their downshift margin.
-  UpshiftSpeeds upshifts = kStandardUpshifts;
-  double downshift_margin = 0;  // km/h, >= 0
+  // Extension, sent with `hold`, each part only when not the standard one: the gearbox of the
+  // held ticks' automatic gears.
+  Gearbox gearbox;
 };
-
-// Gear for a speed (m/s): 1, plus one for each threshold the speed is above (1..6).
-int automaticGear(double speed, const UpshiftSpeeds& upshifts = kStandardUpshifts);
-// The same with hysteresis: from `current_gear` (the car's, as its sensors read) the gearbox
-// shifts down to a gear only below that gear's upshift speed less `downshift_margin` (km/h).
-// Without it a car whose speed sits at a threshold (an upshift loses speed for the shift's 0.15
-// s; at 9000 rpm a gear is near its limiter) shifts up and down for as long as it stays there.
-// A margin of 0 is the gearbox above.
-int automaticGear(double speed, int current_gear, const UpshiftSpeeds& upshifts, double downshift_margin);
-// True when the margin is finite and >= 0.
-bool downshiftMarginValid(double downshift_margin);
 
 enum class ScrServerMessage { kSensors, kIdentified, kRestart, kShutdown };
 

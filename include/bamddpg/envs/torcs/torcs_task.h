@@ -118,8 +118,7 @@ struct TorcsTaskConfig {
   // of order 1 (eq. 14 is about the speed in km/h per tick); evaluation reports eq. 14 unscaled.
   double reward_scale = 1.0;
   BrakeMapping brake_mapping = BrakeMapping::kAffine;
-  UpshiftSpeeds upshifts = kStandardUpshifts;  // the automatic gearbox
-  double downshift_margin = 0.0;               // km/h: its hysteresis (automaticGear)
+  Gearbox gearbox;
   void validate() const;
 };
 
@@ -165,10 +164,10 @@ class TorcsTask {
 };
 
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
-// `speed` (m/s) and the car's `gear` choose the gear, shifting up at `upshifts` and down
-// `downshift_margin` (km/h) below them, which the command carries for the ticks it holds for.
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake,
-                        const UpshiftSpeeds& upshifts = kStandardUpshifts, int gear = 0, double downshift_margin = 0.0);
+// `speed` (m/s) and the car's `gear` choose the gear by `gearbox`, which the command carries for
+// the ticks it holds for.
+ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const Gearbox& gearbox = {},
+                        int gear = 0);
 
 // A fixed hand-written driver for checks and timing: steers back to the track axis and along it,
 // and holds `target_kmh` with throttle and brake; gears automatic.

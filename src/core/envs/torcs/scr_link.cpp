@@ -91,7 +91,7 @@ CommandVerdict ScrLink::offerCommand(const DriveCommand& command) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!std::isfinite(command.steer) || !std::isfinite(command.throttle) || !std::isfinite(command.brake) ||
-        !upshiftsValid(command.upshifts) || !downshiftMarginValid(command.downshift_margin)) {
+        !command.gearbox.valid()) {
       ++counters_.invalid_commands;
       return CommandVerdict::kInvalid;
     }
@@ -269,7 +269,7 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
   last_command_.steer = std::clamp(newest_.steer, -1.0, 1.0);
   last_command_.accel = std::clamp(newest_.throttle, 0.0, 1.0);
   last_command_.brake = std::clamp(newest_.brake, 0.0, 1.0);
-  last_command_.gear = automaticGear(sensors.speed_x, sensors.gear, newest_.upshifts, newest_.downshift_margin);
+  last_command_.gear = newest_.gearbox.gear(sensors.speed_x, sensors.gear);
   if (config_.server_holds) {
     // Our robot module drives the held packets itself, each with the gear this link would
     // give it, without waiting for an answer: the race runs on instead of waiting a round trip
@@ -277,8 +277,7 @@ ScrLink::Answered ScrLink::answer(ScrLinkObserver& observer, const ScrSensors& s
     const uint32_t left = newest_.step + newest_.hold - step;  // covers(): not negative
     last_command_.hold = static_cast<int>(std::min<uint32_t>(left, kScrMaxHold));
     server_holds = static_cast<uint32_t>(last_command_.hold);
-    last_command_.upshifts = newest_.upshifts;
-    last_command_.downshift_margin = newest_.downshift_margin;
+    last_command_.gearbox = newest_.gearbox;
   }
   ++counters_.commands_sent;
   if (newest_.step != step) ++counters_.held_commands;

@@ -240,8 +240,9 @@ std::string formatScrCommand(const ScrCommand& c) {
   appendGroup(out, "meta", c.meta ? 1.0 : 0.0);
   if (c.hold > 0) {
     appendGroup(out, "hold", std::min(c.hold, kScrMaxHold));
-    if (c.upshifts != kStandardUpshifts) appendGroup(out, "upshift", c.upshifts.data(), c.upshifts.size());
-    if (c.downshift_margin > 0) appendGroup(out, "downshift", c.downshift_margin);
+    const Gearbox& g = c.gearbox;
+    if (g.upshifts != kStandardUpshifts) appendGroup(out, "upshift", g.upshifts.data(), g.upshifts.size());
+    if (g.downshift_margin > 0) appendGroup(out, "downshift", g.downshift_margin);
   }
   return out;
 }
@@ -286,12 +287,12 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
   const auto upshift = g.find("upshift");
   if (upshift != g.end()) {
     const std::vector<double>& values = numbersOf("upshift", upshift->second);
-    if (values.size() != c.upshifts.size()) throw ScrParseError("'upshift' needs 5 speeds");
-    std::copy(values.begin(), values.end(), c.upshifts.begin());
-    if (!upshiftsValid(c.upshifts)) throw ScrParseError("'upshift' speeds are not positive and ascending");
+    if (values.size() != c.gearbox.upshifts.size()) throw ScrParseError("'upshift' needs 5 speeds");
+    std::copy(values.begin(), values.end(), c.gearbox.upshifts.begin());
+    if (!upshiftsValid(c.gearbox.upshifts)) throw ScrParseError("'upshift' speeds are not positive and ascending");
   }
-  c.downshift_margin = one("downshift", 0.0);
-  if (!downshiftMarginValid(c.downshift_margin)) throw ScrParseError("'downshift' margin is not a number >= 0");
+  c.gearbox.downshift_margin = one("downshift", 0.0);
+  if (!c.gearbox.valid()) throw ScrParseError("'downshift' margin is not a number >= 0");
   return c;
 }
 
@@ -304,12 +305,6 @@ bool upshiftsValid(const UpshiftSpeeds& upshifts) {
   return true;
 }
 
-void validateUpshifts(const UpshiftSpeeds& upshifts) {
-  if (!upshiftsValid(upshifts)) {
-    throw std::invalid_argument("upshift speeds must be 5 finite, positive, ascending speeds (km/h)");
-  }
-}
-
 int automaticGear(double speed, const UpshiftSpeeds& upshifts) {
   const double speed_kmh = speed * kKmhPerMs;
   int gear = 1;
@@ -317,7 +312,7 @@ int automaticGear(double speed, const UpshiftSpeeds& upshifts) {
   return gear;
 }
 
-int automaticGear(double speed, int current_gear, const UpshiftSpeeds& upshifts, double downshift_margin) {
+int Gearbox::gear(double speed, int current_gear) const {
   int gear = automaticGear(speed, upshifts);
   const double speed_kmh = speed * kKmhPerMs;
   // gear < 6 here: upshifts[gear - 1] is the speed that would take it one up.
@@ -325,8 +320,15 @@ int automaticGear(double speed, int current_gear, const UpshiftSpeeds& upshifts,
   return gear;
 }
 
-bool downshiftMarginValid(double downshift_margin) {
-  return std::isfinite(downshift_margin) && downshift_margin >= 0.0;
+bool Gearbox::valid() const {
+  return upshiftsValid(upshifts) && std::isfinite(downshift_margin) && downshift_margin >= 0.0;
+}
+
+void Gearbox::validate() const {
+  if (!upshiftsValid(upshifts)) {
+    throw std::invalid_argument("upshift speeds must be 5 finite, positive, ascending speeds (km/h)");
+  }
+  if (!valid()) throw std::invalid_argument("the downshift margin must be a number >= 0 (km/h)");
 }
 
 std::string formatScrSensors(const ScrSensors& s) {

@@ -161,8 +161,7 @@ TorcsEpisodeEnd TorcsEpisodeJudge::judge(const ScrSensors& s) {
 void TorcsTaskConfig::validate() const {
   reward.validate();
   episode.validate();
-  validateUpshifts(upshifts);
-  if (!downshiftMarginValid(downshift_margin)) throw std::invalid_argument("torcs task: downshift_margin must be >= 0");
+  gearbox.validate();
   if (action_repeat < 1) throw std::invalid_argument("torcs task: action_repeat must be >= 1");
   // The judge counts ticks: the limits times the repeat must stay ints.
   const long long ticks =
@@ -214,8 +213,7 @@ ScrCommand TorcsTask::command(const Scalar* action) const {
   for (int i = 0; i < kTorcsActionSize; ++i) {
     if (!std::isfinite(action[i])) throw std::invalid_argument("torcs task: action is not finite");
   }
-  return torcsCommand(action, sensors_.speed_x, config_.brake_mapping, config_.upshifts, sensors_.gear,
-                      config_.downshift_margin);
+  return torcsCommand(action, sensors_.speed_x, config_.brake_mapping, config_.gearbox, sensors_.gear);
 }
 
 bool TorcsTask::tick(const ScrSensors& sensors) {
@@ -264,16 +262,14 @@ BrakeMapping brakeMappingFromName(const std::string& name) {
   throw std::invalid_argument("brake mapping '" + name + "' is neither affine nor positive_part");
 }
 
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const UpshiftSpeeds& upshifts, int gear,
-                        double downshift_margin) {
+ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const Gearbox& gearbox, int gear) {
   ScrCommand c;
   c.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
   c.accel = std::clamp((static_cast<double>(action[1]) + 1.0) / 2.0, 0.0, 1.0);
   const double b = static_cast<double>(action[2]);
   c.brake = std::clamp(brake == BrakeMapping::kAffine ? (b + 1.0) / 2.0 : b, 0.0, 1.0);
-  c.gear = automaticGear(speed, gear, upshifts, downshift_margin);
-  c.upshifts = upshifts;
-  c.downshift_margin = downshift_margin;
+  c.gear = gearbox.gear(speed, gear);
+  c.gearbox = gearbox;
   return c;
 }
 
