@@ -183,7 +183,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
     bamddpg::torcsObservation(bamddpg::nodes::fromMessage(acted_on), observation);
     ensemble.aggregateAct(observation, mean, spread);
     return bamddpg::nodes::toCommand(
-        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, bamddpg::kCar1Trb1RpmUpshifts, 0, 7.5),
+        bamddpg::torcsCommand(mean, 0.0, bamddpg::BrakeMapping::kPositivePart, {bamddpg::kCar1Trb1RpmUpshifts, 7.5}),
         answering);
   };
   // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
