@@ -94,6 +94,23 @@ guard() {
 # In a session of its own: a SIGKILL of this script's process group (a shell's job kill, `timeout
 # -s KILL` of a process group) must not take the guard with it.
 exec {guard_fd}> >(exec setsid bash -c "$(declare -f guard); guard" > /dev/null 2>&1)
+# Nothing is made until the guard has left this script's process group: before its setsid (a busy
+# machine may not have run it yet) a SIGKILL of the group would take it along, and what it was
+# told of would stay.
+group_of() {  # sets $group to process $1's process group, read from /proc without a fork; empty when it is gone
+  local stat=
+  group=
+  read -r stat 2> /dev/null < "/proc/$1/stat" || return 0
+  read -r _ _ group _ <<< "${stat##*) }"
+}
+guard_pid=$!
+group_of $$
+own_group=$group
+group_of "$guard_pid"
+while [ "$group" = "$own_group" ]; do
+  sleep 0.005
+  group_of "$guard_pid"
+done
 # A guard gone (killed by hand) makes a tell fail, not kill this script before its cleanup.
 trap '' PIPE
 tell_guard() { echo "$1" >&"$guard_fd" 2> /dev/null || true; }
