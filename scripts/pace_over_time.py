@@ -7,8 +7,9 @@ No drive is repeated: the checks' lap times are their steps x action_repeat x 0.
   scripts/pace_over_time.py SWEEP_DIR [--robots out/robot_laps] [--track road/aalborg]
                             [--every 250000] [--out SWEEP_DIR/pace_over_time.png]
 
-Prints a Markdown table (median over the seeds, best and worst seed; `x` for a seed without a lap
-yet counts as the slowest) and writes the plot.
+Prints a Markdown table (median over the finished seeds, best and worst seed; `x` for a seed
+without a lap yet counts as the slowest) and writes the plot. Wall times follow the machine's
+load; steps do not.
 """
 import argparse
 import csv
@@ -94,11 +95,11 @@ def main():
     args = parser.parse_args()
     robot = fastest_robot(args.robots, args.track)
     seeds = [(seed, lap_checks(d)) for seed, d in pace_sweep.seed_dirs(args.sweep)
-             if os.path.exists(os.path.join(d, "lap_checks.csv"))]
+             if os.path.exists(os.path.join(d, "result.json"))]  # finished runs only, as pace_sweep.py
     if not seeds:
-        raise SystemExit("pace_over_time: no lap_checks.csv under %s" % args.sweep)
+        raise SystemExit("pace_over_time: no finished run under %s" % args.sweep)
     last = max(max((at for at, _, _ in c), default=0) for _, c in seeds)
-    grid = list(range(args.every, last + args.every, args.every))
+    grid = list(range(args.every, last + 1, args.every))
     print("%s, %d seeds; pace = fastest lap check so far over the fastest robot's first lap (%.2f s)\n"
           % (args.track, len(seeds), robot))
     print("| M steps | minutes (median seed) | pace: median (best-worst) |\n| ---: | ---: | --- |")
