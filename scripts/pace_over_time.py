@@ -22,7 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import pace_sweep  # noqa: E402  (the sweep's seed directories)
 import plot_runs  # noqa: E402  (matplotlib, headless)
-import paper_report  # noqa: E402  (a run's settings.yaml)
+import seed_sweep  # noqa: E402  (a run's settings.yaml)
 
 TICK_S = 0.02
 
@@ -37,7 +37,7 @@ def fastest_robot(robots_dir, track):
 
 def lap_checks(run_dir):
     """(total steps, wall s, lap s or None) of each check, in order."""
-    step_s = int(paper_report.settings(run_dir)["action_repeat"]) * TICK_S
+    step_s = int(seed_sweep.run_settings(run_dir)["action_repeat"]) * TICK_S
     with open(os.path.join(run_dir, "lap_checks.csv"), newline="") as f:
         return [(int(r["total_steps"]), float(r["wall_time"]), int(r["steps"]) * step_s if r["passed"] == "1" else None)
                 for r in csv.DictReader(f)]

@@ -17,7 +17,9 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+import pace_sweep  # noqa: E402  (a sweep's seed directories)
 import plot_runs  # noqa: E402
+import seed_sweep  # noqa: E402  (a run's settings.yaml)
 
 TRACKS = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 TRACK_NAMES = ["Aalborg", "CG1", "CG2"]
@@ -42,15 +44,14 @@ def runs(out, name):
     base = os.path.join(out, "torcs", name)
     if not os.path.isdir(base):
         return found
-    for entry in sorted(os.listdir(base)):
-        path = os.path.join(base, entry, "result.json")
-        if entry.startswith("seed_") and os.path.exists(path):
+    for seed, run_dir in pace_sweep.seed_dirs(base):
+        path = os.path.join(run_dir, "result.json")
+        if os.path.exists(path):
             with open(path) as f:
                 result = json.load(f)
-            run_dir = os.path.join(base, entry)
-            found.append({"seed": result["seed"], "dir": run_dir, "result": result, "curve": curve(run_dir),
-                          "settings": settings(run_dir)})
-    return sorted(found, key=lambda r: r["seed"])
+            found.append({"seed": seed, "dir": run_dir, "result": result, "curve": curve(run_dir),
+                          "settings": seed_sweep.run_settings(run_dir)})
+    return found
 
 
 def curve(run_dir):
@@ -63,17 +64,6 @@ def curve(run_dir):
             except (TypeError, ValueError, KeyError):
                 continue  # a line cut off by a kill
     return rows
-
-
-def settings(run_dir):
-    """The run's settings.yaml as text values (its lines are `key: value  # ...`)."""
-    values = {}
-    with open(os.path.join(run_dir, "settings.yaml")) as f:
-        for line in f:
-            key, sep, value = line.partition(": ")
-            if sep and not line.startswith("#"):
-                values[key.strip()] = value.split("#")[0].strip()
-    return values
 
 
 def drive(result, track, policy="aggregated", which="last"):

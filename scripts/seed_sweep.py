@@ -172,6 +172,17 @@ def markdown(summary):
     return "\n".join(lines) + "\n"
 
 
+def run_settings(run_dir):
+    """A run's settings.yaml as text values (its lines are `key: value  # ...`)."""
+    values = {}
+    with open(os.path.join(run_dir, "settings.yaml")) as f:
+        for line in f:
+            key, sep, value = line.partition(": ")
+            if sep and not line.startswith("#"):
+                values[key.strip()] = value.split("#")[0].strip()
+    return values
+
+
 def load_results(out, seeds):
     """The result.json of every finished seed in OUT, by seed."""
     results = {}
