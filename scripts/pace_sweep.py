@@ -3,7 +3,7 @@
 list of road tracks against TORCS's own robots (scripts/road_table.py), then the figures the
 race pace targets ask for, per seed and over the seeds (median and worst).
 
-  scripts/pace_sweep.py SWEEP_DIR [--checkpoint best_actors.ckpt|actors.ckpt|fastest] [--settings FILE|run]
+  scripts/pace_sweep.py SWEEP_DIR [--checkpoint best_actors.ckpt|actors.ckpt|fastest|fastest:STEPS] [--settings FILE|run]
                         [--tracks road] [--laps 2] [--robots out/robot_laps] [--out DIR]
 
 SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's table goes to
@@ -32,15 +32,18 @@ def seed_dirs(sweep):
     return sorted(found)
 
 
-def fastest_check(run_dir):
+def fastest_check(run_dir, step_limit=None):
     """The actors of the lapping lap check with the fastest lap (of equals the earliest, as
-    replacesBest in training_run.cpp): what the `fastest` keep rule would have kept; needs the
-    run's checks/ (--keep-checks)."""
+    replacesBest in training_run.cpp): what the `fastest` keep rule would have kept, or would have
+    kept had the run ended after step_limit environment steps; needs the run's checks/
+    (--keep-checks)."""
     best = None
     with open(os.path.join(run_dir, "lap_checks.csv")) as f:
         header = f.readline().strip().split(",")
         for line in f:
             r = dict(zip(header, line.strip().split(",")))
+            if step_limit is not None and int(r["total_steps"]) > step_limit:
+                break
             if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
                 best = r
     if best is None:
@@ -50,7 +53,11 @@ def fastest_check(run_dir):
 
 
 def checkpoint_of(run_dir, name):
-    return fastest_check(run_dir) if name == "fastest" else os.path.join(run_dir, name)
+    if name == "fastest":
+        return fastest_check(run_dir)
+    if name.startswith("fastest:"):
+        return fastest_check(run_dir, int(float(name.split(":", 1)[1])))
+    return os.path.join(run_dir, name)
 
 
 def row(rows, track, policy):
@@ -122,7 +129,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("sweep")
     parser.add_argument("--checkpoint", default="best_actors.ckpt",
-                        help="a file of each run directory, or `fastest`: the fastest lapping lap check's actors")
+                        help="a file of each run directory, `fastest`: the fastest lapping lap check's actors, or "
+                             "`fastest:STEPS`: the fastest among the checks of the first STEPS environment steps")
     parser.add_argument("--settings", default="",
                         help="the settings the policies act with (their gearbox); `run`: each seed's own settings.yaml")
     parser.add_argument("--tracks", default="road")
@@ -131,7 +139,7 @@ def main():
     parser.add_argument("--port", type=int, default=3451)
     parser.add_argument("--out", default="")
     args = parser.parse_args()
-    out = args.out or os.path.join(args.sweep, "pace_" + os.path.splitext(args.checkpoint)[0])
+    out = args.out or os.path.join(args.sweep, "pace_" + os.path.splitext(args.checkpoint)[0].replace(":", "_"))
     os.makedirs(out, exist_ok=True)
     figures = []
     for seed, run_dir in seed_dirs(args.sweep):

@@ -5,12 +5,17 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 #include "../../src/tools/yaml_settings.h"
 #include "../common/shipped_settings.h"
 #include "bamddpg/run/run_settings.h"
+#include "bamddpg/run/torcs_experiment.h"
 #include "bamddpg/run/training_session.h"
 
 using namespace bamddpg;
@@ -172,6 +177,30 @@ TEST(RunSettings, SeveralTrainingTracksRotateOverTheEnvironments) {
     text->set("track", bad, "--flag");
     EXPECT_THROW(readTorcsRunSpec(SettingsReader(text)), SettingsError) << bad;
   }
+}
+
+// eval_tracks: lists of tracks and the names `paper` and `road`, in the order given, each track once,
+// every one installed.
+TEST(RunSettings, EvaluationTrackListsExpandInTheirOrderWithoutRepeats) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bamddpg_expand_tracks_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  for (const char* track : {"road/aalborg", "road/g-track-1", "road/g-track-2", "road/forza", "dirt/dirt-1"}) {
+    std::filesystem::create_directories(dir / track);
+  }
+  const std::string tracks = dir.string();
+  const std::vector<std::string> expanded{"road/forza", "road/aalborg", "road/g-track-1", "road/g-track-2"};
+  EXPECT_EQ(expandTracks({"road/forza,paper", "road"}, tracks), expanded);
+  EXPECT_EQ(expandTracks({"road"}, tracks),
+            (std::vector<std::string>{"road/aalborg", "road/forza", "road/g-track-1", "road/g-track-2"}));
+  EXPECT_EQ(expandTracks({"dirt/dirt-1", "road/forza"}, tracks),
+            (std::vector<std::string>{"dirt/dirt-1", "road/forza"}));
+  for (const std::vector<std::string>& bad :
+       std::vector<std::vector<std::string>>{{"road/spring"}, {"road/forza,,paper"}, {"aalborg"}, {}, {""}}) {
+    EXPECT_THROW(expandTracks(bad, tracks), std::invalid_argument) << ::testing::PrintToString(bad);
+  }
+  EXPECT_THROW(expandTracks({"road"}, (dir / "none").string()), std::invalid_argument);
+  std::filesystem::remove_all(dir);
 }
 
 // A resume compares the settings it is given with the run's settings.yaml, key by key.

@@ -114,10 +114,7 @@ std::vector<std::string> installedTracks(const std::string& category, const std:
 
 std::vector<std::string> expandTracks(const std::vector<std::string>& lists, const std::string& track_dir) {
   std::vector<std::string> tracks;
-  std::string joined;
-  for (const std::string& list : lists) joined += (joined.empty() ? "" : ",") + list;
-  std::stringstream items(joined);
-  for (std::string item; std::getline(items, item, ',');) {
+  const auto add = [&](const std::string& item) {
     std::vector<std::string> these{item};
     if (item == "paper") these = paperTracks();
     if (item == "road") these = installedTracks("road", track_dir);
@@ -128,6 +125,10 @@ std::vector<std::string> expandTracks(const std::vector<std::string>& lists, con
       }
       if (std::find(tracks.begin(), tracks.end(), track) == tracks.end()) tracks.push_back(track);
     }
+  };
+  for (const std::string& list : lists) {
+    std::stringstream items(list);
+    for (std::string item; std::getline(items, item, ',');) add(item);
   }
   if (tracks.empty()) throw std::invalid_argument("an empty list of tracks");
   return tracks;

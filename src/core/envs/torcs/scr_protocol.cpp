@@ -192,6 +192,8 @@ ScrSensors msToKmh(ScrSensors s) {
   return s;
 }
 
+bool downshiftMarginValid(double margin) { return std::isfinite(margin) && margin >= 0.0; }
+
 }  // namespace
 
 std::array<double, kScrTrackSensors> defaultScrTrackAngles() {
@@ -292,7 +294,7 @@ ScrCommand parseScrCommand(const char* data, std::size_t size) {
     if (!upshiftsValid(c.gearbox.upshifts)) throw ScrParseError("'upshift' speeds are not positive and ascending");
   }
   c.gearbox.downshift_margin = one("downshift", 0.0);
-  if (!c.gearbox.valid()) throw ScrParseError("'downshift' margin is not a number >= 0");
+  if (!downshiftMarginValid(c.gearbox.downshift_margin)) throw ScrParseError("'downshift' margin is not a number >= 0");
   return c;
 }
 
@@ -320,15 +322,15 @@ int Gearbox::gear(double speed, int current_gear) const {
   return gear;
 }
 
-bool Gearbox::valid() const {
-  return upshiftsValid(upshifts) && std::isfinite(downshift_margin) && downshift_margin >= 0.0;
-}
+bool Gearbox::valid() const { return upshiftsValid(upshifts) && downshiftMarginValid(downshift_margin); }
 
 void Gearbox::validate() const {
   if (!upshiftsValid(upshifts)) {
     throw std::invalid_argument("upshift speeds must be 5 finite, positive, ascending speeds (km/h)");
   }
-  if (!valid()) throw std::invalid_argument("the downshift margin must be a number >= 0 (km/h)");
+  if (!downshiftMarginValid(downshift_margin)) {
+    throw std::invalid_argument("the downshift margin must be a number >= 0 (km/h)");
+  }
 }
 
 std::string formatScrSensors(const ScrSensors& s) {
