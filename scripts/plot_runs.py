@@ -102,7 +102,7 @@ def finish(fig, by_episode, by_time, window, title, out):
     for ax in (by_episode, by_time):
         ax.set_ylabel("episode return (moving average of %d)" % window)
         ax.grid(alpha=0.3)
-    by_episode.legend(loc="upper left", fontsize=8)
+    by_episode.legend(loc="best", fontsize=8)  # not over the curves, which rise from the lower left
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
