@@ -85,7 +85,7 @@ def main():
     parser.add_argument("--driver-dir", default=os.path.join(os.path.dirname(HERE), ".ws/devel/lib/bamddpg/torcs_driver"))
     args = parser.parse_args()
 
-    seeds = sorted(int(d.split("_")[1]) for d in os.listdir(args.sweep) if d.startswith("seed_"))
+    seeds = [seed for seed, _ in seed_sweep.seed_dirs(args.sweep)]
     picks, missing = {}, []
     for seed in seeds:
         seed_dir = os.path.join(args.sweep, "seed_%d" % seed)

@@ -20,9 +20,8 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import pace_sweep  # noqa: E402  (the sweep's seed directories)
 import plot_runs  # noqa: E402  (matplotlib, headless)
-import seed_sweep  # noqa: E402  (a run's settings.yaml)
+import seed_sweep  # noqa: E402  (a sweep's seed directories, a run's settings.yaml)
 
 TICK_S = 0.02
 
@@ -94,7 +93,7 @@ def main():
     parser.add_argument("--out", default="")
     args = parser.parse_args()
     robot = fastest_robot(args.robots, args.track)
-    seeds = [(seed, lap_checks(d)) for seed, d in pace_sweep.seed_dirs(args.sweep)
+    seeds = [(seed, lap_checks(d)) for seed, d in seed_sweep.seed_dirs(args.sweep)
              if os.path.exists(os.path.join(d, "result.json"))]  # finished runs only, as pace_sweep.py
     if not seeds:
         raise SystemExit("pace_over_time: no finished run under %s" % args.sweep)

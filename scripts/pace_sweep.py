@@ -14,22 +14,14 @@ import argparse
 import json
 import math
 import os
-import re
 import statistics
 import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import seed_sweep  # noqa: E402  (a sweep's seed directories)
 PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
-
-
-def seed_dirs(sweep):
-    found = []
-    for name in os.listdir(sweep):
-        m = re.fullmatch(r"seed_(\d+)", name)
-        if m and os.path.isdir(os.path.join(sweep, name)):
-            found.append((int(m.group(1)), os.path.join(sweep, name)))
-    return sorted(found)
 
 
 def fastest_check(run_dir, step_limit=None):
@@ -142,7 +134,7 @@ def main():
     out = args.out or os.path.join(args.sweep, "pace_" + os.path.splitext(args.checkpoint)[0].replace(":", "_"))
     os.makedirs(out, exist_ok=True)
     figures = []
-    for seed, run_dir in seed_dirs(args.sweep):
+    for seed, run_dir in seed_sweep.seed_dirs(args.sweep):
         checkpoint = checkpoint_of(run_dir, args.checkpoint)
         if not os.path.exists(os.path.join(run_dir, "result.json")) or not checkpoint or not os.path.exists(checkpoint):
             print("pace_sweep: seed %d has not finished; left out" % seed, flush=True)

@@ -38,7 +38,6 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-import pace_sweep  # noqa: E402  (a sweep's seed directories)
 import paper_report  # noqa: E402
 import seed_sweep  # noqa: E402
 
@@ -196,7 +195,7 @@ def summarise_sweeps(args):
         out = os.path.join(args.out, "torcs", name)
         if not os.path.isdir(out):
             continue
-        seeds = [seed for seed, _ in pace_sweep.seed_dirs(out)]
+        seeds = [seed for seed, _ in seed_sweep.seed_dirs(out)]
         minutes, extra = budget(args, family)
         seed_sweep.write_summary(out, seeds, seed_sweep.load_results(out, seeds), minutes, flags + extra)
 

@@ -17,9 +17,8 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import pace_sweep  # noqa: E402  (a sweep's seed directories)
 import plot_runs  # noqa: E402
-import seed_sweep  # noqa: E402  (a run's settings.yaml)
+import seed_sweep  # noqa: E402  (a sweep's seed directories, a run's settings.yaml)
 
 TRACKS = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 TRACK_NAMES = ["Aalborg", "CG1", "CG2"]
@@ -44,7 +43,7 @@ def runs(out, name):
     base = os.path.join(out, "torcs", name)
     if not os.path.isdir(base):
         return found
-    for seed, run_dir in pace_sweep.seed_dirs(base):
+    for seed, run_dir in seed_sweep.seed_dirs(base):
         path = os.path.join(run_dir, "result.json")
         if os.path.exists(path):
             with open(path) as f:

@@ -25,6 +25,9 @@ import matplotlib
 matplotlib.use("Agg")  # files only: no display needed
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import seed_sweep  # noqa: E402  (a sweep's seed directories)
+
 
 def read_curve(run_dir):
     path = os.path.join(run_dir, "learning_curve.csv")
@@ -85,9 +88,9 @@ def band(ax, x, means, stds, label, color):
 def expand(dirs):
     runs = []
     for d in dirs:
-        seeds = sorted((e for e in os.listdir(d) if e.startswith("seed_")), key=lambda e: int(e.split("_")[1]))
+        seeds = [seed_dir for _, seed_dir in seed_sweep.seed_dirs(d)]
         if seeds and not os.path.exists(os.path.join(d, "learning_curve.csv")):
-            runs.extend(os.path.join(d, s) for s in seeds if os.path.exists(os.path.join(d, s, "learning_curve.csv")))
+            runs.extend(s for s in seeds if os.path.exists(os.path.join(s, "learning_curve.csv")))
         else:
             runs.append(d)
     if not runs:

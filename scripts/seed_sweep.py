@@ -13,6 +13,7 @@ OUT/summary.md, OUT/summary.json.
 import argparse
 import json
 import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -170,6 +171,16 @@ def markdown(summary):
             yes(p.get("last_passes_aalborg")), p.get("subpolicies_passing_aalborg", 0), p.get("subpolicies", 0),
             reward))
     return "\n".join(lines) + "\n"
+
+
+def seed_dirs(sweep):
+    """(seed, directory) of every seed_N/ directory in a sweep, by seed."""
+    found = []
+    for name in os.listdir(sweep):
+        m = re.fullmatch(r"seed_(\d+)", name)
+        if m and os.path.isdir(os.path.join(sweep, name)):
+            found.append((int(m.group(1)), os.path.join(sweep, name)))
+    return sorted(found)
 
 
 def run_settings(run_dir):
