@@ -68,14 +68,28 @@ def seed_figures(seed, run_dir, table):
     sub_laps = [row(rows, "road/aalborg", p) for p in subs]
     beats = aal is not None and aal["first_lap"] is not None and all(
         s is None or s["first_lap"] is None or aal["first_lap"] < s["first_lap"] for s in sub_laps)
-    summary = {s["policy"]: s for s in table["summary"]}["aggregated"]
+    summaries = {s["policy"]: s for s in table["summary"]}
+    summary = summaries["aggregated"]
+    sub_passed = [summaries[p]["passed"] for p in subs]
     result = json.load(open(os.path.join(run_dir, "result.json")))
     first = result.get("first_lap") or {}
     return {"seed": seed, "pace": {t: (agg[t] or {}).get("pace_first") for t in PAPER},
             "passed": summary["passed"], "tracks": summary["tracks"], "median_pace": summary["median_pace"],
             "worst_pace": summary["worst_pace"], "beats_every_subpolicy_on_aalborg": beats,
-            "lapped_aalborg_in_training": bool(first), "first_lap_wall_s": first.get("wall_time"),
+            "subpolicies_passed": sub_passed, "passes_more_than_every_subpolicy": all(
+                summary["passed"] > n for n in sub_passed),
+            "training_tracks": training_tracks(run_dir),
+            "check_passed_in_training": bool(first), "first_pass_wall_s": first.get("wall_time"),
             "training_wall_s": result.get("wall_time"), "episodes": result.get("episodes")}
+
+
+def training_tracks(run_dir):
+    """The tracks a run trained on, from its settings.yaml (`track: road/aalborg` or a [list])."""
+    with open(os.path.join(run_dir, "settings.yaml")) as f:
+        for line in f:
+            if line.startswith("track:"):
+                return [t.strip().strip('"') for t in line.split(":", 1)[1].strip().strip("[]").split(",")]
+    return []
 
 
 def cell(v, digits=2):
@@ -94,16 +108,20 @@ def spread(values):
 
 
 def markdown(figures, checkpoint, laps):
+    tracks = sorted({", ".join(t.split("/")[-1] for t in f["training_tracks"]) for f in figures})
     lines = ["%d seeds, each run's `%s`, %d laps per track without noise; pace = our first lap over the "
-             "fastest TORCS robot's, `x` where the aggregate did not complete a lap." % (len(figures), checkpoint, laps),
+             "fastest TORCS robot's, `x` where the aggregate did not complete a lap. Trained on: %s; a lap "
+             "check passes when the aggregate laps each of them." % (len(figures), checkpoint, laps, "; ".join(tracks)),
              "", "| seed | Aalborg | CG1 | CG2 | road tracks passed | median pace (passed tracks) | worst pace | "
-             "aggregate faster than every subpolicy on Aalborg | lapped Aalborg in training (s) | training (s) |",
-             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |"]
+             "aggregate faster than every subpolicy on Aalborg | subpolicies pass | first lap check passed in "
+             "training (s) | training (s) |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: |"]
     for f in figures:
-        lines.append("| %d | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s |" % (
+        lines.append("| %d | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s |" % (
             f["seed"], *[cell(f["pace"][t]) if f["pace"][t] else "x" for t in PAPER], f["passed"], f["tracks"],
             cell(f["median_pace"]), cell(f["worst_pace"]), "yes" if f["beats_every_subpolicy_on_aalborg"] else "no",
-            cell(f["first_lap_wall_s"], 0) if f["lapped_aalborg_in_training"] else "no", cell(f["training_wall_s"], 0)))
+            " / ".join(str(n) for n in f["subpolicies_passed"]),
+            cell(f["first_pass_wall_s"], 0) if f["check_passed_in_training"] else "no", cell(f["training_wall_s"], 0)))
     lines += ["", "| over the seeds | median / worst |", "| --- | ---: |"]
     for t, name in zip(PAPER, ["Aalborg", "CG1", "CG2"]):
         lines.append("| %s pace | %s |" % (name, spread([f["pace"][t] for f in figures])))
@@ -112,8 +130,10 @@ def markdown(figures, checkpoint, laps):
     lines.append("| median pace over the road tracks | %s |" % spread([f["median_pace"] for f in figures]))
     lines.append("| aggregate faster than every subpolicy on Aalborg | %d of %d seeds |" % (
         sum(f["beats_every_subpolicy_on_aalborg"] for f in figures), len(figures)))
-    lines.append("| lapped Aalborg in training | %d of %d seeds |" % (
-        sum(f["lapped_aalborg_in_training"] for f in figures), len(figures)))
+    lines.append("| aggregate passes more road tracks than every subpolicy | %d of %d seeds |" % (
+        sum(f["passes_more_than_every_subpolicy"] for f in figures), len(figures)))
+    lines.append("| a lap check passed in training | %d of %d seeds |" % (
+        sum(f["check_passed_in_training"] for f in figures), len(figures)))
     return "\n".join(lines) + "\n"
 
 
