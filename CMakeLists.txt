@@ -282,7 +282,8 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_TORCS_RACE="${CMAKE_CURRENT_SOURCE_DIR}/scripts/torcs_race.sh"
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
       BAMDDPG_SHIPPED_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/aalborg_actors.ckpt"
-      BAMDDPG_RACING_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/racing_actors.ckpt")
+      BAMDDPG_RACING_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/racing_actors.ckpt"
+      BAMDDPG_ROAD_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/road_actors.ckpt")
     add_dependencies(test_torcs_robot bamddpg_scr)
     # A short training with the default settings whose aggregate must lap Aalborg (deterministic).
     # Deterministic for one instruction set: another sums the products' terms in another order and

@@ -5,11 +5,12 @@
      envs:=members (up to 3, the default): member k drives env k, on port port+k; envs:=1: the members take turns.
      remote_envs:=true starts no environment here: run torcs_worker.launch on other machines. -->
 <launch>
-  <arg name="track" default="road/aalborg" doc="TORCS track of the training races; a comma-separated list: the episodes take them in turn"/>
-  <!-- A bridge starts on its environment's first track; the trainer asks for every race's. -->
-  <arg name="first_track" value="$(eval arg('track').split(',')[0].strip())"/>
+  <arg name="track" default="" doc="TORCS track of the training races; a comma-separated list: the episodes take them in turn (empty: the settings', road/aalborg in train_torcs.yaml)"/>
+  <!-- A bridge starts on its environment's first track; the trainer asks for every race's, so a
+       bridge that starts on another than the settings' first only loads one race more. -->
+  <arg name="first_track" value="$(eval arg('track').split(',')[0].strip() or 'road/aalborg')"/>
   <arg name="members" default="3" doc="ensemble members N"/>
-  <arg name="episodes" default="300" doc="training episodes"/>
+  <arg name="episodes" default="" doc="training episodes (empty: the settings', 300 in train_torcs.yaml)"/>
   <arg name="envs" default="3" doc="N = members (up to 3): member k drives env k; 1: members take turns"/>
   <arg name="seed" default="1" doc="seed of the whole run"/>
   <arg name="record" default="false" doc="true: rosbag record the run into out"/>
@@ -56,14 +57,14 @@
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
     <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="members" value="$(arg members)"/>
-    <param name="episodes" value="$(arg episodes)"/>
+    <param if="$(eval arg('episodes') != '')" name="episodes" value="$(arg episodes)"/>
     <param name="envs" value="$(arg envs)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="output_dir" value="$(arg out)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="force" value="$(arg force)"/>
     <param name="accept_changed_settings" value="$(arg accept_changed_settings)"/>
-    <param name="track" value="$(arg track)"/>
+    <param if="$(eval arg('track') != '')" name="track" value="$(arg track)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
     <param name="bridges_in_trainer" value="$(eval arg('bridges_in_trainer') and not arg('remote_envs'))"/>
     <rosparam param="eval_tracks" unless="$(arg evaluate)">[]</rosparam>

@@ -2,18 +2,20 @@
 # The main job, driving: installs, builds, then
 #   1. evaluates the shipped policy over ROS: every subpolicy and the aggregate drive up to 5000
 #      steps of Aalborg, CG1 and CG2 in the real TORCS (Tables 4-6);
-#   2. trains a fresh ensemble on a track for a wall-time budget, showing every episode and a lap
+#   2. trains a fresh ensemble with the same configuration, showing every episode and a lap
 #      check of the aggregate every few episodes, and evaluates the best lap check's ensemble and
 #      the one it ended with the same way.
-#   --config racing|eq14 (racing: config/racing.yaml and policies/racing_actors.ckpt; eq14: the
-#   package's eq. 14 defaults and policies/aalborg_actors.ckpt)
-#   --minutes M (default 15)  --track T (road/aalborg)  --seed N (4)  --members N (3)  --out DIR (out/)
-#   --skip-shipped  --skip-training
+#   --config road|racing|eq14 (road, the default: config/racing_road.yaml and
+#   policies/road_actors.ckpt, six road tracks for 2.2 M steps; racing: config/racing.yaml and
+#   policies/racing_actors.ckpt, Aalborg for 15 minutes; eq14: the package's eq. 14 defaults and
+#   policies/aalborg_actors.ckpt, Aalborg for 15 minutes)
+#   --minutes M (a wall-time budget; road: none, its steps bound it)  --track T (the configuration's)
+#   --seed N (4)  --members N (3)  --out DIR (out/)  --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-minutes=15 track=road/aalborg seed=4 members=3 out="$repo_root/out" shipped=1 training=1 config=racing
+minutes= track= seed=4 members=3 out="$repo_root/out" shipped=1 training=1 config=road
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) config=$2; shift 2 ;;
@@ -29,10 +31,13 @@ while [ $# -gt 0 ]; do
 done
 
 case "$config" in
+  road) policy=$repo_root/policies/road_actors.ckpt settings=$repo_root/config/racing_road.yaml ;;
   racing) policy=$repo_root/policies/racing_actors.ckpt settings=$repo_root/config/racing.yaml ;;
   eq14) policy=$repo_root/policies/aalborg_actors.ckpt settings= ;;
-  *) echo "main.sh: --config must be racing or eq14" >&2; exit 2 ;;
+  *) echo "main.sh: --config must be road, racing or eq14" >&2; exit 2 ;;
 esac
+# Aalborg for 15 minutes unless said; the road configuration names its tracks and steps itself.
+[ "$config" = road ] || minutes=${minutes:-15} track=${track:-road/aalborg}
 bash "$here/install_deps.sh"
 mkdir -p "$out"
 echo "building (log: $out/build.log)"
@@ -52,7 +57,8 @@ fi
 
 if [ "$training" = 1 ]; then
   echo
-  echo "== 2. A fresh ensemble ($config): $members members, seed $seed, $minutes minutes on $track"
+  budget="${minutes:+$minutes minutes}"
+  echo "== 2. A fresh ensemble ($config): $members members, seed $seed, ${budget:-the step budget of $(basename "$settings")} on ${track:-its tracks}"
   # An interrupted run of this seed goes on from its last checkpoint; a finished one is kept and
   # the new run gets the next free directory.
   run="$out/torcs_seed$seed"
@@ -67,8 +73,8 @@ if [ "$training" = 1 ]; then
     # Each member drives its own race (the default) up to 5 races; larger ensembles take turns on one.
     envs=$members; [ "$members" -le 5 ] || envs=1
     "$lib/bamddpg_torcs_experiment" --race-script "$here/torcs_race.sh" --driver-dir "$lib/torcs_driver" \
-      --members "$members" --envs "$envs" --seed "$seed" --track "$track" --minutes "$minutes" --episodes 100000 \
-      --port 3001 --out "$run" --force ${settings:+--settings "$settings"}
+      --members "$members" --envs "$envs" --seed "$seed" ${track:+--track "$track"} ${minutes:+--minutes "$minutes"} \
+      --episodes 100000 --port 3001 --out "$run" --force ${settings:+--settings "$settings"}
   fi
   /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
   echo "Learning curves: $run/learning_curves.png"

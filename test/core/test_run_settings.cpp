@@ -99,6 +99,26 @@ TEST(RunSettings, TheRacingYamlSetsTheRewardTheGearboxAndTheKeepRule) {
   EXPECT_EQ(racing->unread(), kTorcsNodeKeys);
 }
 
+// config/racing_road.yaml over the defaults: racing.yaml's reward, gearbox and keep rule with the
+// downshift margin, six training tracks that leave out the paper's three (its test tracks), and a
+// step budget instead of wall time, so that the run is the same on any load.
+TEST(RunSettings, TheRoadYamlTrainsOnSixTracksButThePapersForItsStepBudget) {
+  const auto road = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing_road.yaml"});
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(road));
+  const TorcsEnvironmentConfig& environment = spec.experiment.environment;
+  EXPECT_EQ(environment.task.reward.kind, TorcsRewardKind::kProgress);
+  EXPECT_EQ(environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(environment.task.gearbox.downshift_margin, 10.0);
+  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
+  EXPECT_EQ(environment.track_rotation.size(), 6u);
+  for (const std::string& track : paperTracks()) {
+    EXPECT_EQ(std::count(environment.track_rotation.begin(), environment.track_rotation.end(), track), 0) << track;
+  }
+  EXPECT_EQ(spec.plan.step_budget, 2200000);
+  EXPECT_EQ(spec.plan.minutes, 0.0);
+  EXPECT_EQ(road->unread(), kTorcsNodeKeys);
+}
+
 // config/paper.yaml over the defaults (what --paper loads): the paper's task and gearbox whatever
 // the defaults say, one race the members take turns on, the latest lapping check kept.
 TEST(RunSettings, ThePaperYamlPinsTheTaskAndTakesTurnsOnOneRace) {

@@ -521,19 +521,18 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
 
 namespace {
 
-// A policy in the repository drives the real TORCS: its aggregate completes a lap of Aalborg, and
-// of CG1 and CG2, which it never trained on. Races in sync mode are deterministic, so this
-// cannot flake.
-void expectTheAggregateLapsThePaperTracks(const std::string& path, const UpshiftSpeeds& upshifts) {
+// A policy in the repository drives the real TORCS with its gearbox: its aggregate completes a
+// lap of each of `tracks`. Races in sync mode are deterministic, so this cannot flake.
+void expectTheAggregateLaps(const std::string& path, const Gearbox& gearbox, const std::vector<std::string>& tracks) {
   const CheckpointInfo info = inspectCheckpoint(path);
   EXPECT_TRUE(info.actors_only);
   EXPECT_EQ(info.members, 3);
   Ensemble policy(ensembleConfigFor(info));
   loadCheckpoint(path, policy);
   TorcsEnvironmentConfig defaults = testing_support::shippedTorcsExperiment().environment;
-  defaults.task.gearbox.upshifts = upshifts;
+  defaults.task.gearbox = gearbox;
   const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
-  for (const std::string& track : paperTracks()) {
+  for (const std::string& track : tracks) {
     TorcsEnvironment env(lapCheckRace(training, track));
     float state[kTorcsStateSize];
     env.reset(1, state);
@@ -549,14 +548,22 @@ void expectTheAggregateLapsThePaperTracks(const std::string& path, const Upshift
 
 }  // namespace
 
-// policies/aalborg_actors.ckpt: eq. 14, the standard gearbox (docs/experiments/seed_sweeps.md).
+// policies/aalborg_actors.ckpt: eq. 14, the standard gearbox (docs/experiments/seed_sweeps.md);
+// trained on Aalborg, CG1 and CG2 never seen.
 TEST(ShippedPolicy, TheEquation14AggregateLapsAalborgCg1AndCg2) {
-  expectTheAggregateLapsThePaperTracks(BAMDDPG_SHIPPED_POLICY, kStandardUpshifts);
+  expectTheAggregateLaps(BAMDDPG_SHIPPED_POLICY, Gearbox{kStandardUpshifts, 0.0}, paperTracks());
 }
 
-// policies/racing_actors.ckpt: the racing configuration, its gearbox (docs/racing.md).
+// policies/racing_actors.ckpt: config/racing.yaml, its gearbox (docs/racing.md); trained on Aalborg.
 TEST(ShippedPolicy, TheRacingAggregateLapsAalborgCg1AndCg2) {
-  expectTheAggregateLapsThePaperTracks(BAMDDPG_RACING_POLICY, kCar1Trb1RpmUpshifts);
+  expectTheAggregateLaps(BAMDDPG_RACING_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 0.0}, paperTracks());
+}
+
+// policies/road_actors.ckpt: config/racing_road.yaml, its gearbox with the downshift margin; trained
+// on six other road tracks, it laps CG1 and CG2, held out (Aalborg it does not: docs/racing.md).
+TEST(ShippedPolicy, TheRoadAggregateLapsCg1AndCg2) {
+  expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 10.0},
+                         {"road/g-track-1", "road/g-track-2"});
 }
 
 // Stopping a race (SIGTERM to the launcher, as TorcsRace does) leaves neither a torcs-bin nor the
