@@ -4,14 +4,15 @@ the aggregate drive `--laps` laps of each track without noise (bamddpg_torcs_exp
 --evaluate --eval-laps), and each drive's lap times are set beside the fastest robot's.
 
   scripts/road_table.py --checkpoint FILE [--settings config/racing.yaml] [--tracks road]
-                        [--laps 2] [--robots out/robot_laps] --out DIR
+                        [--laps 2] [--robots out/robot_laps] [--trained TRACKS] --out DIR
 
 Per track a drive may take `--limit` times the fastest robot's time for those laps (5000-step
 drives could not finish spring). Pace: our first lap over the fastest robot's first lap, and our
 best lap over the fastest best lap (docs/racing.md). The robots' laps come from DIR given by
 --robots (scripts/robot_laps.py; raced there for the tracks it lacks). Each track's drives go to
 DIR/TRACK/ and are not driven again on a rerun: an interrupted table goes on where it stopped.
-Writes DIR/road_table.{md,json} and DIR/road_table.png (lap times beside the robots').
+Writes DIR/road_table.{md,json} and DIR/road_table.png (lap times beside the robots'), where the
+tracks the policy trained on (--trained, by default the settings file's `track`) are marked.
 """
 import argparse
 import json
@@ -102,9 +103,22 @@ def summary(rows, policy):
             "worst_pace": max(paces) if paces else None}
 
 
-def markdown(rows, laps, checkpoint):
+def trained_tracks(settings_file):
+    """The `track` of a settings file (one track or a list), [] where it names none."""
+    if not settings_file:
+        return []
+    import yaml
+    with open(settings_file) as f:
+        track = (yaml.safe_load(f) or {}).get("track")
+    if track is None:
+        return []
+    return [t.strip() for t in (track if isinstance(track, list) else str(track).split(","))]
+
+
+def markdown(rows, laps, checkpoint, trained):
     lines = ["Drives of %d laps without noise, %s; pace = our lap / the fastest robot's (same car, "
-             "first lap from the grid, and best lap)." % (laps, os.path.basename(checkpoint)), "",
+             "first lap from the grid, and best lap)." % (laps, os.path.basename(checkpoint)),
+             "Trained on: %s." % (", ".join(trained) if trained else "not given (--trained)"), "",
              "| track | policy | pass | laps | first lap (s) | best lap (s) | robot first (s) | pace first | "
              "pace best | ended |", "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for r in rows:
@@ -120,14 +134,14 @@ def markdown(rows, laps, checkpoint):
     return "\n".join(lines) + "\n"
 
 
-def plot(rows, path, title):
+def plot(rows, path, title, trained):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     aggregate = [r for r in rows if r["policy"] == "aggregated"]
     if not aggregate:
         return
-    names = [r["track"].split("/")[-1] for r in aggregate]
+    names = [r["track"].split("/")[-1] + (" *" if r["track"] in trained else "") for r in aggregate]
     fig, ax = plt.subplots(figsize=(max(6, 0.55 * len(names) + 2), 4.5))
     x = range(len(names))
     ax.bar([i - 0.2 for i in x], [r["robot_first_lap"] for r in aggregate], 0.4, label="fastest TORCS robot",
@@ -141,7 +155,7 @@ def plot(rows, path, title):
     ax.set_xticks(list(x))
     ax.set_xticklabels(names, rotation=60, ha="right", fontsize=8)
     ax.set_ylabel("first lap from the grid (s)")
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title + ("; * a training track" if trained else ""), fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -157,6 +171,8 @@ def main():
     parser.add_argument("--limit", type=float, default=3.0, help="time limit, x the fastest robot's time")
     parser.add_argument("--robots", default=os.path.join(REPO, "out", "robot_laps"))
     parser.add_argument("--port", type=int, default=3401)
+    parser.add_argument("--trained", default=None,
+                        help="comma-separated tracks the policy trained on (default: the settings file's track)")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
     if args.laps < 1 or args.limit <= 1.0:
@@ -164,6 +180,8 @@ def main():
     args.checkpoint = os.path.abspath(args.checkpoint)
     if args.settings:
         args.settings = os.path.abspath(args.settings)
+    trained = trained_tracks(args.settings) if args.trained is None else [
+        t.strip() for t in args.trained.split(",") if t.strip()]
     tracks = robot_laps.expand_tracks(args.tracks)
     reference = robot_reference(args.robots, tracks)
     os.makedirs(args.out, exist_ok=True)
@@ -177,13 +195,14 @@ def main():
             k + 1, len(tracks), time.time() - start, track, "passes" if agg["pass"] else "fails",
             cell(agg["first_lap"]), cell(agg["pace_first"]), "" if new else " (driven before)"), flush=True)
     with open(os.path.join(args.out, "road_table.json"), "w") as f:
-        json.dump({"checkpoint": args.checkpoint, "settings": args.settings, "laps": args.laps, "rows": rows,
+        json.dump({"checkpoint": args.checkpoint, "settings": args.settings, "laps": args.laps, "trained": trained,
+                   "rows": rows,
                    "summary": [summary(rows, p) for p in dict.fromkeys(r["policy"] for r in rows)]}, f, indent=1)
-    table = markdown(rows, args.laps, args.checkpoint)
+    table = markdown(rows, args.laps, args.checkpoint, trained)
     with open(os.path.join(args.out, "road_table.md"), "w") as f:
         f.write(table)
     plot(rows, os.path.join(args.out, "road_table.png"),
-         "%s: first lap beside the fastest robot's (labels: pace)" % os.path.basename(args.checkpoint))
+         "%s: first lap beside the fastest robot's (labels: pace)" % os.path.basename(args.checkpoint), trained)
     print(table.split("\n\n")[-1])
     print("road_table: road_table.{md,json,png} in %s" % args.out)
     return 0
