@@ -10,12 +10,13 @@
 #   policies/racing_actors.ckpt, Aalborg for 15 minutes; eq14: the package's eq. 14 defaults and
 #   policies/aalborg_actors.ckpt, Aalborg for 15 minutes)
 #   --minutes M (a wall-time budget; road: none, its steps bound it)  --track T (the configuration's)
-#   --seed N (4)  --members N (3)  --out DIR (out/)  --skip-shipped  --skip-training
+#   --seed N (road: 10, the shipped road policy's; otherwise 4)  --members N (3)  --out DIR (out/)
+#   --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
 source "$here/env.sh"
 
-minutes= track= seed=4 members=3 out="$repo_root/out" shipped=1 training=1 config=road
+minutes= track= seed= members=3 out="$repo_root/out" shipped=1 training=1 config=road
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) config=$2; shift 2 ;;
@@ -37,7 +38,7 @@ case "$config" in
   *) echo "main.sh: --config must be road, racing or eq14" >&2; exit 2 ;;
 esac
 # Aalborg for 15 minutes unless said; the road configuration names its tracks and steps itself.
-[ "$config" = road ] || minutes=${minutes:-15} track=${track:-road/aalborg}
+if [ "$config" = road ]; then seed=${seed:-10}; else minutes=${minutes:-15} track=${track:-road/aalborg} seed=${seed:-4}; fi
 bash "$here/install_deps.sh"
 mkdir -p "$out"
 echo "building (log: $out/build.log)"

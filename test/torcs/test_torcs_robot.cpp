@@ -560,10 +560,9 @@ TEST(ShippedPolicy, TheRacingAggregateLapsAalborgCg1AndCg2) {
 }
 
 // policies/road_actors.ckpt: config/racing_road.yaml, its gearbox with the downshift margin; trained
-// on six other road tracks, it laps CG1 and CG2, held out (Aalborg it does not: docs/racing.md).
-TEST(ShippedPolicy, TheRoadAggregateLapsCg1AndCg2) {
-  expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 10.0},
-                         {"road/g-track-1", "road/g-track-2"});
+// on six other road tracks, it laps the three it never saw.
+TEST(ShippedPolicy, TheRoadAggregateLapsAalborgCg1AndCg2) {
+  expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 10.0}, paperTracks());
 }
 
 // Stopping a race (SIGTERM to the launcher, as TorcsRace does) leaves neither a torcs-bin nor the
