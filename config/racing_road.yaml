@@ -9,6 +9,6 @@ gear_upshift_kmh: [83, 131, 178, 227, 277] # car1-trb1 at 9000 rpm, near its pow
 gear_downshift_margin_kmh: 10              # shift down only 10 km/h below a gear's upshift speed
 keep_rule: fastest                         # the lapping check with the fastest lap is best_actors.ckpt
 track: [road/alpine-2, road/e-track-2, road/ole-road-1, road/street-1, road/forza, road/ruudskogen]
-step_budget: 2200000                       # about 30 minutes on a 2-core machine, two runs at a time
+step_budget: 2200000                       # 36-39 minutes each, two runs at a time on a 2-core machine
 minutes: 0.0                               # the steps bound the run, whatever the machine's load
 episodes: 100000
