@@ -2,7 +2,7 @@
 # (bamddpg_torcs_experiment --settings config/racing_road.yaml; train_torcs.launch settings:=...):
 # config/racing.yaml's reward and gearbox with a downshift margin, trained on six road tracks in
 # turn for 2.2 M environment steps. Aalborg, CG1 and CG2 are held out for testing.
-# docs/racing.md ("The margin on six other tracks") has what it gives over 10 seeds.
+# docs/racing.md ("The road racing configuration") has what it gives over 10 seeds.
 reward: progress                           # the speed along the track, uncapped
 reward_center_penalty: 0.0
 gear_upshift_kmh: [83, 131, 178, 227, 277] # car1-trb1 at 9000 rpm, near its power peak
