@@ -20,6 +20,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+import road_table  # noqa: E402  (a settings file's training tracks)
 import seed_sweep  # noqa: E402  (a sweep's seed directories)
 PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 
@@ -78,18 +79,9 @@ def seed_figures(seed, run_dir, table):
             "worst_pace": summary["worst_pace"], "beats_every_subpolicy_on_aalborg": beats,
             "subpolicies_passed": sub_passed, "passes_more_than_every_subpolicy": all(
                 summary["passed"] > n for n in sub_passed),
-            "training_tracks": training_tracks(run_dir),
+            "training_tracks": road_table.trained_tracks(os.path.join(run_dir, "settings.yaml")),
             "check_passed_in_training": bool(first), "first_pass_wall_s": first.get("wall_time"),
             "training_wall_s": result.get("wall_time"), "episodes": result.get("episodes")}
-
-
-def training_tracks(run_dir):
-    """The tracks a run trained on, from its settings.yaml (`track: road/aalborg` or a [list])."""
-    with open(os.path.join(run_dir, "settings.yaml")) as f:
-        for line in f:
-            if line.startswith("track:"):
-                return [t.strip().strip('"') for t in line.split(":", 1)[1].strip().strip("[]").split(",")]
-    return []
 
 
 def cell(v, digits=2):
