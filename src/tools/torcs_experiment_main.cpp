@@ -244,10 +244,12 @@ class EpisodePrinter {
   double first_wall_;
 };
 
-void printCheck(const TrainingSession& session, const CheckRecord& k) {
+// A check of several tracks passes when every one is lapped (it stops at the first it fails).
+void printCheck(const TrainingSession& session, const CheckRecord& k, size_t tracks) {
+  const char* verdict = tracks > 1 ? (k.result.passed ? "LAPPED every track" : "did not lap every track")
+                                   : (k.result.passed ? "COMPLETED the lap" : "did not complete the lap");
   std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)", k.episode,
-              k.result.passed ? "COMPLETED the lap" : "did not complete the lap", k.result.steps, k.result.total_reward,
-              k.wall_seconds);
+              verdict, k.result.steps, k.result.total_reward, k.wall_seconds);
   if (k.result.members > 0)
     std::printf("; %d of %d subpolicies lapped alone", k.result.members_passed, k.result.members);
   std::printf("\n");
@@ -371,7 +373,8 @@ int run(int argc, char** argv) {
   } else {
     saveCommandLine(t.out(), t.args);  // the ports included: a resume without --port uses the same ones
   }
-  session.run.run(EpisodePrinter(t, session, races), [&](const CheckRecord& k) { printCheck(session, k); });
+  session.run.run(EpisodePrinter(t, session, races),
+                  [&](const CheckRecord& k) { printCheck(session, k, races.check_tracks.size()); });
   printTimeSummary(session, first_episode);
   races.close();
   std::string result = trainingJson(t, session);

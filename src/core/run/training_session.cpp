@@ -15,6 +15,8 @@ std::string bare(std::string value) {
   return value;
 }
 
+// settingsYaml's lines, one flat "key: value" each: read here rather than with yaml-cpp, which the
+// core library (Eigen only) does not link.
 std::map<std::string, std::string> savedValues(const std::string& text) {
   std::map<std::string, std::string> values;
   size_t start = 0;
