@@ -85,10 +85,9 @@ def main():
     parser.add_argument("--driver-dir", default=os.path.join(os.path.dirname(HERE), ".ws/devel/lib/bamddpg/torcs_driver"))
     args = parser.parse_args()
 
-    seeds = [seed for seed, _ in seed_sweep.seed_dirs(args.sweep)]
+    dirs = dict(seed_sweep.seed_dirs(args.sweep))
     picks, missing = {}, []
-    for seed in seeds:
-        seed_dir = os.path.join(args.sweep, "seed_%d" % seed)
+    for seed, seed_dir in dirs.items():
         result_path = os.path.join(seed_dir, "result.json")
         if not os.path.exists(result_path):
             continue
@@ -111,8 +110,7 @@ def main():
                     return
                 seed, episode = missing.pop(0)
             print("  seed %d: driving the check after %d episodes" % (seed, episode), flush=True)
-            evaluate(args.tool, args.driver_dir, os.path.join(args.sweep, "seed_%d" % seed), episode,
-                     args.base_port + 100 * slot)
+            evaluate(args.tool, args.driver_dir, dirs[seed], episode, args.base_port + 100 * slot)
 
     threads = [threading.Thread(target=worker, args=(k,)) for k in range(args.jobs)]
     for t in threads:
@@ -122,7 +120,7 @@ def main():
 
     rows = {}
     for (seed, rule), episode in picks.items():
-        seed_dir = os.path.join(args.sweep, "seed_%d" % seed)
+        seed_dir = dirs[seed]
         with open(os.path.join(seed_dir, "result.json")) as f:
             result = json.load(f)
         table = table_for(seed_dir, result, episode) if episode is not None else None
