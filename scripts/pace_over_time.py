@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """Race pace against training: a seed sweep's lap checks (every --check-every episodes the
-aggregate drives one lap of the training track without noise), each seed's fastest lap so far
-over the fastest TORCS robot's first lap of that track, against environment steps and wall time.
-No drive is repeated: the checks' lap times are their steps x action_repeat x 0.02 s.
+aggregate drives one lap of each training track without noise), each seed's fastest check so far
+over the fastest TORCS robots' first laps of the same tracks, against environment steps and wall
+time. No drive is repeated: a check's time is its steps x action_repeat x 0.02 s (of several
+tracks: the sum of its laps, against the sum of each track's fastest robot lap).
 
-  scripts/pace_over_time.py SWEEP_DIR [--robots out/robot_laps] [--track road/aalborg]
+  scripts/pace_over_time.py SWEEP_DIR [--robots out/robot_laps] [--track TRACK[,TRACK...]]
                             [--every 250000] [--out SWEEP_DIR/pace_over_time.png]
+
+--track defaults to the training tracks of the sweep's first run (its settings.yaml).
 
 Prints a Markdown table (median over the finished seeds, best and worst seed; `x` for a seed
 without a lap yet counts as the slowest) and writes the plot. Wall times follow the machine's
@@ -21,17 +24,23 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import plot_runs  # noqa: E402  (matplotlib, headless)
+import road_table  # noqa: E402  (a settings file's training tracks)
 import seed_sweep  # noqa: E402  (a sweep's seed directories, a run's settings.yaml)
 
 TICK_S = 0.02
 
 
-def fastest_robot(robots_dir, track):
+def fastest_robot(robots_dir, tracks):
+    """The sum over `tracks` of each one's fastest robot first lap (s)."""
     with open(os.path.join(robots_dir, "robot_laps.json")) as f:
-        laps = [r["first_lap"] for r in json.load(f) if r["track"] == track and r.get("first_lap")]
-    if not laps:
-        raise SystemExit("pace_over_time: no robot lapped %s in %s" % (track, robots_dir))
-    return min(laps)
+        rows = json.load(f)
+    total = 0.0
+    for track in tracks:
+        laps = [r["first_lap"] for r in rows if r["track"] == track and r.get("first_lap")]
+        if not laps:
+            raise SystemExit("pace_over_time: no robot lapped %s in %s" % (track, robots_dir))
+        total += min(laps)
+    return total
 
 
 def lap_checks(run_dir):
@@ -59,7 +68,7 @@ def cell(values, robot):
                                " (%d of %d lapped)" % (len(known), len(values)) if missing else "")
 
 
-def plot(seeds, robot, grid, path, track):
+def plot(seeds, robot, grid, path, title):
     fig, ax = plot_runs.plt.subplots(figsize=(8, 4.5))
     medians = []
     for seed, checks in seeds:
@@ -75,8 +84,8 @@ def plot(seeds, robot, grid, path, track):
     ax.plot([m[0] for m in medians], [m[1] for m in medians], color="tab:red", linewidth=2, label="median seed")
     ax.axhline(1.10, color="black", linestyle="--", linewidth=1, label="1.10 target")
     ax.set_xlabel("environment steps (millions)")
-    ax.set_ylabel("fastest lap check so far / fastest robot's first lap")
-    ax.set_title("%s: pace against training, %d seeds (thin: each seed)" % (track, len(seeds)), fontsize=10)
+    ax.set_ylabel("fastest lap check so far / fastest robots' first laps")
+    ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -88,19 +97,26 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("sweep")
     parser.add_argument("--robots", default=os.path.join(os.path.dirname(HERE), "out", "robot_laps"))
-    parser.add_argument("--track", default="road/aalborg")
+    parser.add_argument("--track", default="", help="the checks' tracks, comma-separated (default: the runs')")
     parser.add_argument("--every", type=int, default=250000, help="environment steps between the table's rows")
     parser.add_argument("--out", default="")
     args = parser.parse_args()
-    robot = fastest_robot(args.robots, args.track)
-    seeds = [(seed, lap_checks(d)) for seed, d in seed_sweep.seed_dirs(args.sweep)
-             if os.path.exists(os.path.join(d, "result.json"))]  # finished runs only, as pace_sweep.py
-    if not seeds:
+    finished = [(seed, d) for seed, d in seed_sweep.seed_dirs(args.sweep)
+                if os.path.exists(os.path.join(d, "result.json"))]  # as pace_sweep.py
+    if not finished:
         raise SystemExit("pace_over_time: no finished run under %s" % args.sweep)
+    tracks = ([t.strip() for t in args.track.split(",")] if args.track
+              else road_table.trained_tracks(os.path.join(finished[0][1], "settings.yaml")))
+    robot = fastest_robot(args.robots, tracks)
+    seeds = [(seed, lap_checks(d)) for seed, d in finished]
+    title = "%s: pace against training, %d seeds (thin: each seed)" % (
+        tracks[0] if len(tracks) == 1 else "%d tracks' laps summed" % len(tracks), len(seeds))
+    if len(tracks) > 1:
+        title += "\n" + ", ".join(t.split("/")[-1] for t in tracks)
     last = max(max((at for at, _, _ in c), default=0) for _, c in seeds)
     grid = list(range(args.every, last + 1, args.every))
-    print("%s, %d seeds; pace = fastest lap check so far over the fastest robot's first lap (%.2f s)\n"
-          % (args.track, len(seeds), robot))
+    print("%s, %d seeds; pace = fastest lap check so far over the fastest robots' first laps (%.2f s)\n"
+          % (", ".join(tracks), len(seeds), robot))
     print("| M steps | minutes (median seed) | pace: median (best-worst) |\n| ---: | ---: | --- |")
     for at in grid:
         walls = [max((w for s, w, _ in c if s <= at), default=None) for _, c in seeds]
@@ -109,7 +125,7 @@ def main():
                                      cell([best_so_far(c, at) for _, c in seeds], robot)))
     out = args.out or os.path.join(args.sweep, "pace_over_time.png")
     fine = list(range(args.every // 10, last + 1, args.every // 10))
-    plot(seeds, robot, fine, out, args.track)
+    plot(seeds, robot, fine, out, title)
     print("\nplot: %s" % out)
 
 
