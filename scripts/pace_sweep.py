@@ -8,7 +8,10 @@ race pace targets ask for, per seed and over the seeds (median and worst).
 
 SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's table goes to
 OUT/seed_N/ (default OUT: SWEEP_DIR/pace_CHECKPOINT), driven once: a rerun goes on where it
-stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json.
+stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json. A finished run that kept no ensemble
+(no lap check passed; with fastest:STEPS, none within those steps) drives no track and counts as
+the worst seed; a run still going is left out. With fastest:STEPS the training columns (the first
+check passed, the wall time) are those of the checks within STEPS.
 """
 import argparse
 import json
@@ -45,11 +48,36 @@ def fastest_check(run_dir, step_limit=None):
     return path if os.path.exists(path) else None
 
 
+def step_limit_of(name):
+    """The STEPS of `fastest:STEPS`, else None (the whole run)."""
+    return int(float(name.split(":", 1)[1])) if name.startswith("fastest:") else None
+
+
+def training_of(run_dir, step_limit):
+    """Whether a lap check passed, the wall time of the first that did and the training's wall time
+    (s): of the whole run, or of its checks within the first step_limit environment steps."""
+    if step_limit is None:
+        result = json.load(open(os.path.join(run_dir, "result.json")))
+        first = result.get("first_lap") or {}
+        return bool(first), first.get("wall_time"), result.get("wall_time")
+    first, wall = None, None
+    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
+        header = f.readline().strip().split(",")
+        for line in f:
+            r = dict(zip(header, line.strip().split(",")))
+            if int(r["total_steps"]) > step_limit:
+                break
+            wall = float(r["wall_time"])
+            if first is None and r.get("passed") == "1":
+                first = wall
+    return first is not None, first, wall
+
+
 def checkpoint_of(run_dir, name):
     if name == "fastest":
         return fastest_check(run_dir)
     if name.startswith("fastest:"):
-        return fastest_check(run_dir, int(float(name.split(":", 1)[1])))
+        return fastest_check(run_dir, step_limit_of(name))
     return os.path.join(run_dir, name)
 
 
@@ -60,7 +88,7 @@ def row(rows, track, policy):
     return None
 
 
-def seed_figures(seed, run_dir, table):
+def seed_figures(seed, run_dir, table, step_limit):
     rows = table["rows"]
     agg = {t: row(rows, t, "aggregated") for t in PAPER}
     policies = list(dict.fromkeys(r["policy"] for r in rows))
@@ -72,16 +100,26 @@ def seed_figures(seed, run_dir, table):
     summaries = {s["policy"]: s for s in table["summary"]}
     summary = summaries["aggregated"]
     sub_passed = [summaries[p]["passed"] for p in subs]
-    result = json.load(open(os.path.join(run_dir, "result.json")))
-    first = result.get("first_lap") or {}
+    passed_check, first_pass, wall = training_of(run_dir, step_limit)
     return {"seed": seed, "pace": {t: (agg[t] or {}).get("pace_first") for t in PAPER},
             "passed": summary["passed"], "tracks": summary["tracks"], "median_pace": summary["median_pace"],
             "worst_pace": summary["worst_pace"], "beats_every_subpolicy_on_aalborg": beats,
             "subpolicies_passed": sub_passed, "passes_more_than_every_subpolicy": all(
                 summary["passed"] > n for n in sub_passed),
             "training_tracks": road_table.trained_tracks(os.path.join(run_dir, "settings.yaml")),
-            "check_passed_in_training": bool(first), "first_pass_wall_s": first.get("wall_time"),
-            "training_wall_s": result.get("wall_time"), "episodes": result.get("episodes")}
+            "check_passed_in_training": passed_check, "first_pass_wall_s": first_pass, "training_wall_s": wall,
+            "kept": True}
+
+
+def nothing_kept_figures(seed, run_dir, step_limit, tracks):
+    """A run that kept no ensemble (no lap check passed within its steps): it drives no track."""
+    passed_check, first_pass, wall = training_of(run_dir, step_limit)
+    return {"seed": seed, "pace": {t: None for t in PAPER}, "passed": 0, "tracks": tracks, "median_pace": None,
+            "worst_pace": None, "beats_every_subpolicy_on_aalborg": False, "subpolicies_passed": [],
+            "passes_more_than_every_subpolicy": False,
+            "training_tracks": road_table.trained_tracks(os.path.join(run_dir, "settings.yaml")),
+            "check_passed_in_training": passed_check, "first_pass_wall_s": first_pass, "training_wall_s": wall,
+            "kept": False}
 
 
 def cell(v, digits=2):
@@ -112,7 +150,7 @@ def markdown(figures, checkpoint, laps):
         lines.append("| %d | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s |" % (
             f["seed"], *[cell(f["pace"][t]) if f["pace"][t] else "x" for t in PAPER], f["passed"], f["tracks"],
             cell(f["median_pace"]), cell(f["worst_pace"]), "yes" if f["beats_every_subpolicy_on_aalborg"] else "no",
-            " / ".join(str(n) for n in f["subpolicies_passed"]),
+            " / ".join(str(n) for n in f["subpolicies_passed"]) if f["kept"] else "nothing kept",
             cell(f["first_pass_wall_s"], 0) if f["check_passed_in_training"] else "no", cell(f["training_wall_s"], 0)))
     lines += ["", "| over the seeds | median / worst |", "| --- | ---: |"]
     for t, name in zip(PAPER, ["Aalborg", "CG1", "CG2"]):
@@ -145,11 +183,16 @@ def main():
     args = parser.parse_args()
     out = args.out or os.path.join(args.sweep, "pace_" + os.path.splitext(args.checkpoint)[0].replace(":", "_"))
     os.makedirs(out, exist_ok=True)
-    figures = []
+    figures, kept_nothing = [], []
+    step_limit = step_limit_of(args.checkpoint)
     for seed, run_dir in seed_sweep.seed_dirs(args.sweep):
-        checkpoint = checkpoint_of(run_dir, args.checkpoint)
-        if not os.path.exists(os.path.join(run_dir, "result.json")) or not checkpoint or not os.path.exists(checkpoint):
+        if not os.path.exists(os.path.join(run_dir, "result.json")):
             print("pace_sweep: seed %d has not finished; left out" % seed, flush=True)
+            continue
+        checkpoint = checkpoint_of(run_dir, args.checkpoint)
+        if not checkpoint or not os.path.exists(checkpoint):
+            print("pace_sweep: seed %d kept no ensemble (%s): it passes no track" % (seed, args.checkpoint), flush=True)
+            kept_nothing.append((seed, run_dir))
             continue
         seed_out = os.path.join(out, "seed_%d" % seed)
         command = [sys.executable, os.path.join(HERE, "road_table.py"), "--checkpoint", checkpoint, "--tracks",
@@ -160,9 +203,12 @@ def main():
         print("pace_sweep: seed %d" % seed, flush=True)
         if subprocess.run(command, stdout=subprocess.DEVNULL).returncode != 0:
             raise SystemExit("pace_sweep: road_table.py failed for seed %d (%s)" % (seed, seed_out))
-        figures.append(seed_figures(seed, run_dir, json.load(open(os.path.join(seed_out, "road_table.json")))))
+        figures.append(seed_figures(seed, run_dir, json.load(open(os.path.join(seed_out, "road_table.json"))),
+                                    step_limit))
     if not figures:
-        raise SystemExit("pace_sweep: no finished seed in %s" % args.sweep)
+        raise SystemExit("pace_sweep: no finished seed with a kept ensemble in %s" % args.sweep)
+    figures += [nothing_kept_figures(seed, d, step_limit, figures[0]["tracks"]) for seed, d in kept_nothing]
+    figures.sort(key=lambda f: f["seed"])
     with open(os.path.join(out, "pace_sweep.json"), "w") as f:
         json.dump(figures, f, indent=1)
     table = markdown(figures, args.checkpoint, args.laps)
