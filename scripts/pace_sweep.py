@@ -28,20 +28,27 @@ import seed_sweep  # noqa: E402  (a sweep's seed directories)
 PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 
 
+def checks_within(run_dir, step_limit=None):
+    """The rows of a run's lap_checks.csv, in order; with step_limit, those within its first
+    step_limit environment steps."""
+    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
+        header = f.readline().strip().split(",")
+        for line in f:
+            r = dict(zip(header, line.strip().split(",")))
+            if step_limit is not None and int(r["total_steps"]) > step_limit:
+                return
+            yield r
+
+
 def fastest_check(run_dir, step_limit=None):
     """The actors of the lapping lap check with the fastest lap (of equals the earliest, as
     replacesBest in training_run.cpp): what the `fastest` keep rule would have kept, or would have
     kept had the run ended after step_limit environment steps; needs the run's checks/
     (--keep-checks)."""
     best = None
-    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
-        header = f.readline().strip().split(",")
-        for line in f:
-            r = dict(zip(header, line.strip().split(",")))
-            if step_limit is not None and int(r["total_steps"]) > step_limit:
-                break
-            if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
-                best = r
+    for r in checks_within(run_dir, step_limit):
+        if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
+            best = r
     if best is None:
         return None
     path = os.path.join(run_dir, "checks", "actors_%s.ckpt" % best["episode"])
@@ -61,15 +68,10 @@ def training_of(run_dir, step_limit):
         first = result.get("first_lap") or {}
         return bool(first), first.get("wall_time"), result.get("wall_time")
     first, wall = None, None
-    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
-        header = f.readline().strip().split(",")
-        for line in f:
-            r = dict(zip(header, line.strip().split(",")))
-            if int(r["total_steps"]) > step_limit:
-                break
-            wall = float(r["wall_time"])
-            if first is None and r.get("passed") == "1":
-                first = wall
+    for r in checks_within(run_dir, step_limit):
+        wall = float(r["wall_time"])
+        if first is None and r.get("passed") == "1":
+            first = wall
     return first is not None, first, wall
 
 
@@ -100,21 +102,18 @@ def seed_figures(seed, run_dir, table, step_limit):
     summaries = {s["policy"]: s for s in table["summary"]}
     summary = summaries["aggregated"]
     sub_passed = [summaries[p]["passed"] for p in subs]
-    passed_check, first_pass, wall = training_of(run_dir, step_limit)
-    return {"seed": seed, "pace": {t: (agg[t] or {}).get("pace_first") for t in PAPER},
-            "passed": summary["passed"], "tracks": summary["tracks"], "median_pace": summary["median_pace"],
-            "worst_pace": summary["worst_pace"], "beats_every_subpolicy_on_aalborg": beats,
-            "subpolicies_passed": sub_passed, "passes_more_than_every_subpolicy": all(
-                summary["passed"] > n for n in sub_passed),
-            "training_tracks": road_table.trained_tracks(os.path.join(run_dir, "settings.yaml")),
-            "check_passed_in_training": passed_check, "first_pass_wall_s": first_pass, "training_wall_s": wall,
-            "kept": True}
+    return dict(run_figures(seed, run_dir, step_limit), pace={t: (agg[t] or {}).get("pace_first") for t in PAPER},
+                passed=summary["passed"], tracks=summary["tracks"], median_pace=summary["median_pace"],
+                worst_pace=summary["worst_pace"], beats_every_subpolicy_on_aalborg=beats,
+                subpolicies_passed=sub_passed,
+                passes_more_than_every_subpolicy=all(summary["passed"] > n for n in sub_passed), kept=True)
 
 
-def nothing_kept_figures(seed, run_dir, step_limit, tracks):
-    """A run that kept no ensemble (no lap check passed within its steps): it drives no track."""
+def run_figures(seed, run_dir, step_limit):
+    """A seed's figures of its training; alone, those of a run that kept no ensemble (no lap check
+    passed within its steps), which drives no track."""
     passed_check, first_pass, wall = training_of(run_dir, step_limit)
-    return {"seed": seed, "pace": {t: None for t in PAPER}, "passed": 0, "tracks": tracks, "median_pace": None,
+    return {"seed": seed, "pace": {t: None for t in PAPER}, "passed": 0, "tracks": 0, "median_pace": None,
             "worst_pace": None, "beats_every_subpolicy_on_aalborg": False, "subpolicies_passed": [],
             "passes_more_than_every_subpolicy": False,
             "training_tracks": road_table.trained_tracks(os.path.join(run_dir, "settings.yaml")),
@@ -207,7 +206,7 @@ def main():
                                     step_limit))
     if not figures:
         raise SystemExit("pace_sweep: no finished seed with a kept ensemble in %s" % args.sweep)
-    figures += [nothing_kept_figures(seed, d, step_limit, figures[0]["tracks"]) for seed, d in kept_nothing]
+    figures += [dict(run_figures(seed, d, step_limit), tracks=figures[0]["tracks"]) for seed, d in kept_nothing]
     figures.sort(key=lambda f: f["seed"])
     with open(os.path.join(out, "pace_sweep.json"), "w") as f:
         json.dump(figures, f, indent=1)
