@@ -15,7 +15,6 @@ without a lap yet counts as the slowest) and writes the plot. Wall times follow 
 load; steps do not.
 """
 import argparse
-import csv
 import json
 import os
 import statistics
@@ -46,9 +45,8 @@ def fastest_robot(robots_dir, tracks):
 def lap_checks(run_dir):
     """(total steps, wall s, lap s or None) of each check, in order."""
     step_s = int(seed_sweep.run_settings(run_dir)["action_repeat"]) * TICK_S
-    with open(os.path.join(run_dir, "lap_checks.csv"), newline="") as f:
-        return [(int(r["total_steps"]), float(r["wall_time"]), int(r["steps"]) * step_s if r["passed"] == "1" else None)
-                for r in csv.DictReader(f)]
+    return [(int(r["total_steps"]), float(r["wall_time"]), int(r["steps"]) * step_s if r["passed"] == "1" else None)
+            for r in seed_sweep.lap_check_rows(run_dir)]
 
 
 def best_so_far(checks, steps):

@@ -28,25 +28,13 @@ import seed_sweep  # noqa: E402  (a sweep's seed directories)
 PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 
 
-def checks_within(run_dir, step_limit=None):
-    """The rows of a run's lap_checks.csv, in order; with step_limit, those within its first
-    step_limit environment steps."""
-    with open(os.path.join(run_dir, "lap_checks.csv")) as f:
-        header = f.readline().strip().split(",")
-        for line in f:
-            r = dict(zip(header, line.strip().split(",")))
-            if step_limit is not None and int(r["total_steps"]) > step_limit:
-                return
-            yield r
-
-
 def fastest_check(run_dir, step_limit=None):
     """The actors of the lapping lap check with the fastest lap (of equals the earliest, as
     replacesBest in training_run.cpp): what the `fastest` keep rule would have kept, or would have
     kept had the run ended after step_limit environment steps; needs the run's checks/
     (--keep-checks)."""
     best = None
-    for r in checks_within(run_dir, step_limit):
+    for r in seed_sweep.lap_check_rows(run_dir, step_limit):
         if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
             best = r
     if best is None:
@@ -68,7 +56,7 @@ def training_of(run_dir, step_limit):
         first = result.get("first_lap") or {}
         return bool(first), first.get("wall_time"), result.get("wall_time")
     first, wall = None, None
-    for r in checks_within(run_dir, step_limit):
+    for r in seed_sweep.lap_check_rows(run_dir, step_limit):
         wall = float(r["wall_time"])
         if first is None and r.get("passed") == "1":
             first = wall

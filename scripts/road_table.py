@@ -27,6 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import robot_laps  # noqa: E402
+import track_turns  # noqa: E402
 
 STEP_SECONDS = 0.08  # action_repeat 4 x 0.02 s (config/torcs_policy.yaml)
 
@@ -82,12 +83,21 @@ def rows_for(track, drives, reference):
         first = d["first_lap_time"] if d["laps"] >= 1 else None
         best = d["best_lap_time"] if d["laps"] >= 1 else None
         rows.append({"track": track, "policy": d["policy"], "pass": d["pass"], "laps": d["laps"],
-                     "ended": d["ended"], "first_lap": first, "best_lap": best,
+                     "ended": d["ended"], "ended_at": d.get("end_distance"), "first_lap": first, "best_lap": best,
                      "robot_first_lap": reference["first_lap"], "robot": reference["first_robot"],
                      "robot_best_lap": reference["best_lap"],
                      "pace_first": ratio(first, reference["first_lap"]),
                      "pace_best": ratio(best, reference["best_lap"])})
     return rows
+
+
+def where_it_ended(track, distance):
+    """' at D m: the segment there' from the track's XML, '' for a table driven before the tables
+    held the distance."""
+    if distance is None:
+        return ""
+    path = os.path.join(track_turns.TRACK_DIR, track, track.split("/")[-1] + ".xml")
+    return " at " + (track_turns.where(path, distance) if os.path.exists(path) else "%.0f m" % distance)
 
 
 def cell(value, digits=2):
@@ -120,12 +130,13 @@ def markdown(rows, laps, checkpoint, trained):
              "first lap from the grid, and best lap)." % (laps, os.path.basename(checkpoint)),
              "Trained on: %s." % (", ".join(trained) if trained else "not given (--trained)"), "",
              "| track | policy | pass | laps | first lap (s) | best lap (s) | robot first (s) | pace first | "
-             "pace best | ended |", "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+             "pace best | ended | ended at (m) |",
+             "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |"]
     for r in rows:
-        lines.append("| %s | %s | %s | %d | %s | %s | %s (%s) | %s | %s | %s |" % (
+        lines.append("| %s | %s | %s | %d | %s | %s | %s (%s) | %s | %s | %s | %s |" % (
             r["track"], r["policy"], "yes" if r["pass"] else "no", r["laps"], cell(r["first_lap"]),
             cell(r["best_lap"]), cell(r["robot_first_lap"]), r["robot"], cell(r["pace_first"]),
-            cell(r["pace_best"]), r["ended"]))
+            cell(r["pace_best"]), r["ended"], cell(r.get("ended_at"), 0)))
     lines += ["", "| policy | tracks passed | median pace (first lap) | worst pace |", "| --- | ---: | ---: | ---: |"]
     for policy in dict.fromkeys(r["policy"] for r in rows):
         s = summary(rows, policy)
@@ -191,9 +202,10 @@ def main():
         these = rows_for(track, drives, reference[track])
         rows += these
         agg = these[-1]
+        outcome = "passes" if agg["pass"] else "fails (%s%s)" % (agg["ended"], where_it_ended(track, agg["ended_at"]))
         print("[%d/%d %.0fs] %-20s aggregate %s, first lap %s s (pace %s)%s" % (
-            k + 1, len(tracks), time.time() - start, track, "passes" if agg["pass"] else "fails",
-            cell(agg["first_lap"]), cell(agg["pace_first"]), "" if new else " (driven before)"), flush=True)
+            k + 1, len(tracks), time.time() - start, track, outcome, cell(agg["first_lap"]),
+            cell(agg["pace_first"]), "" if new else " (driven before)"), flush=True)
     with open(os.path.join(args.out, "road_table.json"), "w") as f:
         json.dump({"checkpoint": args.checkpoint, "settings": args.settings, "laps": args.laps, "trained": trained,
                    "rows": rows,

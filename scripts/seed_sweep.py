@@ -11,6 +11,7 @@ with other flags or another budget. Writes OUT/seed_N/ (the tool's output and it
 OUT/summary.md, OUT/summary.json.
 """
 import argparse
+import csv
 import json
 import os
 import re
@@ -192,6 +193,16 @@ def run_settings(run_dir):
             if sep and not line.startswith("#"):
                 values[key.strip()] = value.split("#")[0].strip()
     return values
+
+
+def lap_check_rows(run_dir, step_limit=None):
+    """The rows of a run's lap_checks.csv as dicts, in order; with step_limit, those within its
+    first step_limit environment steps."""
+    with open(os.path.join(run_dir, "lap_checks.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            if step_limit is not None and int(r["total_steps"]) > step_limit:
+                return
+            yield r
 
 
 def load_results(out, seeds):

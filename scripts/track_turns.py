@@ -4,9 +4,12 @@ radius and the degrees it turns below two radii. A training set's turns can then
 set beside the turns of the tracks a policy loses.
 
   scripts/track_turns.py [--tracks road] [--tight 25] [--medium 40] [--track-dir /usr/share/games/torcs/tracks]
+  scripts/track_turns.py --at road/aalborg:1234,1500
 
 A turn segment's radius may change along it (`end radius`); its smaller radius is the one counted.
-Prints a Markdown table, the tightest tracks first.
+Prints a Markdown table, the tightest tracks first. With --at, the segment at each distance from
+the start line (the drive tables' "ended at"), measured along the track's middle as TORCS's
+distFromStart is, and the last turn before it.
 """
 import argparse
 import math
@@ -35,15 +38,60 @@ def number(segment, name):
     return None
 
 
-def segments(root):
-    """(smallest radius m, arc rad) of each main-track turn, in order."""
-    main = next(s for s in root.iter("section") if s.get("name") == "Main Track")
-    listed = next(s for s in main.findall("section") if s.get("name") == "Track Segments")
+def track_segments(root):
+    """Each main-track segment in order: name, kind (str, lft, rgt), length along the middle (m),
+    smallest radius (m, turns) and arc (rad, turns)."""
+    main = next((s for s in root.iter("section") if s.get("name") == "Main Track"), None)
+    # Older tracks (dirt-4, mixed-1, ...) name the list "segments".
+    listed = next((s for s in main.findall("section") if s.get("name") in ("Track Segments", "segments")),
+                  None) if main is not None else None
+    if listed is None:
+        raise SystemExit("track_turns: no Main Track segments in the track's XML")
     for seg in listed.findall("section"):
         kind = next((a.get("val") for a in seg.findall("attstr") if a.get("name") == "type"), "str")
-        if kind != "str":
-            radius = number(seg, "radius")
-            yield min(radius, number(seg, "end radius") or radius), number(seg, "arc") or 0.0
+        if kind == "str":
+            yield {"name": seg.get("name"), "kind": kind, "length": number(seg, "lg") or 0.0}
+            continue
+        radius = number(seg, "radius")
+        end_radius = number(seg, "end radius") or radius
+        arc = number(seg, "arc") or 0.0
+        # TORCS narrows a turn's radius linearly along it: the middle's length is the mean's arc.
+        yield {"name": seg.get("name"), "kind": kind, "length": arc * (radius + end_radius) / 2,
+               "radius": min(radius, end_radius), "arc": arc}
+
+
+def segments(root):
+    """(smallest radius m, arc rad) of each main-track turn, in order."""
+    for seg in track_segments(root):
+        if seg["kind"] != "str":
+            yield seg["radius"], seg["arc"]
+
+
+def describe(seg, into=None):
+    if seg["kind"] == "str":
+        text = "straight %s" % seg["name"]
+    else:
+        text = "%s turn %s (radius %.1f m, %.0f deg)" % ("left" if seg["kind"] == "lft" else "right", seg["name"],
+                                                        seg["radius"], math.degrees(seg["arc"]))
+    return text if into is None else text + ", %.0f m into its %.0f m" % (into, seg["length"])
+
+
+def where(path, distance):
+    """What of the track lies `distance` m from the start line, and the last turn up to there."""
+    start, last_turn = 0.0, None
+    listed = list(track_segments(parse_track_xml(path)))
+    length = sum(seg["length"] for seg in listed)
+    distance %= length
+    for seg in listed:
+        if start + seg["length"] >= distance:
+            text = "%.0f m of %.0f: %s" % (distance, length, describe(seg, distance - start))
+            if seg["kind"] == "str" and last_turn:
+                text += "; %.0f m after the %s" % (distance - last_turn[1], describe(last_turn[0]))
+            return text
+        start += seg["length"]
+        if seg["kind"] != "str":
+            last_turn = (seg, start)
+    return "%.0f m: beyond the segments' %.0f m" % (distance, length)
 
 
 def turns(path, tight, medium):
@@ -64,7 +112,20 @@ def main():
     parser.add_argument("--tight", type=float, default=25.0, help="m")
     parser.add_argument("--medium", type=float, default=40.0, help="m")
     parser.add_argument("--track-dir", default=TRACK_DIR)
+    parser.add_argument("--at", default="", help="TRACK:M[,M...]: the segment at each distance from the start")
     args = parser.parse_args()
+    if args.at:
+        track, _, distances = args.at.rpartition(":")
+        path = os.path.join(args.track_dir, track, track.split("/")[-1] + ".xml")
+        if not track or not os.path.exists(path):
+            raise SystemExit("track_turns: --at needs TRACK:M with an installed track (no %s)" % path)
+        for d in distances.split(","):
+            try:
+                metres = float(d)
+            except ValueError:
+                raise SystemExit("track_turns: --at's distances are metres, not %r" % d)
+            print("%s at %s" % (track, where(path, metres)))
+        return
     names = []
     for item in args.tracks.split(","):
         item = item.strip()

@@ -388,3 +388,66 @@ TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingEl
   EXPECT_EQ(paper.environment.task.action_repeat, ours.environment.task.action_repeat);
   for (size_t d = 0; d < 3; ++d) EXPECT_EQ(paper.train.noise[d].sigma, ours.train.noise[d].sigma);
 }
+
+namespace {
+
+// A straight that ends off track `leave_at` m from the start line: each step moves the car 2 m.
+class ScriptedStraight : public Environment {
+ public:
+  explicit ScriptedStraight(double leave_at) : task_(oneTickSteps()), leave_at_(leave_at) {}
+  int stateSize() const override { return kTorcsStateSize; }
+  int actionSize() const override { return kTorcsActionSize; }
+  void reset(uint64_t, Scalar* state) override {
+    sensors_ = straight(100);
+    sensors_.dist_from_start = 500.0;
+    task_.begin(sensors_, state);
+  }
+  StepResult step(const Scalar*, Scalar* next_state) override {
+    sensors_.dist_from_start += 2.0;
+    sensors_.dist_raced += 2.0;
+    if (sensors_.dist_from_start >= leave_at_) sensors_.track_pos = 1.5;
+    task_.tick(sensors_);
+    return task_.finishStep(next_state);
+  }
+  const TorcsTask& task() const { return task_; }
+
+ private:
+  static TorcsTaskConfig oneTickSteps() {
+    TorcsTaskConfig config;
+    config.action_repeat = 1;
+    return config;
+  }
+
+  TorcsTask task_;
+  ScrSensors sensors_;
+  double leave_at_;
+};
+
+}  // namespace
+
+// Where a drive left the track is in its row of the tables: the turn a policy loses is there to read.
+TEST(TorcsExperiment, DriveTablesSayWhereOnTheTrackEachDriveEnded) {
+  EnsembleConfig config;
+  config.members = 2;
+  config.threads = 1;
+  config.member.state_size = kTorcsStateSize;
+  config.member.action_size = kTorcsActionSize;
+  config.member.actor_hidden = {8};
+  config.member.critic_hidden = {8};
+  Ensemble ensemble(config);
+  ScriptedStraight env(620.0);
+  const std::vector<DriveResult> drives = evaluateDrives(ensemble, {"road/test"}, [&env](const std::string&) {
+    return TorcsCar{env, env.task()};
+  });
+  ASSERT_EQ(drives.size(), 3u);
+  for (const DriveResult& r : drives) {
+    EXPECT_EQ(r.end, TorcsEpisodeEnd::kOffTrack);
+    EXPECT_DOUBLE_EQ(r.end_distance, 620.0);
+    EXPECT_EQ(r.steps, 60);
+  }
+  const std::string table = driveTableMarkdown(drives);
+  EXPECT_NE(table.find("| ended | ended at (m) | pass |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| road/test | aggregated | 60 | 0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| off track | 620 | no |"), std::string::npos) << table;
+  EXPECT_NE(driveTableJson(drives).find("\"end_distance\": 620,"), std::string::npos);
+}

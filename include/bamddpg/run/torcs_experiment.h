@@ -75,6 +75,9 @@ struct DriveResult {
   double first_lap_time = 0.0;  // s of simulated time, 0 without a lap
   double best_lap_time = 0.0;   // the fastest completed lap, 0 without one
   TorcsEpisodeEnd end = TorcsEpisodeEnd::kRunning;
+  // m along the track (distFromStart) where the drive ended: where a car left the track, which
+  // turn a policy loses, is there to read.
+  double end_distance = 0.0;
   // The paper's "pass": at least one lap without leaving the track (leaving it ends the drive).
   bool pass() const { return laps >= 1; }
 };

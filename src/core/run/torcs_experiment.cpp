@@ -148,6 +148,7 @@ DriveResult drive(Ensemble& ensemble, int policy, const std::string& track, Torc
   r.first_lap_time = car.task.firstLapTime();
   r.best_lap_time = car.task.bestLapTime();
   r.end = car.task.end();
+  r.end_distance = car.task.sensors().dist_from_start;
   return r;
 }
 
@@ -175,8 +176,9 @@ std::string writeDriveTables(const std::vector<DriveResult>& results, const std:
 std::string driveTableMarkdown(const std::vector<DriveResult>& results) {
   std::ostringstream out;
   out << std::fixed;
-  out << "| track | policy | steps | laps | total reward | first lap (s) | best lap (s) | ended | pass |\n"
-         "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- |\n";
+  out << "| track | policy | steps | laps | total reward | first lap (s) | best lap (s) | "
+         "ended | ended at (m) | pass |\n"
+         "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | --- |\n";
   for (const DriveResult& r : results) {
     out << "| " << r.track << " | " << r.policy << " | " << r.steps << " | " << r.laps << " | " << std::setprecision(1)
         << r.total_reward << " | ";
@@ -185,7 +187,8 @@ std::string driveTableMarkdown(const std::vector<DriveResult>& results) {
     } else {
       out << "- | -";
     }
-    out << " | " << torcsEpisodeEndName(r.end) << " | " << (r.pass() ? "yes" : "no") << " |\n";
+    out << " | " << torcsEpisodeEndName(r.end) << " | " << std::setprecision(0) << r.end_distance << " | "
+        << (r.pass() ? "yes" : "no") << " |\n";
   }
   return out.str();
 }
@@ -198,7 +201,8 @@ std::string driveTableJson(const std::vector<DriveResult>& results) {
     out << (i ? ",\n " : "") << "{\"track\": \"" << r.track << "\", \"policy\": \"" << r.policy
         << "\", \"steps\": " << r.steps << ", \"laps\": " << r.laps << ", \"total_reward\": " << r.total_reward
         << ", \"first_lap_time\": " << r.first_lap_time << ", \"best_lap_time\": " << r.best_lap_time
-        << ", \"ended\": \"" << torcsEpisodeEndName(r.end) << "\", \"pass\": " << (r.pass() ? "true" : "false") << "}";
+        << ", \"ended\": \"" << torcsEpisodeEndName(r.end) << "\", \"end_distance\": " << r.end_distance
+        << ", \"pass\": " << (r.pass() ? "true" : "false") << "}";
   }
   out << "]\n";
   return out.str();
