@@ -19,6 +19,7 @@
   <node if="$(eval policy not in ('constant', 'train'))" pkg="bamddpg" type="torcs_inference_node" name="driver"
         ns="env0">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_driver.yaml"/>
     <param name="checkpoint" value="$(arg policy)"/>
   </node>
   <node if="$(eval policy == 'train')" pkg="bamddpg" type="trainer_node" name="trainer" output="screen">

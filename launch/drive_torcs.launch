@@ -12,6 +12,7 @@
   <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
+  <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="rviz" default="false" doc="true: open rviz on the car, the track and its rays (rviz/torcs.rviz; Debian's rviz package)"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
@@ -25,8 +26,10 @@
   </include>
   <node pkg="bamddpg" type="torcs_inference_node" name="driver" ns="env0" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_driver.yaml"/>
     <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
+    <param if="$(eval arg('give_up_after') != '')" name="give_up_after" value="$(arg give_up_after)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>

@@ -6,6 +6,6 @@ int main(int argc, char** argv) {
   return bamddpg::nodes::runNode("torcs_inference", [](ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     bamddpg::nodes::TorcsInferenceNode node(nh, private_nh);
     ros::spin();
-    return 0;
+    return node.gaveUp() ? 1 : 0;
   });
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <atomic>
 #include <cmath>
 #include <mutex>
 
@@ -139,7 +140,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
                   std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
-       "_action_repeat:=2", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=7.5",
+       "_action_repeat:=2", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=7.5", "_give_up_after:=0",
        "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
       "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
@@ -206,6 +207,59 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   EXPECT_EQ(diagnostics.value("packets answered"), "4");
   node.interrupt();
   node.wait(10);
+}
+
+// A car that gets nowhere ends the drive: a race runs many times faster than real time, so a car
+// stuck off the track would otherwise race (and be recorded) for hours of simulated time.
+TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
+  bamddpg::EnsembleConfig config;
+  config.members = 2;
+  config.threads = 1;
+  config.member.state_size = bamddpg::kTorcsStateSize;
+  config.member.action_size = bamddpg::kTorcsActionSize;
+  config.member.actor_hidden = {8};
+  config.member.critic_hidden = {8};
+  bamddpg::Ensemble ensemble(config);
+  const std::string path = "/tmp/bamddpg_torcs_give_up_test.ckpt";
+  bamddpg::saveActors(path, ensemble);
+  ros::param::set("/torcs_give_up/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
+  auto node = bamddpg_test::spawn(
+      {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_give_up", "_checkpoint:=" + path,
+       "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=5",
+       "car_state:=/tgive/car_state", "car_command:=/tgive/car_command", "spread:=/tgive/spread"},
+      "/tmp/bamddpg_torcs_give_up_test.log");
+  ros::NodeHandle nh;
+  std::atomic<int> answers{0};
+  auto command_sub = nh.subscribe<bamddpg::CarCommand>("/tgive/car_command", 50,
+                                                       [&](const bamddpg::CarCommand::ConstPtr&) { ++answers; });
+  auto state_pub = nh.advertise<bamddpg::CarState>("/tgive/car_state", 50);
+  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
+      << node.output();
+  // One packet per simulated second: 10 s on the grid (not counted), 5 s of 3 m each, then
+  // creeping 0.25 m a second: the drive ends 5 s after the last 2 m, not before.
+  bamddpg::CarState s;
+  s.race = 2;
+  s.dist_raced = 100.0;
+  s.dist_from_start = 1220.0;
+  s.track_pos = 1.4;
+  int sent = 0;
+  const auto send = [&](double lap_time, double moved) {
+    s.step = static_cast<uint32_t>(sent++);
+    s.header.stamp = ros::Time(50.0 + sent);
+    s.cur_lap_time = lap_time;
+    s.dist_raced += moved;
+    s.dist_from_start += moved;
+    state_pub.publish(s);
+    return waitUntil([&] { return answers >= sent; }, 5);
+  };
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(send(-10.0 + k, 0.0)) << "the grid is not counted";
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(send(k, 3.0)) << "moving " << k;
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(send(5 + k, 0.25)) << "creeping for " << k + 1 << " s";
+  send(9, 0.25);  // 5 s since the last 2 m of progress
+  EXPECT_EQ(node.wait(10), 1) << node.output();
+  const std::string said = node.output();
+  EXPECT_NE(said.find("giving up the drive"), std::string::npos) << said;
+  EXPECT_NE(said.find("1236 m from the start line"), std::string::npos) << said;
 }
 
 int main(int argc, char** argv) {

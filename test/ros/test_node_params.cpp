@@ -173,12 +173,14 @@ TEST(TorcsBridgeParams, RejectsWrongValuesAndAMissingRaceScript) {
                  "/spare_port must be an integer >= 0");
 }
 
-TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeAndAnArmCheckpoint) {
+TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveUpAndAnArmCheckpoint) {
   const std::string path = tinyCheckpoint("arm", 7, 2);
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_action_repeat:=0"},
                  "/action_repeat must be a positive integer");
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_gear_upshift_kmh:=fast"},
                  "/gear_upshift_kmh has the wrong type");
+  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_give_up_after:=-1.0"},
+                 "/give_up_after must be >= 0");
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},
                  "trained for state 7 / action 2, but the TORCS task has state 29 / action 3");
 }
