@@ -1,0 +1,73 @@
+#!/usr/bin/python3
+"""What the car did along a stretch of track, from a recorded drive: each control step's speed,
+gear, track position, heading and the command that answered it, read from a bag of
+`roslaunch bamddpg drive_torcs.launch record:=true` (its env0/car_state and env0/car_command).
+
+  scripts/drive_trace.py BAG [--from 0] [--to 1e9] [--lap 1] [--every 4] [--ns env0]
+
+--from/--to are metres from the start line (distFromStart: the drive tables' `ended at`,
+scripts/track_turns.py --at names the segment there); --lap which lap of the first race (from
+the start signal); --every one row per so many packets (4: one per control step of action_repeat 4).
+Prints a Markdown table. Needs Debian's python3-rosbag (run with /usr/bin/python3).
+"""
+import argparse
+import sys
+
+KMH_PER_MS = 3.6
+
+
+def rows(bag_path, ns, lap):
+    """(state, command or None) of every packet of the first race's lap `lap`, in order. A command
+    is recorded after the state it answers, so the states are joined once read."""
+    import rosbag
+    states, commands, race, completed, last_lap = [], {}, None, 0, None
+    with rosbag.Bag(bag_path) as bag:
+        for topic, m, _ in bag.read_messages(topics=["/%s/car_state" % ns, "/%s/car_command" % ns]):
+            if topic.endswith("car_command"):
+                commands[(m.race, m.step)] = m
+                continue
+            race = m.race if race is None else race
+            if m.race != race or completed >= lap:
+                break
+            if m.cur_lap_time < 0:
+                continue
+            if last_lap is not None and m.last_lap_time != last_lap:
+                completed += 1  # TORCS sets lastLapTime as a lap completes
+            last_lap = m.last_lap_time
+            if completed + 1 == lap:
+                states.append(m)
+    return [(m, commands.get((m.race, m.step))) for m in states]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("bag")
+    parser.add_argument("--from", dest="start", type=float, default=0.0, help="m from the start line")
+    parser.add_argument("--to", dest="end", type=float, default=1e9, help="m from the start line")
+    parser.add_argument("--lap", type=int, default=1)
+    parser.add_argument("--every", type=int, default=4, help="one row per so many packets")
+    parser.add_argument("--ns", default="env0", help="the environment's namespace")
+    args = parser.parse_args()
+    if args.every < 1 or args.lap < 1 or args.end <= args.start:
+        parser.error("--every and --lap must be >= 1 and --to beyond --from")
+    print("| m from start | lap time (s) | speed (km/h) | lateral (km/h) | gear | rpm | track position | "
+          "angle (rad) | steer | throttle | brake |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    shown = 0
+    for k, (s, c) in enumerate(rows(args.bag, args.ns, args.lap)):
+        if not args.start <= s.dist_from_start <= args.end or k % args.every:
+            continue
+        command = "%.2f | %.2f | %.2f" % (c.steer, c.throttle, c.brake) if c else "- | - | -"
+        print("| %.1f | %.2f | %.1f | %.1f | %d | %.0f | %.2f | %.2f | %s |" % (
+            s.dist_from_start, s.cur_lap_time, s.speed_x * KMH_PER_MS, s.speed_y * KMH_PER_MS, s.gear, s.rpm,
+            s.track_pos, s.angle, command))
+        shown += 1
+    if not shown:
+        print("drive_trace: no packet of lap %d between %g and %g m in %s" % (args.lap, args.start, args.end, args.bag),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
