@@ -50,22 +50,22 @@ def main():
     args = parser.parse_args()
     if args.every < 1 or args.lap < 1 or args.end <= args.start:
         parser.error("--every and --lap must be >= 1 and --to beyond --from")
-    print("| m from start | lap time (s) | speed (km/h) | lateral (km/h) | gear | rpm | track position | "
-          "angle (rad) | steer | throttle | brake |")
-    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    shown = 0
+    lines = []
     for k, (s, c) in enumerate(rows(args.bag, args.ns, args.lap)):
         if not args.start <= s.dist_from_start <= args.end or k % args.every:
             continue
         command = "%.2f | %.2f | %.2f" % (c.steer, c.throttle, c.brake) if c else "- | - | -"
-        print("| %.1f | %.2f | %.1f | %.1f | %d | %.0f | %.2f | %.2f | %s |" % (
+        lines.append("| %.1f | %.2f | %.1f | %.1f | %d | %.0f | %.2f | %.2f | %s |" % (
             s.dist_from_start, s.cur_lap_time, s.speed_x * KMH_PER_MS, s.speed_y * KMH_PER_MS, s.gear, s.rpm,
             s.track_pos, s.angle, command))
-        shown += 1
-    if not shown:
+    if not lines:
         print("drive_trace: no packet of lap %d between %g and %g m in %s" % (args.lap, args.start, args.end, args.bag),
               file=sys.stderr)
         return 1
+    print("| m from start | lap time (s) | speed (km/h) | lateral (km/h) | gear | rpm | track position | "
+          "angle (rad) | steer | throttle | brake |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("\n".join(lines))
     return 0
 
 
