@@ -85,6 +85,7 @@ add_library(bamddpg_arm SHARED
 target_link_libraries(bamddpg_arm PUBLIC bamddpg_learning PRIVATE ${urdfdom_LIBRARIES})
 # TORCS: the SCR protocol and link, the races (launcher, zygote, rotation) and the task.
 add_library(bamddpg_torcs SHARED
+  src/core/envs/torcs/drive_watch.cpp
   src/core/envs/torcs/scr_client.cpp
   src/core/envs/torcs/scr_link.cpp
   src/core/envs/torcs/scr_protocol.cpp
@@ -237,6 +238,7 @@ if(CATKIN_ENABLE_TESTING)
     test_scr_client
     test_scr_link
     test_torcs_task
+    test_drive_watch
     test_torcs_race_rotation
     test_track_borders
   )

@@ -21,6 +21,9 @@
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
     <rosparam command="load" file="$(find bamddpg)/config/torcs_driver.yaml"/>
     <param name="checkpoint" value="$(arg policy)"/>
+    <!-- a benchmark drives until it is stopped -->
+    <param name="races" value="0"/>
+    <param name="give_up_after" value="0"/>
   </node>
   <node if="$(eval policy == 'train')" pkg="bamddpg" type="trainer_node" name="trainer" output="screen">
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>

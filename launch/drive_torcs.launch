@@ -1,5 +1,6 @@
 <!-- Drives a TORCS car with a trained ensemble: a headless race, torcs_bridge_node and
-     torcs_inference_node publishing the aggregated command (mean of the members' actions).
+     torcs_inference_node publishing the aggregated command (mean of the members' actions). The
+     launch ends after `races` races, or when the car gets nowhere (config/torcs_driver.yaml).
      roslaunch bamddpg drive_torcs.launch checkpoint:=FILE track:=road/aalborg laps:=1 record:=false rviz:=false -->
 <launch>
   <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to drive (the shipped Aalborg policy by default)"/>
@@ -12,6 +13,7 @@
   <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
+  <arg name="races" default="" doc="races to drive (each of `laps` laps), then the launch ends (empty: config/torcs_driver.yaml's 1; 0: on and on)"/>
   <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="rviz" default="false" doc="true: open rviz on the car, the track and its rays (rviz/torcs.rviz; Debian's rviz package)"/>
@@ -30,6 +32,7 @@
     <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param if="$(eval arg('give_up_after') != '')" name="give_up_after" value="$(arg give_up_after)"/>
+    <param if="$(eval arg('races') != '')" name="races" value="$(arg races)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>

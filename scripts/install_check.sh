@@ -51,7 +51,7 @@ catkin_make "${catkin_args[@]}" -DBAMDDPG_TORCS_HEADERS="$torcs_headers" install
   share=$(rospack find bamddpg)
   echo "install_check: bamddpg found at $share" >> "$log"
   case "$share" in "$install_dir"/*) ;; *) echo "install_check: rospack finds bamddpg at $share, not in $install_dir" >> "$log"; exit 3 ;; esac
-  roslaunch -p 11471 bamddpg drive_torcs.launch port:="$port" use_sim_time:=false diagnostics:=false >> "$log" 2>&1 &
+  roslaunch -p 11471 bamddpg drive_torcs.launch port:="$port" use_sim_time:=false diagnostics:=false races:=0 >> "$log" 2>&1 &
   launch=$!
   reached=0
   for _ in $(seq 1 90); do

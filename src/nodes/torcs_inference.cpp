@@ -17,7 +17,10 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   action_repeat_ = params.positiveInt("action_repeat");
   brake_mapping_ = readBrakeMapping(params);
   gearbox_ = readGearbox(params);
-  give_up_after_s_ = params.nonNegative("give_up_after");
+  DriveWatchConfig watch;
+  watch.give_up_after_s = params.nonNegative("give_up_after");
+  watch.races = params.nonNegativeInt("races");
+  watch_ = std::make_unique<DriveWatch>(watch);
   ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
   state_ = Vector::Zero(kTorcsStateSize);
   mean_ = Vector::Zero(kTorcsActionSize);
@@ -30,35 +33,38 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
            action_repeat_);
 }
 
-namespace {
-constexpr double kMinProgress = 2.0;  // m: the evaluations' no-progress rule's distance
-}  // namespace
-
-bool TorcsInferenceNode::watchProgress(const CarState& state) {
-  const double now = state.header.stamp.toSec();
-  const bool new_race = !watching_ || state.race != progress_race_;
-  if (new_race || state.cur_lap_time < 0.0 || state.dist_raced >= furthest_m_ + kMinProgress) {
-    // A new race, the grid before the start signal, or progress: the time runs from here.
-    watching_ = true;
-    progress_race_ = state.race;
-    furthest_m_ = state.dist_raced;
-    furthest_at_s_ = now;
-    return true;
+bool TorcsInferenceNode::watch(const CarState& state) {
+  DrivePacket packet;
+  packet.race = state.race;
+  packet.sim_time_s = state.header.stamp.toSec();
+  packet.lap_time_s = state.cur_lap_time;
+  packet.last_lap_s = state.last_lap_time;
+  packet.dist_raced_m = state.dist_raced;
+  switch (watch_->observe(packet)) {
+    case DriveWatch::Verdict::kDriving:
+      return !watch_->over();
+    case DriveWatch::Verdict::kLapCompleted:
+      ROS_INFO("torcs_inference: race %u, lap %d: %.2f s", state.race, watch_->lapsThisRace(), state.last_lap_time);
+      return true;
+    case DriveWatch::Verdict::kGiveUp:
+      gave_up_ = true;
+      ROS_ERROR(
+          "torcs_inference: the car got less than %.0f m further in %.0f s of simulated time, %.0f m from the start "
+          "line (track position %.2f, %.1f m/s): giving up the drive (give_up_after)",
+          watch_->config().min_progress_m, watch_->config().give_up_after_s, state.dist_from_start, state.track_pos,
+          state.speed_x);
+      break;
+    case DriveWatch::Verdict::kRacesDone:
+      ROS_INFO("torcs_inference: drove the %d race(s) asked for (races): done", watch_->racesDriven());
+      break;
   }
-  if (give_up_after_s_ <= 0.0 || now - furthest_at_s_ < give_up_after_s_) return true;
-  if (gave_up_) return false;
-  gave_up_ = true;
-  ROS_ERROR(
-      "torcs_inference: the car got less than %.0f m further in %.0f s of simulated time, %.0f m from the start "
-      "line (track position %.2f, %.1f m/s): giving up the drive (give_up_after)",
-      kMinProgress, give_up_after_s_, state.dist_from_start, state.track_pos, state.speed_x);
   ros::shutdown();
   return false;
 }
 
 void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   const ros::WallTime arrived = ros::WallTime::now();
-  if (!watchProgress(*state)) return;
+  if (!watch(*state)) return;
   // The bridge publishes a packet again while its command is missing: answer it again with the same command.
   const bool repeat = state->race == race_ && state->step == step_ && answered_;
   // A new race, or the end of the held period: act on this packet's sensors. Sensors that are

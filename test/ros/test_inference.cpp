@@ -141,7 +141,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
        "_action_repeat:=2", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=7.5", "_give_up_after:=0",
-       "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
+       "_races:=0", "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
       "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
@@ -226,7 +226,7 @@ TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_give_up", "_checkpoint:=" + path,
        "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=5",
-       "car_state:=/tgive/car_state", "car_command:=/tgive/car_command", "spread:=/tgive/spread"},
+       "_races:=1", "car_state:=/tgive/car_state", "car_command:=/tgive/car_command", "spread:=/tgive/spread"},
       "/tmp/bamddpg_torcs_give_up_test.log");
   ros::NodeHandle nh;
   std::atomic<int> answers{0};
