@@ -26,7 +26,8 @@ class DriveWatch {
  public:
   enum class Verdict { kDriving, kLapCompleted, kGiveUp, kRacesDone };
   explicit DriveWatch(const DriveWatchConfig& config);
-  // The packet's verdict; kGiveUp and kRacesDone once, then kDriving is never returned again.
+  // The packet's verdict. kGiveUp and kRacesDone come once; after them over() holds and every
+  // packet is kDriving.
   Verdict observe(const DrivePacket& packet);
   const DriveWatchConfig& config() const { return config_; }
   int lapsThisRace() const { return laps_; }
