@@ -11,7 +11,9 @@ OUT/seed_N/ (default OUT: SWEEP_DIR/pace_CHECKPOINT), driven once: a rerun goes 
 stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json. A finished run that kept no ensemble
 (no lap check passed; with fastest:STEPS, none within those steps) drives no track and counts as
 the worst seed; a run still going is left out. With fastest:STEPS the training columns (the first
-check passed, the wall time) are those of the checks within STEPS.
+check passed, the wall time) are those of the checks within STEPS. Where the aggregate did not lap
+Aalborg, CG1 or CG2 its cell says where on the track the drive ended (`x (492 m)`: m from the
+start line; scripts/track_turns.py --at names the segment).
 """
 import argparse
 import json
@@ -91,6 +93,7 @@ def seed_figures(seed, run_dir, table, step_limit):
     summary = summaries["aggregated"]
     sub_passed = [summaries[p]["passed"] for p in subs]
     return dict(run_figures(seed, run_dir, step_limit), pace={t: (agg[t] or {}).get("pace_first") for t in PAPER},
+                ended_at={t: (agg[t] or {}).get("ended_at") for t in PAPER},
                 passed=summary["passed"], tracks=summary["tracks"], median_pace=summary["median_pace"],
                 worst_pace=summary["worst_pace"], beats_every_subpolicy_on_aalborg=beats,
                 subpolicies_passed=sub_passed,
@@ -115,6 +118,15 @@ def cell(v, digits=2):
     return "x" if math.isinf(v) else "%.*f" % (digits, v)
 
 
+def paper_cell(figures, track):
+    """A seed's pace on one of the paper's tracks; `x` where it did not lap, with where the drive
+    ended when its table says (tables driven before they held it do not)."""
+    if figures["pace"][track]:
+        return cell(figures["pace"][track])
+    ended_at = figures.get("ended_at", {}).get(track)
+    return "x" if ended_at is None else "x (%.0f m)" % ended_at
+
+
 def spread(values):
     known = [v for v in values if v is not None]
     missing = len(values) - len(known)
@@ -135,7 +147,7 @@ def markdown(figures, checkpoint, laps):
              "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: |"]
     for f in figures:
         lines.append("| %d | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s |" % (
-            f["seed"], *[cell(f["pace"][t]) if f["pace"][t] else "x" for t in PAPER], f["passed"], f["tracks"],
+            f["seed"], *[paper_cell(f, t) for t in PAPER], f["passed"], f["tracks"],
             cell(f["median_pace"]), cell(f["worst_pace"]), "yes" if f["beats_every_subpolicy_on_aalborg"] else "no",
             " / ".join(str(n) for n in f["subpolicies_passed"]) if f["kept"] else "nothing kept",
             cell(f["first_pass_wall_s"], 0) if f["check_passed_in_training"] else "no", cell(f["training_wall_s"], 0)))
