@@ -13,10 +13,11 @@
   <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
-  <arg name="races" default="" doc="races to drive (each of `laps` laps), then the launch ends (empty: config/torcs_driver.yaml's 1; 0: on and on)"/>
   <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
   <arg name="rviz" default="false" doc="true: open rviz on the car, the track and its rays (rviz/torcs.rviz; Debian's rviz package)"/>
+  <!-- A race runs many times faster than real time: one would be over before rviz is up. -->
+  <arg name="races" default="$(eval '0' if arg('rviz') else '')" doc="races to drive (each of `laps` laps), then the launch ends (empty: config/torcs_driver.yaml's 1; 0: on and on, the default with rviz)"/>
   <arg name="diagnostics" default="true" doc="true: diagnostic_aggregator groups /diagnostics into /diagnostics_agg (config/diagnostics.yaml)"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 

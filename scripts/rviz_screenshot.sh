@@ -47,8 +47,7 @@ Xvfb ":$display" -screen 0 1280x800x24 -nolisten tcp > "$work/xvfb.log" 2>&1 &
 pids+=($!)
 export DISPLAY=:$display
 sleep 2
-# races:=0: race after race until the picture is taken (one race of 3 laps ends within seconds).
-launch_args=(track:="$track" port:="$port" rviz:=true laps:=3 races:=0 diagnostics:=false)
+launch_args=(track:="$track" port:="$port" rviz:=true laps:=3 diagnostics:=false)
 [ -n "$checkpoint" ] && launch_args+=(checkpoint:="$checkpoint")
 [ -n "$settings" ] && launch_args+=(settings:="$settings")
 roslaunch bamddpg drive_torcs.launch "${launch_args[@]}" > "$work/launch.log" 2>&1 &
