@@ -122,16 +122,25 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
   node.wait(10);
 }
 
-TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors) {
+namespace {
+
+// A small ensemble for the TORCS task's state and action.
+bamddpg::EnsembleConfig torcsEnsemble(int members, int hidden, uint64_t seed) {
   bamddpg::EnsembleConfig config;
-  config.members = 3;
+  config.members = members;
   config.threads = 1;
-  config.seed = 5;
+  config.seed = seed;
   config.member.state_size = bamddpg::kTorcsStateSize;
   config.member.action_size = bamddpg::kTorcsActionSize;
-  config.member.actor_hidden = {16};
-  config.member.critic_hidden = {16};
-  bamddpg::Ensemble ensemble(config);
+  config.member.actor_hidden = {hidden};
+  config.member.critic_hidden = {hidden};
+  return config;
+}
+
+}  // namespace
+
+TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors) {
+  bamddpg::Ensemble ensemble(torcsEnsemble(3, 16, 5));
   for (int i = 0; i < ensemble.size(); ++i) ensemble.member(i).actor().params() *= 20.0f;  // commands well apart
   const std::string path = "/tmp/bamddpg_torcs_inference_test.ckpt";
   bamddpg::saveActors(path, ensemble);
@@ -212,14 +221,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
 // A car that gets nowhere ends the drive: a race runs many times faster than real time, so a car
 // stuck off the track would otherwise race (and be recorded) for hours of simulated time.
 TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
-  bamddpg::EnsembleConfig config;
-  config.members = 2;
-  config.threads = 1;
-  config.member.state_size = bamddpg::kTorcsStateSize;
-  config.member.action_size = bamddpg::kTorcsActionSize;
-  config.member.actor_hidden = {8};
-  config.member.critic_hidden = {8};
-  bamddpg::Ensemble ensemble(config);
+  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
   const std::string path = "/tmp/bamddpg_torcs_give_up_test.ckpt";
   bamddpg::saveActors(path, ensemble);
   ros::param::set("/torcs_give_up/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
