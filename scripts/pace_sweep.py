@@ -93,7 +93,7 @@ def seed_figures(seed, run_dir, table, step_limit):
     summary = summaries["aggregated"]
     sub_passed = [summaries[p]["passed"] for p in subs]
     return dict(run_figures(seed, run_dir, step_limit), pace={t: (agg[t] or {}).get("pace_first") for t in PAPER},
-                ended_at={t: (agg[t] or {}).get("ended_at") for t in PAPER},
+                ended_at={t: (agg[t] or {}).get("ended_at") for t in PAPER}, driven={t: agg[t] is not None for t in PAPER},
                 passed=summary["passed"], tracks=summary["tracks"], median_pace=summary["median_pace"],
                 worst_pace=summary["worst_pace"], beats_every_subpolicy_on_aalborg=beats,
                 subpolicies_passed=sub_passed,
@@ -120,9 +120,11 @@ def cell(v, digits=2):
 
 def paper_cell(figures, track):
     """A seed's pace on one of the paper's tracks; `x` where it did not lap, with where the drive
-    ended when its table says (tables driven before they held it do not)."""
+    ended when its table says (tables driven before they held it do not); `-` where it was not driven."""
     if figures["pace"][track]:
         return cell(figures["pace"][track])
+    if not figures.get("driven", {}).get(track, True):
+        return "-"
     ended_at = figures.get("ended_at", {}).get(track)
     return "x" if ended_at is None else "x (%.0f m)" % ended_at
 
@@ -153,7 +155,8 @@ def markdown(figures, checkpoint, laps):
             cell(f["first_pass_wall_s"], 0) if f["check_passed_in_training"] else "no", cell(f["training_wall_s"], 0)))
     lines += ["", "| over the seeds | median / worst |", "| --- | ---: |"]
     for t, name in zip(PAPER, ["Aalborg", "CG1", "CG2"]):
-        lines.append("| %s pace | %s |" % (name, spread([f["pace"][t] for f in figures])))
+        if any(f.get("driven", {}).get(t, True) for f in figures):
+            lines.append("| %s pace | %s |" % (name, spread([f["pace"][t] for f in figures])))
     passed = sorted(f["passed"] for f in figures)
     lines.append("| road tracks passed | %s / %d |" % (cell(statistics.median(passed), 1), passed[0]))
     lines.append("| median pace over the road tracks | %s |" % spread([f["median_pace"] for f in figures]))
