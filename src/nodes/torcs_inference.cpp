@@ -55,7 +55,9 @@ bool TorcsInferenceNode::watch(const CarState& state) {
           state.speed_x);
       break;
     case DriveWatch::Verdict::kRacesDone:
-      ROS_INFO("torcs_inference: drove the %d race(s) asked for (races): done", watch_->racesDriven());
+      // TORCS can end a race before its laps (seen: a car off the track for 5 minutes of simulated time).
+      ROS_INFO("torcs_inference: drove the %d race(s) asked for (races), %d lap(s) completed in the last: done",
+               watch_->racesDriven(), watch_->lapsThisRace());
       break;
   }
   ros::shutdown();

@@ -45,6 +45,7 @@ TEST(DriveWatch, CountsLapsAndEndsAtTheNextRaceAfterThoseAskedFor) {
   EXPECT_EQ(watch.racesDriven(), 2);
   EXPECT_EQ(watch.observe(packet(6, 200, -1.0, 0.0)), Verdict::kRacesDone);
   EXPECT_TRUE(watch.over());
+  EXPECT_EQ(watch.lapsThisRace(), 0) << "the last race's: it ended without a lap";
 }
 
 TEST(DriveWatch, ZeroMeansNeverAndBadLimitsAreRefused) {

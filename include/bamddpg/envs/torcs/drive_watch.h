@@ -30,7 +30,7 @@ class DriveWatch {
   // packet is kDriving.
   Verdict observe(const DrivePacket& packet);
   const DriveWatchConfig& config() const { return config_; }
-  int lapsThisRace() const { return laps_; }
+  int lapsThisRace() const { return laps_; }  // after kRacesDone: the last race's
   int racesDriven() const { return races_; }
   bool over() const { return over_; }
 
