@@ -5,3 +5,5 @@ races: 1              # races to drive, then the node exits (code 0), ending the
 give_up_after: 30.0   # s of simulated time in which the car gets less than 2 m further along the
                       # track (stuck, circling or backwards): the node says where and exits with
                       # code 1, ending the launch (0: never)
+wait_for_recorder: false  # true: answer the first packet only once a recorder subscribed to car_command
+                          # (drive_torcs.launch record:=true), so the bag holds the race from its start

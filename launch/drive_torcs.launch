@@ -34,6 +34,7 @@
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param if="$(eval arg('give_up_after') != '')" name="give_up_after" value="$(arg give_up_after)"/>
     <param if="$(eval arg('races') != '')" name="races" value="$(arg races)"/>
+    <param name="wait_for_recorder" value="$(arg record)"/>
     <param name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>

@@ -3,14 +3,18 @@
 gear, track position, heading and the command that answered it, read from a bag of
 `roslaunch bamddpg drive_torcs.launch record:=true` (its env0/car_state and env0/car_command).
 
-  scripts/drive_trace.py BAG [--from 0] [--to 1e9] [--lap 1] [--every 4] [--ns env0]
+  scripts/drive_trace.py BAG [--from 0] [--to 1e9] [--lap 1] [--every 4] [--ns env0] [--summary]
 
 --from/--to are metres from the start line (distFromStart: the drive tables' `ended at`,
 scripts/track_turns.py --at names the segment there); --lap which lap of the first race (from
 the start signal); --every one row per so many packets (4: one per control step of action_repeat 4).
-Prints a Markdown table. Needs Debian's python3-rosbag (run with /usr/bin/python3).
+Prints a Markdown table; --summary instead the stretch in a line: the speed entering it, the
+slowest and the widest (abs track position) in it, the strongest brake and the share of packets
+braking (brake above 0.1), and the throttle's median while braking. Needs Debian's python3-rosbag
+(run with /usr/bin/python3).
 """
 import argparse
+import statistics
 import sys
 
 KMH_PER_MS = 3.6
@@ -39,6 +43,20 @@ def rows(bag_path, ns, lap):
     return [(m, commands.get((m.race, m.step))) for m in states]
 
 
+def summary(stretch):
+    answered = [(s, c) for s, c in stretch if c]
+    braking = [c.throttle for _, c in answered if c.brake > 0.1]
+    text = "%d packets from %.0f m: entering at %.1f km/h, slowest %.1f km/h, widest %.2f" % (
+        len(stretch), stretch[0][0].dist_from_start, stretch[0][0].speed_x * KMH_PER_MS,
+        min(s.speed_x for s, _ in stretch) * KMH_PER_MS, max(abs(s.track_pos) for s, _ in stretch))
+    if answered:
+        text += "; strongest brake %.2f, braking in %.0f %% of packets" % (
+            max(c.brake for _, c in answered), 100.0 * len(braking) / len(answered))
+    if braking:
+        text += ", throttle while braking %.2f (median)" % statistics.median(braking)
+    return text
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag")
@@ -47,12 +65,17 @@ def main():
     parser.add_argument("--lap", type=int, default=1)
     parser.add_argument("--every", type=int, default=4, help="one row per so many packets")
     parser.add_argument("--ns", default="env0", help="the environment's namespace")
+    parser.add_argument("--summary", action="store_true", help="one line about the stretch instead of the table")
     args = parser.parse_args()
     if args.every < 1 or args.lap < 1 or args.end <= args.start:
         parser.error("--every and --lap must be >= 1 and --to beyond --from")
+    stretch = [(s, c) for s, c in rows(args.bag, args.ns, args.lap) if args.start <= s.dist_from_start <= args.end]
+    if args.summary and stretch:
+        print(summary(stretch))
+        return 0
     lines = []
-    for k, (s, c) in enumerate(rows(args.bag, args.ns, args.lap)):
-        if not args.start <= s.dist_from_start <= args.end or k % args.every:
+    for k, (s, c) in enumerate(stretch):
+        if k % args.every:
             continue
         command = "%.2f | %.2f | %.2f" % (c.steer, c.throttle, c.brake) if c else "- | - | -"
         lines.append("| %.1f | %.2f | %.1f | %.1f | %d | %.0f | %.2f | %.2f | %s |" % (

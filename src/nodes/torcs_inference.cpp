@@ -28,9 +28,22 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   command_pub_ = nh.advertise<CarCommand>("car_command", 10);
   spread_pub_ = nh.advertise<ActionSpread>("spread", 10);
   diagnostics_ = std::make_unique<AnswerDiagnostics>(private_nh, "Inference", "packets");
+  if (params.get<bool>("wait_for_recorder")) waitForRecorder();
   state_sub_ = nh.subscribe("car_state", 10, &TorcsInferenceNode::onState, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO("torcs_inference: %d members from %s, a new action every %d packets", ensemble_->size(), path.c_str(),
            action_repeat_);
+}
+
+void TorcsInferenceNode::waitForRecorder() {
+  // A race runs many times faster than real time: answered before rosbag record subscribed, its
+  // start is not in the bag. The bridge waits for the first answer (sync), so the race waits too.
+  // The recorder's subscription to car_command, beside the bridge's, is the sign it is ready.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
+  while (ros::ok() && command_pub_.getNumSubscribers() < 2 && ros::WallTime::now() < deadline) {
+    ros::WallDuration(0.05).sleep();
+  }
+  if (command_pub_.getNumSubscribers() < 2)
+    ROS_WARN("torcs_inference: no recorder subscribed within 30 s; driving anyway");
 }
 
 bool TorcsInferenceNode::watch(const CarState& state) {

@@ -28,6 +28,7 @@ class TorcsInferenceNode {
  private:
   void onState(const CarState::ConstPtr& state);
   bool watch(const CarState& state);  // false once the drive is over
+  void waitForRecorder();
 
   std::unique_ptr<Ensemble> ensemble_;
   int action_repeat_ = 1;

@@ -150,7 +150,8 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
        "_action_repeat:=2", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=7.5", "_give_up_after:=0",
-       "_races:=0", "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
+       "_races:=0", "_wait_for_recorder:=false", "car_state:=/tinf/car_state", "car_command:=/tinf/car_command",
+       "spread:=/tinf/spread"},
       "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
@@ -228,7 +229,8 @@ TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_give_up", "_checkpoint:=" + path,
        "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=5",
-       "_races:=1", "car_state:=/tgive/car_state", "car_command:=/tgive/car_command", "spread:=/tgive/spread"},
+       "_races:=1", "_wait_for_recorder:=false", "car_state:=/tgive/car_state", "car_command:=/tgive/car_command",
+       "spread:=/tgive/spread"},
       "/tmp/bamddpg_torcs_give_up_test.log");
   ros::NodeHandle nh;
   std::atomic<int> answers{0};
@@ -262,6 +264,38 @@ TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
   const std::string said = node.output();
   EXPECT_NE(said.find("giving up the drive"), std::string::npos) << said;
   EXPECT_NE(said.find("1236 m from the start line"), std::string::npos) << said;
+}
+
+// record:=true: a race runs many times faster than real time, so the driver takes the car's
+// packets only once a recorder (a second subscriber to car_command) is there.
+TEST(TorcsInference, WaitsForARecorderBeforeItDrives) {
+  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
+  const std::string path = "/tmp/bamddpg_torcs_recorder_test.ckpt";
+  bamddpg::saveActors(path, ensemble);
+  ros::param::set("/torcs_recorded/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
+  auto node = bamddpg_test::spawn(
+      {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_recorded", "_checkpoint:=" + path,
+       "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=0",
+       "_races:=0", "_wait_for_recorder:=true", "car_state:=/trec/car_state", "car_command:=/trec/car_command",
+       "spread:=/trec/spread"},
+      "/tmp/bamddpg_torcs_recorder_test.log");
+  ros::NodeHandle nh;
+  std::atomic<int> commands{0};
+  auto bridge = nh.subscribe<bamddpg::CarCommand>("/trec/car_command", 5,
+                                                  [&](const bamddpg::CarCommand::ConstPtr&) { ++commands; });
+  auto state_pub = nh.advertise<bamddpg::CarState>("/trec/car_state", 5);
+  ASSERT_TRUE(waitUntil([&] { return bridge.getNumPublishers() > 0; }, 20)) << node.output();
+  EXPECT_FALSE(waitUntil([&] { return state_pub.getNumSubscribers() > 0; }, 1.5))
+      << "the driver took packets before a recorder subscribed";
+  // The recorder is another process (roscpp counts one subscriber per process and topic).
+  auto recorder = bamddpg_test::spawn(
+      {"rosbag", "record", "-O", "/tmp/bamddpg_torcs_recorder_test.bag", "__name:=trec_recorder", "/trec/car_command"},
+      "/tmp/bamddpg_torcs_recorder_test_rosbag.log");
+  EXPECT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0; }, 15)) << node.output();
+  recorder.interrupt();
+  recorder.wait(10);
+  node.interrupt();
+  node.wait(10);
 }
 
 int main(int argc, char** argv) {
