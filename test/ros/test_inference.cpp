@@ -137,6 +137,28 @@ bamddpg::EnsembleConfig torcsEnsemble(int members, int hidden, uint64_t seed) {
   return config;
 }
 
+// torcs_inference_node as `name` on /`ns`/car_state and car_command, with a 2-member checkpoint,
+// a new action every packet and the drive-ending parameters `ending` (give_up_after, races,
+// wait_for_recorder).
+bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
+                                const std::vector<std::string>& ending) {
+  const std::string path = "/tmp/bamddpg_" + name + ".ckpt";
+  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
+  bamddpg::saveActors(path, ensemble);
+  ros::param::set("/" + name + "/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
+  std::vector<std::string> argv = {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node",
+                                   "__name:=" + name,
+                                   "_checkpoint:=" + path,
+                                   "_action_repeat:=1",
+                                   "_brake_mapping:=positive_part",
+                                   "_gear_downshift_margin_kmh:=0",
+                                   "car_state:=/" + ns + "/car_state",
+                                   "car_command:=/" + ns + "/car_command",
+                                   "spread:=/" + ns + "/spread"};
+  argv.insert(argv.end(), ending.begin(), ending.end());
+  return bamddpg_test::spawn(argv, "/tmp/bamddpg_" + name + ".log");
+}
+
 }  // namespace
 
 TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors) {
@@ -222,16 +244,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
 // A car that gets nowhere ends the drive: a race runs many times faster than real time, so a car
 // stuck off the track would otherwise race (and be recorded) for hours of simulated time.
 TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
-  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
-  const std::string path = "/tmp/bamddpg_torcs_give_up_test.ckpt";
-  bamddpg::saveActors(path, ensemble);
-  ros::param::set("/torcs_give_up/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
-  auto node = bamddpg_test::spawn(
-      {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_give_up", "_checkpoint:=" + path,
-       "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=5",
-       "_races:=1", "_wait_for_recorder:=false", "car_state:=/tgive/car_state", "car_command:=/tgive/car_command",
-       "spread:=/tgive/spread"},
-      "/tmp/bamddpg_torcs_give_up_test.log");
+  auto node = spawnDriver("torcs_give_up", "tgive", {"_give_up_after:=5", "_races:=1", "_wait_for_recorder:=false"});
   ros::NodeHandle nh;
   std::atomic<int> answers{0};
   auto command_sub = nh.subscribe<bamddpg::CarCommand>("/tgive/car_command", 50,
@@ -269,18 +282,9 @@ TEST(TorcsInference, GivesUpADriveThatGetsNowhereAndSaysWhere) {
 // record:=true: a race runs many times faster than real time, so the driver takes the car's
 // packets only once a recorder (a second subscriber to car_command) is there.
 TEST(TorcsInference, WaitsForARecorderBeforeItDrives) {
-  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
-  const std::string path = "/tmp/bamddpg_torcs_recorder_test.ckpt";
-  bamddpg::saveActors(path, ensemble);
-  ros::param::set("/torcs_recorded/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
-  auto node = bamddpg_test::spawn(
-      {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_recorded", "_checkpoint:=" + path,
-       "_action_repeat:=1", "_brake_mapping:=positive_part", "_gear_downshift_margin_kmh:=0", "_give_up_after:=0",
-       "_races:=0", "_wait_for_recorder:=true", "car_state:=/trec/car_state", "car_command:=/trec/car_command",
-       "spread:=/trec/spread"},
-      "/tmp/bamddpg_torcs_recorder_test.log");
+  auto node = spawnDriver("torcs_recorded", "trec", {"_give_up_after:=0", "_races:=0", "_wait_for_recorder:=true"});
   ros::NodeHandle nh;
-  std::atomic<int> commands{0};
+  std::atomic<int> commands{0};  // the bridge's subscription; what it receives is not checked
   auto bridge = nh.subscribe<bamddpg::CarCommand>("/trec/car_command", 5,
                                                   [&](const bamddpg::CarCommand::ConstPtr&) { ++commands; });
   auto state_pub = nh.advertise<bamddpg::CarState>("/trec/car_state", 5);
