@@ -7,6 +7,7 @@
 #include "param_reader.h"
 #include "policy_loader.h"
 #include "torcs_trainer_setup.h"
+#include "wait_for_recorder.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -35,15 +36,11 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
 }
 
 void TorcsInferenceNode::waitForRecorder() {
-  // A race runs many times faster than real time: answered before rosbag record subscribed, its
-  // start is not in the bag. The bridge waits for the first answer (sync), so the race waits too.
-  // The recorder's subscription to car_command, beside the bridge's, is the sign it is ready.
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
-  while (ros::ok() && command_pub_.getNumSubscribers() < 2 && ros::WallTime::now() < deadline) {
-    ros::WallDuration(0.05).sleep();
-  }
-  if (command_pub_.getNumSubscribers() < 2)
+  // The bridge waits for the first answer (sync), so the race waits too. The recorder's
+  // subscription to car_command, beside the bridge's, is the sign it is ready.
+  if (!nodes::waitForRecorder([this] { return command_pub_.getNumSubscribers() >= 2; })) {
     ROS_WARN("torcs_inference: no recorder subscribed within 30 s; driving anyway");
+  }
 }
 
 bool TorcsInferenceNode::watch(const CarState& state) {

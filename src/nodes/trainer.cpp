@@ -4,6 +4,7 @@
 
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
+#include "wait_for_recorder.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -178,19 +179,16 @@ void TrainerNode::onCheck(const CheckRecord& check) {
 }
 
 void TrainerNode::waitForRecorder() {
-  // rosbag record finds the topics a moment after they appear; starting before it subscribed
-  // would leave the first episodes out of the bag. Its subscription to our episode topic and to
-  // every environment's command topic (beside arm_sim's) is the sign it is ready.
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
-  auto ready = [this] {
+  // Its subscription to our episode topic and to every environment's command topic (beside
+  // arm_sim's) is the sign it is ready.
+  const bool ready = nodes::waitForRecorder([this] {
     if (episode_pub_.getNumSubscribers() == 0) return false;
     for (const auto& env : setup_.environments) {
       if (env->commandSubscribers() < 2) return false;
     }
     return true;
-  };
-  while (ros::ok() && !ready() && ros::WallTime::now() < deadline) ros::WallDuration(0.05).sleep();
-  if (!ready()) ROS_WARN("trainer: no recorder subscribed within 30 s; training anyway");
+  });
+  if (!ready) ROS_WARN("trainer: no recorder subscribed within 30 s; training anyway");
 }
 
 void TrainerNode::evaluate() {

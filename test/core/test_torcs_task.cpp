@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "../common/shipped_settings.h"
+#include "../common/small_ensemble.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "bamddpg/run/torcs_experiment.h"
 
@@ -427,14 +428,7 @@ class ScriptedStraight : public Environment {
 
 // Where a drive left the track is in its row of the tables: the turn a policy loses is there to read.
 TEST(TorcsExperiment, DriveTablesSayWhereOnTheTrackEachDriveEnded) {
-  EnsembleConfig config;
-  config.members = 2;
-  config.threads = 1;
-  config.member.state_size = kTorcsStateSize;
-  config.member.action_size = kTorcsActionSize;
-  config.member.actor_hidden = {8};
-  config.member.critic_hidden = {8};
-  Ensemble ensemble(config);
+  Ensemble ensemble(bamddpg_test::smallEnsemble(2, kTorcsStateSize, kTorcsActionSize, 8));
   ScriptedStraight env(620.0);
   const std::vector<DriveResult> drives = evaluateDrives(ensemble, {"road/test"}, [&env](const std::string&) {
     return TorcsCar{env, env.task()};

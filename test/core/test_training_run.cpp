@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "../common/shipped_settings.h"
+#include "../common/small_ensemble.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/arm_experiment.h"
 #include "bamddpg/run/run_lock.h"
@@ -392,14 +393,7 @@ class FixedOutcome : public Environment {
 // A lap of each of several tracks: passed only when every one passed, the steps added up, the
 // subpolicies judged over all of them, and no drive after the first failure.
 TEST(TrainingRun, AValidationOnSeveralEnvironmentsPassesOnlyWhenEveryOnePasses) {
-  EnsembleConfig config;
-  config.members = 3;
-  config.threads = 1;
-  config.member.state_size = 4;
-  config.member.action_size = 2;
-  config.member.actor_hidden = {8};
-  config.member.critic_hidden = {8};
-  Ensemble ensemble(config);
+  Ensemble ensemble(bamddpg_test::smallEnsemble(3, 4, 2, 8));
   FixedOutcome short_lap(5, true), long_lap(7, true), crash(3, false);
   std::vector<Environment*> all{&short_lap, &long_lap};
   auto on = [&](int i) -> Environment& { return *all[static_cast<size_t>(i)]; };

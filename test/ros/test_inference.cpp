@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "../../src/nodes/car_state_conversions.h"
+#include "../common/small_ensemble.h"
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/ArmCommand.h"
 #include "bamddpg/ArmObservation.h"
@@ -124,26 +125,13 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
 
 namespace {
 
-// A small ensemble for the TORCS task's state and action.
-bamddpg::EnsembleConfig torcsEnsemble(int members, int hidden, uint64_t seed) {
-  bamddpg::EnsembleConfig config;
-  config.members = members;
-  config.threads = 1;
-  config.seed = seed;
-  config.member.state_size = bamddpg::kTorcsStateSize;
-  config.member.action_size = bamddpg::kTorcsActionSize;
-  config.member.actor_hidden = {hidden};
-  config.member.critic_hidden = {hidden};
-  return config;
-}
-
 // torcs_inference_node as `name` on /`ns`/car_state and car_command, with a 2-member checkpoint,
 // a new action every packet and the drive-ending parameters `ending` (give_up_after, races,
 // wait_for_recorder).
 bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
                                 const std::vector<std::string>& ending) {
   const std::string path = "/tmp/bamddpg_" + name + ".ckpt";
-  bamddpg::Ensemble ensemble(torcsEnsemble(2, 8, 1));
+  bamddpg::Ensemble ensemble(bamddpg_test::smallEnsemble(2, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, 8));
   bamddpg::saveActors(path, ensemble);
   ros::param::set("/" + name + "/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
   std::vector<std::string> argv = {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node",
@@ -162,7 +150,8 @@ bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
 }  // namespace
 
 TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors) {
-  bamddpg::Ensemble ensemble(torcsEnsemble(3, 16, 5));
+  bamddpg::Ensemble ensemble(
+      bamddpg_test::smallEnsemble(3, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, 16, 5));
   for (int i = 0; i < ensemble.size(); ++i) ensemble.member(i).actor().params() *= 20.0f;  // commands well apart
   const std::string path = "/tmp/bamddpg_torcs_inference_test.ckpt";
   bamddpg::saveActors(path, ensemble);

@@ -14,6 +14,7 @@
 
 #include "../../src/nodes/torcs_trainer_setup.h"
 #include "../common/shipped_settings.h"
+#include "../common/small_ensemble.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "test_helpers.h"
 
@@ -48,15 +49,8 @@ void expectRejected(const std::string& node, const std::string& config, const st
 
 // A small checkpoint for a task with these sizes, to offer a node made for another task.
 std::string tinyCheckpoint(const std::string& name, int state_size, int action_size) {
-  bamddpg::EnsembleConfig config;
-  config.members = 2;
-  config.threads = 1;
-  config.member.state_size = state_size;
-  config.member.action_size = action_size;
-  config.member.actor_hidden = {8};
-  config.member.critic_hidden = {8};
   const std::string path = "/tmp/bamddpg_param_test_" + name + ".ckpt";
-  bamddpg::saveCheckpoint(path, bamddpg::Ensemble(config));
+  bamddpg::saveCheckpoint(path, bamddpg::Ensemble(bamddpg_test::smallEnsemble(2, state_size, action_size, 8)));
   return path;
 }
 
