@@ -7,6 +7,7 @@ twin_critics: false        # no TD3: one critic, no target smoothing, an actor s
 target_noise: 0.0
 policy_delay: 1
 brake_mapping: affine      # Table 3's brake from the actor's [-1, 1]
+pedals: both
 brake_keep_probability: 1.0
 reward: eq14
 reward_center_penalty: 0.0

@@ -10,7 +10,7 @@
   <arg name="record" default="false" doc="true: rosbag record the drive into out"/>
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="positive_part" doc="how the brake output becomes the pedal: positive_part (policies trained since it became the default) or affine"/>
+  <arg name="brake_mapping" default="" doc="how the brake output becomes the pedal: positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
   <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
@@ -35,7 +35,7 @@
     <param if="$(eval arg('give_up_after') != '')" name="give_up_after" value="$(arg give_up_after)"/>
     <param if="$(eval arg('races') != '')" name="races" value="$(arg races)"/>
     <param name="wait_for_recorder" value="$(arg record)"/>
-    <param name="brake_mapping" value="$(arg brake_mapping)"/>
+    <param if="$(eval arg('brake_mapping') != '')" name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find bamddpg)/rviz/torcs.rviz"/>

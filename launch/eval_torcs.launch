@@ -6,7 +6,7 @@
   <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to evaluate"/>
   <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
        the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="positive_part" doc="positive_part (policies trained since it became the default) or affine"/>
+  <arg name="brake_mapping" default="" doc="how the brake output becomes the pedal: positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
   <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
   <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
   <arg name="port" default="3001" doc="UDP port of the races"/>
@@ -26,6 +26,6 @@
     <rosparam param="eval_tracks" subst_value="true">$(arg tracks)</rosparam>
     <param name="eval_steps" value="$(arg steps)"/>
     <param name="eval_laps" value="$(arg laps)"/>
-    <param name="brake_mapping" value="$(arg brake_mapping)"/>
+    <param if="$(eval arg('brake_mapping') != '')" name="brake_mapping" value="$(arg brake_mapping)"/>
   </node>
 </launch>

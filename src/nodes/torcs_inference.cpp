@@ -16,7 +16,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   const ParamReader params(private_nh);
   const std::string path = params.get<std::string>("checkpoint");
   action_repeat_ = params.positiveInt("action_repeat");
-  brake_mapping_ = readBrakeMapping(params);
+  pedals_ = readPedals(params);
   gearbox_ = readGearbox(params);
   DriveWatchConfig watch;
   watch.give_up_after_s = params.nonNegative("give_up_after");
@@ -105,7 +105,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, brake_mapping_, gearbox_), *state);
+  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, pedals_, gearbox_), *state);
   command_pub_.publish(command);
   if (refused) {
     diagnostics_->refused();

@@ -32,7 +32,7 @@ class TorcsInferenceNode {
 
   std::unique_ptr<Ensemble> ensemble_;
   int action_repeat_ = 1;
-  BrakeMapping brake_mapping_ = BrakeMapping::kAffine;
+  PedalMapping pedals_;
   Gearbox gearbox_;
   ros::Publisher command_pub_, spread_pub_;
   ros::Subscriber state_sub_;

@@ -41,6 +41,8 @@ std::string changed(const std::string& key, const std::string& value) {
   if (value == "affine") return "positive_part";
   if (value == "eq14") return "progress";
   if (value == "progress") return "eq14";
+  if (value == "both") return "one_foot";
+  if (value == "one_foot") return "both";
   if (key == "keep_rule") return value == "latest" ? "fastest" : "latest";
   if (key == "envs") return value == "1" ? "3" : "1";  // 1 or members (3)
   if (key == "gear_upshift_kmh") return "[83, 131, 178, 227, 277]";
@@ -275,6 +277,7 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("gear_upshift_kmh", "[50, 80, 70, 140, 170]", "must be finite, positive and ascending");
   expectRefused("reward_center_penalty", "-1", "setting reward_center_penalty (from --flag)");
   expectRefused("brake_mapping", "linear", "must be affine or positive_part");
+  expectRefused("pedals", "left_foot", "must be both or one_foot");
   expectRefused("replay_capacity", "10", "(10) must be at least batch_size (64)");
   auto missing = std::make_shared<TextSettings>();
   EXPECT_THROW(readTorcsExperiment(SettingsReader(missing)), SettingsError);

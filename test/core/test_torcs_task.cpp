@@ -273,30 +273,53 @@ TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
   EXPECT_EQ(automaticGear(48 / kKmhPerMs), 1);
   EXPECT_EQ(automaticGear(52 / kKmhPerMs), 2);
   const float action[3] = {0.5f, 1.0f, -1.0f};
-  const ScrCommand c = torcsCommand(action, 90 / kKmhPerMs, BrakeMapping::kAffine);
+  const ScrCommand c = torcsCommand(action, 90 / kKmhPerMs, {BrakeMapping::kAffine});
   EXPECT_DOUBLE_EQ(c.steer, 0.5);
   EXPECT_DOUBLE_EQ(c.accel, 1.0);
   EXPECT_DOUBLE_EQ(c.brake, 0.0);
   EXPECT_EQ(c.gear, 3);
-  const ScrCommand rpm = torcsCommand(action, 90 / kKmhPerMs, BrakeMapping::kAffine, {kCar1Trb1RpmUpshifts});
+  const ScrCommand rpm = torcsCommand(action, 90 / kKmhPerMs, {BrakeMapping::kAffine}, {kCar1Trb1RpmUpshifts});
   EXPECT_EQ(rpm.gear, 2) << "car1-trb1 holds second gear to 131 km/h";
   EXPECT_EQ(rpm.gearbox.upshifts, kCar1Trb1RpmUpshifts) << "the held ticks shift alike";
-  const ScrCommand held = torcsCommand(action, 125 / kKmhPerMs, BrakeMapping::kAffine, {kCar1Trb1RpmUpshifts, 10.0}, 3);
+  const ScrCommand held =
+      torcsCommand(action, 125 / kKmhPerMs, {BrakeMapping::kAffine}, {kCar1Trb1RpmUpshifts, 10.0}, 3);
   EXPECT_EQ(held.gear, 3) << "third gear holds to 121 km/h with a 10 km/h margin";
   EXPECT_EQ(held.gearbox.downshift_margin, 10.0) << "and the held ticks with it";
   const float centre[3] = {0.0f, 0.0f, 0.0f};
-  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, BrakeMapping::kAffine).accel, 0.5);
+  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, {BrakeMapping::kAffine}).accel, 0.5);
   // An actor output of 0: half brake as the paper's affine map has it, released as the positive part.
-  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, BrakeMapping::kAffine).brake, 0.5);
-  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, BrakeMapping::kPositivePart).brake, 0.0);
+  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, {BrakeMapping::kAffine}).brake, 0.5);
+  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, {BrakeMapping::kPositivePart}).brake, 0.0);
   const float braking[3] = {0.0f, -1.0f, 0.6f};
-  EXPECT_NEAR(torcsCommand(braking, 0, BrakeMapping::kAffine).brake, 0.8, 1e-7);
-  EXPECT_NEAR(torcsCommand(braking, 0, BrakeMapping::kPositivePart).brake, 0.6, 1e-7);
+  EXPECT_NEAR(torcsCommand(braking, 0, {BrakeMapping::kAffine}).brake, 0.8, 1e-7);
+  EXPECT_NEAR(torcsCommand(braking, 0, {BrakeMapping::kPositivePart}).brake, 0.6, 1e-7);
   const float full[3] = {0.0f, -1.0f, 1.0f};
-  EXPECT_DOUBLE_EQ(torcsCommand(full, 0, BrakeMapping::kPositivePart).brake, 1.0);
+  EXPECT_DOUBLE_EQ(torcsCommand(full, 0, {BrakeMapping::kPositivePart}).brake, 1.0);
   EXPECT_EQ(brakeMappingFromName("positive_part"), BrakeMapping::kPositivePart);
   EXPECT_STREQ(brakeMappingName(BrakeMapping::kAffine), "affine");
   EXPECT_THROW(brakeMappingFromName("linear"), std::invalid_argument);
+}
+
+TEST(TorcsTask, OneFootPressesOnlyTheLargerPedal) {
+  const PedalMapping both{BrakeMapping::kPositivePart, Pedals::kBoth};
+  const PedalMapping one_foot{BrakeMapping::kPositivePart, Pedals::kOneFoot};
+  const float braking_on_throttle[3] = {0.0f, -0.4f, 0.5f};  // throttle 0.3, brake 0.5
+  EXPECT_NEAR(torcsCommand(braking_on_throttle, 0, both).accel, 0.3, 1e-7);
+  EXPECT_NEAR(torcsCommand(braking_on_throttle, 0, both).brake, 0.5, 1e-7);
+  EXPECT_EQ(torcsCommand(braking_on_throttle, 0, one_foot).accel, 0.0) << "braking lifts the throttle";
+  EXPECT_NEAR(torcsCommand(braking_on_throttle, 0, one_foot).brake, 0.5, 1e-7);
+  const float throttle_on_brake[3] = {0.0f, 0.2f, 0.5f};  // throttle 0.6, brake 0.5
+  EXPECT_NEAR(torcsCommand(throttle_on_brake, 0, one_foot).accel, 0.6, 1e-7);
+  EXPECT_EQ(torcsCommand(throttle_on_brake, 0, one_foot).brake, 0.0);
+  // A fresh actor's outputs of 0: the throttle at 0.5 wins against the released brake, and a tie keeps it.
+  const float centre[3] = {0.0f, 0.0f, 0.0f};
+  EXPECT_DOUBLE_EQ(torcsCommand(centre, 0, one_foot).accel, 0.5);
+  const float tie[3] = {0.0f, 0.0f, 0.5f};
+  EXPECT_DOUBLE_EQ(torcsCommand(tie, 0, one_foot).accel, 0.5);
+  EXPECT_EQ(torcsCommand(tie, 0, one_foot).brake, 0.0);
+  EXPECT_EQ(pedalsFromName("one_foot"), Pedals::kOneFoot);
+  EXPECT_STREQ(pedalsName(Pedals::kBoth), "both");
+  EXPECT_THROW(pedalsFromName("left_foot"), std::invalid_argument);
 }
 
 TEST(TorcsEpisode, MeasuresProgressFromTheFirstStepBehindTheLine) {
@@ -370,8 +393,10 @@ TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingEl
   const TorcsExperimentConfig paper = testing_support::shippedTorcsExperiment("paper.yaml");
   EXPECT_GT(ours.ensemble.member.actor_preactivation_penalty, 0.0);
   EXPECT_EQ(paper.ensemble.member.actor_preactivation_penalty, 0.0);
-  EXPECT_EQ(ours.environment.task.brake_mapping, BrakeMapping::kPositivePart);
-  EXPECT_EQ(paper.environment.task.brake_mapping, BrakeMapping::kAffine);
+  EXPECT_EQ(ours.environment.task.pedals.brake, BrakeMapping::kPositivePart);
+  EXPECT_EQ(ours.environment.task.pedals.pedals, Pedals::kBoth);
+  EXPECT_EQ(paper.environment.task.pedals.brake, BrakeMapping::kAffine);
+  EXPECT_EQ(paper.environment.task.pedals.pedals, Pedals::kBoth);
   EXPECT_EQ(paper.train.gate_keep_probability, 1.0);
   EXPECT_TRUE(ours.ensemble.member.twin_critics);
   EXPECT_GT(ours.ensemble.member.target_noise, 0.0);

@@ -141,8 +141,12 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
                           "seconds since the last checkpoint", kNonFinite}) {
     EXPECT_EQ(diagnostics.count(key), 1u) << "no '" << key << "' in the trainer's diagnostics";
   }
-  if (diagnostics.count("replay size")) EXPECT_GT(std::stol(diagnostics["replay size"]), 1000);
-  if (diagnostics.count(kNonFinite)) EXPECT_EQ(diagnostics[kNonFinite], "0") << "the arm sends only finite states";
+  if (diagnostics.count("replay size")) {
+    EXPECT_GT(std::stol(diagnostics["replay size"]), 1000);
+  }
+  if (diagnostics.count(kNonFinite)) {
+    EXPECT_EQ(diagnostics[kNonFinite], "0") << "the arm sends only finite states";
+  }
   // The run directory holds the parameters the trainer ran with, under the YAML's keys.
   std::ifstream settings("/tmp/bamddpg_e2e_test/settings.yaml");
   const std::string text((std::istreambuf_iterator<char>(settings)), std::istreambuf_iterator<char>());

@@ -325,7 +325,7 @@ TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
 TEST(TorcsEnvironment, HeldTicksShiftAtTheTasksUpshiftSpeeds) {
   TorcsEnvironmentConfig config = testRaces(3130, 0, "gears");
   config.task.action_repeat = 4;
-  config.task.brake_mapping = BrakeMapping::kPositivePart;
+  config.task.pedals.brake = BrakeMapping::kPositivePart;
   config.task.gearbox.upshifts = kCar1Trb1RpmUpshifts;
   TorcsEnvironment env(config);
   float state[kTorcsStateSize], next[kTorcsStateSize];
@@ -355,7 +355,7 @@ TEST(TorcsEnvironment, ADownshiftMarginStopsTheGearboxShiftingBackAtFullThrottle
   const auto downshifts = [](double margin, int port) {
     TorcsEnvironmentConfig config = testRaces(port, 0, "margin");
     config.task.action_repeat = 4;
-    config.task.brake_mapping = BrakeMapping::kPositivePart;
+    config.task.pedals.brake = BrakeMapping::kPositivePart;
     config.task.gearbox.upshifts = kCar1Trb1RpmUpshifts;
     config.task.gearbox.downshift_margin = margin;
     TorcsEnvironment env(config);

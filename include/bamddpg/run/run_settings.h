@@ -20,8 +20,8 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
 TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings);
 // The task's settings alone (what evaluating and driving need).
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings);
-BrakeMapping readBrakeMapping(const SettingsReader& settings);
-Gearbox readGearbox(const SettingsReader& settings);  // gear_upshift_kmh, gear_downshift_margin_kmh
+PedalMapping readPedals(const SettingsReader& settings);  // brake_mapping, pedals
+Gearbox readGearbox(const SettingsReader& settings);      // gear_upshift_kmh, gear_downshift_margin_kmh
 ArmExperimentConfig readArmExperiment(const SettingsReader& settings);
 
 // Key-value lines in order; a value is YAML text (a number, a word, a [list]).

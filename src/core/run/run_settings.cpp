@@ -93,8 +93,11 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
   }
 }
 
-BrakeMapping readBrakeMapping(const SettingsReader& settings) {
-  return brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
+PedalMapping readPedals(const SettingsReader& settings) {
+  PedalMapping p;
+  p.brake = brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
+  p.pedals = pedalsFromName(settings.oneOf("pedals", {"both", "one_foot"}));
+  return p;
 }
 
 Gearbox readGearbox(const SettingsReader& settings) {
@@ -112,7 +115,7 @@ Gearbox readGearbox(const SettingsReader& settings) {
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
   TorcsTaskConfig t = torcsExperimentShape().environment.task;
   t.action_repeat = settings.positiveInt("action_repeat");
-  t.brake_mapping = readBrakeMapping(settings);
+  t.pedals = readPedals(settings);
   t.gearbox = readGearbox(settings);
   t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress", "distance"}));
   t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
@@ -170,7 +173,8 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"no_progress_steps", std::to_string(task.episode.no_progress_steps)},
                      {"min_progress", settingText(task.episode.min_progress)},
                      {"action_repeat", std::to_string(task.action_repeat)},
-                     {"brake_mapping", brakeMappingName(task.brake_mapping)},
+                     {"brake_mapping", brakeMappingName(task.pedals.brake)},
+                     {"pedals", pedalsName(task.pedals.pedals)},
                      {"gear_upshift_kmh", speeds(task.gearbox.upshifts)},
                      {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)},
                      {"track", tracks(c.environment)}});

@@ -36,6 +36,23 @@ const char* brakeMappingName(BrakeMapping mapping);
 // "affine" or "positive_part"; throws std::invalid_argument naming the value otherwise.
 BrakeMapping brakeMappingFromName(const std::string& name);
 
+// Whether both pedals can be pressed at once.
+//   kBoth: each pedal as its output maps it: a car can brake with the throttle open, which drives
+//     against the brake (the learned drivers do, at 0.3-0.6 of throttle: docs/racing.md).
+//   kOneFoot: the larger pedal is pressed and the other released, as TORCS's robots drive (they
+//     lift the throttle to brake): one decision, throttle or brake, from the two outputs. At a
+//     tie the throttle stays, so a fresh actor (throttle 0.5, brake 0 as the positive part) moves.
+enum class Pedals { kBoth, kOneFoot };
+const char* pedalsName(Pedals pedals);
+// "both" or "one_foot"; throws std::invalid_argument naming the value otherwise.
+Pedals pedalsFromName(const std::string& name);
+
+// How the actor's throttle and brake outputs become the pedals: a policy setting, as the gearbox.
+struct PedalMapping {
+  BrakeMapping brake = BrakeMapping::kAffine;
+  Pedals pedals = Pedals::kBoth;
+};
+
 // kEq14: the paper's reward (below), which pays at most 90.5 km/h wherever the edge straight ahead
 //   is nearer than 10 m and scales the pay down near turns: a cautious driver's.
 // kProgress: the speed along the track axis, v cos(phi) in km/h, less center_penalty * v * |d2|.
@@ -117,7 +134,7 @@ struct TorcsTaskConfig {
   // The step reward is the sum of eq. 14 over the step's ticks times this. Learning wants rewards
   // of order 1 (eq. 14 is about the speed in km/h per tick); evaluation reports eq. 14 unscaled.
   double reward_scale = 1.0;
-  BrakeMapping brake_mapping = BrakeMapping::kAffine;
+  PedalMapping pedals;
   Gearbox gearbox;
   void validate() const;
 };
@@ -166,7 +183,7 @@ class TorcsTask {
 // The command for the learned action (steer, throttle, brake in the actor's [-1, 1]).
 // `speed` (m/s) and the car's `gear` choose the gear by `gearbox`, which the command carries for
 // the ticks it holds for.
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const Gearbox& gearbox = {},
+ScrCommand torcsCommand(const Scalar* action, double speed, const PedalMapping& pedals, const Gearbox& gearbox = {},
                         int gear = 0);
 
 // A fixed hand-written driver for checks and timing: steers back to the track axis and along it,

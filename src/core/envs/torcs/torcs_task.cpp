@@ -213,7 +213,7 @@ ScrCommand TorcsTask::command(const Scalar* action) const {
   for (int i = 0; i < kTorcsActionSize; ++i) {
     if (!std::isfinite(action[i])) throw std::invalid_argument("torcs task: action is not finite");
   }
-  return torcsCommand(action, sensors_.speed_x, config_.brake_mapping, config_.gearbox, sensors_.gear);
+  return torcsCommand(action, sensors_.speed_x, config_.pedals, config_.gearbox, sensors_.gear);
 }
 
 bool TorcsTask::tick(const ScrSensors& sensors) {
@@ -262,12 +262,28 @@ BrakeMapping brakeMappingFromName(const std::string& name) {
   throw std::invalid_argument("brake mapping '" + name + "' is neither affine nor positive_part");
 }
 
-ScrCommand torcsCommand(const Scalar* action, double speed, BrakeMapping brake, const Gearbox& gearbox, int gear) {
+const char* pedalsName(Pedals pedals) { return pedals == Pedals::kBoth ? "both" : "one_foot"; }
+
+Pedals pedalsFromName(const std::string& name) {
+  if (name == "both") return Pedals::kBoth;
+  if (name == "one_foot") return Pedals::kOneFoot;
+  throw std::invalid_argument("pedals '" + name + "' is neither both nor one_foot");
+}
+
+ScrCommand torcsCommand(const Scalar* action, double speed, const PedalMapping& pedals, const Gearbox& gearbox,
+                        int gear) {
   ScrCommand c;
   c.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
   c.accel = std::clamp((static_cast<double>(action[1]) + 1.0) / 2.0, 0.0, 1.0);
   const double b = static_cast<double>(action[2]);
-  c.brake = std::clamp(brake == BrakeMapping::kAffine ? (b + 1.0) / 2.0 : b, 0.0, 1.0);
+  c.brake = std::clamp(pedals.brake == BrakeMapping::kAffine ? (b + 1.0) / 2.0 : b, 0.0, 1.0);
+  if (pedals.pedals == Pedals::kOneFoot) {
+    if (c.brake > c.accel) {
+      c.accel = 0.0;
+    } else {
+      c.brake = 0.0;
+    }
+  }
   c.gear = gearbox.gear(speed, gear);
   c.gearbox = gearbox;
   return c;
