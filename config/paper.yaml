@@ -9,6 +9,7 @@ policy_delay: 1
 brake_mapping: affine      # Table 3's brake from the actor's [-1, 1]
 pedals: both
 brake_keep_probability: 1.0
+brake_pulse_probability: 0.0
 reward: eq14
 reward_center_penalty: 0.0
 gear_upshift_kmh: [50, 80, 110, 140, 170]

@@ -41,6 +41,8 @@ noise_brake_sigma: 0.05
 noise_decay: 0.99        # sigma x this after every episode ...
 min_noise_scale: 0.1     # ... down to this fraction of its start value
 brake_keep_probability: 1.0  # exploring, the actor's brake acts in this share of steps, else released
+brake_pulse_probability: 0.0 # exploring, a full-brake pulse begins in this share of steps (x the noise's decay) ...
+brake_pulse_steps: 5         # ... and holds the brake at full for this many steps
 # The task (eq. 14 and the episode's end); action_repeat is in torcs_policy.yaml.
 reward: eq14             # eq14: the paper's; progress: v cos(angle); distance: the track's length covered per
                          # tick, as km/h (both less reward_center_penalty v |trackPos|)

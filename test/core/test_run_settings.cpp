@@ -278,6 +278,7 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("reward_center_penalty", "-1", "setting reward_center_penalty (from --flag)");
   expectRefused("brake_mapping", "linear", "must be affine or positive_part");
   expectRefused("pedals", "left_foot", "must be both or one_foot");
+  expectRefused("brake_pulse_probability", "1.5", "setting brake_pulse_probability (from --flag) must be in [0, 1]");
   expectRefused("replay_capacity", "10", "(10) must be at least batch_size (64)");
   auto missing = std::make_shared<TextSettings>();
   EXPECT_THROW(readTorcsExperiment(SettingsReader(missing)), SettingsError);

@@ -398,6 +398,7 @@ TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingEl
   EXPECT_EQ(paper.environment.task.pedals.brake, BrakeMapping::kAffine);
   EXPECT_EQ(paper.environment.task.pedals.pedals, Pedals::kBoth);
   EXPECT_EQ(paper.train.gate_keep_probability, 1.0);
+  EXPECT_EQ(paper.train.pulse_probability, 0.0);
   EXPECT_TRUE(ours.ensemble.member.twin_critics);
   EXPECT_GT(ours.ensemble.member.target_noise, 0.0);
   EXPECT_GT(ours.ensemble.member.policy_delay, 1);

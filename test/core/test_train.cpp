@@ -204,6 +204,7 @@ namespace {
 // Records every action it is given; 3-step episodes from one state, reward 0.
 class RecordingTask : public Environment {
  public:
+  explicit RecordingTask(int episode_steps = 3) : episode_steps_(episode_steps) {}
   int stateSize() const override { return 2; }
   int actionSize() const override { return 3; }
   void reset(uint64_t, Scalar* state) override {
@@ -216,12 +217,13 @@ class RecordingTask : public Environment {
     next[0] = 0.5f;
     next[1] = -0.5f;
     StepResult r;
-    r.truncated = ++steps_ >= 3;
+    r.truncated = ++steps_ >= episode_steps_;
     return r;
   }
   std::vector<std::vector<Scalar>> actions;
 
  private:
+  int episode_steps_;
   int steps_ = 0;
 };
 
@@ -324,6 +326,51 @@ TEST(Explore, TheGateReleasesItsDimensionInTheOtherStepsAndLeavesTheRestAlone) {
   EXPECT_THROW(trainBamddpg(ensemble, replay, {&task}, config), std::invalid_argument);
   config.gated_dimension = 2;
   config.gate_keep_probability = 1.5;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+}
+
+// Pulses hold the gated dimension at full for pulse_steps steps: runs of whole pulses (one may be
+// cut by the episode's end), in about the share of steps the rate gives, the rest untouched.
+TEST(Explore, APulseHoldsItsDimensionForItsStepsAndTheGateOverridesIt) {
+  Ensemble ensemble(threeActions());
+  CentralReplay replay(ReplayConfig{1000}, 2, 3, 1, 1);
+  constexpr int kEpisodeSteps = 40;
+  RecordingTask task(kEpisodeSteps);
+  TrainConfig config = withoutUpdates(50);
+  config.noise = {OuParams{0.15, 0.0, 0.0, 1.0}};
+  config.gated_dimension = 2;
+  config.pulse_probability = 0.1;
+  config.pulse_steps = 4;
+  trainBamddpg(ensemble, replay, {&task}, config);
+  const float state[2] = {0.5f, -0.5f};
+  float mu[3];
+  ensemble.act(0, state, mu);
+  ASSERT_LT(mu[2], 0.99f);
+  ASSERT_EQ(task.actions.size(), 50u * kEpisodeSteps);
+  int pulsed = 0, run = 0;
+  for (size_t t = 0; t < task.actions.size(); ++t) {
+    const std::vector<Scalar>& given = task.actions[t];
+    EXPECT_EQ(given[0], mu[0]);
+    EXPECT_EQ(given[1], mu[1]);
+    const bool in_pulse = given[2] == 1.0f;
+    if (!in_pulse) EXPECT_EQ(given[2], mu[2]);
+    pulsed += in_pulse;
+    if (t % kEpisodeSteps == 0) run = 0;  // a new episode, no pulse yet
+    run = in_pulse ? run + 1 : 0;
+    const bool episode_ends = (t + 1) % kEpisodeSteps == 0;
+    if (in_pulse && !episode_ends && task.actions[t + 1][2] != 1.0f) {
+      EXPECT_EQ(run % 4, 0) << "a pulse of " << run << " steps ending at step " << t;
+    }
+  }
+  // A pulse starts after a mean 9 free steps and lasts 4: 4 / 13 = 0.31 of the steps.
+  EXPECT_GT(pulsed, 0.2 * task.actions.size());
+  EXPECT_LT(pulsed, 0.42 * task.actions.size());
+
+  RecordingTask gated(kEpisodeSteps);
+  config.gate_keep_probability = 0.0;  // always released, pulse or not
+  trainBamddpg(ensemble, replay, {&gated}, config);
+  for (const std::vector<Scalar>& given : gated.actions) EXPECT_EQ(given[2], -1.0f);
+  config.pulse_steps = 0;
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 

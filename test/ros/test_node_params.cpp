@@ -189,6 +189,8 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
                  "brake_keep_probability must be in");
   expectRejected("trainer_node", "torcs_trainer", {"_brake_mapping:=linear"}, "must be affine or positive_part");
   expectRejected("trainer_node", "torcs_trainer", {"_pedals:=left_foot"}, "must be both or one_foot");
+  expectRejected("trainer_node", "torcs_trainer", {"_brake_pulse_steps:=0"},
+                 "brake_pulse_steps must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");
 }

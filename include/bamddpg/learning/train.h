@@ -35,6 +35,14 @@ struct TrainConfig {
   int gated_dimension = -1;
   double gate_keep_probability = 1.0;
   double gate_released_value = -1.0;
+  // Exploration only: in a step outside a pulse, a pulse begins with probability
+  // pulse_probability times the episode's noise scale; for pulse_steps steps (this one included)
+  // dimension `gated_dimension` is held at pulse_value. For TORCS's brake at full (1): the OU
+  // noise around a brake near 0 never tries one, so the critic never sees what full braking before
+  // a turn is worth. A gate that releases the brake overrides a pulse.
+  double pulse_probability = 0.0;
+  int pulse_steps = 5;
+  double pulse_value = 1.0;
   uint64_t seed = 1;
   // Throws std::invalid_argument naming the field.
   void validate() const;

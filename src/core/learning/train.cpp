@@ -28,6 +28,12 @@ void TrainConfig::validate() const {
   if (!(gate_released_value >= -1.0 && gate_released_value <= 1.0)) {
     throw std::invalid_argument("train: gate_released_value must be in [-1, 1]");
   }
+  if (!(pulse_probability >= 0.0 && pulse_probability <= 1.0)) {
+    throw std::invalid_argument("train: pulse_probability must be in [0, 1]");
+  }
+  if (pulse_steps < 1) throw std::invalid_argument("train: pulse_steps must be >= 1");
+  if (!(pulse_value >= -1.0 && pulse_value <= 1.0))
+    throw std::invalid_argument("train: pulse_value must be in [-1, 1]");
 }
 
 int actingMember(int episode, int environment, int members, int environments) {
@@ -78,6 +84,7 @@ struct Rollout {
   Vector state, action, next_state;
   Vector noise;                 // N_t of the next action
   bool brake_released = false;  // the gate of the next action is open
+  int pulse_left = 0;           // steps of the current pulse still to come, this one included
   EpisodeRecord record;
   bool running = false;
 };
@@ -98,14 +105,15 @@ std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<En
 
 // The exploration of one episode: a fresh Ornstein-Uhlenbeck process per environment, drawing
 // from the episode's own stream, so that a run in chunks (first_episode) explores exactly as one
-// run does; and the gate of one action dimension (TORCS's brake).
+// run does; and the gate and the pulses of one action dimension (TORCS's brake).
 class Exploration {
  public:
   Exploration(const TrainConfig& config, int action_size, double noise_scale, uint64_t noise_seed, int episode,
               size_t environments)
       : config_(config),
         rng_(deriveSeed(noise_seed, static_cast<uint64_t>(episode))),
-        noise_(environments, OuNoise(noiseFor(config, action_size, noise_scale))) {}
+        noise_(environments, OuNoise(noiseFor(config, action_size, noise_scale))),
+        pulse_probability_(config.pulse_probability * noise_scale) {}
 
   // N_t of environment r's next action and whether its gate closes, drawn from the episode's
   // stream: called in environment order, the draws do not depend on when each environment acts.
@@ -114,6 +122,11 @@ class Exploration {
     // Drawn only when the gate can close, so runs without it keep their noise streams.
     r.brake_released = config_.gated_dimension >= 0 && config_.gate_keep_probability < 1.0 &&
                        gate_draw_(rng_) >= config_.gate_keep_probability;
+    if (r.pulse_left > 0) --r.pulse_left;
+    if (r.pulse_left == 0 && config_.gated_dimension >= 0 && pulse_probability_ > 0.0 &&
+        gate_draw_(rng_) < pulse_probability_) {
+      r.pulse_left = config_.pulse_steps;
+    }
   }
 
   // a_t = mu_i(s_t) + N_t, kept inside the action bounds. Touches only r and its member, so
@@ -121,6 +134,7 @@ class Exploration {
   void act(Ensemble& ensemble, Rollout& r) const {
     ensemble.act(r.record.member, r.state.data(), r.action.data());
     r.action = (r.action + r.noise).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+    if (r.pulse_left > 0) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.pulse_value);
     if (r.brake_released) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);
   }
 
@@ -128,6 +142,7 @@ class Exploration {
   const TrainConfig& config_;
   Rng rng_;
   std::vector<OuNoise> noise_;
+  double pulse_probability_;
   std::uniform_real_distribution<double> gate_draw_{0.0, 1.0};
 };
 
@@ -137,6 +152,7 @@ void startEpisode(Rollout& r, int episode, int members, int environments, double
   r.record.environment = r.index;
   r.record.member = actingMember(episode, r.index, members, environments);
   r.record.noise_scale = noise_scale;
+  r.pulse_left = 0;
   r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)),
                r.state.data());
   r.running = true;

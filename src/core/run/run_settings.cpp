@@ -139,6 +139,8 @@ TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings) {
     c.train.noise.push_back(p);
   }
   c.train.gate_keep_probability = settings.inRange("brake_keep_probability", 0.0, 1.0);
+  c.train.pulse_probability = settings.inRange("brake_pulse_probability", 0.0, 1.0);
+  c.train.pulse_steps = settings.positiveInt("brake_pulse_steps");
   c.environment.task = readTorcsTask(settings);
   return c;
 }
@@ -164,6 +166,8 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
   }
   const TorcsTaskConfig& task = c.environment.task;
   s.insert(s.end(), {{"brake_keep_probability", settingText(c.train.gate_keep_probability)},
+                     {"brake_pulse_probability", settingText(c.train.pulse_probability)},
+                     {"brake_pulse_steps", std::to_string(c.train.pulse_steps)},
                      {"reward", torcsRewardKindName(task.reward.kind)},
                      {"reward_center_penalty", settingText(task.reward.center_penalty)},
                      {"reward_scale", settingText(task.reward_scale)},

@@ -16,7 +16,7 @@ TorcsExperimentConfig torcsExperimentShape() {
   m.state_size = kTorcsStateSize;
   m.action_size = kTorcsActionSize;
   m.actor_output = Activation::kTanh;
-  // brake_keep_probability gates the brake (steer, throttle, brake).
+  // brake_keep_probability gates the brake (steer, throttle, brake), and brake pulses hold it.
   c.train.gated_dimension = 2;
   c.environment.race.laps = 10;  // the step limit ends a training episode, not the race
   return c;
