@@ -8,6 +8,7 @@ target_noise: 0.0
 policy_delay: 1
 brake_mapping: affine      # Table 3's brake from the actor's [-1, 1]
 pedals: both
+observe_previous_action: false
 brake_keep_probability: 1.0
 brake_pulse_probability: 0.0
 reward: eq14

@@ -45,7 +45,7 @@ int evaluateTorcs(ros::NodeHandle& nh, const nodes::ParamReader& params, const s
   const int steps = params.positiveInt("eval_steps");
   const int laps = params.nonNegativeInt("eval_laps");
   const std::unique_ptr<Ensemble> ensemble =
-      nodes::loadPolicy(checkpoint, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
+      nodes::loadPolicy(checkpoint, task.stateSize(), kTorcsActionSize, "the TORCS task");
   ros::AsyncSpinner spinner(1);
   spinner.start();
   const std::string table = nodes::evaluateTorcsDrives(*ensemble, nh, task, tracks, timeout, output, steps, laps);

@@ -31,7 +31,7 @@ class RosTorcsEnvironment : public RosEnvironment {
   RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task, double timeout_s,
                       double restart_timeout_s);
 
-  int stateSize() const override { return kTorcsStateSize; }
+  int stateSize() const override { return task_.config().stateSize(); }
   int actionSize() const override { return kTorcsActionSize; }
   void reset(uint64_t episode_seed, Scalar* state) override;
   StepResult step(const Scalar* action, Scalar* next_state) override;

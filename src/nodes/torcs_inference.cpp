@@ -15,15 +15,13 @@ namespace nodes {
 TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const ParamReader params(private_nh);
   const std::string path = params.get<std::string>("checkpoint");
-  action_repeat_ = params.positiveInt("action_repeat");
-  pedals_ = readPedals(params);
-  gearbox_ = readGearbox(params);
+  task_ = readTorcsPolicy(params);
   DriveWatchConfig watch;
   watch.give_up_after_s = params.nonNegative("give_up_after");
   watch.races = params.nonNegativeInt("races");
   watch_ = std::make_unique<DriveWatch>(watch);
-  ensemble_ = loadPolicy(path, kTorcsStateSize, kTorcsActionSize, "the TORCS task");
-  state_ = Vector::Zero(kTorcsStateSize);
+  ensemble_ = loadPolicy(path, task_.stateSize(), kTorcsActionSize, "the TORCS task");
+  state_ = Vector::Zero(task_.stateSize());
   mean_ = Vector::Zero(kTorcsActionSize);
   spread_ = Vector::Zero(kTorcsActionSize);
   command_pub_ = nh.advertise<CarCommand>("car_command", 10);
@@ -32,7 +30,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   if (params.get<bool>("wait_for_recorder")) waitForRecorder();
   state_sub_ = nh.subscribe("car_state", 10, &TorcsInferenceNode::onState, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO("torcs_inference: %d members from %s, a new action every %d packets", ensemble_->size(), path.c_str(),
-           action_repeat_);
+           task_.action_repeat);
 }
 
 void TorcsInferenceNode::waitForRecorder() {
@@ -82,8 +80,11 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   // A new race, or the end of the held period: act on this packet's sensors. Sensors that are
   // not finite (a broken simulator or message) would make every member's action NaN: the packet
   // is answered with the action held so far, and the next packet tries again.
-  const bool acts = !repeat && (state->race != race_ || held_for_ >= action_repeat_);
-  if (acts) torcsObservation(fromMessage(*state), state_.data());
+  const bool acts = !repeat && (state->race != race_ || held_for_ >= task_.action_repeat);
+  if (acts) {
+    if (state->race != race_) mean_.setZero();  // a new race: nothing held before its first action
+    torcsObservation(task_, fromMessage(*state), mean_.data(), state_.data());
+  }
   const bool refused = acts && !state_.allFinite();
   if (refused) {
     ROS_WARN_THROTTLE(5.0, "torcs_inference: race %u step %u has non-finite sensors; the last action is held",
@@ -105,7 +106,7 @@ void TorcsInferenceNode::onState(const CarState::ConstPtr& state) {
   if (!repeat && !refused) ++held_for_;
   step_ = state->step;
   answered_ = true;
-  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, pedals_, gearbox_), *state);
+  const CarCommand command = toCommand(torcsCommand(mean_.data(), 0.0, task_.pedals, task_.gearbox), *state);
   command_pub_.publish(command);
   if (refused) {
     diagnostics_->refused();

@@ -31,9 +31,7 @@ class TorcsInferenceNode {
   void waitForRecorder();
 
   std::unique_ptr<Ensemble> ensemble_;
-  int action_repeat_ = 1;
-  PedalMapping pedals_;
-  Gearbox gearbox_;
+  TorcsTaskConfig task_;  // how the policy acts: its action repeat, pedals, gearbox and observation
   ros::Publisher command_pub_, spread_pub_;
   ros::Subscriber state_sub_;
   Vector state_, mean_, spread_;

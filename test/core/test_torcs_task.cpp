@@ -300,6 +300,30 @@ TEST(TorcsCommand, MapsActionsAndShiftsAutomatically) {
   EXPECT_THROW(brakeMappingFromName("linear"), std::invalid_argument);
 }
 
+// With observe_previous_action the state ends with the action held in the step before: zeros at
+// the episode's start, then what command() was given, the sensors' part unchanged.
+TEST(TorcsTask, TheObservationCanEndWithThePreviousAction) {
+  TorcsTaskConfig config;
+  config.action_repeat = 2;
+  EXPECT_EQ(config.stateSize(), kTorcsStateSize);
+  config.observe_previous_action = true;
+  ASSERT_EQ(config.stateSize(), kTorcsStateSize + kTorcsActionSize);
+  TorcsTask task(config);
+  std::vector<float> state(config.stateSize(), 9.0f), plain(kTorcsStateSize);
+  task.begin(straight(30), state.data());
+  torcsObservation(straight(30), plain.data());
+  EXPECT_TRUE(std::equal(plain.begin(), plain.end(), state.begin()));
+  EXPECT_EQ(std::vector<float>(state.begin() + kTorcsStateSize, state.end()), std::vector<float>(3, 0.0f));
+  const float action[3] = {0.25f, -0.5f, 0.75f};
+  task.command(action);
+  task.tick(straight(31));
+  ASSERT_TRUE(task.tick(straight(32)));
+  task.finishStep(state.data());
+  EXPECT_EQ(std::vector<float>(state.begin() + kTorcsStateSize, state.end()), std::vector<float>(action, action + 3));
+  task.begin(straight(30), state.data());
+  EXPECT_EQ(state.back(), 0.0f) << "a new episode holds nothing yet";
+}
+
 TEST(TorcsTask, OneFootPressesOnlyTheLargerPedal) {
   const PedalMapping both{BrakeMapping::kPositivePart, Pedals::kBoth};
   const PedalMapping one_foot{BrakeMapping::kPositivePart, Pedals::kOneFoot};
@@ -397,6 +421,8 @@ TEST(TorcsExperiment, ThePaperConfigurationDropsThePackagesAdditionsAndNothingEl
   EXPECT_EQ(ours.environment.task.pedals.pedals, Pedals::kBoth);
   EXPECT_EQ(paper.environment.task.pedals.brake, BrakeMapping::kAffine);
   EXPECT_EQ(paper.environment.task.pedals.pedals, Pedals::kBoth);
+  EXPECT_FALSE(paper.environment.task.observe_previous_action);
+  EXPECT_EQ(paper.ensemble.member.state_size, kTorcsStateSize);
   EXPECT_EQ(paper.train.gate_keep_probability, 1.0);
   EXPECT_EQ(paper.train.pulse_probability, 0.0);
   EXPECT_TRUE(ours.ensemble.member.twin_critics);

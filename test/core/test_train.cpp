@@ -353,7 +353,9 @@ TEST(Explore, APulseHoldsItsDimensionForItsStepsAndTheGateOverridesIt) {
     EXPECT_EQ(given[0], mu[0]);
     EXPECT_EQ(given[1], mu[1]);
     const bool in_pulse = given[2] == 1.0f;
-    if (!in_pulse) EXPECT_EQ(given[2], mu[2]);
+    if (!in_pulse) {
+      EXPECT_EQ(given[2], mu[2]);
+    }
     pulsed += in_pulse;
     if (t % kEpisodeSteps == 0) run = 0;  // a new episode, no pulse yet
     run = in_pulse ? run + 1 : 0;

@@ -140,6 +140,7 @@ bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
                                    "_action_repeat:=1",
                                    "_brake_mapping:=positive_part",
                                    "_pedals:=both",
+                                   "_observe_previous_action:=false",
                                    "_gear_downshift_margin_kmh:=0",
                                    "car_state:=/" + ns + "/car_state",
                                    "car_command:=/" + ns + "/car_command",
@@ -161,9 +162,9 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
                   std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
-       "_action_repeat:=2", "_brake_mapping:=positive_part", "_pedals:=both", "_gear_downshift_margin_kmh:=7.5",
-       "_give_up_after:=0", "_races:=0", "_wait_for_recorder:=false", "car_state:=/tinf/car_state",
-       "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
+       "_action_repeat:=2", "_brake_mapping:=positive_part", "_pedals:=both", "_observe_previous_action:=false",
+       "_gear_downshift_margin_kmh:=7.5", "_give_up_after:=0", "_races:=0", "_wait_for_recorder:=false",
+       "car_state:=/tinf/car_state", "car_command:=/tinf/car_command", "spread:=/tinf/spread"},
       "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");

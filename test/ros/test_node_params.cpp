@@ -177,6 +177,9 @@ TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveU
                  "/give_up_after must be >= 0");
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},
                  "trained for state 7 / action 2, but the TORCS task has state 29 / action 3");
+  const std::string torcs = tinyCheckpoint("torcs", bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize);
+  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs, "_observe_previous_action:=true"},
+                 "trained for state 29 / action 3, but the TORCS task has state 32 / action 3");
 }
 
 TEST(TorcsTrainerParams, RejectsWrongValues) {

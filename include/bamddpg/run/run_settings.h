@@ -18,8 +18,11 @@ namespace bamddpg {
 void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, ReplayConfig& replay, TrainConfig& train);
 // The ensemble, replay, training and task settings of TORCS; the races are the caller's.
 TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings);
-// The task's settings alone (what evaluating and driving need).
+// The task's settings alone (what evaluating needs).
 TorcsTaskConfig readTorcsTask(const SettingsReader& settings);
+// How a policy acts (config/torcs_policy.yaml: what driving needs): the action repeat, the pedals,
+// the gearbox and the observation; the task's other fields stay the defaults.
+TorcsTaskConfig readTorcsPolicy(const SettingsReader& settings);
 PedalMapping readPedals(const SettingsReader& settings);  // brake_mapping, pedals
 Gearbox readGearbox(const SettingsReader& settings);      // gear_upshift_kmh, gear_downshift_margin_kmh
 ArmExperimentConfig readArmExperiment(const SettingsReader& settings);

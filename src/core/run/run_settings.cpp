@@ -112,11 +112,17 @@ Gearbox readGearbox(const SettingsReader& settings) {
   return gearbox;
 }
 
-TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
+TorcsTaskConfig readTorcsPolicy(const SettingsReader& settings) {
   TorcsTaskConfig t = torcsExperimentShape().environment.task;
   t.action_repeat = settings.positiveInt("action_repeat");
   t.pedals = readPedals(settings);
   t.gearbox = readGearbox(settings);
+  t.observe_previous_action = settings.get<bool>("observe_previous_action");
+  return t;
+}
+
+TorcsTaskConfig readTorcsTask(const SettingsReader& settings) {
+  TorcsTaskConfig t = readTorcsPolicy(settings);
   t.reward.kind = torcsRewardKindFromName(settings.oneOf("reward", {"eq14", "progress", "distance"}));
   t.reward.center_penalty = settings.nonNegative("reward_center_penalty");
   t.reward_scale = settings.positive("reward_scale");
@@ -142,6 +148,7 @@ TorcsExperimentConfig readTorcsExperiment(const SettingsReader& settings) {
   c.train.pulse_probability = settings.inRange("brake_pulse_probability", 0.0, 1.0);
   c.train.pulse_steps = settings.positiveInt("brake_pulse_steps");
   c.environment.task = readTorcsTask(settings);
+  c.ensemble.member.state_size = c.environment.task.stateSize();
   return c;
 }
 
@@ -179,6 +186,7 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"action_repeat", std::to_string(task.action_repeat)},
                      {"brake_mapping", brakeMappingName(task.pedals.brake)},
                      {"pedals", pedalsName(task.pedals.pedals)},
+                     {"observe_previous_action", task.observe_previous_action ? "true" : "false"},
                      {"gear_upshift_kmh", speeds(task.gearbox.upshifts)},
                      {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)},
                      {"track", tracks(c.environment)}});

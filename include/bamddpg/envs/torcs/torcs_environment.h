@@ -32,7 +32,7 @@ class TorcsEnvironment : public Environment {
  public:
   explicit TorcsEnvironment(const TorcsEnvironmentConfig& config);
 
-  int stateSize() const override { return kTorcsStateSize; }
+  int stateSize() const override { return config_.task.stateSize(); }
   int actionSize() const override { return kTorcsActionSize; }
   // Ends any race under way and starts a new one (TORCS's start is the same every time: the seed
   // is not used). Throws std::runtime_error when TORCS does not start or identify in 3 attempts.

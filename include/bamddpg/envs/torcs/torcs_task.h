@@ -136,8 +136,18 @@ struct TorcsTaskConfig {
   double reward_scale = 1.0;
   PedalMapping pedals;
   Gearbox gearbox;
+  // The observation ends with the action held in the step before (the actor's [-1, 1]; 0 at an
+  // episode's start): kTorcsStateSize + kTorcsActionSize values. The sensors alone do not say
+  // how hard the car brakes or steers already, which a brake that builds up over a few steps needs.
+  bool observe_previous_action = false;
+  int stateSize() const;
   void validate() const;
 };
+
+// The observation of `sensors` after `previous_action` was held (read only when the config
+// observes it): config.stateSize() values.
+void torcsObservation(const TorcsTaskConfig& config, const ScrSensors& sensors, const Scalar* previous_action,
+                      Scalar* state);
 
 // True when every sensor the task reads is finite. Our SCR client refuses such packets already;
 // a CarState over ROS may come from any publisher.
@@ -154,9 +164,10 @@ class TorcsTask {
   // A new episode from its first sensor packet. Throws std::invalid_argument when it is not
   // finite (torcsSensorsFinite): the caller starts another race.
   void begin(const ScrSensors& first, Scalar* state);
-  // The command for the next tick while `action` is held (gears follow the latest speed).
+  // The command for the step's ticks while `action` is held (gears follow the latest speed); the
+  // next state observes the action when the config says so.
   // Throws std::invalid_argument when the action is not finite.
-  ScrCommand command(const Scalar* action) const;
+  ScrCommand command(const Scalar* action);
   // Takes the next tick's sensors; true when the step is over (held long enough, or the end).
   bool tick(const ScrSensors& sensors);
   // The race stopped delivering packets (ended, or the simulator died): the step is cut there.
@@ -174,6 +185,7 @@ class TorcsTask {
   TorcsTaskConfig config_;
   TorcsEpisodeJudge judge_;
   ScrSensors sensors_;
+  Scalar held_[kTorcsActionSize] = {};
   TorcsEpisodeEnd end_ = TorcsEpisodeEnd::kRunning;
   int ticks_ = 0;
   double reward_ = 0.0;

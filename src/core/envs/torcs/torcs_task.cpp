@@ -24,6 +24,15 @@ void torcsObservation(const ScrSensors& s, Scalar* state) {
   state[k++] = static_cast<Scalar>(s.rpm / 10000.0);
 }
 
+void torcsObservation(const TorcsTaskConfig& config, const ScrSensors& sensors, const Scalar* previous_action,
+                      Scalar* state) {
+  torcsObservation(sensors, state);
+  if (config.observe_previous_action)
+    std::copy(previous_action, previous_action + kTorcsActionSize, state + kTorcsStateSize);
+}
+
+int TorcsTaskConfig::stateSize() const { return kTorcsStateSize + (observe_previous_action ? kTorcsActionSize : 0); }
+
 const char* torcsRewardKindName(TorcsRewardKind kind) {
   switch (kind) {
     case TorcsRewardKind::kEq14:
@@ -206,13 +215,15 @@ void TorcsTask::begin(const ScrSensors& first, Scalar* state) {
   ticks_ = 0;
   reward_ = 0.0;
   result_ = StepResult{};
-  torcsObservation(sensors_, state);
+  std::fill(std::begin(held_), std::end(held_), Scalar(0));
+  torcsObservation(config_, sensors_, held_, state);
 }
 
-ScrCommand TorcsTask::command(const Scalar* action) const {
+ScrCommand TorcsTask::command(const Scalar* action) {
   for (int i = 0; i < kTorcsActionSize; ++i) {
     if (!std::isfinite(action[i])) throw std::invalid_argument("torcs task: action is not finite");
   }
+  std::copy(action, action + kTorcsActionSize, held_);
   return torcsCommand(action, sensors_.speed_x, config_.pedals, config_.gearbox, sensors_.gear);
 }
 
@@ -248,7 +259,7 @@ StepResult TorcsTask::finishStep(Scalar* next_state) {
   ticks_ = 0;
   reward_ = 0.0;
   result_ = StepResult{};
-  torcsObservation(sensors_, next_state);
+  torcsObservation(config_, sensors_, held_, next_state);
   return result;
 }
 
