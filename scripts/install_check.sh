@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The install space as a user of the package gets it: `catkin_make install` into the workspace's
 # install/, then, with only install/setup.bash sourced, drive_torcs.launch drives the shipped
-# policy in the real TORCS until the car has answered STEPS packets. Writes a JUnit result for
-# catkin_test_results when given a path; prints what it found.
+# policy in the real TORCS, recording it into a new directory, until the car has answered STEPS
+# packets, and the bag is there. Writes a JUnit result for catkin_test_results when given a path;
+# prints what it found.
 #   install_check.sh [--steps 300] [--port 3071] [--xml FILE]
 set -uo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
@@ -51,7 +52,11 @@ catkin_make "${catkin_args[@]}" -DBAMDDPG_TORCS_HEADERS="$torcs_headers" install
   share=$(rospack find bamddpg)
   echo "install_check: bamddpg found at $share" >> "$log"
   case "$share" in "$install_dir"/*) ;; *) echo "install_check: rospack finds bamddpg at $share, not in $install_dir" >> "$log"; exit 3 ;; esac
-  roslaunch -p 11471 bamddpg drive_torcs.launch port:="$port" use_sim_time:=false diagnostics:=false races:=0 >> "$log" 2>&1 &
+  # Recorded into a directory that does not exist yet: the launch makes it.
+  bag_dir=$workspace/install_check_bag/drive
+  rm -rf "$workspace/install_check_bag"
+  roslaunch -p 11471 bamddpg drive_torcs.launch port:="$port" use_sim_time:=false diagnostics:=false races:=0 \
+    record:=true out:="$bag_dir" >> "$log" 2>&1 &
   launch=$!
   reached=0
   for _ in $(seq 1 90); do
@@ -64,10 +69,12 @@ catkin_make "${catkin_args[@]}" -DBAMDDPG_TORCS_HEADERS="$torcs_headers" install
   wait "$launch" 2> /dev/null
   echo "install_check: the driver answered step ${reached:-none}" >> "$log"
   [ "$reached" -ge "$steps" ] || exit 4
+  [ -s "$bag_dir/drive.bag" ] || exit 5
 ) >> "$log" 2>&1
 case $? in
   0) tail -n 2 "$log"; verdict "" ;;
   3) verdict "rospack does not find bamddpg in the install space" ;;
   4) verdict "drive_torcs.launch from the install space did not reach step $steps" ;;
+  5) verdict "drive_torcs.launch record:=true left no bag in a new directory" ;;
   *) verdict "the install-space run failed" ;;
 esac
