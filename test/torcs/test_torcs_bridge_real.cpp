@@ -134,21 +134,21 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
           odom = *m;
           have_odom = true;
         });
+    // A scan and an odometry whose states the driver holds: on a loaded machine either topic's
+    // latest message can be ahead of the driver's car_state or, delivered late, behind the states it keeps.
+    sensor_msgs::LaserScan seen;
+    nav_msgs::Odometry seen_odom;
+    bamddpg::CarState state;
     ASSERT_TRUE(waitUntil(
         [&] {
           std::lock_guard<std::mutex> lock(views);
-          return have_scan && have_odom;
+          seen = scan;
+          seen_odom = odom;
+          return have_scan && have_odom && driver.stateAt(seen.header.stamp, state) &&
+                 driver.stateAt(seen_odom.header.stamp, odom_state);
         },
-        10.0));
-    sensor_msgs::LaserScan seen;
-    nav_msgs::Odometry seen_odom;
-    {
-      std::lock_guard<std::mutex> lock(views);
-      seen = scan;
-      seen_odom = odom;
-    }
-    bamddpg::CarState state;
-    ASSERT_TRUE(driver.stateAt(seen.header.stamp, state)) << "no state with the scan's stamp";
+        10.0))
+        << "no scan and odometry with the stamps of states the driver saw";
     EXPECT_EQ(seen.header.frame_id, "base_link");
     ASSERT_EQ(seen.ranges.size(), 37u);
     const auto angles = bamddpg::defaultScrTrackAngles();
@@ -164,7 +164,6 @@ TEST(TorcsBridgeWithTorcs, IdentifiesDrivesRestartsAndFollowsTheRaceEnd) {
         EXPECT_FLOAT_EQ(seen.ranges[bin], static_cast<float>(ray)) << "ray " << i;
       }
     }
-    ASSERT_TRUE(driver.stateAt(seen_odom.header.stamp, odom_state));
     ASSERT_TRUE(odom_state.has_pose) << "our robot module sends the pose extension";
     EXPECT_EQ(seen_odom.header.frame_id, "odom");
     EXPECT_EQ(seen_odom.child_frame_id, "base_link");
