@@ -23,8 +23,7 @@ TorcsTaskConfig readTorcsTask(const SettingsReader& settings);
 // How a policy acts (config/torcs_policy.yaml: what driving needs): the action repeat, the pedals,
 // the gearbox and the observation; the task's other fields stay the defaults.
 TorcsTaskConfig readTorcsPolicy(const SettingsReader& settings);
-PedalMapping readPedals(const SettingsReader& settings);  // brake_mapping, pedals
-Gearbox readGearbox(const SettingsReader& settings);      // gear_upshift_kmh, gear_downshift_margin_kmh
+Gearbox readGearbox(const SettingsReader& settings);  // gear_upshift_kmh, gear_downshift_margin_kmh
 ArmExperimentConfig readArmExperiment(const SettingsReader& settings);
 
 // Key-value lines in order; a value is YAML text (a number, a word, a [list]).

@@ -60,6 +60,14 @@ void learning(SettingsList& s, const EnsembleConfig& e, const ReplayConfig& r, c
                      {"min_noise_scale", settingText(t.min_noise_scale)}});
 }
 
+// brake_mapping, pedals
+PedalMapping readPedals(const SettingsReader& settings) {
+  PedalMapping p;
+  p.brake = brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
+  p.pedals = pedalsFromName(settings.oneOf("pedals", {"both", "one_foot"}));
+  return p;
+}
+
 }  // namespace
 
 void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, ReplayConfig& replay, TrainConfig& train) {
@@ -91,13 +99,6 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
     throw SettingsError(settings.source().describe("replay_capacity") + " (" + std::to_string(replay.capacity) +
                         ") must be at least batch_size (" + std::to_string(m.batch_size) + ")");
   }
-}
-
-PedalMapping readPedals(const SettingsReader& settings) {
-  PedalMapping p;
-  p.brake = brakeMappingFromName(settings.oneOf("brake_mapping", {"affine", "positive_part"}));
-  p.pedals = pedalsFromName(settings.oneOf("pedals", {"both", "one_foot"}));
-  return p;
 }
 
 Gearbox readGearbox(const SettingsReader& settings) {
