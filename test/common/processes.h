@@ -25,6 +25,13 @@ inline std::string readProcFile(const std::filesystem::path& path) {
   return text;
 }
 
+// Whether the process exists and is no zombie (a zombie keeps its command name in /proc).
+inline bool isLive(const std::filesystem::path& process_dir) {
+  const std::string stat = readProcFile(process_dir / "stat");
+  const size_t paren = stat.rfind(')');
+  return paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] != 'Z';
+}
+
 struct ProcessInfo {
   pid_t pid;
   std::string name;  // /proc/PID/comm without its newline
@@ -42,9 +49,7 @@ inline std::vector<ProcessInfo> processesWithVariable(const std::string& variabl
     std::string comm = readProcFile(entry.path() / "comm");
     if (!comm.empty() && comm.back() == '\n') comm.pop_back();
     if (!name.empty() && comm != name) continue;
-    const std::string stat = readProcFile(entry.path() / "stat");
-    const size_t paren = stat.rfind(')');
-    if (paren == std::string::npos || paren + 2 >= stat.size() || stat[paren + 2] == 'Z') continue;
+    if (!isLive(entry.path())) continue;
     const std::string environment = readProcFile(entry.path() / "environ");
     if (environment.rfind(entry_text, 0) == 0 || environment.find('\0' + entry_text) != std::string::npos) {
       found.push_back({static_cast<pid_t>(std::stol(pid)), comm});

@@ -116,7 +116,7 @@ std::vector<pid_t> childrenNamed(pid_t parent, const std::string& name) {
   for (pid_t pid; children >> pid;) {
     std::string comm = bamddpg_test::readProcFile("/proc/" + std::to_string(pid) + "/comm");
     if (!comm.empty() && comm.back() == '\n') comm.pop_back();
-    if (comm == name) found.push_back(pid);
+    if (comm == name && bamddpg_test::isLive("/proc/" + std::to_string(pid))) found.push_back(pid);
   }
   return found;
 }
@@ -267,9 +267,12 @@ std::string killPart(pid_t owner, int launch, const std::string& part, const fs:
     return true;
   });
   if (!cleaned) return "what went with the " + part + " is still there after " + std::to_string(kCleanLimitS) + " s";
+  // A new zygote of the owner's with a race of its own: a race the old zygote forked after `doomed`
+  // was taken lives a moment before its parent's death takes it, and is no sign that the owner
+  // noticed the loss (nor is the old zygote, a zombie until the owner reaps it).
   const bool went_on = within(20.0, [&] {
-    for (pid_t pid : pidsOf(launch, "torcs-bin")) {
-      if (!doomed.count(pid)) return true;
+    for (pid_t zygote : childrenNamed(owner, "torcs-bin")) {
+      if (!doomed.count(zygote) && !childrenNamed(zygote, "torcs-bin").empty()) return true;
     }
     return false;
   });
