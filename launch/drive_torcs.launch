@@ -39,9 +39,8 @@
   </node>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find bamddpg)/rviz/torcs.rviz"/>
-  <!-- rosbag does not make the bag's directory; a recorder that fails ends the launch (record
-       asked for a bag) -->
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" required="true"
-        launch-prefix="bash -c 'mkdir -p &quot;$(arg out)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="-O $(arg out)/drive.bag /env0/car_state /env0/car_command /env0/spread /diagnostics /clock"/>
+  <include if="$(arg record)" file="$(find bamddpg)/launch/recorder.launch">
+    <arg name="dir" value="$(arg out)"/><arg name="name" value="drive.bag"/>
+    <arg name="topics" value="/env0/car_state /env0/car_command /env0/spread /diagnostics /clock"/>
+  </include>
 </launch>

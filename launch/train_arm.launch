@@ -44,10 +44,9 @@
     <param name="wait_for_recorder" value="$(arg record)"/>
   </node>
 
-  <!-- rosbag does not make the bag's directory; a recorder that fails ends the launch (record
-       asked for a bag) -->
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" required="true"
-        launch-prefix="bash -c 'mkdir -p &quot;$(arg out)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="-O $(arg out)/arm.bag -e '/env[0-9]+/(observation|command|joint_states|transition)|/trainer/episode|/tf|/tf_static|/clock'"/>
+  <include if="$(arg record)" file="$(find bamddpg)/launch/recorder.launch">
+    <arg name="dir" value="$(arg out)"/><arg name="name" value="arm.bag"/>
+    <arg name="topics" value="-e '/env[0-9]+/(observation|command|joint_states|transition)|/trainer/episode|/tf|/tf_static|/clock'"/>
+  </include>
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
 </launch>

@@ -71,9 +71,8 @@
   </node>
 
   <include if="$(arg diagnostics)" file="$(find bamddpg)/launch/diagnostics.launch"/>
-  <!-- rosbag does not make the bag's directory; a recorder that fails ends the launch (record
-       asked for a bag) -->
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" required="true"
-        launch-prefix="bash -c 'mkdir -p &quot;$(arg out)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="-O $(arg out)/torcs.bag -e '/env[0-9]+/(car_state|car_step|car_command)|/trainer/episode|/diagnostics|/clock'"/>
+  <include if="$(arg record)" file="$(find bamddpg)/launch/recorder.launch">
+    <arg name="dir" value="$(arg out)"/><arg name="name" value="torcs.bag"/>
+    <arg name="topics" value="-e '/env[0-9]+/(car_state|car_step|car_command)|/trainer/episode|/diagnostics|/clock'"/>
+  </include>
 </launch>
