@@ -176,7 +176,9 @@ add_executable(bamddpg_scr_drive src/tools/scr_drive_main.cpp)
 target_link_libraries(bamddpg_scr_drive bamddpg_core)
 add_executable(bamddpg_torcs_experiment src/tools/torcs_experiment_main.cpp)
 target_link_libraries(bamddpg_torcs_experiment bamddpg_core bamddpg_tool_settings)
-install(TARGETS bamddpg_scr_drive bamddpg_torcs_experiment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(bamddpg_merge_actors src/tools/merge_actors_main.cpp)
+target_link_libraries(bamddpg_merge_actors bamddpg_core)
+install(TARGETS bamddpg_scr_drive bamddpg_torcs_experiment bamddpg_merge_actors RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
 # The TORCS robot module (SCR protocol server), built against the headers of Debian's TORCS

@@ -179,6 +179,42 @@ TEST_F(CheckpointTest, ActorsOnlyFilesAreSmallAndActLikeTheEnsemble) {
   std::remove(actors.c_str());
 }
 
+TEST_F(CheckpointTest, MergedActorsAreEveryInputsMembersInOrderAndActAsTheirMean) {
+  EnsembleConfig three = config(7);
+  three.members = 3;
+  Ensemble other(three);
+  const std::string other_path = path_ + ".other", merged_path = path_ + ".merged";
+  saveActors(other_path, other);
+  EXPECT_EQ(mergeActors({path_, other_path}, merged_path), 5);  // a full checkpoint and an actors-only one
+  const CheckpointInfo info = inspectCheckpoint(merged_path);
+  EXPECT_TRUE(info.actors_only);
+  ASSERT_EQ(info.members, 5);
+  Ensemble merged(ensembleConfigFor(info));
+  loadCheckpoint(merged_path, merged);
+  for (int i = 0; i < 5; ++i) {
+    const Ensemble& source = i < 2 ? trained_ : other;
+    EXPECT_EQ(merged.member(i).actor().params(), source.member(i < 2 ? i : i - 2).actor().params()) << i;
+  }
+  const float state[3] = {0.3f, -0.2f, 0.9f};
+  float mean_of_two[2], mean_of_three[2], mean[2];
+  trained_.aggregateAct(state, mean_of_two);
+  other.aggregateAct(state, mean_of_three);
+  merged.aggregateAct(state, mean);
+  for (int d = 0; d < 2; ++d) EXPECT_NEAR(mean[d], (2 * mean_of_two[d] + 3 * mean_of_three[d]) / 5, 1e-6);
+  // Other actors' shapes are refused, naming the file, and nothing is written.
+  const std::string narrow_path = path_ + ".narrow", refused_path = path_ + ".refused";
+  saveActors(narrow_path, Ensemble(config(8, {4, 4})));
+  try {
+    mergeActors({path_, narrow_path}, refused_path);
+    ADD_FAILURE() << "actors of another shape were merged";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(narrow_path), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::ifstream(refused_path).good());
+  EXPECT_THROW(mergeActors({path_, path_ + ".missing"}, refused_path), CheckpointError);
+  for (const std::string& p : {other_path, merged_path, narrow_path}) std::remove(p.c_str());
+}
+
 TEST_F(CheckpointTest, RejectsTruncatedFilesAtEveryLength) {
   const std::vector<uint8_t> bytes = readBytes(path_);
   for (size_t length :

@@ -268,6 +268,36 @@ void saveActors(const std::string& path, const Ensemble& ensemble) {
   writeCheckpoint(path, ensemble, nullptr, true, nullptr);
 }
 
+int mergeActors(const std::vector<std::string>& inputs, const std::string& out) {
+  if (inputs.empty()) throw CheckpointError("merge: no checkpoints to merge");
+  std::vector<CheckpointInfo> infos;
+  int members = 0;
+  for (const std::string& in : inputs) {
+    infos.push_back(inspectCheckpoint(in));
+    if (!(infos.back().actor == infos.front().actor) || infos.back().state_size != infos.front().state_size) {
+      throw CheckpointError("merge: " + in + "'s actors differ in shape from " + inputs.front() + "'s");
+    }
+    members += infos.back().members;
+  }
+  EnsembleConfig config = ensembleConfigFor(infos.front());
+  config.members = members;
+  config.threads = 1;
+  Ensemble merged(config);
+  int next = 0;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    EnsembleConfig source_config = ensembleConfigFor(infos[i]);
+    source_config.threads = 1;
+    Ensemble source(source_config);
+    loadCheckpoint(inputs[i], source);
+    for (int m = 0; m < source.size(); ++m, ++next) {
+      merged.member(next).actor().params() = source.member(m).actor().params();
+      merged.member(next).actorTarget().params() = source.member(m).actorTarget().params();
+    }
+  }
+  saveActors(out, merged);
+  return members;
+}
+
 double CheckpointInfo::parameters() const {
   return members * (parameterCount(actor) + (twin_critics ? 2.0 : 1.0) * parameterCount(critic));
 }
