@@ -79,7 +79,15 @@ if [ "$training" = 1 ]; then
   fi
   /usr/bin/python3 "$here/plot_runs.py" "$run" --out "$run/learning_curves.png" > /dev/null
   echo "Learning curves: $run/learning_curves.png"
-  echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the kept lap check),"
-  echo "  actors.ckpt (the last); to drive one:"
-  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$run/best_actors.ckpt${settings:+ settings:=$settings}"
+  # A run none of whose lap checks lapped keeps no best_actors.ckpt: the last actors are then the ones to drive.
+  if [ -f "$run/best_actors.ckpt" ]; then
+    echo "Checkpoints in $run: run.ckpt (everything, for --resume), best_actors.ckpt (the kept lap check),"
+    echo "  actors.ckpt (the last); to drive one:"
+    drive=$run/best_actors.ckpt
+  else
+    echo "Checkpoints in $run: run.ckpt (everything, for --resume) and actors.ckpt (the last; no lap check"
+    echo "  lapped, so none was kept); to drive it:"
+    drive=$run/actors.ckpt
+  fi
+  echo "  roslaunch bamddpg drive_torcs.launch checkpoint:=$drive${settings:+ settings:=$settings}"
 fi
