@@ -57,7 +57,7 @@ void saveActors(const std::string& path, const Ensemble& ensemble);
 // Writes into `out` (actors only) every member of the checkpoints `inputs`, in their order: one
 // ensemble whose aggregate is the mean of all their members' actions (a run's last lap checks
 // driven as one, say). Returns its members. Throws CheckpointError when an input cannot be read or
-// its actors' shape or state size differs from the first's.
+// its actors' shape differs from the first's.
 int mergeActors(const std::vector<std::string>& inputs, const std::string& out);
 
 // Reads only the header (after checking the whole file's checksum). Throws CheckpointError.

@@ -274,7 +274,7 @@ int mergeActors(const std::vector<std::string>& inputs, const std::string& out) 
   int members = 0;
   for (const std::string& in : inputs) {
     infos.push_back(inspectCheckpoint(in));
-    if (!(infos.back().actor == infos.front().actor) || infos.back().state_size != infos.front().state_size) {
+    if (infos.back().actor != infos.front().actor) {  // the actor's input size is the state size
       throw CheckpointError("merge: " + in + "'s actors differ in shape from " + inputs.front() + "'s");
     }
     members += infos.back().members;
@@ -289,9 +289,9 @@ int mergeActors(const std::vector<std::string>& inputs, const std::string& out) 
     source_config.threads = 1;
     Ensemble source(source_config);
     loadCheckpoint(inputs[i], source);
+    // The actors alone: saveActors writes nothing else (a loaded actors file's targets are its actors).
     for (int m = 0; m < source.size(); ++m, ++next) {
       merged.member(next).actor().params() = source.member(m).actor().params();
-      merged.member(next).actorTarget().params() = source.member(m).actorTarget().params();
     }
   }
   saveActors(out, merged);
