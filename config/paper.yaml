@@ -18,3 +18,4 @@ gear_downshift_margin_kmh: 0.0
 no_progress_steps: 5000    # = max_steps: only leaving the track, running backwards and the step limit end an episode
 envs: 1                    # one race, the members taking turns (Algorithm 1 with one environment)
 keep_rule: latest
+keep_partial: false

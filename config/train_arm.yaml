@@ -37,6 +37,8 @@ check_every: 25          # episodes: then a validation (check_episodes episodes 
                          # replay: resume:=true goes on from it); 0: one chunk, no validation
 check_episodes: 20       # validation episodes (their own seeds, apart from the evaluation's)
 keep_rule: latest        # which passed check is best_actors.ckpt: latest, fastest, most_members
+keep_partial: false      # as train_torcs.yaml's: the validation here has one environment, so it
+                         # changes nothing
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 step_budget: 0           # environment steps over all resumes: training stops at the first check after them (0: none)
 resume: false            # true: go on from output_dir's run.ckpt

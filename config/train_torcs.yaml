@@ -62,6 +62,8 @@ check_every: 9           # episodes: then a lap check of the training track (one
                          # full checkpoint (run.ckpt, with the replay: resume:=true goes on from it);
                          # 0: one chunk, no lap checks
 keep_rule: most_members  # which passed check is best_actors.ckpt: latest, fastest, most_members
+keep_partial: false      # true: until a check laps every training track, best_actors.ckpt is the one
+                         # lapping the most of them (of equals the latest)
 minutes: 0.0             # wall-time budget over all resumes (0: none; episodes still bound it)
 step_budget: 0           # environment steps over all resumes: training stops at the first check after them (0: none)
 resume: false            # true: go on from output_dir's run.ckpt

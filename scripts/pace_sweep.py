@@ -9,7 +9,8 @@ race pace targets ask for, per seed and over the seeds (median and worst).
 SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's table goes to
 OUT/seed_N/ (default OUT: SWEEP_DIR/pace_CHECKPOINT), driven once: a rerun goes on where it
 stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json. A finished run that kept no ensemble
-(no lap check passed; with fastest:STEPS, none within those steps) drives no track and counts as
+(no lap check passed, or with keep_partial none lapped a track; with fastest:STEPS, none within
+those steps) drives no track and counts as
 the worst seed; a run still going is left out. With fastest:STEPS the training columns (the first
 check passed, the wall time) are those of the checks within STEPS. Where the aggregate did not lap
 Aalborg, CG1 or CG2 its cell says where on the track the drive ended (`x (492 m)`: m from the
@@ -30,15 +31,34 @@ import seed_sweep  # noqa: E402  (a sweep's seed directories)
 PAPER = ["road/aalborg", "road/g-track-1", "road/g-track-2"]
 
 
+def keeps_partial(run_dir):
+    """Whether the run kept partial lap checks (keep_partial in its settings.yaml)."""
+    path = os.path.join(run_dir, "settings.yaml")
+    if not os.path.exists(path):
+        return False
+    for line in open(path):
+        key, _, value = line.partition(":")
+        if key.strip() == "keep_partial":
+            return value.split("#")[0].strip() == "true"
+    return False
+
+
 def fastest_check(run_dir, step_limit=None):
     """The actors of the lapping lap check with the fastest lap (of equals the earliest, as
     replacesBest in training_run.cpp): what the `fastest` keep rule would have kept, or would have
     kept had the run ended after step_limit environment steps; needs the run's checks/
-    (--keep-checks)."""
-    best = None
+    (--keep-checks). A keep_partial run with no lapping check: the check lapping the most tracks
+    (of equals the latest)."""
+    best, partial = None, None
     for r in seed_sweep.lap_check_rows(run_dir, step_limit):
-        if r.get("passed") == "1" and (best is None or int(r["steps"]) < int(best["steps"])):
-            best = r
+        if r.get("passed") == "1":
+            if best is None or int(r["steps"]) < int(best["steps"]):
+                best = r
+        elif int(r.get("environments_passed") or 0) > 0 and (
+                partial is None or int(r["environments_passed"]) >= int(partial["environments_passed"])):
+            partial = r
+    if best is None and keeps_partial(run_dir):
+        best = partial
     if best is None:
         return None
     path = os.path.join(run_dir, "checks", "actors_%s.ckpt" % best["episode"])

@@ -23,7 +23,8 @@ TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, con
   const int check_episodes = spec.check_episodes;
   // Validation episodes of their own, apart from the evaluation's.
   const uint64_t check_seed = c.eval_seed + 1;
-  setup.validate = [first, check_episodes, check_seed](Ensemble& ensemble, bool members) {
+  // One environment: nothing to go on to after a failure.
+  setup.validate = [first, check_episodes, check_seed](Ensemble& ensemble, bool members, int /*failures_allowed*/) {
     return validateBySuccess(ensemble, *first, check_episodes, check_seed, members);
   };
   if (c.eval_episodes > 0) {

@@ -62,9 +62,9 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   auto lap =
       std::make_shared<RosTorcsEnvironment>(nh, "env0", lapCheckTask(c.environment.task), envs.step_timeout_s, 60.0);
   const std::vector<std::string> check_tracks = c.environment.track_rotation;
-  setup.validate = [lap, check_tracks](Ensemble& ensemble, bool members) {
+  setup.validate = [lap, check_tracks](Ensemble& ensemble, bool members, int failures_allowed) {
     if (check_tracks.empty()) return validateBySuccess(ensemble, *lap, 1, 1, members);
-    return validateOnTracks(ensemble, *lap, check_tracks, members);
+    return validateOnTracks(ensemble, *lap, check_tracks, members, failures_allowed);
   };
   setup.checks_file = "lap_checks.csv";
   const std::vector<std::string> tracks = namedTracks(spec.eval_tracks);

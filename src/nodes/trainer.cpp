@@ -24,7 +24,7 @@ RunPlace TrainerNode::runPlace(const ParamReader& params) const {
 Validator TrainerNode::validator() const {
   if (!setup_.validate) return {};
   const bool members = judgeMembers(setup_.plan);
-  return [this, members](Ensemble& e) { return setup_.validate(e, members); };
+  return [this, members](Ensemble& e, int failures_allowed) { return setup_.validate(e, members, failures_allowed); };
 }
 
 TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : updater_(nh, private_nh) {

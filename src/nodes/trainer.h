@@ -42,7 +42,7 @@ struct TrainerSetup {
   // Between chunks of training: judges the ensemble (TORCS: a lap of the training track; the arm:
   // a few episodes), so the best one is kept. Empty: no validation. `members` asks for every
   // subpolicy to be judged too (the most_members keep rule).
-  std::function<Validation(Ensemble&, bool members)> validate;
+  std::function<Validation(Ensemble&, bool members, int failures_allowed)> validate;
   std::string checks_file = "checks.csv";
 };
 

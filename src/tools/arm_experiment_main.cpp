@@ -188,7 +188,7 @@ int run(int argc, char** argv) {
   ArmTask& check_task = *tasks[tasks.size() - 2];
   const uint64_t check_seed = c.eval_seed + 1;  // episodes of their own, apart from the evaluation's
   const bool members = judgeMembers(t.spec.plan);
-  Validator validate = [&](Ensemble& e) {
+  Validator validate = [&](Ensemble& e, int /*failures_allowed: one environment*/) {
     return validateBySuccess(e, check_task, t.spec.check_episodes, check_seed, members);
   };
   TrainingSession session({c.ensemble, c.replay, c.train}, t.spec.plan, t.place, runSettings(t.spec), environments,

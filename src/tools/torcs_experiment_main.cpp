@@ -53,6 +53,8 @@ const char* kUsage =
     "  --keep-rule R     which lapping check's ensemble is kept as best_actors.ckpt: most_members\n"
     "                    (each subpolicy then drives the lap alone too when the aggregate laps; the\n"
     "                    most subpolicies lapping, of equals the latest), the latest, or the fastest lap\n"
+    "  --keep-partial true  until a check laps every training track, keep the one lapping the most\n"
+    "                    (of equals the latest); the check then drives on past a failed track\n"
     "  --port P          training races on P and P + 1 (the spare), lap checks on P + 10; with\n"
     "                    --envs N, environment k races on P + 2k and P + 2k + 1\n"
     "  --envs N          N = --members: member k drives race k; 1: the members take turns, one race\n"
@@ -171,8 +173,8 @@ struct Races {
     check_tracks = trainingTracks(env);
   }
   // A lap of each training track, in the lap check's race.
-  Validation checkLaps(Ensemble& ensemble, bool members) {
-    return validateOnTracks(ensemble, *lap_check, check_tracks, members);
+  Validation checkLaps(Ensemble& ensemble, bool members, int failures_allowed) {
+    return validateOnTracks(ensemble, *lap_check, check_tracks, members, failures_allowed);
   }
   const TorcsEnvironment& of(const EpisodeRecord& r) const { return *training[static_cast<size_t>(r.environment)]; }
   void close() {  // ends their races
@@ -287,7 +289,8 @@ std::string checkJson(const CheckRecord& c) {
   out << std::setprecision(10) << "{\"episode\": " << c.episode << ", \"total_steps\": " << c.total_steps
       << ", \"steps\": " << c.result.steps << ", \"total_reward\": " << c.result.total_reward
       << ", \"lapped\": " << (c.result.passed ? "true" : "false") << ", \"members_lapped\": " << c.result.members_passed
-      << ", \"members_checked\": " << c.result.members << ", \"wall_time\": " << c.wall_seconds << "}";
+      << ", \"members_checked\": " << c.result.members << ", \"tracks_lapped\": " << c.result.environments_passed
+      << ", \"tracks\": " << c.result.environments << ", \"wall_time\": " << c.wall_seconds << "}";
   return out.str();
 }
 
@@ -329,15 +332,16 @@ std::string evaluationJson(const ToolRun& t, TrainingSession& session) {
   std::string json = ",\n\"last\": " + driveTables(session.ensemble, t, "last");
   const RunState& state = session.run.state();
   if (state.best < 0) {
-    std::printf("no lap check completed a lap: no %s\n", TrainingRun::kBestActors);
+    std::printf("no lap check lapped a track it was kept for: no %s\n", TrainingRun::kBestActors);
     return json + ",\n\"best\": null";
   }
   const std::string best_path = session.run.path(TrainingRun::kBestActors);
   Ensemble best(ensembleConfigFor(inspectCheckpoint(best_path)));
   loadCheckpoint(best_path, best);
   const CheckRecord& kept = state.checks[static_cast<size_t>(state.best)];
-  std::printf("\nbest: %s, the lap check after %d episodes (keep rule %s, %.0f steps)\n", TrainingRun::kBestActors,
-              kept.episode, keepRuleName(t.spec.plan.keep_rule), kept.result.steps);
+  std::printf("\nbest: %s, the lap check after %d episodes (keep rule %s, %.0f steps, %d of %d tracks lapped)\n",
+              TrainingRun::kBestActors, kept.episode, keepRuleName(t.spec.plan.keep_rule), kept.result.steps,
+              kept.result.environments_passed, kept.result.environments);
   return json + ",\n\"best\": " + driveTables(best, t, "best");
 }
 
@@ -355,7 +359,9 @@ int run(int argc, char** argv) {
   // The lap check is the validation: the keep rule picks the lapping ensemble to keep (training
   // goes on and may forget; the last ensemble is saved too).
   const bool members = judgeMembers(t.spec.plan);
-  Validator lap_check = [&](Ensemble& e) { return races.checkLaps(e, members); };
+  Validator lap_check = [&](Ensemble& e, int failures_allowed) {
+    return races.checkLaps(e, members, failures_allowed);
+  };
   // Training on several tracks, each episode's track too (a one-track run's curve as it always was).
   const bool several_tracks = races.check_tracks.size() > 1;
   TrainingRun::CurveColumns columns{

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "../common/shipped_settings.h"
@@ -56,7 +57,7 @@ struct Trained {
 };
 
 Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator scripted = {}, bool keep_checks = false,
-                 long step_budget = 0) {
+                 long step_budget = 0, bool keep_partial = false) {
   ArmExperimentConfig c = smallArm();
   Ensemble ensemble(c.ensemble);
   CentralReplay replay(c.replay, ensemble.stateSize(), ensemble.actionSize(), c.ensemble.members, replaySeed(1));
@@ -69,9 +70,10 @@ Trained trainFor(const std::string& dir, bool resume, int stop_after, Validator 
   rc.overwrite = !resume;
   rc.keep_every_check = keep_checks;
   rc.step_budget = step_budget;
+  rc.keep_partial = keep_partial;
   TrainConfig train = c.train;
   train.episodes = stop_after;
-  auto validator = [&](Ensemble& e) {
+  auto validator = [&](Ensemble& e, int) {
     const PolicyScore score = evaluatePolicy(e, check_arm, e.size(), 1, 3);
     return Validation{score.successes > 0, score.average_steps, score.total_reward};
   };
@@ -282,7 +284,7 @@ TEST(TrainingRun, TheFirstTheBestAndOnRequestEveryValidationsActorsAreKept) {
   const std::vector<Validation> script{{false, 40, -1}, {true, 60, 5}, {true, 50, 6}, {true, 70, 4}};
   std::vector<std::vector<Vector>> seen;  // the actors at each validation
   size_t next = 0;
-  auto scripted = [&](Ensemble& e) {
+  auto scripted = [&](Ensemble& e, int) {
     std::vector<Vector> actors;
     for (int i = 0; i < e.size(); ++i) actors.push_back(e.member(i).actor().params());
     seen.push_back(actors);
@@ -312,7 +314,8 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
   s.total_steps = 4321;
   s.wall_seconds = 12.345678901234567;
   s.checks.push_back(CheckRecord{9, 2000, Validation{false, 130, -5.5}, 6.25});
-  s.checks.push_back(CheckRecord{18, 4321, Validation{true, 1402, 312345.125, 2, 3}, 12.0});
+  s.checks.push_back(CheckRecord{18, 4321, Validation{true, 1402, 312345.125, 2, 3, 8, 8}, 12.0});
+  s.checks.push_back(CheckRecord{27, 6000, Validation{false, 3100, 9e4, 0, 0, 5, 8}, 18.0});
   s.first_pass = 1;
   s.best = 1;
   const RunState t = RunState::parse(s.serialize());
@@ -321,6 +324,10 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
   EXPECT_THROW(RunState::parse("episode 3\ntotal_steps"), std::invalid_argument);
   EXPECT_EQ(t.checks[1].result.members_passed, 2);
   EXPECT_EQ(t.checks[1].result.members, 3);
+  EXPECT_EQ(t.checks[2].result.environments_passed, 5);
+  EXPECT_EQ(t.checks[2].result.environments, 8);
+  EXPECT_THROW(RunState::parse(s.serialize() + "check 36 7000 0 10 1 24 0 0 9 8\n"), std::invalid_argument)
+      << "more environments passed than were validated";
   EXPECT_THROW(RunState::parse(s.serialize() + "check 1 2"), std::invalid_argument);
   EXPECT_THROW(RunState::parse(s.serialize() + "check 27 5000 1 1400 3e5 20 4 3\n"), std::invalid_argument)
       << "more subpolicies passed than were validated";
@@ -331,6 +338,13 @@ TEST(TrainingRun, TheRunStateRoundTripsAndMalformedTextIsRefused) {
   ASSERT_EQ(old.checks.size(), 1u);
   EXPECT_TRUE(old.checks[0].result.passed);
   EXPECT_EQ(old.checks[0].result.members, 0);
+  // ... and one written before environments were counted, eight.
+  const RunState eight = RunState::parse(
+      "episode 9\ntotal_steps 2000\nupdates 0\nwall_seconds 6\nfirst_pass 0\n"
+      "best 0\ncheck 9 2000 1 1402 312345 6 2 3\n");
+  ASSERT_EQ(eight.checks.size(), 1u);
+  EXPECT_EQ(eight.checks[0].result.members_passed, 2);
+  EXPECT_EQ(eight.checks[0].result.environments, 0);
   s.best = 5;
   EXPECT_THROW(RunState::parse(s.serialize()), std::invalid_argument);
 }
@@ -359,6 +373,32 @@ TEST(TrainingRun, EachKeepRulePicksItsValidation) {
     EXPECT_EQ(keepRuleFromName(keepRuleName(rule)), rule);
   }
   EXPECT_THROW(keepRuleFromName("best"), std::invalid_argument);
+}
+
+TEST(TrainingRun, KeepPartialKeepsTheMostEnvironmentsPassedUntilAValidationPassesThemAll) {
+  // Of 8 environments, validated in this order: 0, 3, 2, 3 (later), all 8 in 70 steps, 7, all 8 in 60.
+  const std::vector<Validation> checks{
+      {false, 10, 0, 0, 0, 0, 8}, {false, 30, 0, 0, 0, 3, 8}, {false, 20, 0, 0, 0, 2, 8}, {false, 40, 0, 0, 0, 3, 8},
+      {true, 70, 0, 0, 0, 8, 8},  {false, 80, 0, 0, 0, 7, 8}, {true, 60, 0, 0, 0, 8, 8}};
+  auto keptAfterEach = [&](bool keep_partial) {
+    std::vector<int> kept;
+    int best = -1;
+    for (int k = 0; k < static_cast<int>(checks.size()); ++k) {
+      const Validation* b = best < 0 ? nullptr : &checks[static_cast<size_t>(best)];
+      if (replacesBest(KeepRule::kFastest, checks[static_cast<size_t>(k)], b, keep_partial)) best = k;
+      kept.push_back(best);
+    }
+    return kept;
+  };
+  EXPECT_EQ(keptAfterEach(true), (std::vector<int>{-1, 1, 1, 3, 4, 4, 6}));
+  EXPECT_EQ(keptAfterEach(false), (std::vector<int>{-1, -1, -1, -1, 4, 4, 6}));
+  // What a validation may fail and still be kept: with nothing kept, any number; against 3 of 8,
+  // 5 (it may tie); against a pass, none; without keep_partial, none.
+  EXPECT_EQ(failuresAllowed(nullptr, true), std::numeric_limits<int>::max());
+  EXPECT_EQ(failuresAllowed(&checks[1], true), 5);
+  EXPECT_EQ(failuresAllowed(&checks[4], true), 0);
+  EXPECT_EQ(failuresAllowed(nullptr, false), 0);
+  EXPECT_EQ(failuresAllowed(&checks[1], false), 0);
 }
 
 namespace {
@@ -417,4 +457,62 @@ TEST(TrainingRun, AValidationOnSeveralEnvironmentsPassesOnlyWhenEveryOnePasses) 
   EXPECT_TRUE(one.passed);
   EXPECT_EQ(one.steps, 5.0);
   EXPECT_EQ(one.members, 0);
+}
+
+// Allowed failures: the aggregate drives on past a failed environment, and stops at the one
+// failure too many; the environments it passed are counted.
+TEST(TrainingRun, AValidationAllowedFailuresDrivesOnUntilOneFailureTooMany) {
+  Ensemble ensemble(bamddpg_test::smallEnsemble(3, 4, 2, 8));
+  FixedOutcome crash(3, false), short_lap(5, true), crash_again(2, false), long_lap(7, true);
+  std::vector<Environment*> all{&crash, &short_lap, &crash_again, &long_lap};
+  auto on = [&](int i) -> Environment& { return *all[static_cast<size_t>(i)]; };
+
+  const Validation one_allowed = validateOnEach(ensemble, 4, on, 1, 1, true, 1);
+  EXPECT_FALSE(one_allowed.passed);
+  EXPECT_EQ(one_allowed.environments_passed, 1);
+  EXPECT_EQ(one_allowed.environments, 4);
+  EXPECT_EQ(one_allowed.steps, 10.0) << "3 + 5 + 2: the drive stops at the second failure";
+  EXPECT_EQ(long_lap.episodes, 0);
+
+  const Validation two_allowed = validateOnEach(ensemble, 4, on, 1, 1, true, 2);
+  EXPECT_EQ(two_allowed.environments_passed, 2);
+  EXPECT_EQ(two_allowed.steps, 17.0);
+  EXPECT_EQ(two_allowed.members, 0) << "subpolicies are judged only when the aggregate passed all";
+
+  const Validation none_allowed = validateOnEach(ensemble, 4, on, 1, 1, true);
+  EXPECT_EQ(none_allowed.environments_passed, 0);
+  EXPECT_EQ(none_allowed.steps, 3.0);
+  EXPECT_EQ(short_lap.episodes, 2) << "the one-allowed and the two-allowed validations";
+}
+
+// A run with keep_partial: each validation is told what it may fail (given the best so far), and
+// best_actors.ckpt holds the validation that passed the most environments until one passes all.
+TEST(TrainingRun, AKeepPartialRunKeepsTheMostPassedValidationAndTellsTheValidatorWhatItMayFail) {
+  const std::vector<Validation> script{
+      {false, 40, -1, 0, 0, 2, 4}, {false, 40, -1, 0, 0, 1, 4}, {false, 50, -1, 0, 0, 3, 4}, {true, 70, 4, 0, 0, 4, 4}};
+  std::vector<int> allowed;
+  std::vector<std::vector<Vector>> seen;
+  size_t next = 0;
+  auto scripted = [&](Ensemble& e, int failures_allowed) {
+    allowed.push_back(failures_allowed);
+    seen.emplace_back();
+    for (int i = 0; i < e.size(); ++i) seen.back().push_back(e.member(i).actor().params());
+    return script.at(next++);
+  };
+  const std::string dir = tempDir("partial");
+  trainFor(dir, false, 12, scripted, false, 0, true);
+  EXPECT_EQ(allowed, (std::vector<int>{std::numeric_limits<int>::max(), 2, 2}));
+  ArmExperimentConfig c = smallArm();
+  Ensemble kept(c.ensemble);
+  loadCheckpoint(dir + "/" + TrainingRun::kBestActors, kept);
+  EXPECT_EQ(kept.member(0).actor().params(), seen[2][0]) << "3 of 4 passed, the most";
+  EXPECT_FALSE(std::ifstream(dir + "/" + TrainingRun::kFirstPassActors).good()) << "no validation passed all";
+
+  trainFor(dir, true, 16, scripted, false, 0, true);
+  EXPECT_EQ(allowed.back(), 1) << "resumed: against the 3 of 4 kept before";
+  loadCheckpoint(dir + "/" + TrainingRun::kBestActors, kept);
+  EXPECT_EQ(kept.member(0).actor().params(), seen[3][0]) << "the pass replaces the partial one";
+  const std::string checks = readTextFile(dir + "/checks.csv");
+  EXPECT_NE(checks.find(",environments_passed,environments\n"), std::string::npos);
+  EXPECT_NE(checks.find(",3,4\n"), std::string::npos);
 }

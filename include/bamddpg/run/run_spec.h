@@ -15,13 +15,14 @@
 namespace bamddpg {
 
 // How a run is cut into chunks, what it keeps and its budgets (keys envs, check_every, keep_rule,
-// minutes, step_budget).
+// keep_partial, minutes, step_budget).
 struct RunPlan {
   int envs = 1;         // 1: the members take turns on one environment; N = members: member k drives env k
   int check_every = 0;  // episodes per chunk: then a validation and a checkpoint (0: one chunk)
   KeepRule keep_rule = KeepRule::kLatest;
-  double minutes = 0.0;  // wall-time budget over all resumes (0: none)
-  long step_budget = 0;  // environment steps over all resumes (0: none)
+  bool keep_partial = false;  // TrainingRunConfig's
+  double minutes = 0.0;       // wall-time budget over all resumes (0: none)
+  long step_budget = 0;       // environment steps over all resumes (0: none)
 };
 
 struct TorcsRunSpec {

@@ -45,6 +45,10 @@ struct TrainingRunConfig {
   bool overwrite = false;
   std::string checks_file = "checks.csv";  // the validations, one line each
   KeepRule keep_rule = KeepRule::kLatest;
+  // With no validation passed yet, keep the one whose aggregate passed the most environments (a
+  // lap check's tracks; of equals the latest), so that a run lapping all but a hard training track
+  // keeps something; a passed validation replaces it, and no partial one replaces a passed one.
+  bool keep_partial = false;
   // Also keep every validated ensemble's actors (checks/actors_EPISODE.ckpt, 250 KB each for
   // TORCS), so that a sweep can compare rules for which one to keep after the fact.
   bool keep_every_check = false;
@@ -57,35 +61,44 @@ struct Validation {
   double total_reward = 0.0;
   int members_passed = 0;  // of `members` subpolicies validated alone (0 of 0: not validated)
   int members = 0;
+  // The environments (a lap check's tracks) the aggregate passed, and how many it was to drive: it
+  // stops early once it can no longer be kept, so the count may be of fewer than all.
+  int environments_passed = 0;
+  int environments = 0;
 };
-// Validates the ensemble (without changing it); the config's keep rule says which passed
-// validation is the best.
-using Validator = std::function<Validation(Ensemble&)>;
+// Validates the ensemble (without changing it) and may stop once more than `failures_allowed`
+// environments failed (a validation that failed more could not be kept); the config's keep rule
+// says which validation is the best.
+using Validator = std::function<Validation(Ensemble&, int failures_allowed)>;
 // The usual validation: the aggregate drives `episodes` episodes without noise (reset seeds from
 // `seed`) and passes when every one is a success (a completed lap, a reached goal); its steps are
 // the average. With `members`, when the aggregate passes, each subpolicy is judged alone the same way.
 Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int episodes, uint64_t seed, bool members);
 // The same on `count` environments in turn (a lap of each of several training tracks;
 // `environment(i)` gives the i-th, valid until the next call): the aggregate passes when it passed
-// on every one (it stops at the first it fails), its steps and reward are the sums, and a subpolicy
-// passes when it passed every one.
+// on every one (it stops when more than `failures_allowed` failed), its steps and reward are the
+// sums, and a subpolicy passes when it passed every one.
 Validation validateOnEach(Ensemble& ensemble, int count, const std::function<Environment&(int)>& environment,
-                          int episodes, uint64_t seed, bool members);
+                          int episodes, uint64_t seed, bool members, int failures_allowed = 0);
 // A lap check of each of `tracks` in one environment whose setTrack(track) moves its next races
 // there (TorcsEnvironment in one process, RosTorcsEnvironment over ROS): one episode per track.
 template <class TrackEnvironment>
 Validation validateOnTracks(Ensemble& ensemble, TrackEnvironment& environment, const std::vector<std::string>& tracks,
-                            bool members) {
+                            bool members, int failures_allowed) {
   return validateOnEach(
       ensemble, static_cast<int>(tracks.size()),
       [&](int i) -> Environment& {
         environment.setTrack(tracks[static_cast<size_t>(i)]);
         return environment;
       },
-      1, 1, members);
+      1, 1, members, failures_allowed);
 }
-// Whether `candidate`, validated after `best`, replaces it as the one to keep.
-bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best);
+// Whether `candidate`, validated after `best`, replaces it as the one to keep (keep_partial as
+// TrainingRunConfig's).
+bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best, bool keep_partial = false);
+// How many environments a validation may fail and still replace `best` (none: nullptr): a
+// Validator may stop after one more.
+int failuresAllowed(const Validation* best, bool keep_partial);
 
 struct CheckRecord {
   int episode = 0;

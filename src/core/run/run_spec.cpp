@@ -16,6 +16,7 @@ RunPlan readPlan(const SettingsReader& settings, int members) {
   }
   plan.check_every = settings.nonNegativeInt("check_every");
   plan.keep_rule = keepRuleFromName(settings.oneOf("keep_rule", {"fastest", "latest", "most_members"}));
+  plan.keep_partial = settings.get<bool>("keep_partial");
   plan.minutes = settings.nonNegative("minutes");
   plan.step_budget = settings.nonNegativeInt("step_budget");
   return plan;
@@ -25,6 +26,7 @@ void addPlan(SettingsList& s, const RunPlan& plan) {
   s.insert(s.end(), {{"envs", std::to_string(plan.envs)},
                      {"check_every", std::to_string(plan.check_every)},
                      {"keep_rule", keepRuleName(plan.keep_rule)},
+                     {"keep_partial", plan.keep_partial ? "true" : "false"},
                      {"minutes", settingText(plan.minutes)},
                      {"step_budget", std::to_string(plan.step_budget)}});
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -37,31 +38,43 @@ Validation validateBySuccess(Ensemble& ensemble, Environment& environment, int e
 }
 
 Validation validateOnEach(Ensemble& ensemble, int count, const std::function<Environment&(int)>& environment,
-                          int episodes, uint64_t seed, bool members) {
-  // Whether `policy` succeeds on every environment, adding up its steps and reward into `v`.
-  const auto succeeds = [&](int policy, Validation* v) {
-    for (int i = 0; i < count; ++i) {
+                          int episodes, uint64_t seed, bool members, int failures_allowed) {
+  // The environments `policy` succeeds on, until more than `allowed` failed, adding up its steps
+  // and reward into `v`.
+  const auto successes = [&](int policy, int allowed, Validation* v) {
+    int passed = 0;
+    for (int i = 0, failed = 0; i < count && failed <= allowed; ++i) {
       const PolicyScore score = evaluatePolicy(ensemble, environment(i), policy, episodes, seed);
       if (v != nullptr) {
         v->steps += score.average_steps;
         v->total_reward += score.total_reward;
       }
-      if (score.successes != episodes) return false;
+      if (score.successes == episodes) {
+        ++passed;
+      } else {
+        ++failed;
+      }
     }
-    return true;
+    return passed;
   };
   Validation v;
-  v.passed = succeeds(ensemble.size(), &v);
+  v.environments = count;
+  v.environments_passed = successes(ensemble.size(), std::max(failures_allowed, 0), &v);
+  v.passed = v.environments_passed == count;
   if (v.passed && members) {
-    for (int member = 0; member < ensemble.size(); ++member) v.members_passed += succeeds(member, nullptr) ? 1 : 0;
+    for (int member = 0; member < ensemble.size(); ++member) v.members_passed += successes(member, 0, nullptr) == count;
     v.members = ensemble.size();
   }
   return v;
 }
 
-bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best) {
-  if (!candidate.passed) return false;
-  if (best == nullptr) return true;
+bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* best, bool keep_partial) {
+  if (!candidate.passed) {
+    // Of partial validations, the most environments passed; of equals the latest (the most training).
+    return keep_partial && candidate.environments_passed > 0 &&
+           (best == nullptr || (!best->passed && candidate.environments_passed >= best->environments_passed));
+  }
+  if (best == nullptr || !best->passed) return true;
   switch (rule) {
     case KeepRule::kFastest:
       return candidate.steps < best->steps;
@@ -71,6 +84,12 @@ bool replacesBest(KeepRule rule, const Validation& candidate, const Validation* 
       return candidate.members_passed >= best->members_passed;
   }
   return false;
+}
+
+int failuresAllowed(const Validation* best, bool keep_partial) {
+  if (!keep_partial || (best != nullptr && best->passed)) return 0;
+  if (best == nullptr) return std::numeric_limits<int>::max();
+  return best->environments - best->environments_passed;  // one more, and it cannot tie the best
 }
 
 void TrainingRunConfig::validate() const {
@@ -89,7 +108,7 @@ std::string RunState::serialize() const {
   for (const CheckRecord& c : checks) {
     out << "check " << c.episode << " " << c.total_steps << " " << (c.result.passed ? 1 : 0) << " " << c.result.steps
         << " " << c.result.total_reward << " " << c.wall_seconds << " " << c.result.members_passed << " "
-        << c.result.members << "\n";
+        << c.result.members << " " << c.result.environments_passed << " " << c.result.environments << "\n";
   }
   return out.str();
 }
@@ -109,7 +128,7 @@ RunState RunState::parse(const std::string& text) {
                                               : static_cast<bool>(in >> s.best);
     if (!read) fail("no value for '" + key + "'");
   }
-  // One check per line; a line of six fields is a run state written before members were validated.
+  // One check per line.
   std::string line;
   std::getline(in, line);  // the rest of the last key's line
   while (std::getline(in, line)) {
@@ -122,11 +141,16 @@ RunState RunState::parse(const std::string& text) {
           c.wall_seconds)) {
       fail("a malformed check");
     }
-    if (!(fields >> c.result.members_passed)) {
-      c.result.members_passed = 0;
-    } else if (!(fields >> c.result.members) || c.result.members_passed < 0 ||
-               c.result.members_passed > c.result.members) {
-      fail("a malformed check");
+    // Six fields: written before members were validated; eight: before environments were counted.
+    if (fields >> c.result.members_passed) {
+      if (!(fields >> c.result.members) || c.result.members_passed < 0 || c.result.members_passed > c.result.members) {
+        fail("a malformed check");
+      }
+      if (fields >> c.result.environments_passed &&
+          (!(fields >> c.result.environments) || c.result.environments_passed < 0 ||
+           c.result.environments_passed > c.result.environments)) {
+        fail("a malformed check");
+      }
     }
     c.result.passed = passed != 0;
     s.checks.push_back(c);
@@ -221,7 +245,9 @@ void TrainingRun::openLogs() {
   if (!resumed_) {
     curve_ << "episode,env,member,steps,return,success" << columns_.header
            << ",critic_loss,mean_q,actor_q,noise_scale,replay_size,updates,total_steps,wall_time" << std::endl;
-    checks_ << "episode,total_steps,passed,steps,total_reward,wall_time,members_passed,members" << std::endl;
+    checks_ << "episode,total_steps,passed,steps,total_reward,wall_time,members_passed,members,environments_passed,"
+               "environments"
+            << std::endl;
   }
   curve_ << std::setprecision(10);
   checks_ << std::setprecision(10);
@@ -263,11 +289,11 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
     CheckRecord check;
     check.episode = state_.episode;
     check.total_steps = state_.total_steps;
-    check.result = validator_(ensemble_);
+    const Validation* best = state_.best >= 0 ? &state_.checks[static_cast<size_t>(state_.best)].result : nullptr;
+    check.result = validator_(ensemble_, failuresAllowed(best, config_.keep_partial));
     timer.lap(profile_.validation_s);
     check.wall_seconds = elapsed();
-    const Validation* best = state_.best >= 0 ? &state_.checks[static_cast<size_t>(state_.best)].result : nullptr;
-    const bool improved = replacesBest(config_.keep_rule, check.result, best);
+    const bool improved = replacesBest(config_.keep_rule, check.result, best, config_.keep_partial);
     state_.checks.push_back(check);
     const int index = static_cast<int>(state_.checks.size()) - 1;
     if (check.result.passed && state_.first_pass < 0) {
@@ -285,7 +311,8 @@ void TrainingRun::afterChunk(const std::function<void(const CheckRecord&)>& on_c
     }
     checks_ << check.episode << "," << check.total_steps << "," << (check.result.passed ? 1 : 0) << ","
             << check.result.steps << "," << check.result.total_reward << "," << check.wall_seconds << ","
-            << check.result.members_passed << "," << check.result.members << std::endl;
+            << check.result.members_passed << "," << check.result.members << "," << check.result.environments_passed
+            << "," << check.result.environments << std::endl;
     timer.lap(profile_.checkpoints_s);
     if (on_check) on_check(check);
     timer.lap(profile_.episode_ends_s);

@@ -40,6 +40,7 @@ TrainingRunConfig runConfig(const RunPlan& plan, const RunPlace& place) {
   rc.minutes = plan.minutes;
   rc.step_budget = plan.step_budget;
   rc.keep_rule = plan.keep_rule;
+  rc.keep_partial = plan.keep_partial;
   rc.stop_on_pass = place.stop_on_pass;
   rc.resume = place.resume;
   rc.overwrite = place.overwrite;
