@@ -1,7 +1,8 @@
-# The road racing configuration, over config/train_torcs.yaml and torcs_policy.yaml
+# The six-track road racing configuration, over config/train_torcs.yaml and torcs_policy.yaml
 # (bamddpg_torcs_experiment --settings config/racing_road.yaml; train_torcs.launch settings:=...):
 # config/racing.yaml's reward and gearbox with a downshift margin, trained on six road tracks in
-# turn for 2.2 M environment steps. Aalborg, CG1 and CG2 are held out for testing.
+# turn for 2.2 M environment steps. Aalborg, CG1 and CG2 are held out for testing. The shipped
+# road policy trains with config/racing_road_pulses.yaml, which goes further.
 # docs/racing.md ("The road racing configuration") has what it gives over 10 seeds.
 reward: progress                           # the speed along the track, uncapped
 reward_center_penalty: 0.0

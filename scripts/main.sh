@@ -5,12 +5,12 @@
 #   2. trains a fresh ensemble with the same configuration, showing every episode and a lap
 #      check of the aggregate every few episodes, and evaluates the best lap check's ensemble and
 #      the one it ended with the same way.
-#   --config road|racing|eq14 (road, the default: config/racing_road.yaml and
-#   policies/road_actors.ckpt, six road tracks for 2.2 M steps; racing: config/racing.yaml and
+#   --config road|racing|eq14 (road, the default: config/racing_road_pulses.yaml and
+#   policies/road_actors.ckpt, eight road tracks for 1.8 M steps; racing: config/racing.yaml and
 #   policies/racing_actors.ckpt, Aalborg for 15 minutes; eq14: the package's eq. 14 defaults and
 #   policies/aalborg_actors.ckpt, Aalborg for 15 minutes)
 #   --minutes M (a wall-time budget; road: none, its steps bound it)  --track T (the configuration's)
-#   --seed N (road: 10, the shipped road policy's; otherwise 4)  --members N (3)  --out DIR (out/)
+#   --seed N (road: 2, the shipped road policy's; otherwise 4)  --members N (3)  --out DIR (out/)
 #   --skip-shipped  --skip-training
 set -euo pipefail
 here=$(dirname "${BASH_SOURCE[0]}")
@@ -32,13 +32,13 @@ while [ $# -gt 0 ]; do
 done
 
 case "$config" in
-  road) policy=$repo_root/policies/road_actors.ckpt settings=$repo_root/config/racing_road.yaml ;;
+  road) policy=$repo_root/policies/road_actors.ckpt settings=$repo_root/config/racing_road_pulses.yaml ;;
   racing) policy=$repo_root/policies/racing_actors.ckpt settings=$repo_root/config/racing.yaml ;;
   eq14) policy=$repo_root/policies/aalborg_actors.ckpt settings= ;;
   *) echo "main.sh: --config must be road, racing or eq14" >&2; exit 2 ;;
 esac
 # Aalborg for 15 minutes unless said; the road configuration names its tracks and steps itself.
-if [ "$config" = road ]; then seed=${seed:-10}; else minutes=${minutes:-15} track=${track:-road/aalborg} seed=${seed:-4}; fi
+if [ "$config" = road ]; then seed=${seed:-2}; else minutes=${minutes:-15} track=${track:-road/aalborg} seed=${seed:-4}; fi
 bash "$here/install_deps.sh"
 mkdir -p "$out"
 echo "building (log: $out/build.log)"

@@ -121,6 +121,29 @@ TEST(RunSettings, TheRoadYamlTrainsOnSixTracksButThePapersForItsStepBudget) {
   EXPECT_EQ(road->unread(), kTorcsNodeKeys);
 }
 
+// config/racing_road_pulses.yaml over the defaults: the road configuration's reward and gearbox
+// on eight training tracks, still without the paper's three, with brake pulses and keep_partial,
+// for the target's 1.8 M steps.
+TEST(RunSettings, TheRoadPulsesYamlTrainsOnEightTracksWithBrakePulsesAndKeepsPartialChecks) {
+  const auto road = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing_road_pulses.yaml"});
+  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(road));
+  const TorcsEnvironmentConfig& environment = spec.experiment.environment;
+  EXPECT_EQ(environment.task.reward.kind, TorcsRewardKind::kProgress);
+  EXPECT_EQ(environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts);
+  EXPECT_EQ(environment.task.gearbox.downshift_margin, 10.0);
+  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
+  EXPECT_TRUE(spec.plan.keep_partial);
+  EXPECT_EQ(spec.experiment.train.pulse_probability, 0.02);
+  EXPECT_EQ(spec.experiment.train.pulse_steps, 5);
+  EXPECT_EQ(environment.track_rotation.size(), 8u);
+  for (const std::string& track : paperTracks()) {
+    EXPECT_EQ(std::count(environment.track_rotation.begin(), environment.track_rotation.end(), track), 0) << track;
+  }
+  EXPECT_EQ(spec.plan.step_budget, 1800000);
+  EXPECT_EQ(spec.plan.minutes, 0.0);
+  EXPECT_EQ(road->unread(), kTorcsNodeKeys);
+}
+
 // config/paper.yaml over the defaults (what --paper loads): the paper's task and gearbox whatever
 // the defaults say, one race the members take turns on, the latest lapping check kept.
 TEST(RunSettings, ThePaperYamlPinsTheTaskAndTakesTurnsOnOneRace) {

@@ -559,8 +559,8 @@ TEST(ShippedPolicy, TheRacingAggregateLapsAalborgCg1AndCg2) {
   expectTheAggregateLaps(BAMDDPG_RACING_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 0.0}, paperTracks());
 }
 
-// policies/road_actors.ckpt: config/racing_road.yaml, its gearbox with the downshift margin; trained
-// on six other road tracks, it laps the three it never saw.
+// policies/road_actors.ckpt: config/racing_road_pulses.yaml, its gearbox with the downshift margin;
+// trained on eight other road tracks, it laps the three it never saw.
 TEST(ShippedPolicy, TheRoadAggregateLapsAalborgCg1AndCg2) {
   expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 10.0}, paperTracks());
 }
