@@ -1,8 +1,8 @@
 # The road racing configuration with brake pulses, over config/train_torcs.yaml and torcs_policy.yaml
 # (bamddpg_torcs_experiment --settings config/racing_road_pulses.yaml; train_torcs.launch
 # settings:=...): config/racing_road.yaml's reward and gearbox, trained on eight road tracks in
-# turn for 1.8 M environment steps (about 23-30 minutes each, two runs at a time on a 2-core
-# machine), exploring with brake pulses, and keeping the lap check that laps the most training
+# turn for 1.8 M environment steps (23-47 minutes each, two runs at a time on a 2-core machine,
+# as busy as it is), exploring with brake pulses, and keeping the lap check that laps the most training
 # tracks until one laps them all. Aalborg, CG1 and CG2 are held out for testing.
 # docs/racing.md ("Keeping the check that laps the most tracks") has what it gives over 10 seeds.
 reward: progress                           # the speed along the track, uncapped

@@ -10,11 +10,11 @@ SWEEP_DIR holds seed_N/ run directories (scripts/seed_sweep.py). Each seed's tab
 OUT/seed_N/ (default OUT: SWEEP_DIR/pace_CHECKPOINT), driven once: a rerun goes on where it
 stopped. Writes OUT/pace_sweep.md and OUT/pace_sweep.json. A finished run that kept no ensemble
 (no lap check passed, or with keep_partial none lapped a track; with fastest:STEPS, none within
-those steps) drives no track and counts as
-the worst seed; a run still going is left out. With fastest:STEPS the training columns (the first
-check passed, the wall time) are those of the checks within STEPS. Where the aggregate did not lap
-Aalborg, CG1 or CG2 its cell says where on the track the drive ended (`x (492 m)`: m from the
-start line; scripts/track_turns.py --at names the segment).
+those steps) drives no track and counts as the worst seed; a run still going is left out. With
+fastest:STEPS the training columns (the first check passed, the wall time) are those of the
+checks within STEPS. Where the aggregate did not lap Aalborg, CG1 or CG2 its cell says where on
+the track the drive ended (`x (492 m)`: m from the start line; scripts/track_turns.py --at names
+the segment).
 """
 import argparse
 import json
