@@ -3,13 +3,17 @@
 // the actors after them must be identical bit for bit. The car's state crosses the CarState
 // message in the core's own units, so nothing is converted on the way. torcs_training_real_tracks.test
 // runs it again on two tracks the episodes take in turn (the trainer asking its bridge for each
-// race's track, the in-process race rotating them itself).
+// race's track, the in-process race rotating them itself). The trainer's first lap check must then
+// equal the same check driven here in one process with the same actors (on two tracks with
+// keep_partial, so that it drives on past a failed track, over ROS as in one process).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
+#include <sstream>
 #include <vector>
 
 #include "../common/shipped_settings.h"
@@ -18,6 +22,7 @@
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/run/torcs_experiment.h"
+#include "bamddpg/run/training_run.h"
 #include "bamddpg/util/settings.h"
 
 using bamddpg_test::waitUntil;
@@ -31,6 +36,27 @@ std::string readFile(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+// A lap check as TrainingRun writes it into lap_checks.csv, from passed to environments, less the
+// wall time.
+std::string checkFields(const bamddpg::Validation& v) {
+  std::ostringstream out;
+  out << std::setprecision(10) << (v.passed ? 1 : 0) << "," << v.steps << "," << v.total_reward << ","
+      << v.members_passed << "," << v.members << "," << v.environments_passed << "," << v.environments;
+  return out.str();
+}
+
+// The same fields of the first check in a run's lap_checks.csv ("" if there is none).
+std::string firstCheckFields(const std::string& path) {
+  std::istringstream in(readFile(path));
+  std::string header, line;
+  if (!std::getline(in, header) || !std::getline(in, line)) return "";
+  std::vector<std::string> cells;
+  std::istringstream row(line);
+  for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+  if (cells.size() != 10) return "";
+  return cells[2] + "," + cells[3] + "," + cells[4] + "," + cells[6] + "," + cells[7] + "," + cells[8] + "," + cells[9];
+}
+
 }  // namespace
 
 TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
@@ -38,9 +64,15 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   // The .test's: the trainer's output_dir, the in-process race's port, the training tracks.
   const std::string ros_actors_file = private_nh.param<std::string>("ros_dir", "") + "/actors.ckpt";
   const std::string in_process_actors_file = private_nh.param<std::string>("ros_dir", "") + "_in_process.ckpt";
+  const std::string ros_checks_file = private_nh.param<std::string>("ros_dir", "") + "/lap_checks.csv";
   const int port = private_nh.param("in_process_port", 0);
+  const int lap_check_port = private_nh.param("lap_check_port", 0);
+  const int bridge_laps = private_nh.param("bridge_laps", 0);  // the laps of the trainer's race
+  const bool keep_partial = private_nh.param("keep_partial", false);  // the trainer's
   const std::string tracks = private_nh.param<std::string>("tracks", "road/aalborg");
   ASSERT_GT(port, 0) << "the .test sets in_process_port";
+  ASSERT_GT(lap_check_port, 0) << "the .test sets lap_check_port";
+  ASSERT_GT(bridge_laps, 0) << "the .test sets bridge_laps";
   bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   // The .test's trainer waits for a recorder (wait_for_recorder): this test is one, on the episodes
   // and the car's commands, so no episode ends before the log above is subscribed.
@@ -93,6 +125,22 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   const std::string ros_actors = readFile(ros_actors_file);
   EXPECT_FALSE(ros_actors.empty());
   EXPECT_TRUE(ros_actors == readFile(in_process_actors_file)) << "the actors after " << kEpisodes << " episodes differ";
+
+  // The trainer's lap check after those episodes (the first: nothing kept before it), in one
+  // process: a race of its own, the subpolicies judged (most_members). Over ROS the check races
+  // in the training bridge's race, of its laps; the tool's one-lap race ends differently on the
+  // line (the same steps, another reward in the last step), so here the race has the bridge's laps.
+  bamddpg::TorcsEnvironmentConfig check = bamddpg::lapCheckRace(c.environment, c.environment.race.track);
+  check.race.port = lap_check_port;
+  check.race.laps = bridge_laps;
+  check.spare_port = 0;
+  bamddpg::TorcsEnvironment lap(check);
+  const bamddpg::Validation local_check = bamddpg::validateOnTracks(
+      ensemble, lap, bamddpg::trainingTracks(c.environment), true, bamddpg::failuresAllowed(nullptr, keep_partial));
+  const int tracks_count = static_cast<int>(bamddpg::trainingTracks(c.environment).size());
+  EXPECT_EQ(local_check.environments, tracks_count);
+  EXPECT_EQ(firstCheckFields(ros_checks_file), checkFields(local_check))
+      << "the lap check over ROS (passed, steps, reward, subpolicies, tracks) differs from the one in process";
 }
 
 int main(int argc, char** argv) {
