@@ -67,7 +67,7 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   const std::string ros_checks_file = private_nh.param<std::string>("ros_dir", "") + "/lap_checks.csv";
   const int port = private_nh.param("in_process_port", 0);
   const int lap_check_port = private_nh.param("lap_check_port", 0);
-  const int bridge_laps = private_nh.param("bridge_laps", 0);  // the laps of the trainer's race
+  const int bridge_laps = private_nh.param("bridge_laps", 0);         // the laps of the trainer's race
   const bool keep_partial = private_nh.param("keep_partial", false);  // the trainer's
   const std::string tracks = private_nh.param<std::string>("tracks", "road/aalborg");
   ASSERT_GT(port, 0) << "the .test sets in_process_port";
