@@ -101,47 +101,43 @@ TEST(RunSettings, TheRacingYamlSetsTheRewardTheGearboxAndTheKeepRule) {
   EXPECT_EQ(racing->unread(), kTorcsNodeKeys);
 }
 
-// config/racing_road.yaml over the defaults: racing.yaml's reward, gearbox and keep rule with the
-// downshift margin, six training tracks that leave out the paper's three (its test tracks), and a
-// step budget instead of wall time, so that the run is the same on any load.
-TEST(RunSettings, TheRoadYamlTrainsOnSixTracksButThePapersForItsStepBudget) {
-  const auto road = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing_road.yaml"});
+// A road racing configuration over the defaults: racing.yaml's reward, gearbox and keep rule with
+// the downshift margin, `tracks` training tracks that leave out the paper's three (its test
+// tracks), and a step budget instead of wall time, so that the run is the same on any load.
+namespace {
+TorcsRunSpec expectRoadRacing(const std::string& file, size_t tracks, long step_budget) {
+  const auto road = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", file});
   const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(road));
   const TorcsEnvironmentConfig& environment = spec.experiment.environment;
-  EXPECT_EQ(environment.task.reward.kind, TorcsRewardKind::kProgress);
-  EXPECT_EQ(environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts);
-  EXPECT_EQ(environment.task.gearbox.downshift_margin, 10.0);
-  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
-  EXPECT_EQ(environment.track_rotation.size(), 6u);
+  EXPECT_EQ(environment.task.reward.kind, TorcsRewardKind::kProgress) << file;
+  EXPECT_EQ(environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts) << file;
+  EXPECT_EQ(environment.task.gearbox.downshift_margin, 10.0) << file;
+  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest) << file;
+  EXPECT_EQ(environment.track_rotation.size(), tracks) << file;
   for (const std::string& track : paperTracks()) {
     EXPECT_EQ(std::count(environment.track_rotation.begin(), environment.track_rotation.end(), track), 0) << track;
   }
-  EXPECT_EQ(spec.plan.step_budget, 2200000);
-  EXPECT_EQ(spec.plan.minutes, 0.0);
-  EXPECT_EQ(road->unread(), kTorcsNodeKeys);
+  EXPECT_EQ(spec.plan.step_budget, step_budget) << file;
+  EXPECT_EQ(spec.plan.minutes, 0.0) << file;
+  EXPECT_EQ(road->unread(), kTorcsNodeKeys) << file;
+  return spec;
+}
+}  // namespace
+
+// config/racing_road.yaml: six tracks, 2.2 M steps, nothing else of the package's additions.
+TEST(RunSettings, TheRoadYamlTrainsOnSixTracksButThePapersForItsStepBudget) {
+  const TorcsRunSpec spec = expectRoadRacing("racing_road.yaml", 6, 2200000);
+  EXPECT_FALSE(spec.plan.keep_partial);
+  EXPECT_EQ(spec.experiment.train.pulse_probability, 0.0);
 }
 
-// config/racing_road_pulses.yaml over the defaults: the road configuration's reward and gearbox
-// on eight training tracks, still without the paper's three, with brake pulses and keep_partial,
-// for the target's 1.8 M steps.
+// config/racing_road_pulses.yaml: eight tracks for the target's 1.8 M steps, brake pulses and
+// keep_partial.
 TEST(RunSettings, TheRoadPulsesYamlTrainsOnEightTracksWithBrakePulsesAndKeepsPartialChecks) {
-  const auto road = yamlFiles({"train_torcs.yaml", "torcs_policy.yaml", "racing_road_pulses.yaml"});
-  const TorcsRunSpec spec = readTorcsRunSpec(SettingsReader(road));
-  const TorcsEnvironmentConfig& environment = spec.experiment.environment;
-  EXPECT_EQ(environment.task.reward.kind, TorcsRewardKind::kProgress);
-  EXPECT_EQ(environment.task.gearbox.upshifts, kCar1Trb1RpmUpshifts);
-  EXPECT_EQ(environment.task.gearbox.downshift_margin, 10.0);
-  EXPECT_EQ(spec.plan.keep_rule, KeepRule::kFastest);
+  const TorcsRunSpec spec = expectRoadRacing("racing_road_pulses.yaml", 8, 1800000);
   EXPECT_TRUE(spec.plan.keep_partial);
   EXPECT_EQ(spec.experiment.train.pulse_probability, 0.02);
   EXPECT_EQ(spec.experiment.train.pulse_steps, 5);
-  EXPECT_EQ(environment.track_rotation.size(), 8u);
-  for (const std::string& track : paperTracks()) {
-    EXPECT_EQ(std::count(environment.track_rotation.begin(), environment.track_rotation.end(), track), 0) << track;
-  }
-  EXPECT_EQ(spec.plan.step_budget, 1800000);
-  EXPECT_EQ(spec.plan.minutes, 0.0);
-  EXPECT_EQ(road->unread(), kTorcsNodeKeys);
 }
 
 // config/paper.yaml over the defaults (what --paper loads): the paper's task and gearbox whatever

@@ -67,12 +67,10 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   const std::string ros_checks_file = private_nh.param<std::string>("ros_dir", "") + "/lap_checks.csv";
   const int port = private_nh.param("in_process_port", 0);
   const int lap_check_port = private_nh.param("lap_check_port", 0);
-  const int bridge_laps = private_nh.param("bridge_laps", 0);         // the laps of the trainer's race
   const bool keep_partial = private_nh.param("keep_partial", false);  // the trainer's
   const std::string tracks = private_nh.param<std::string>("tracks", "road/aalborg");
   ASSERT_GT(port, 0) << "the .test sets in_process_port";
   ASSERT_GT(lap_check_port, 0) << "the .test sets lap_check_port";
-  ASSERT_GT(bridge_laps, 0) << "the .test sets bridge_laps";
   bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episodes(nh, "/trainer/episode");
   // The .test's trainer waits for a recorder (wait_for_recorder): this test is one, on the episodes
   // and the car's commands, so no episode ends before the log above is subscribed.
@@ -127,12 +125,10 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   EXPECT_TRUE(ros_actors == readFile(in_process_actors_file)) << "the actors after " << kEpisodes << " episodes differ";
 
   // The trainer's lap check after those episodes (the first: nothing kept before it), in one
-  // process: a race of its own, the subpolicies judged (most_members). Over ROS the check races
-  // in the training bridge's race, of its laps; the tool's one-lap race ends differently on the
-  // line (the same steps, another reward in the last step), so here the race has the bridge's laps.
+  // process as the tool drives it: a race of its own (of the training race's laps, as the .test's
+  // bridge), the subpolicies judged (most_members).
   bamddpg::TorcsEnvironmentConfig check = bamddpg::lapCheckRace(c.environment, c.environment.race.track);
   check.race.port = lap_check_port;
-  check.race.laps = bridge_laps;
   check.spare_port = 0;
   bamddpg::TorcsEnvironment lap(check);
   const bamddpg::Validation local_check = bamddpg::validateOnTracks(

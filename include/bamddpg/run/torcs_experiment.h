@@ -25,7 +25,8 @@ struct TorcsExperimentConfig {
 // paper's in config/paper.yaml) are read over it by readTorcsExperiment.
 TorcsExperimentConfig torcsExperimentShape();
 
-// The lap check during training: one lap of `track`, the lap ends the episode, eq. 14 unscaled.
+// The lap check during training: one lap of `track` (in a race of the training race's laps), the
+// lap ends the episode, eq. 14 unscaled.
 // Evaluations end a drive that covers under 2 m in 100 steps, whatever the training's rule.
 TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, const std::string& track);
 TorcsTaskConfig lapCheckTask(const TorcsTaskConfig& training);

@@ -45,7 +45,8 @@ TorcsEnvironmentConfig lapCheckRace(const TorcsEnvironmentConfig& training, cons
   TorcsEnvironmentConfig e = training;
   e.race.track = track;
   e.track_rotation.clear();
-  e.race.laps = 1;
+  // The race keeps the training race's laps, as over ROS, where the check drives in the training
+  // bridge's race: a one-lap race ends on the line and gives the check's last step another reward.
   e.task = lapCheckTask(training.task);
   return e;
 }
