@@ -130,6 +130,7 @@ install(DIRECTORY include/bamddpg/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINAT
 add_library(bamddpg_nodes
   src/nodes/arm_trainer_setup.cpp
   src/nodes/arm_sim.cpp
+  src/nodes/bridge_track_angles.cpp
   src/nodes/car_state_conversions.cpp
   src/nodes/car_views.cpp
   src/nodes/hosted_bridges.cpp

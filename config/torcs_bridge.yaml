@@ -2,8 +2,8 @@
 server_address: 127.0.0.1   # numeric IPv4 of the SCR server (TORCS with our bamddpg_scr robot or any other)
 port: 3001                  # 3001 + car index
 client_id: SCR              # the id sent to a server the bridge does not start (launch_races: a random one)
-# Directions of the 19 track-edge sensors, degrees (the reference client's defaults).
-track_angles: [-90, -75, -60, -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45, 60, 75, 90]
+# track_angles, the directions of the 19 track-edge sensors (degrees), are the policy's:
+# config/torcs_policy.yaml, which torcs_env.launch loads here too (with the settings file).
 identify_resend: 0.05       # s between identification attempts (a new race listens within ~0.1 s)
 identify_timeout: 60.0      # s before a missing server is reported (the bridge keeps trying)
 sync: true                  # true: wait for the command of every packet (training); false: answer window

@@ -26,6 +26,7 @@
     <arg name="laps" value="$(arg laps)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="publish_clock" value="$(arg use_sim_time)"/>
+    <arg name="settings" value="$(arg settings)"/>
   </include>
   <node pkg="bamddpg" type="torcs_inference_node" name="driver" ns="env0" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>

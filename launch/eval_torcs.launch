@@ -15,7 +15,7 @@
   <arg name="laps" default="0" doc="each drive ends after this many laps (0: it drives all the steps)"/>
   <!-- 5000 steps (400 s of simulated time) never run out of a 15-lap race -->
   <include file="$(find bamddpg)/launch/torcs_env.launch">
-    <arg name="port" value="$(arg port)"/><arg name="laps" value="15"/>
+    <arg name="port" value="$(arg port)"/><arg name="laps" value="15"/><arg name="settings" value="$(arg settings)"/>
   </include>
   <node pkg="bamddpg" type="evaluator_node" name="evaluator" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>

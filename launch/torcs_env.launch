@@ -13,9 +13,13 @@
   <!-- the next race loads on this port while one is driven (0: none) -->
   <arg name="spare_port" default="$(eval int(arg('port')) + 100)" doc="the next race loads on this port while one is driven (0: none)"/>
   <arg name="node" default="true" doc="true: start torcs_bridge_node; false: only its parameters, for a bridge in trainer_node (bridges_in_trainer)"/>
+  <arg name="settings" default="" doc="the policy's settings file (its track_angles, the sensors the bridge asks for; empty: torcs_policy.yaml's)"/>
   <!-- The bridge's parameters, where torcs_bridge_node (and a bridge hosted by trainer_node) reads them. -->
   <group ns="$(arg ns)/torcs_bridge">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
+    <!-- The track sensors' angles are the policy's (its track_angles): the bridge reads only those of these two. -->
+    <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>
+    <rosparam if="$(eval arg('settings') != '')" command="load" file="$(arg settings)"/>
     <param name="port" value="$(arg port)"/>
     <param name="track" value="$(arg track)"/>
     <param name="laps" value="$(arg laps)"/>

@@ -37,18 +37,18 @@
     <include file="$(find bamddpg)/launch/torcs_env.launch">
       <arg name="ns" value="env0"/><arg name="port" value="$(arg port)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 0 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
-      <arg name="laps" value="10"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
+      <arg name="laps" value="10"/><arg name="settings" value="$(arg settings)"/><arg name="publish_clock" value="$(arg use_sim_time)"/>
       <arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 1)">
       <arg name="ns" value="env1"/><arg name="port" value="$(eval int(arg('port')) + 1)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 1 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
-      <arg name="laps" value="10"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
+      <arg name="laps" value="10"/><arg name="settings" value="$(arg settings)"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
     <include file="$(find bamddpg)/launch/torcs_env.launch" if="$(eval int(arg('envs')) > 2)">
       <arg name="ns" value="env2"/><arg name="port" value="$(eval int(arg('port')) + 2)"/>
       <arg name="spare_port" value="$(eval (int(arg('port')) + 2 + 100) if arg('spare_races') else 0)"/><arg name="track" value="$(arg first_track)"/>
-      <arg name="laps" value="10"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
+      <arg name="laps" value="10"/><arg name="settings" value="$(arg settings)"/><arg name="node" value="$(eval not arg('bridges_in_trainer'))"/>
     </include>
   </group>
 

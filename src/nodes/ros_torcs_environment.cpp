@@ -7,6 +7,7 @@
 
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
+#include "bridge_track_angles.h"
 #include "car_state_conversions.h"
 
 namespace bamddpg {
@@ -21,6 +22,7 @@ constexpr uint32_t kMaxUnread = 256;
 RosTorcsEnvironment::RosTorcsEnvironment(ros::NodeHandle& nh, const std::string& ns, const TorcsTaskConfig& task,
                                          double timeout_s, double restart_timeout_s)
     : task_(task), timeout_(timeout_s), restart_timeout_s_(restart_timeout_s), nh_(nh, ns) {
+  requireBridgeTrackAngles(nh_, task);
   command_pub_ = nh_.advertise<CarCommand>("car_command", 10);
   // One message per command rather than one per packet (car_state): a step of action_repeat
   // ticks crosses ROS once. Room for a pause between steps (the bridge repeats the last step

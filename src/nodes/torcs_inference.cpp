@@ -3,6 +3,7 @@
 #include "bamddpg/ActionSpread.h"
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
+#include "bridge_track_angles.h"
 #include "car_state_conversions.h"
 #include "param_reader.h"
 #include "policy_loader.h"
@@ -16,6 +17,7 @@ TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& pri
   const ParamReader params(private_nh);
   const std::string path = params.get<std::string>("checkpoint");
   task_ = readTorcsPolicy(params);
+  requireBridgeTrackAngles(nh, task_);
   DriveWatchConfig watch;
   watch.give_up_after_s = params.nonNegative("give_up_after");
   watch.races = params.nonNegativeInt("races");

@@ -246,12 +246,18 @@ class EpisodePrinter {
   double first_wall_;
 };
 
-// A check of several tracks passes when every one is lapped (it stops at the first it fails).
+// A check of several tracks passes when every one is lapped (it stops once it can no longer be
+// kept: at the first failure, or with keep_partial once it cannot lap as many as the kept one).
 void printCheck(const TrainingSession& session, const CheckRecord& k, size_t tracks) {
-  const char* verdict = tracks > 1 ? (k.result.passed ? "LAPPED every track" : "did not lap every track")
-                                   : (k.result.passed ? "COMPLETED the lap" : "did not complete the lap");
+  std::string verdict = k.result.passed ? "COMPLETED the lap" : "did not complete the lap";
+  if (tracks > 1) {
+    verdict = k.result.passed
+                  ? "LAPPED every track"
+                  : "lapped " + std::to_string(k.result.environments_passed) + " of " + std::to_string(tracks) +
+                        " tracks (" + std::to_string(k.result.environments) + " driven)";
+  }
   std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)", k.episode,
-              verdict, k.result.steps, k.result.total_reward, k.wall_seconds);
+              verdict.c_str(), k.result.steps, k.result.total_reward, k.wall_seconds);
   if (k.result.members > 0)
     std::printf("; %d of %d subpolicies lapped alone", k.result.members_passed, k.result.members);
   std::printf("\n");
@@ -332,7 +338,8 @@ std::string evaluationJson(const ToolRun& t, TrainingSession& session) {
   std::string json = ",\n\"last\": " + driveTables(session.ensemble, t, "last");
   const RunState& state = session.run.state();
   if (state.best < 0) {
-    std::printf("no lap check lapped a track it was kept for: no %s\n", TrainingRun::kBestActors);
+    std::printf("no lap check was kept (none lapped %s): no %s\n",
+                t.spec.plan.keep_partial ? "a training track" : "every training track", TrainingRun::kBestActors);
     return json + ",\n\"best\": null";
   }
   const std::string best_path = session.run.path(TrainingRun::kBestActors);

@@ -46,6 +46,7 @@ std::string changed(const std::string& key, const std::string& value) {
   if (key == "keep_rule") return value == "latest" ? "fastest" : "latest";
   if (key == "envs") return value == "1" ? "3" : "1";  // 1 or members (3)
   if (key == "gear_upshift_kmh") return "[83, 131, 178, 227, 277]";
+  if (key == "track_angles") return "[-90, -60, -40, -25, -15, -10, -6, -3, -1, 0, 1, 3, 6, 10, 15, 25, 40, 60, 90]";
   if (value.front() == '[') return "[48, 24, 12]";
   const bool fraction = key.find("_mu") != std::string::npos || key.find("probability") != std::string::npos;
   if (value.find_first_of(".e") == std::string::npos && !fraction) {
@@ -294,6 +295,12 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("reward", "speed", "must be eq14, progress or distance");
   expectRefused("gear_upshift_kmh", "[50, 80, 110]", "must be a list of 5 speeds");
   expectRefused("gear_upshift_kmh", "[50, 80, 70, 140, 170]", "must be finite, positive and ascending");
+  const std::string angles_message = "must be 19 angles ascending in [-90, 90] degrees, the middle one 0";
+  expectRefused("track_angles", "[-90, -45, 0, 45, 90]", angles_message);
+  expectRefused("track_angles", "[-90, -75, -60, -45, -30, -20, -15, -10, -5, 1, 5, 10, 15, 20, 30, 45, 60, 75, 90]",
+                angles_message);
+  expectRefused("track_angles", "[-90, -75, -60, -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45, 60, 95, 90]",
+                angles_message);
   expectRefused("reward_center_penalty", "-1", "setting reward_center_penalty (from --flag)");
   expectRefused("brake_mapping", "linear", "must be affine or positive_part");
   expectRefused("pedals", "left_foot", "must be both or one_foot");

@@ -296,7 +296,10 @@ TEST(ScrProtocol, InitCarriesTheTrackSensorAngles) {
   EXPECT_EQ(parsed[0], -80);
   EXPECT_FALSE(parseScrInit(init.data(), init.size(), "BOT", parsed));
   ASSERT_TRUE(parseScrInit("SCR(init x y)", 13, "SCR", parsed));
-  EXPECT_EQ(parsed, angles) << "unparsable angles fall back to the defaults";
+  for (int i = 0; i < kScrTrackSensors; ++i)
+    EXPECT_EQ(parsed[i], -90.0 + 10.0 * i) << "the reference server's fallback";
+  ASSERT_TRUE(parseScrInit("SCR(init 1 2 3)", 15, "SCR", parsed));
+  EXPECT_EQ(parsed[1], -80.0) << "too few angles: the fallback";
 }
 
 TEST(ScrProtocol, CommandsAreReadAsTheReferenceServerReadsThem) {

@@ -1,5 +1,6 @@
 // libFuzzer harness: the server side's reading of a client's identification. Whatever arrives,
-// the angles are the client's 19 finite ones within the parser's bound, or the defaults.
+// the angles are the client's 19 finite ones within the parser's bound, or the reference
+// server's fallback (-90 + 10 i).
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>

@@ -180,6 +180,11 @@ TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveU
   const std::string torcs = tinyCheckpoint("torcs", bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize);
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs, "_observe_previous_action:=true"},
                  "trained for state 29 / action 3, but the TORCS task has state 32 / action 3");
+  expectRejected(
+      "torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs},
+      "/other_angles/torcs_bridge/track_angles is [-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, "
+      "20, 30, 45, 60, 90], but the policy observes the track sensors along [-90, -75, -60",
+      "/other_angles");
 }
 
 TEST(TorcsTrainerParams, RejectsWrongValues) {
@@ -196,6 +201,10 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
                  "brake_pulse_steps must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");
+  expectRejected("trainer_node", "torcs_trainer", {}, "track_angles must be 19 angles ascending in [-90, 90] degrees",
+                 "", [](XmlRpc::XmlRpcValue& p) { p["track_angles"][9] = 1.0; });
+  expectRejected("trainer_node", "torcs_trainer", {}, "/other_angles/env0/torcs_bridge/track_angles is [-90, -60",
+                 "/other_angles");
 }
 
 namespace {

@@ -378,6 +378,26 @@ TEST(TorcsEnvironment, ADownshiftMarginStopsTheGearboxShiftingBackAtFullThrottle
   EXPECT_EQ(downshifts(10.0, 3122), 0);
 }
 
+// The client asks for the task's track sensor angles: from the same grid, a sensor reads what
+// the default layout's sensor along the same angle reads.
+TEST(TorcsEnvironment, TheTrackSensorsLookAlongTheTasksAngles) {
+  const auto firstTrack = [](const std::array<double, kScrTrackSensors>& angles, int port) {
+    TorcsEnvironmentConfig config = testRaces(port, 0, "angles");
+    config.task.track_angles = angles;
+    TorcsEnvironment env(config);
+    float state[kTorcsStateSize];
+    env.reset(0, state);
+    return env.sensors().track;
+  };
+  const auto plain = firstTrack(defaultScrTrackAngles(), 3132);
+  // -75 and 75 left out, -2 and 2 added: sensors 1-7 look where the defaults' 2-8 do, 11-17 where 10-16 do.
+  const auto forward =
+      firstTrack({-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, 20, 30, 45, 60, 90}, 3133);
+  for (int i = 1; i <= 7; ++i) EXPECT_NEAR(forward[i], plain[i + 1], 1e-6) << i;
+  for (int i = 11; i <= 17; ++i) EXPECT_NEAR(forward[i], plain[i - 1], 1e-6) << i;
+  EXPECT_NE(plain[1], plain[2]) << "-75 and -60 read the same: the test would not tell the layouts apart";
+}
+
 // A spare race whose wait for a client runs out (an episode before it outlasted the wait) ends
 // itself, and the next reset starts it again instead of trying to identify with a parked car until
 // the launcher's time limit. The robot's wait is cut to 2 s for the test.

@@ -23,6 +23,7 @@ class SettingsError : public std::invalid_argument {
 std::string settingText(double value);
 // A list as settings files write it: [a, b, c].
 std::string settingList(const std::vector<std::string>& items);
+std::string settingList(const std::vector<double>& values);
 // The items of "[a, b]" or "a, b" (a flag's or a launch argument's list), trimmed; none of "" or "[]".
 std::vector<std::string> settingItems(const std::string& text);
 

@@ -22,10 +22,9 @@ std::string sizes(const std::vector<int>& layers) {
   return settingList(items);
 }
 
-std::string speeds(const UpshiftSpeeds& upshifts) {
-  std::vector<std::string> items;
-  for (double speed : upshifts) items.push_back(settingText(speed));
-  return settingList(items);
+template <size_t N>
+std::string numbers(const std::array<double, N>& values) {
+  return settingList(std::vector<double>(values.begin(), values.end()));
 }
 
 // One track as itself (as settings files have always held it), several as a list.
@@ -119,6 +118,16 @@ TorcsTaskConfig readTorcsPolicy(const SettingsReader& settings) {
   t.pedals = readPedals(settings);
   t.gearbox = readGearbox(settings);
   t.observe_previous_action = settings.get<bool>("observe_previous_action");
+  const auto angles = settings.get<std::vector<double>>(
+      "track_angles",
+      [](const std::vector<double>& v) {
+        std::array<double, kScrTrackSensors> a{};
+        if (v.size() != a.size()) return false;
+        std::copy(v.begin(), v.end(), a.begin());
+        return trackAnglesValid(a);
+      },
+      "19 angles ascending in [-90, 90] degrees, the middle one 0");
+  std::copy(angles.begin(), angles.end(), t.track_angles.begin());
   return t;
 }
 
@@ -188,7 +197,8 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"brake_mapping", brakeMappingName(task.pedals.brake)},
                      {"pedals", pedalsName(task.pedals.pedals)},
                      {"observe_previous_action", task.observe_previous_action ? "true" : "false"},
-                     {"gear_upshift_kmh", speeds(task.gearbox.upshifts)},
+                     {"track_angles", numbers(task.track_angles)},
+                     {"gear_upshift_kmh", numbers(task.gearbox.upshifts)},
                      {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)},
                      {"track", tracks(c.environment)}});
   return s;

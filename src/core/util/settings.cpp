@@ -37,6 +37,12 @@ std::string settingList(const std::vector<std::string>& items) {
   return out + "]";
 }
 
+std::string settingList(const std::vector<double>& values) {
+  std::vector<std::string> items;
+  for (double value : values) items.push_back(settingText(value));
+  return settingList(items);
+}
+
 std::vector<std::string> settingItems(const std::string& text) {
   std::string inner = text;
   if (inner.size() >= 2 && inner.front() == '[' && inner.back() == ']') inner = inner.substr(1, inner.size() - 2);

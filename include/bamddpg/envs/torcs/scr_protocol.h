@@ -124,8 +124,8 @@ std::string formatScrInit(const std::string& id, const std::array<double, kScrTr
 std::string formatScrCommand(const ScrCommand& command);
 
 // Server side (our TORCS robot and the test server). A client's init: true when `data` starts with
-// `id` followed by "(init"; unparsable or missing angles fall back to the defaults, as the
-// reference server does.
+// `id` followed by "(init"; unparsable or missing angles fall back to -90 + 10 i degrees, as the
+// reference server's do (not to the reference client's defaults).
 bool parseScrInit(const char* data, std::size_t size, const std::string& id,
                   std::array<double, kScrTrackSensors>& angles_deg);
 // A client's command, read as the reference server reads it: any key order, unknown keys

@@ -2,6 +2,7 @@
 // automatic gears and the mapping of the learned actions to a command.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -140,9 +141,17 @@ struct TorcsTaskConfig {
   // episode's start): kTorcsStateSize + kTorcsActionSize values. The sensors alone do not say
   // how hard the car brakes or steers already, which a brake that builds up over a few steps needs.
   bool observe_previous_action = false;
+  // The directions of the 19 track-edge sensors the client asks the server for (SCR's init),
+  // degrees, ascending in [-90, 90]; the middle one (index 9) looks straight ahead, as eq. 14's
+  // d1 and the policy's symmetry expect. Part of the policy: an actor reads track[k] as the edge
+  // along angle k, so a bridge must ask for the angles the policy trained with.
+  std::array<double, kScrTrackSensors> track_angles = defaultScrTrackAngles();
   int stateSize() const;
   void validate() const;
 };
+
+// What TorcsTaskConfig::track_angles accepts.
+bool trackAnglesValid(const std::array<double, kScrTrackSensors>& angles_deg);
 
 // The observation of `sensors` after `previous_action` was held (read only when the config
 // observes it): config.stateSize() values.

@@ -253,7 +253,8 @@ bool parseScrInit(const char* data, std::size_t size, const std::string& id,
                   std::array<double, kScrTrackSensors>& angles_deg) {
   const std::string prefix = id + "(init";
   if (size < prefix.size() || std::memcmp(data, prefix.data(), prefix.size()) != 0) return false;
-  angles_deg = defaultScrTrackAngles();
+  // The reference server's angles for an init it cannot read: every 10 degrees from -90.
+  for (int i = 0; i < kScrTrackSensors; ++i) angles_deg[static_cast<size_t>(i)] = -90.0 + 10.0 * i;
   try {
     const Groups g = splitGroups(data + id.size(), size - id.size());
     const auto it = g.find("init");
@@ -261,7 +262,7 @@ bool parseScrInit(const char* data, std::size_t size, const std::string& id,
       std::copy(it->second.values.begin(), it->second.values.end(), angles_deg.begin());
     }
   } catch (const ScrParseError&) {
-    // Unparsable angles: keep the defaults, as the reference server does.
+    // Unparsable angles: keep the fallback, as the reference server does.
   }
   return true;
 }

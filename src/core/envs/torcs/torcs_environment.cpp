@@ -23,16 +23,17 @@ void TorcsEnvironmentConfig::validate() const {
 }
 
 namespace {
-ScrClientConfig quickClient() {
+ScrClientConfig quickClient(const TorcsTaskConfig& task) {
   ScrClientConfig client;
   client.identify_resend_s = 0.05;  // a new race listens within ~0.1 s: do not wait longer than that
+  client.track_angles = task.track_angles;
   return client;
 }
 }  // namespace
 
 TorcsEnvironment::TorcsEnvironment(const TorcsEnvironmentConfig& config)
     : config_((config.validate(), config)),
-      races_(config_.race, config_.spare_port, quickClient()),
+      races_(config_.race, config_.spare_port, quickClient(config_.task)),
       task_(config.task) {}
 
 void TorcsEnvironment::reset(uint64_t, Scalar* state) {

@@ -182,6 +182,18 @@ void TorcsTaskConfig::validate() const {
   if (!(reward_scale > 0.0) || !std::isfinite(reward_scale)) {
     throw std::invalid_argument("torcs task: reward_scale must be a finite number > 0");
   }
+  if (!trackAnglesValid(track_angles)) {
+    throw std::invalid_argument(
+        "torcs task: track_angles must be 19 angles ascending in [-90, 90] degrees, the middle one 0");
+  }
+}
+
+bool trackAnglesValid(const std::array<double, kScrTrackSensors>& angles_deg) {
+  for (size_t i = 0; i < angles_deg.size(); ++i) {
+    if (!(angles_deg[i] >= -90.0 && angles_deg[i] <= 90.0)) return false;
+    if (i > 0 && !(angles_deg[i] > angles_deg[i - 1])) return false;
+  }
+  return angles_deg[kScrTrackSensors / 2] == 0.0;
 }
 
 namespace {
