@@ -125,6 +125,12 @@ TEST(Inference, PublishesTheMeanOfTheMembersAndTheirSpread) {
 
 namespace {
 
+// The node `name`'s track_angles, the reference client's (a list, so not on its command line).
+void setDefaultTrackAngles(const std::string& name) {
+  const auto angles = bamddpg::defaultScrTrackAngles();
+  ros::param::set("/" + name + "/track_angles", std::vector<double>(angles.begin(), angles.end()));
+}
+
 // torcs_inference_node as `name` on /`ns`/car_state and car_command, with a 2-member checkpoint,
 // a new action every packet and the drive-ending parameters `ending` (give_up_after, races,
 // wait_for_recorder).
@@ -134,6 +140,7 @@ bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
   bamddpg::Ensemble ensemble(bamddpg_test::smallEnsemble(2, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, 8));
   bamddpg::saveActors(path, ensemble);
   ros::param::set("/" + name + "/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
+  setDefaultTrackAngles(name);
   std::vector<std::string> argv = {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node",
                                    "__name:=" + name,
                                    "_checkpoint:=" + path,
@@ -160,6 +167,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   // A list cannot be given on a node's command line: the racing gearbox goes on the server first.
   ros::param::set("/torcs_inference/gear_upshift_kmh",
                   std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
+  setDefaultTrackAngles("torcs_inference");
   auto node = bamddpg_test::spawn(
       {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node", "__name:=torcs_inference", "_checkpoint:=" + path,
        "_action_repeat:=2", "_brake_mapping:=positive_part", "_pedals:=both", "_observe_previous_action:=false",
