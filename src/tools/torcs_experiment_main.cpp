@@ -246,15 +246,15 @@ class EpisodePrinter {
   double first_wall_;
 };
 
-// A check of several tracks passes when every one is lapped (it stops once it can no longer be
-// kept: at the first failure, or with keep_partial once it cannot lap as many as the kept one).
+// A check of several tracks passes when every one is lapped. It stops once it can no longer be
+// kept (at the first failure, or with keep_partial once it cannot tie the kept one's count), so
+// a count short of all may leave tracks undriven.
 void printCheck(const TrainingSession& session, const CheckRecord& k, size_t tracks) {
   std::string verdict = k.result.passed ? "COMPLETED the lap" : "did not complete the lap";
   if (tracks > 1) {
-    verdict = k.result.passed
-                  ? "LAPPED every track"
-                  : "lapped " + std::to_string(k.result.environments_passed) + " of " + std::to_string(tracks) +
-                        " tracks (" + std::to_string(k.result.environments) + " driven)";
+    verdict = k.result.passed ? "LAPPED every track"
+                              : "lapped " + std::to_string(k.result.environments_passed) + " of " +
+                                    std::to_string(tracks) + " tracks";
   }
   std::printf("lap check after %d episodes: aggregate %s after %.0f steps, eq. 14 total %.0f (%.0f s)", k.episode,
               verdict.c_str(), k.result.steps, k.result.total_reward, k.wall_seconds);
