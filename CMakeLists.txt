@@ -100,6 +100,7 @@ target_link_libraries(bamddpg_torcs PUBLIC bamddpg_learning)
 # A training run: its settings, its directory (lock, checkpoints, curves) and the experiments.
 add_library(bamddpg_run SHARED
   src/core/run/arm_experiment.cpp
+  src/core/run/checkpoint_policy.cpp
   src/core/run/run_lock.cpp
   src/core/run/run_settings.cpp
   src/core/run/run_spec.cpp
@@ -178,7 +179,7 @@ target_link_libraries(bamddpg_scr_drive bamddpg_core)
 add_executable(bamddpg_torcs_experiment src/tools/torcs_experiment_main.cpp)
 target_link_libraries(bamddpg_torcs_experiment bamddpg_core bamddpg_tool_settings)
 add_executable(bamddpg_merge_actors src/tools/merge_actors_main.cpp)
-target_link_libraries(bamddpg_merge_actors bamddpg_core)
+target_link_libraries(bamddpg_merge_actors bamddpg_core bamddpg_tool_settings)
 install(TARGETS bamddpg_scr_drive bamddpg_torcs_experiment bamddpg_merge_actors RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------------------------
@@ -255,6 +256,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_scr_server_config bamddpg_core gtest_main)
   target_include_directories(test_scr_server_config PRIVATE src/torcs_robot)
   # Settings both ways: the shipped YAML, a run's settings.yaml, the tools' flags.
+  catkin_add_gtest(test_checkpoint_policy test/core/test_checkpoint_policy.cpp)
+  target_link_libraries(test_checkpoint_policy bamddpg_core bamddpg_tool_settings gtest_main)
   catkin_add_gtest(test_run_settings test/core/test_run_settings.cpp)
   target_link_libraries(test_run_settings bamddpg_core bamddpg_tool_settings gtest_main)
   target_compile_definitions(test_run_settings PRIVATE BAMDDPG_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")

@@ -8,10 +8,10 @@
   <arg name="laps" default="1" doc="laps of the race"/>
   <arg name="port" default="3001" doc="UDP port of the race"/>
   <arg name="record" default="false" doc="true: rosbag record the drive into out"/>
-  <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
-       the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="" doc="how the brake output becomes the pedal: positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
-  <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
+  <!-- A checkpoint that stores its policy (every one a run writes) drives with it: brake_mapping
+       and the settings' gearbox, pedals and observation are then for older files. -->
+  <arg name="brake_mapping" default="" doc="for a checkpoint that stores no policy: how the brake output becomes the pedal, positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
   <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>

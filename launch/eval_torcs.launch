@@ -4,10 +4,10 @@
      roslaunch bamddpg eval_torcs.launch checkpoint:=FILE out:=DIR -->
 <launch>
   <arg name="checkpoint" default="$(find bamddpg)/policies/aalborg_actors.ckpt" doc="the actors to evaluate"/>
-  <!-- how the brake output becomes the pedal: positive_part for policies trained since it became
-       the default, affine for older checkpoints (the file does not say) -->
-  <arg name="brake_mapping" default="" doc="how the brake output becomes the pedal: positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
-  <arg name="settings" default="" doc="a YAML file of settings over the defaults: $(find bamddpg)/config/racing.yaml for policies trained with it (its gearbox)"/>
+  <!-- A checkpoint that stores its policy (every one a run writes) drives with it: brake_mapping
+       and the settings' gearbox, pedals and observation are then for older files. -->
+  <arg name="brake_mapping" default="" doc="for a checkpoint that stores no policy: how the brake output becomes the pedal, positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for"/>
   <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
   <arg name="port" default="3001" doc="UDP port of the races"/>
   <arg name="tracks" default="[road/aalborg, road/g-track-1, road/g-track-2]" doc="the tracks to drive, a YAML list"/>

@@ -38,7 +38,7 @@ int evaluateArm(ros::NodeHandle& nh, const nodes::ParamReader& params, const std
 
 int evaluateTorcs(ros::NodeHandle& nh, const nodes::ParamReader& params, const std::string& checkpoint,
                   const std::string& output) {
-  const TorcsTaskConfig task = readTorcsTask(params);
+  const TorcsTaskConfig task = nodes::torcsDrivingTask(checkpoint, readTorcsTask(params), "evaluator");
   const auto tracks = params.get<std::vector<std::string>>(
       "eval_tracks", [](const std::vector<std::string>& v) { return !v.empty(); }, "a non-empty list of tracks");
   const double timeout = params.positive("step_timeout");

@@ -1,6 +1,9 @@
 #include "policy_loader.h"
 
+#include <ros/console.h>
+
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/checkpoint_policy.h"
 
 namespace bamddpg {
 namespace nodes {
@@ -18,6 +21,14 @@ std::unique_ptr<Ensemble> loadPolicy(const std::string& path, int state_size, in
   auto ensemble = std::make_unique<Ensemble>(config);
   loadCheckpoint(path, *ensemble);
   return ensemble;
+}
+
+TorcsTaskConfig torcsDrivingTask(const std::string& path, const TorcsTaskConfig& configured, const std::string& node) {
+  // Information, not a warning: the parameters always hold a policy (torcs_policy.yaml's), and a
+  // shipped racing policy overrides its gearbox by design.
+  const DrivingPolicy policy = drivingPolicy(path, inspectCheckpoint(path), configured);
+  ROS_INFO("%s: %s", node.c_str(), describeDrivingPolicy(path, policy).c_str());
+  return policy.task;
 }
 
 }  // namespace nodes

@@ -16,12 +16,14 @@ namespace nodes {
 TorcsInferenceNode::TorcsInferenceNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const ParamReader params(private_nh);
   const std::string path = params.get<std::string>("checkpoint");
-  task_ = readTorcsPolicy(params);
-  requireBridgeTrackAngles(nh, task_);
+  const TorcsTaskConfig configured = readTorcsPolicy(params);
   DriveWatchConfig watch;
   watch.give_up_after_s = params.nonNegative("give_up_after");
   watch.races = params.nonNegativeInt("races");
   watch_ = std::make_unique<DriveWatch>(watch);
+  // The parameters first, every one checked, then the file.
+  task_ = torcsDrivingTask(path, configured, "torcs_inference");
+  requireBridgeTrackAngles(nh, task_);
   ensemble_ = loadPolicy(path, task_.stateSize(), kTorcsActionSize, "the TORCS task");
   state_ = Vector::Zero(task_.stateSize());
   mean_ = Vector::Zero(kTorcsActionSize);

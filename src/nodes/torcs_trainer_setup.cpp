@@ -45,7 +45,7 @@ TrainerSetup torcsTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, c
   const TorcsExperimentConfig& c = spec.experiment;
   TrainerSetup setup;
   if (params.get<bool>("bridges_in_trainer")) setup.hosted = std::make_shared<HostedBridges>(nh, spec.plan.envs);
-  setup.learner = {c.ensemble, c.replay, c.train};
+  setup.learner = torcsLearner(c);
   setup.plan = spec.plan;
   setup.settings = runSettings(spec);
   // As bamddpg_torcs_experiment's races: on several tracks, environment k begins k tracks in.

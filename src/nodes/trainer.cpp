@@ -64,7 +64,8 @@ TrainerNode::TrainerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) : upd
 void TrainerNode::save(const std::string& why) {
   const std::string path = output_dir_ + "/ensemble.ckpt";
   saveCheckpoint(path, session_->ensemble);
-  saveActors(output_dir_ + "/actors.ckpt", session_->ensemble);  // what driving needs, a tenth of the size
+  // What driving needs, a tenth of the size.
+  saveActors(output_dir_ + "/actors.ckpt", session_->ensemble, setup_.learner.actors_policy);
   ROS_INFO("trainer: saved %s and actors.ckpt (%s)", path.c_str(), why.c_str());
 }
 

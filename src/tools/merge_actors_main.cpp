@@ -1,25 +1,53 @@
 // bamddpg_merge_actors: one actors checkpoint holding the members of several (of one shape), so
-// that the mean of all their actions drives: a run's last lap checks as one ensemble, say.
+// that the mean of all their actions drives: a run's last lap checks as one ensemble, say. With
+// --policy, the TORCS policy settings of a file (over config/torcs_policy.yaml) go into OUT: how a
+// checkpoint written before actors files stored their policy is given it.
 #include <cstdio>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
+#include "yaml_settings.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: bamddpg_merge_actors [--policy SETTINGS.yaml] OUT.ckpt IN.ckpt...\n"
+    "  OUT holds every member of the INs, in their order (actors only), and the policy they store;\n"
+    "  the INs must share their actors' shape and store the same policy, or none. Without\n"
+    "  --policy, at least two INs. --policy: OUT stores the TORCS policy (action repeat, pedals,\n"
+    "  gearbox, observation) of SETTINGS.yaml over config/torcs_policy.yaml; an IN storing another\n"
+    "  is refused.\n";
+
+bamddpg::SettingsList policyOf(const std::string& file) {
+  const auto settings = std::make_shared<bamddpg::TextSettings>();
+  bamddpg::tools::loadYamlFile(bamddpg::tools::configDirectory() + "/torcs_policy.yaml", *settings);
+  bamddpg::tools::loadYamlFile(file, *settings);
+  return bamddpg::torcsPolicySettings(bamddpg::readTorcsPolicy(bamddpg::SettingsReader(settings)));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 4) {
-    std::fputs(
-        "usage: bamddpg_merge_actors OUT.ckpt IN.ckpt IN.ckpt...\n"
-        "  OUT holds every member of the INs, in their order (actors only); the INs must share\n"
-        "  their actors' shape.\n",
-        stderr);
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string policy_file;
+  if (args.size() >= 2 && args[0] == "--policy") {
+    policy_file = args[1];
+    args.erase(args.begin(), args.begin() + 2);
+  }
+  if (args.size() < (policy_file.empty() ? 3u : 2u)) {
+    std::fputs(kUsage, stderr);
     return 2;
   }
   try {
-    const std::vector<std::string> inputs(argv + 2, argv + argc);
-    const int members = bamddpg::mergeActors(inputs, argv[1]);
-    std::printf("bamddpg_merge_actors: %s holds %d members of %zu checkpoints\n", argv[1], members, inputs.size());
+    const std::vector<std::string> inputs(args.begin() + 1, args.end());
+    const bamddpg::SettingsList policy = policy_file.empty() ? bamddpg::SettingsList{} : policyOf(policy_file);
+    const int members = bamddpg::mergeActors(inputs, args[0], policy);
+    std::printf("bamddpg_merge_actors: %s holds %d members of %zu checkpoint(s)%s\n", args[0].c_str(), members,
+                inputs.size(), policy.empty() ? "" : (", and the policy of " + policy_file).c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bamddpg_merge_actors: %s\n", e.what());

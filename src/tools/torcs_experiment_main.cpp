@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/checkpoint_policy.h"
 #include "bamddpg/run/run_spec.h"
 #include "bamddpg/run/torcs_experiment.h"
 #include "bamddpg/run/training_session.h"
@@ -203,8 +204,13 @@ std::string driveTables(Ensemble& ensemble, const ToolRun& t, const std::string&
   return driveTableJson(drives);
 }
 
-int evaluateOnly(const ToolRun& t) {
-  Ensemble kept(ensembleConfigFor(inspectCheckpoint(t.evaluate_only)));
+// A checkpoint that stores its policy drives with it, whatever the settings say.
+int evaluateOnly(ToolRun t) {
+  const CheckpointInfo info = inspectCheckpoint(t.evaluate_only);
+  const DrivingPolicy policy = drivingPolicy(t.evaluate_only, info, t.spec.experiment.environment.task);
+  t.spec.experiment.environment.task = policy.task;
+  std::cout << describeDrivingPolicy(t.evaluate_only, policy) << "\n";
+  Ensemble kept(ensembleConfigFor(info));
   loadCheckpoint(t.evaluate_only, kept);
   driveTables(kept, t, std::filesystem::path(t.evaluate_only).stem().string());
   return 0;
@@ -352,8 +358,6 @@ std::string evaluationJson(const ToolRun& t, TrainingSession& session) {
   return json + ",\n\"best\": " + driveTables(best, t, "best");
 }
 
-Learner learnerOf(const TorcsExperimentConfig& c) { return {c.ensemble, c.replay, c.train}; }
-
 int run(int argc, char** argv) {
   const std::vector<std::string> given(argv + 1, argv + argc);
   if (Flags(given, kSwitches).flag("help")) {
@@ -377,8 +381,8 @@ int run(int argc, char** argv) {
         return "," + std::to_string(race.laps()) + "," + torcsEpisodeEndName(race.lastEnd()) +
                (several_tracks ? "," + race.track() : "");
       }};
-  TrainingSession session(learnerOf(t.spec.experiment), t.spec.plan, t.place, runSettings(t.spec), races.environments,
-                          lap_check, columns);
+  TrainingSession session(torcsLearner(t.spec.experiment), t.spec.plan, t.place, runSettings(t.spec),
+                          races.environments, lap_check, columns);
   const int first_episode = session.run.state().episode;
   if (session.run.resumed()) {
     std::printf("resumed %s after %d episodes (%.1f s of training)\n", t.out().c_str(), first_episode,

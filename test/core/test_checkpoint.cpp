@@ -215,6 +215,91 @@ TEST_F(CheckpointTest, MergedActorsAreEveryInputsMembersInOrderAndActAsTheirMean
   for (const std::string& p : {other_path, merged_path, narrow_path}) std::remove(p.c_str());
 }
 
+// The settings an actors file stores, as a TORCS run's: opaque to the checkpoint.
+const SettingsList kPolicy{{"action_repeat", "4"}, {"gear_upshift_kmh", "[83, 131, 178, 227, 277]"}};
+
+TEST_F(CheckpointTest, ActorsFilesStoreThePolicyTheyActWithAndOlderFilesNone) {
+  const std::string stamped = path_ + ".stamped", plain = path_ + ".plain";
+  saveActors(stamped, trained_, kPolicy);
+  saveActors(plain, trained_);
+  EXPECT_EQ(inspectCheckpoint(stamped).policy, kPolicy);
+  EXPECT_TRUE(inspectCheckpoint(plain).policy.empty());
+  EXPECT_TRUE(inspectCheckpoint(path_).policy.empty());  // a full checkpoint: its run's settings.yaml says
+  Ensemble loaded(config(99));
+  loadCheckpoint(stamped, loaded);
+  EXPECT_EQ(loaded.member(1).actor().params(), trained_.member(1).actor().params());
+  // A version 3 file (written before policies were stored) still loads, with none; one claiming
+  // a policy is refused.
+  std::vector<uint8_t> bytes = readBytes(plain);
+  bytes[8] = 3;
+  fixChecksum(bytes);
+  writeBytes(plain, bytes);
+  EXPECT_EQ(inspectCheckpoint(plain).version, 3u);
+  loadCheckpoint(plain, loaded);
+  bytes = readBytes(stamped);
+  bytes[8] = 3;
+  fixChecksum(bytes);
+  expectRejected(bytes, "a policy before version 4");
+  for (const std::string& p : {stamped, plain}) std::remove(p.c_str());
+}
+
+TEST_F(CheckpointTest, APolicyOfACraftedSizeOrNamingASettingTwiceIsRefused) {
+  const std::string stamped = path_ + ".stamped";
+  saveActors(stamped, trained_, kPolicy);
+  const std::vector<uint8_t> bytes = readBytes(stamped);
+  // The policy follows magic, version, flags, the three sizes and both shapes (a count, the
+  // sizes, the output activation each).
+  const size_t policy_at = 8 + 4 + 4 + 3 * 4 + 2 * (4 + 4 * 4 + 4);
+  uint32_t count;
+  std::memcpy(&count, bytes.data() + policy_at, 4);
+  ASSERT_EQ(count, 2u) << "the layout this test edits changed";
+  std::vector<uint8_t> huge = bytes;
+  const uint32_t crafted = 1u << 31;
+  std::memcpy(huge.data() + policy_at, &crafted, 4);
+  fixChecksum(huge);
+  expectRejected(huge, "invalid policy size");
+  // A name twice: "gear_upshift_kmh" made "action_repeat"'s length's twin is the simplest edit,
+  // so the test stores two names of one length.
+  saveActors(stamped, trained_, {{"pedals", "both"}, {"repeat", "4"}});
+  std::vector<uint8_t> twice = readBytes(stamped);
+  const size_t second_name = policy_at + 4 + (8 + 6) + (8 + 4) + 8;
+  ASSERT_EQ(
+      std::string(twice.begin() + static_cast<long>(second_name), twice.begin() + static_cast<long>(second_name) + 6),
+      "repeat");
+  std::memcpy(twice.data() + second_name, "pedals", 6);
+  fixChecksum(twice);
+  expectRejected(twice, "the policy names pedals twice");
+  // The writer refuses what the reader would.
+  EXPECT_THROW(saveActors(stamped, trained_, {{"", "4"}}), CheckpointError);
+  EXPECT_THROW(saveActors(stamped, trained_, {{"pedals", "both"}, {"pedals", "one_foot"}}), CheckpointError);
+  std::remove(stamped.c_str());
+}
+
+TEST_F(CheckpointTest, MergedActorsStoreTheirInputsPolicyAndRefuseAnother) {
+  const std::string a = path_ + ".a", b = path_ + ".b", plain = path_ + ".plain", merged = path_ + ".merged";
+  const SettingsList other{{"action_repeat", "2"}, {"gear_upshift_kmh", "[83, 131, 178, 227, 277]"}};
+  saveActors(a, trained_, kPolicy);
+  saveActors(b, trained_, kPolicy);
+  saveActors(plain, trained_);
+  EXPECT_EQ(mergeActors({plain, a, b}, merged), 6);
+  EXPECT_EQ(inspectCheckpoint(merged).policy, kPolicy);
+  EXPECT_EQ(mergeActors({plain}, merged, other), 2);  // stamping a file that stores none
+  EXPECT_EQ(inspectCheckpoint(merged).policy, other);
+  std::remove(merged.c_str());
+  for (const std::vector<std::string>& inputs : {std::vector<std::string>{a, merged}, std::vector<std::string>{a}}) {
+    saveActors(merged, trained_, other);
+    const SettingsList given = inputs.size() == 1 ? other : SettingsList{};
+    try {
+      mergeActors(inputs, path_ + ".refused", given);
+      ADD_FAILURE() << "actors of two policies were merged";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find("stores a policy other than"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::ifstream(path_ + ".refused").good());
+  }
+  for (const std::string& p : {a, b, plain, merged}) std::remove(p.c_str());
+}
+
 TEST_F(CheckpointTest, RejectsTruncatedFilesAtEveryLength) {
   const std::vector<uint8_t> bytes = readBytes(path_);
   for (size_t length :

@@ -19,6 +19,7 @@
 #include "bamddpg/CarState.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
 #include "test_helpers.h"
 
 namespace {
@@ -131,14 +132,14 @@ void setDefaultTrackAngles(const std::string& name) {
   ros::param::set("/" + name + "/track_angles", std::vector<double>(angles.begin(), angles.end()));
 }
 
-// torcs_inference_node as `name` on /`ns`/car_state and car_command, with a 2-member checkpoint,
-// a new action every packet and the drive-ending parameters `ending` (give_up_after, races,
-// wait_for_recorder).
-bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns,
-                                const std::vector<std::string>& ending) {
+// torcs_inference_node as `name` on /`ns`/car_state and car_command, with a 2-member checkpoint
+// (storing `policy`), parameters of a new action every packet and the standard gearbox, and the
+// drive-ending parameters `ending` (give_up_after, races, wait_for_recorder).
+bamddpg_test::Child spawnDriver(const std::string& name, const std::string& ns, const std::vector<std::string>& ending,
+                                const bamddpg::SettingsList& policy = {}) {
   const std::string path = "/tmp/bamddpg_" + name + ".ckpt";
   bamddpg::Ensemble ensemble(bamddpg_test::smallEnsemble(2, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, 8));
-  bamddpg::saveActors(path, ensemble);
+  bamddpg::saveActors(path, ensemble, policy);
   ros::param::set("/" + name + "/gear_upshift_kmh", std::vector<double>{50, 80, 110, 140, 170});
   setDefaultTrackAngles(name);
   std::vector<std::string> argv = {std::string(BAMDDPG_NODE_DIR) + "/torcs_inference_node",
@@ -299,6 +300,55 @@ TEST(TorcsInference, WaitsForARecorderBeforeItDrives) {
   recorder.wait(10);
   node.interrupt();
   node.wait(10);
+}
+
+// A checkpoint that stores its policy drives with it: the parameters' gearbox and action repeat
+// give way to the file's, and the log names each one overridden.
+TEST(TorcsInference, ACheckpointStoringItsPolicyDrivesWithItOverTheParameters) {
+  bamddpg::TorcsTaskConfig trained;
+  trained.action_repeat = 2;
+  trained.gearbox = {bamddpg::kCar1Trb1RpmUpshifts, 7.5};
+  auto node = spawnDriver("torcs_stamped", "tstamp", {"_give_up_after:=0", "_races:=0", "_wait_for_recorder:=false"},
+                          bamddpg::torcsPolicySettings(trained));
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  std::vector<bamddpg::CarCommand> commands;
+  auto command_sub =
+      nh.subscribe<bamddpg::CarCommand>("/tstamp/car_command", 5, [&](const bamddpg::CarCommand::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        commands.push_back(*m);
+      });
+  auto state_pub = nh.advertise<bamddpg::CarState>("/tstamp/car_state", 5);
+  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
+      << node.output();
+  bamddpg::CarState s;
+  s.race = 1;
+  for (uint32_t step = 0; step < 3; ++step) {
+    s.step = step;
+    s.speed_x = 10.0 + 10.0 * step;  // new sensors every packet: an action every packet would change
+    state_pub.publish(s);
+    ASSERT_TRUE(waitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          return commands.size() > step;
+        },
+        5))
+        << "no answer to step " << step << "\n"
+        << node.output();
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(commands[0].upshift_kmh,
+            std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
+  EXPECT_EQ(commands[0].downshift_margin_kmh, 7.5);
+  EXPECT_EQ(commands[1].steer, commands[0].steer) << "step 1 holds step 0's action (the file's action_repeat 2)";
+  EXPECT_NE(commands[2].steer, commands[0].steer) << "step 2 acts on its own sensors";
+  node.interrupt();
+  node.wait(10);
+  for (const char* said :
+       {"drives with the policy it stores, where the configured one differs: ", "action_repeat: 2 (configured: 1)",
+        "gear_upshift_kmh: [83, 131, 178, 227, 277]", "gear_downshift_margin_kmh: 7.5 (configured: 0)"}) {
+    EXPECT_NE(node.output().find(said), std::string::npos) << said << "\n" << node.output();
+  }
 }
 
 int main(int argc, char** argv) {

@@ -175,11 +175,14 @@ TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveU
                  "/gear_upshift_kmh has the wrong type");
   expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path, "_give_up_after:=-1.0"},
                  "/give_up_after must be >= 0");
-  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},
-                 "trained for state 7 / action 2, but the TORCS task has state 29 / action 3");
+  expectRejected(
+      "torcs_inference_node", "torcs_inference", {"_checkpoint:=" + path},
+      "trained for state 7 / action 2, but the TORCS task with the configured policy has state 29 / action 3");
   const std::string torcs = tinyCheckpoint("torcs", bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize);
-  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs, "_observe_previous_action:=true"},
-                 "trained for state 29 / action 3, but the TORCS task has state 32 / action 3");
+  expectRejected(
+      "torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs, "_observe_previous_action:=true"},
+      "trained for state 29 / action 3, but the TORCS task with the configured policy has state 32 / action 3 "
+      "(observe_previous_action true)");
   expectRejected(
       "torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs},
       "/other_angles/torcs_bridge/track_angles is [-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, "

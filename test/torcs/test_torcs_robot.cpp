@@ -26,6 +26,8 @@
 #include "bamddpg/envs/torcs/torcs_race_rotation.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/checkpoint_policy.h"
+#include "bamddpg/run/run_settings.h"
 #include "bamddpg/run/torcs_experiment.h"
 
 using namespace bamddpg;
@@ -541,16 +543,20 @@ TEST(TorcsFaults, TrainingGoesOnWhileTorcsIsKilledTenTimes) {
 
 namespace {
 
-// A policy in the repository drives the real TORCS with its gearbox: its aggregate completes a
-// lap of each of `tracks`. Races in sync mode are deterministic, so this cannot flake.
-void expectTheAggregateLaps(const std::string& path, const Gearbox& gearbox, const std::vector<std::string>& tracks) {
+// A policy in the repository stores the policy of the settings it trained with (`overlay` over
+// the defaults) and, given the defaults, drives the real TORCS with its own: its aggregate
+// completes a lap of each of `tracks`. Races in sync mode are deterministic, so this cannot flake.
+void expectTheAggregateLaps(const std::string& path, const std::string& overlay,
+                            const std::vector<std::string>& tracks) {
   const CheckpointInfo info = inspectCheckpoint(path);
   EXPECT_TRUE(info.actors_only);
   EXPECT_EQ(info.members, 3);
+  EXPECT_EQ(info.policy, torcsPolicySettings(testing_support::shippedTorcsExperiment(overlay).environment.task))
+      << path << " does not store the policy of config/" << overlay;
   Ensemble policy(ensembleConfigFor(info));
   loadCheckpoint(path, policy);
   TorcsEnvironmentConfig defaults = testing_support::shippedTorcsExperiment().environment;
-  defaults.task.gearbox = gearbox;
+  defaults.task = drivingPolicy(path, info, defaults.task).task;
   const TorcsEnvironmentConfig training = testRaces(3115, defaults.spare_port, "shipped", defaults);
   for (const std::string& track : tracks) {
     TorcsEnvironment env(lapCheckRace(training, track));
@@ -568,21 +574,21 @@ void expectTheAggregateLaps(const std::string& path, const Gearbox& gearbox, con
 
 }  // namespace
 
-// policies/aalborg_actors.ckpt: eq. 14, the standard gearbox (docs/experiments/seed_sweeps.md);
+// policies/aalborg_actors.ckpt: eq. 14, the defaults' policy (docs/experiments/seed_sweeps.md);
 // trained on Aalborg, CG1 and CG2 never seen.
 TEST(ShippedPolicy, TheEquation14AggregateLapsAalborgCg1AndCg2) {
-  expectTheAggregateLaps(BAMDDPG_SHIPPED_POLICY, Gearbox{kStandardUpshifts, 0.0}, paperTracks());
+  expectTheAggregateLaps(BAMDDPG_SHIPPED_POLICY, "torcs_policy.yaml", paperTracks());
 }
 
 // policies/racing_actors.ckpt: config/racing.yaml, its gearbox (docs/racing.md); trained on Aalborg.
 TEST(ShippedPolicy, TheRacingAggregateLapsAalborgCg1AndCg2) {
-  expectTheAggregateLaps(BAMDDPG_RACING_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 0.0}, paperTracks());
+  expectTheAggregateLaps(BAMDDPG_RACING_POLICY, "racing.yaml", paperTracks());
 }
 
 // policies/road_actors.ckpt: config/racing_road_pulses.yaml, its gearbox with the downshift margin;
 // trained on eight other road tracks, it laps the three it never saw.
 TEST(ShippedPolicy, TheRoadAggregateLapsAalborgCg1AndCg2) {
-  expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, Gearbox{kCar1Trb1RpmUpshifts, 10.0}, paperTracks());
+  expectTheAggregateLaps(BAMDDPG_ROAD_POLICY, "racing_road_pulses.yaml", paperTracks());
 }
 
 // Stopping a race (SIGTERM to the launcher, as TorcsRace does) leaves neither a torcs-bin nor the

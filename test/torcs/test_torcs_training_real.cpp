@@ -21,6 +21,7 @@
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/EpisodeSummary.h"
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
 #include "bamddpg/run/torcs_experiment.h"
 #include "bamddpg/run/training_run.h"
 #include "bamddpg/util/settings.h"
@@ -98,7 +99,8 @@ TEST(TorcsTrainingReal, OverRosEqualsInProcess) {
   std::vector<bamddpg::EpisodeRecord> in_process;
   bamddpg::trainBamddpg(ensemble, replay, {&torcs}, c.train,
                         [&](const bamddpg::EpisodeRecord& r) { in_process.push_back(r); });
-  bamddpg::saveActors(in_process_actors_file, ensemble);
+  // As the trainer stores them: with the policy of its settings.
+  bamddpg::saveActors(in_process_actors_file, ensemble, bamddpg::torcsPolicySettings(c.environment.task));
   ASSERT_EQ(static_cast<int>(in_process.size()), kEpisodes);
   long steps = 0;
   for (const auto& r : in_process) steps += r.steps;

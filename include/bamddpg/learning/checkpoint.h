@@ -2,7 +2,8 @@
 // actors alone (what driving needs: a small file to ship with a trained policy).
 //
 // File layout (little-endian): magic "BAMDDPG\n", u32 format version, u32 flags, the network
-// shapes, then per member the actor, critic, both targets, both Adam states, with the twin flag
+// shapes, with the policy flag the settings the actors act with (a count, then key and value
+// strings), then per member the actor, critic, both targets, both Adam states, with the twin flag
 // the second critic, its target and Adam state, and the minibatch generator (actors-only flag:
 // the actor alone); with the replay flag the buffer's records in use (version 3: until the buffer
 // is full only its first `size` slots; before, every slot), ring position, bootstrap subsamples
@@ -17,6 +18,7 @@
 
 #include "bamddpg/learning/central_replay.h"
 #include "bamddpg/learning/ensemble.h"
+#include "bamddpg/util/settings.h"
 
 namespace bamddpg {
 
@@ -25,9 +27,9 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Version 2 added the twin critics, version 3 stores only the replay slots in use; files of
-// versions 1 (never twins) and 2 still load.
-constexpr uint32_t kCheckpointVersion = 3;
+// Version 2 added the twin critics, version 3 stores only the replay slots in use, version 4 the
+// policy's settings; files of versions 1 (never twins) to 3 still load.
+constexpr uint32_t kCheckpointVersion = 4;
 
 struct CheckpointInfo {
   uint32_t version = 0;
@@ -40,6 +42,9 @@ struct CheckpointInfo {
   bool actors_only = false;
   bool twin_critics = false;
   bool has_run_state = false;
+  // How the actors act, as settings (a TORCS policy's action repeat, pedals, gearbox and
+  // observation: what the networks alone do not say); empty when the file does not say.
+  SettingsList policy;
 
   // Weights and biases of all its members' networks (actors, and critics whether stored or not).
   double parameters() const;
@@ -51,14 +56,16 @@ struct CheckpointInfo {
 void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr,
                     const std::string* run_state = nullptr);
 
-// Writes only the members' actors: enough to act and aggregate, not to go on training.
-void saveActors(const std::string& path, const Ensemble& ensemble);
+// Writes only the members' actors: enough to act and aggregate, not to go on training; with the
+// `policy` they act with, so that a driver needs nothing but the file.
+void saveActors(const std::string& path, const Ensemble& ensemble, const SettingsList& policy = {});
 
 // Writes into `out` (actors only) every member of the checkpoints `inputs`, in their order: one
 // ensemble whose aggregate is the mean of all their members' actions (a run's last lap checks
-// driven as one, say). Returns its members. Throws CheckpointError when an input cannot be read or
-// its actors' shape differs from the first's.
-int mergeActors(const std::vector<std::string>& inputs, const std::string& out);
+// driven as one, say), stored with the policy of the inputs that store one, else `policy`.
+// Returns its members. Throws CheckpointError when an input cannot be read, its actors' shape
+// differs from the first's, or it stores a policy other than another input's or than `policy`.
+int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy = {});
 
 // Reads only the header (after checking the whole file's checksum). Throws CheckpointError.
 CheckpointInfo inspectCheckpoint(const std::string& path);

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "bamddpg/run/arm_experiment.h"
@@ -26,10 +25,9 @@ TorcsTaskConfig readTorcsPolicy(const SettingsReader& settings);
 Gearbox readGearbox(const SettingsReader& settings);  // gear_upshift_kmh, gear_downshift_margin_kmh
 ArmExperimentConfig readArmExperiment(const SettingsReader& settings);
 
-// Key-value lines in order; a value is YAML text (a number, a word, a [list]).
-using SettingsList = std::vector<std::pair<std::string, std::string>>;
-
 SettingsList torcsSettings(const TorcsExperimentConfig& config);
+// readTorcsPolicy's keys alone: what every actors file of a TORCS run stores (checkpoint_policy.h).
+SettingsList torcsPolicySettings(const TorcsTaskConfig& task);
 SettingsList armSettings(const ArmExperimentConfig& config);
 // "key: value" lines, after a comment saying what wrote them.
 std::string settingsYaml(const SettingsList& settings, const std::string& written_by);

@@ -17,6 +17,7 @@
 #include "bamddpg/learning/train.h"
 #include "bamddpg/learning/training_profile.h"
 #include "bamddpg/run/run_lock.h"
+#include "bamddpg/util/settings.h"
 
 namespace bamddpg {
 
@@ -52,6 +53,8 @@ struct TrainingRunConfig {
   // Also keep every validated ensemble's actors (checks/actors_EPISODE.ckpt, 250 KB each for
   // TORCS), so that a sweep can compare rules for which one to keep after the fact.
   bool keep_every_check = false;
+  // Stored in every actors file the run writes: how its actors act (checkpoint_policy.h).
+  SettingsList actors_policy;
   void validate() const;
 };
 

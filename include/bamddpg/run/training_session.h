@@ -29,12 +29,17 @@ struct RunPlace {
   std::string written_by;  // settings.yaml's first line names it
 };
 
-// What a learner is: its ensemble, replay and training settings (as read by run_settings.h).
+// What a learner is: its ensemble, replay and training settings (as read by run_settings.h), and
+// the policy settings its actors files store (torcsPolicySettings; none for the arm).
 struct Learner {
   EnsembleConfig ensemble;
   ReplayConfig replay;
   TrainConfig train;
+  SettingsList actors_policy;
 };
+
+// A TORCS run's learner, for the tool and trainer_node alike.
+Learner torcsLearner(const TorcsExperimentConfig& experiment);
 
 class TrainingSession {
  public:

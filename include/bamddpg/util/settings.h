@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bamddpg {
@@ -18,6 +19,9 @@ class SettingsError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+// Key-value lines in order; a value is YAML text (a number, a word, a [list]).
+using SettingsList = std::vector<std::pair<std::string, std::string>>;
 
 // A number as the shortest text that reads back to the same double, whatever the locale.
 std::string settingText(double value);

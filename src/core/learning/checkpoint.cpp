@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -24,7 +25,11 @@ constexpr uint32_t kFlagReplay = 1u;
 constexpr uint32_t kFlagActorsOnly = 2u;
 constexpr uint32_t kFlagTwinCritics = 4u;
 constexpr uint32_t kFlagRunState = 8u;
+constexpr uint32_t kFlagPolicy = 16u;
+constexpr uint32_t kKnownFlags = kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState | kFlagPolicy;
 constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
+// A TORCS policy is 7 settings; the bound only keeps a crafted count from asking for memory.
+constexpr uint32_t kMaxPolicySettings = 256;
 // The most weights and biases (actors and critics, all members) a checkpoint may describe: 2^25,
 // 128 MB of floats per copy (networks, targets and two Adam moments make four). The largest
 // ensemble here, 30 members of 300-600 with twin critics, holds 17 million.
@@ -101,18 +106,52 @@ double parameterCount(const MlpShape& shape) {
   return count;
 }
 
-void readFlags(Reader& r, CheckpointInfo& info) {
+// Returns them: the policy's flag has no field of its own (a stored policy is never empty).
+uint32_t readFlags(Reader& r, CheckpointInfo& info) {
   const auto flags = r.get<uint32_t>();
   info.has_replay = (flags & kFlagReplay) != 0;
   info.actors_only = (flags & kFlagActorsOnly) != 0;
   info.twin_critics = (flags & kFlagTwinCritics) != 0;
   info.has_run_state = (flags & kFlagRunState) != 0;
-  if (flags & ~(kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState)) {
-    r.fail("unknown flags " + std::to_string(flags));
-  }
+  if (flags & ~kKnownFlags) r.fail("unknown flags " + std::to_string(flags));
+  if ((flags & kFlagPolicy) != 0 && info.version < 4) r.fail("invalid flags (a policy before version 4)");
   if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
   if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
   if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
+  return flags;
+}
+
+// What makes a stored policy unreadable as settings, or "".
+std::string policyProblem(const SettingsList& policy) {
+  if (policy.size() > kMaxPolicySettings) return "invalid policy size " + std::to_string(policy.size());
+  for (size_t i = 0; i < policy.size(); ++i) {
+    if (policy[i].first.empty()) return "the policy has a setting without a name";
+    for (size_t j = 0; j < i; ++j) {
+      if (policy[j].first == policy[i].first) return "the policy names " + policy[i].first + " twice";
+    }
+  }
+  return "";
+}
+
+void putPolicy(Writer& w, const SettingsList& policy) {
+  w.put<uint32_t>(static_cast<uint32_t>(policy.size()));
+  for (const auto& [key, value] : policy) {
+    w.putString(key);
+    w.putString(value);
+  }
+}
+
+SettingsList getPolicy(Reader& r) {
+  const auto count = r.get<uint32_t>();
+  if (count == 0 || count > kMaxPolicySettings) r.fail("invalid policy size " + std::to_string(count));
+  SettingsList policy;
+  for (uint32_t i = 0; i < count; ++i) {
+    std::string key = r.getString();
+    policy.emplace_back(std::move(key), r.getString());
+  }
+  const std::string problem = policyProblem(policy);
+  if (!problem.empty()) r.fail(problem);
+  return policy;
 }
 
 void checkNetworksFit(Reader& r, const CheckpointInfo& info, size_t file_size) {
@@ -155,13 +194,14 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
     r.fail("format version " + std::to_string(info.version) + ", this build reads versions 1 to " +
            std::to_string(kCheckpointVersion));
   }
-  readFlags(r, info);
+  const uint32_t flags = readFlags(r, info);
   info.members = r.get<int32_t>();
   info.state_size = r.get<int32_t>();
   info.action_size = r.get<int32_t>();
   if (info.members < 1 || info.state_size < 1 || info.action_size < 1) r.fail("invalid sizes in the header");
   info.actor = r.getShape();
   info.critic = r.getShape();
+  if ((flags & kFlagPolicy) != 0) info.policy = getPolicy(r);
   // An ensemble is built from the sizes in the header: they must be the networks' own ends.
   const std::vector<int>& actor = info.actor.layer_sizes;
   const std::vector<int>& critic = info.critic.layer_sizes;
@@ -234,18 +274,22 @@ void writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes)
 }
 
 void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay, bool actors_only,
-                     const std::string* run_state) {
+                     const std::string* run_state, const SettingsList& policy) {
+  const std::string problem = policyProblem(policy);
+  if (!problem.empty()) throw CheckpointError("checkpoint " + path + ": " + problem);
   Writer w;
   for (char c : kMagic) w.put<char>(c);
   w.put<uint32_t>(kCheckpointVersion);
   const bool twins = !actors_only && ensemble.config().member.twin_critics;
   w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
-                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u));
+                  (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u) |
+                  (policy.empty() ? 0u : kFlagPolicy));
   w.put<int32_t>(ensemble.size());
   w.put<int32_t>(ensemble.stateSize());
   w.put<int32_t>(ensemble.actionSize());
   w.putShape(ensemble.config().member.actorShape());
   w.putShape(ensemble.config().member.criticShape());
+  if (!policy.empty()) putPolicy(w, policy);
   putMembers(w, ensemble, actors_only, twins);
   if (replay != nullptr) putReplay(w, *replay, path);
   if (run_state != nullptr) {
@@ -261,21 +305,46 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
 
 void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay,
                     const std::string* run_state) {
-  writeCheckpoint(path, ensemble, replay, false, run_state);
+  writeCheckpoint(path, ensemble, replay, false, run_state, {});
 }
 
-void saveActors(const std::string& path, const Ensemble& ensemble) {
-  writeCheckpoint(path, ensemble, nullptr, true, nullptr);
+void saveActors(const std::string& path, const Ensemble& ensemble, const SettingsList& policy) {
+  writeCheckpoint(path, ensemble, nullptr, true, nullptr, policy);
 }
 
-int mergeActors(const std::vector<std::string>& inputs, const std::string& out) {
+namespace {
+
+// "key: value, not other" for the first setting of `a` that `b` lacks or holds otherwise.
+std::string firstDifference(const SettingsList& a, const SettingsList& b) {
+  for (const auto& [key, value] : a) {
+    const auto found = std::find_if(b.begin(), b.end(), [&key = key](const auto& kv) { return kv.first == key; });
+    if (found == b.end()) return key + ": " + value + ", not set";
+    if (found->second != value) return key + ": " + value + ", not " + found->second;
+  }
+  return "other settings";
+}
+
+}  // namespace
+
+int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy) {
   if (inputs.empty()) throw CheckpointError("merge: no checkpoints to merge");
   std::vector<CheckpointInfo> infos;
   int members = 0;
+  SettingsList merged_policy = policy;
+  std::string policy_origin = "the policy given";
   for (const std::string& in : inputs) {
     infos.push_back(inspectCheckpoint(in));
     if (infos.back().actor != infos.front().actor) {  // the actor's input size is the state size
       throw CheckpointError("merge: " + in + "'s actors differ in shape from " + inputs.front() + "'s");
+    }
+    // Members that act with other settings (another gearbox, say) would not drive as one.
+    const SettingsList& stored = infos.back().policy;
+    if (!stored.empty() && merged_policy.empty()) {
+      merged_policy = stored;
+      policy_origin = in + "'s";
+    } else if (!stored.empty() && stored != merged_policy) {
+      throw CheckpointError("merge: " + in + " stores a policy other than " + policy_origin + " (" +
+                            firstDifference(stored, merged_policy) + ")");
     }
     members += infos.back().members;
   }
@@ -294,7 +363,7 @@ int mergeActors(const std::vector<std::string>& inputs, const std::string& out) 
       merged.member(next).actor().params() = source.member(m).actor().params();
     }
   }
-  saveActors(out, merged);
+  saveActors(out, merged, merged_policy);
   return members;
 }
 

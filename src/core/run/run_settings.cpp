@@ -192,16 +192,21 @@ SettingsList torcsSettings(const TorcsExperimentConfig& c) {
                      {"reward_beta", settingText(task.reward.beta)},
                      {"max_steps", std::to_string(task.episode.max_steps)},
                      {"no_progress_steps", std::to_string(task.episode.no_progress_steps)},
-                     {"min_progress", settingText(task.episode.min_progress)},
-                     {"action_repeat", std::to_string(task.action_repeat)},
-                     {"brake_mapping", brakeMappingName(task.pedals.brake)},
-                     {"pedals", pedalsName(task.pedals.pedals)},
-                     {"observe_previous_action", task.observe_previous_action ? "true" : "false"},
-                     {"track_angles", numbers(task.track_angles)},
-                     {"gear_upshift_kmh", numbers(task.gearbox.upshifts)},
-                     {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)},
-                     {"track", tracks(c.environment)}});
+                     {"min_progress", settingText(task.episode.min_progress)}});
+  const SettingsList policy = torcsPolicySettings(task);
+  s.insert(s.end(), policy.begin(), policy.end());
+  s.push_back({"track", tracks(c.environment)});
   return s;
+}
+
+SettingsList torcsPolicySettings(const TorcsTaskConfig& task) {
+  return {{"action_repeat", std::to_string(task.action_repeat)},
+          {"brake_mapping", brakeMappingName(task.pedals.brake)},
+          {"pedals", pedalsName(task.pedals.pedals)},
+          {"observe_previous_action", task.observe_previous_action ? "true" : "false"},
+          {"track_angles", numbers(task.track_angles)},
+          {"gear_upshift_kmh", numbers(task.gearbox.upshifts)},
+          {"gear_downshift_margin_kmh", settingText(task.gearbox.downshift_margin)}};
 }
 
 SettingsList armSettings(const ArmExperimentConfig& c) {

@@ -266,7 +266,7 @@ std::string TrainingRun::timeBreakdown() const {
 
 void TrainingRun::saveActorsOrWarn(const std::string& file) {
   try {
-    saveActors(file, ensemble_);
+    saveActors(file, ensemble_, config_.actors_policy);
   } catch (const CheckpointError& e) {
     std::fprintf(stderr, "training run: %s; training goes on\n", e.what());
   }

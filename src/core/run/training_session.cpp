@@ -33,8 +33,9 @@ std::map<std::string, std::string> savedValues(const std::string& text) {
   return values;
 }
 
-TrainingRunConfig runConfig(const RunPlan& plan, const RunPlace& place) {
+TrainingRunConfig runConfig(const Learner& learner, const RunPlan& plan, const RunPlace& place) {
   TrainingRunConfig rc;
+  rc.actors_policy = learner.actors_policy;
   rc.directory = place.directory;
   rc.chunk_episodes = plan.check_every;
   rc.minutes = plan.minutes;
@@ -65,6 +66,10 @@ const RunPlace& checkedPlace(const RunPlace& place, const SettingsList& settings
 
 }  // namespace
 
+Learner torcsLearner(const TorcsExperimentConfig& c) {
+  return {c.ensemble, c.replay, c.train, torcsPolicySettings(c.environment.task)};
+}
+
 std::vector<std::string> changedSettings(const std::string& saved, const SettingsList& given) {
   const std::map<std::string, std::string> values = savedValues(saved);
   std::vector<std::string> changed;
@@ -83,8 +88,8 @@ TrainingSession::TrainingSession(const Learner& learner, const RunPlan& plan, co
     : ensemble(learner.ensemble),
       replay(learner.replay, ensemble.stateSize(), ensemble.actionSize(), learner.ensemble.members,
              replaySeed(learner.ensemble.seed)),
-      run(ensemble, replay, std::move(environments), learner.train, runConfig(plan, checkedPlace(place, settings)),
-          std::move(validator), std::move(columns)) {
+      run(ensemble, replay, std::move(environments), learner.train,
+          runConfig(learner, plan, checkedPlace(place, settings)), std::move(validator), std::move(columns)) {
   if (!run.resumed() || place.accept_changed_settings) {
     writeTextFile(place.directory + "/" + kSettingsFile, settingsYaml(settings, place.written_by));
   }
