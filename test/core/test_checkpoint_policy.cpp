@@ -53,9 +53,8 @@ TEST_F(CheckpointPolicy, AFileDrivesWithThePolicyItStoresAndNamesWhatItOverrides
   ASSERT_EQ(p.overridden.size(), 2u);
   EXPECT_EQ(p.overridden[0], "gear_upshift_kmh: [83, 131, 178, 227, 277] (configured: [50, 80, 110, 140, 170])");
   EXPECT_EQ(p.overridden[1], "gear_downshift_margin_kmh: 10 (configured: 0)");
-  EXPECT_EQ(describeDrivingPolicy("F", p),
-            "F drives with the policy it stores, where the configured one differs: " + p.overridden[0] + "; " +
-                p.overridden[1]);
+  EXPECT_EQ(describeDrivingPolicy("F", p), "F drives with the policy it stores, where the configured one differs: " +
+                                               p.overridden[0] + "; " + p.overridden[1]);
   const DrivingPolicy same = drivingPolicy(path_, inspectCheckpoint(path_), road_);
   EXPECT_TRUE(same.overridden.empty());
   EXPECT_EQ(describeDrivingPolicy("F", same), "F drives with the policy it stores (the configured one)");
