@@ -258,6 +258,8 @@ if(CATKIN_ENABLE_TESTING)
   # Settings both ways: the shipped YAML, a run's settings.yaml, the tools' flags.
   catkin_add_gtest(test_checkpoint_policy test/core/test_checkpoint_policy.cpp)
   target_link_libraries(test_checkpoint_policy bamddpg_core bamddpg_tool_settings gtest_main)
+  target_compile_definitions(test_checkpoint_policy PRIVATE BAMDDPG_MERGE_TOOL="$<TARGET_FILE:bamddpg_merge_actors>")
+  add_dependencies(test_checkpoint_policy bamddpg_merge_actors)
   catkin_add_gtest(test_run_settings test/core/test_run_settings.cpp)
   target_link_libraries(test_run_settings bamddpg_core bamddpg_tool_settings gtest_main)
   target_compile_definitions(test_run_settings PRIVATE BAMDDPG_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <string>
 
+#include "../common/child_process.h"
 #include "../common/shipped_settings.h"
 #include "bamddpg/run/checkpoint_policy.h"
 #include "bamddpg/run/run_settings.h"
@@ -92,6 +94,31 @@ TEST_F(CheckpointPolicy, AStoredPolicyThatDoesNotReadOrFitIsRefusedNamingTheFile
   observing.observe_previous_action = true;
   saveActors(path_, actorsFor(road_), torcsPolicySettings(observing));  // 29 inputs, a policy of 32
   EXPECT_THROW(drivingPolicy(path_, inspectCheckpoint(path_), road_), CheckpointError);
+}
+
+// bamddpg_merge_actors --policy: how an older file is given the policy of a settings file.
+TEST_F(CheckpointPolicy, TheMergeToolStoresTheSettingsFilesPolicyAndRefusesAnother) {
+  saveActors(path_, actorsFor(road_));
+  const std::string out = path_ + ".stamped", log = path_ + ".log";
+  const std::string road_yaml = tools::configDirectory() + "/racing_road_pulses.yaml";
+  auto tool = bamddpg_test::spawn({BAMDDPG_MERGE_TOOL, "--policy", road_yaml, out, path_}, log);
+  ASSERT_EQ(tool.wait(30), 0) << tool.output();
+  EXPECT_EQ(inspectCheckpoint(out).policy, torcsPolicySettings(road_));
+  // Stamped again with another configuration's policy: refused, naming the key, nothing written.
+  const std::string again = path_ + ".again";
+  tool =
+      bamddpg_test::spawn({BAMDDPG_MERGE_TOOL, "--policy", tools::configDirectory() + "/racing.yaml", again, out}, log);
+  EXPECT_EQ(tool.wait(30), 1);
+  EXPECT_NE(tool.output().find("stores a policy other than the policy given (gear_downshift_margin_kmh: 10, not 0)"),
+            std::string::npos)
+      << tool.output();
+  EXPECT_FALSE(std::ifstream(again).good());
+  tool = bamddpg_test::spawn({BAMDDPG_MERGE_TOOL, "--policy", road_yaml + ".missing", again, path_}, log);
+  EXPECT_EQ(tool.wait(30), 1);
+  EXPECT_NE(tool.output().find(".missing"), std::string::npos) << tool.output();
+  tool = bamddpg_test::spawn({BAMDDPG_MERGE_TOOL, out, path_}, log);  // one input, no --policy: nothing to do
+  EXPECT_EQ(tool.wait(30), 2);
+  for (const std::string& p : {out, log}) std::remove(p.c_str());
 }
 
 TEST_F(CheckpointPolicy, ATorcsRunsActorsStoreEveryPolicyKeyOfItsSettings) {
