@@ -40,6 +40,7 @@ class MessageLog {
     std::lock_guard<std::mutex> lock(mutex_);
     return messages_;
   }
+  uint32_t publishers() const { return sub_.getNumPublishers(); }
 
  private:
   ros::Subscriber sub_;

@@ -177,15 +177,9 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
       "/tmp/bamddpg_torcs_inference_test.log");
   ros::NodeHandle nh;
   bamddpg_test::DiagnosticsWatch diagnostics(nh, "torcs_inference: Inference");
-  std::mutex mutex;
-  std::vector<bamddpg::CarCommand> commands;
-  auto command_sub =
-      nh.subscribe<bamddpg::CarCommand>("/tinf/car_command", 20, [&](const bamddpg::CarCommand::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        commands.push_back(*m);
-      });
+  bamddpg_test::MessageLog<bamddpg::CarCommand> log(nh, "/tinf/car_command", 20);
   auto state_pub = nh.advertise<bamddpg::CarState>("/tinf/car_state", 20);
-  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
+  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && log.publishers() > 0; }, 20))
       << node.output();
 
   // Race 7, steps 0..4: sensors that change every packet; step 3's are broken.
@@ -203,13 +197,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   }
   for (size_t k = 0; k < states.size(); ++k) {
     state_pub.publish(states[k]);
-    ASSERT_TRUE(waitUntil(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex);
-          return commands.size() > k;
-        },
-        5))
-        << "no answer to step " << k;
+    ASSERT_TRUE(waitUntil([&] { return log.size() > k; }, 5)) << "no answer to step " << k;
   }
   const auto expected = [&](const bamddpg::CarState& acted_on, const bamddpg::CarState& answering) {
     float observation[bamddpg::kTorcsStateSize], mean[bamddpg::kTorcsActionSize], spread[bamddpg::kTorcsActionSize];
@@ -221,7 +209,7 @@ TEST(TorcsInference, AnswersEveryPacketActsEveryRepeatAndRefusesNonFiniteSensors
   };
   // Step 0 acts, 1 holds, 2 is refused (step 0's action held), 3 acts (the retry), 4 holds.
   const std::vector<size_t> acted_on = {0, 0, 0, 3, 3};
-  std::lock_guard<std::mutex> lock(mutex);
+  const std::vector<bamddpg::CarCommand> commands = log.messages();
   ASSERT_EQ(commands.size(), states.size());
   for (size_t k = 0; k < states.size(); ++k) {
     const bamddpg::CarCommand want = expected(states[acted_on[k]], states[k]);
@@ -311,15 +299,9 @@ TEST(TorcsInference, ACheckpointStoringItsPolicyDrivesWithItOverTheParameters) {
   auto node = spawnDriver("torcs_stamped", "tstamp", {"_give_up_after:=0", "_races:=0", "_wait_for_recorder:=false"},
                           bamddpg::torcsPolicySettings(trained));
   ros::NodeHandle nh;
-  std::mutex mutex;
-  std::vector<bamddpg::CarCommand> commands;
-  auto command_sub =
-      nh.subscribe<bamddpg::CarCommand>("/tstamp/car_command", 5, [&](const bamddpg::CarCommand::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        commands.push_back(*m);
-      });
+  bamddpg_test::MessageLog<bamddpg::CarCommand> log(nh, "/tstamp/car_command", 5);
   auto state_pub = nh.advertise<bamddpg::CarState>("/tstamp/car_state", 5);
-  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && command_sub.getNumPublishers() > 0; }, 20))
+  ASSERT_TRUE(waitUntil([&] { return state_pub.getNumSubscribers() > 0 && log.publishers() > 0; }, 20))
       << node.output();
   bamddpg::CarState s;
   s.race = 1;
@@ -327,16 +309,10 @@ TEST(TorcsInference, ACheckpointStoringItsPolicyDrivesWithItOverTheParameters) {
     s.step = step;
     s.speed_x = 10.0 + 10.0 * step;  // new sensors every packet: an action every packet would change
     state_pub.publish(s);
-    ASSERT_TRUE(waitUntil(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex);
-          return commands.size() > step;
-        },
-        5))
-        << "no answer to step " << step << "\n"
-        << node.output();
+    ASSERT_TRUE(waitUntil([&] { return log.size() > step; }, 5)) << "no answer to step " << step << "\n"
+                                                                 << node.output();
   }
-  std::lock_guard<std::mutex> lock(mutex);
+  const std::vector<bamddpg::CarCommand> commands = log.messages();
   EXPECT_EQ(commands[0].upshift_kmh,
             std::vector<double>(bamddpg::kCar1Trb1RpmUpshifts.begin(), bamddpg::kCar1Trb1RpmUpshifts.end()));
   EXPECT_EQ(commands[0].downshift_margin_kmh, 7.5);
