@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -257,6 +258,20 @@ TEST(RunSettings, ChangedSettingsAreListedWithBothValues) {
   EXPECT_EQ(changedSettings(saved, other), std::vector<std::string>{"gamma: 0.99 -> 0.9"});
   // An older file without a key, or with quoted strings (trainer_node's), is not a change.
   EXPECT_TRUE(changedSettings("track: \"road/aalborg\"\n", run).empty());
+}
+
+// What the resume check, a driver's policy line and the merge tool report from.
+TEST(RunSettings, SettingChangesListTheKeysThatDifferOrAreMissingInTheFirstListsOrder) {
+  const SettingsList list{{"b", "2"}, {"a", "1"}, {"c", "[1, 2]"}};
+  EXPECT_TRUE(settingChanges(list, {{"c", "[1, 2]"}, {"a", "1"}, {"b", "2"}, {"extra", "0"}}).empty());
+  const std::vector<SettingChange> changes = settingChanges(list, {{"c", "[1, 3]"}, {"a", "1"}});
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[0].key, "b");
+  EXPECT_EQ(changes[0].value, "2");
+  EXPECT_FALSE(changes[0].other.has_value());
+  EXPECT_EQ(changes[1].key, "c");
+  EXPECT_EQ(changes[1].value, "[1, 2]");
+  EXPECT_EQ(changes[1].other, std::optional<std::string>("[1, 3]"));
 }
 
 TEST(RunSettings, NumbersReadBackExactly) {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,16 @@ class SettingsError : public std::invalid_argument {
 
 // Key-value lines in order; a value is YAML text (a number, a word, a [list]).
 using SettingsList = std::vector<std::pair<std::string, std::string>>;
+
+// A key two settings lists disagree on: `other` is the second list's value, none when it lacks the key.
+struct SettingChange {
+  std::string key;
+  std::string value;
+  std::optional<std::string> other;
+};
+// The keys of `list` that `other` holds with another value or lacks, in `list`'s order: how a
+// resumed run's, a checkpoint's and a merge's settings are told apart.
+std::vector<SettingChange> settingChanges(const SettingsList& list, const SettingsList& other);
 
 // A number as the shortest text that reads back to the same double, whatever the locale.
 std::string settingText(double value);

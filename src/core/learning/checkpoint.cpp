@@ -2,7 +2,6 @@
 
 #include <sys/stat.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -316,12 +315,10 @@ namespace {
 
 // "key: value, not other" for the first setting of `a` that `b` lacks or holds otherwise.
 std::string firstDifference(const SettingsList& a, const SettingsList& b) {
-  for (const auto& [key, value] : a) {
-    const auto found = std::find_if(b.begin(), b.end(), [&key = key](const auto& kv) { return kv.first == key; });
-    if (found == b.end()) return key + ": " + value + ", not set";
-    if (found->second != value) return key + ": " + value + ", not " + found->second;
-  }
-  return "other settings";
+  const std::vector<SettingChange> changes = settingChanges(a, b);
+  if (changes.empty()) return "other settings";
+  const SettingChange& first = changes.front();
+  return first.key + ": " + first.value + ", not " + first.other.value_or("set");
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
 #include "bamddpg/run/checkpoint_policy.h"
 
-#include <map>
 #include <memory>
 
 #include "bamddpg/run/run_settings.h"
@@ -19,13 +18,9 @@ void setPolicy(const TorcsTaskConfig& policy, TorcsTaskConfig& task) {
 }
 
 std::vector<std::string> differences(const SettingsList& stored, const SettingsList& configured) {
-  const std::map<std::string, std::string> other(configured.begin(), configured.end());
   std::vector<std::string> lines;
-  for (const auto& [key, value] : stored) {
-    const auto found = other.find(key);
-    if (found != other.end() && found->second != value) {
-      lines.push_back(key + ": " + value + " (configured: " + found->second + ")");
-    }
+  for (const SettingChange& change : settingChanges(stored, configured)) {
+    if (change.other) lines.push_back(change.key + ": " + change.value + " (configured: " + *change.other + ")");
   }
   return lines;
 }

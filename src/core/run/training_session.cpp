@@ -71,13 +71,12 @@ Learner torcsLearner(const TorcsExperimentConfig& c) {
 }
 
 std::vector<std::string> changedSettings(const std::string& saved, const SettingsList& given) {
+  SettingsList now;
+  for (const auto& [key, value] : given) now.emplace_back(key, bare(value));
   const std::map<std::string, std::string> values = savedValues(saved);
   std::vector<std::string> changed;
-  for (const auto& [key, value] : given) {
-    const auto found = values.find(key);
-    if (found != values.end() && found->second != bare(value)) {
-      changed.push_back(key + ": " + found->second + " -> " + value);
-    }
+  for (const SettingChange& change : settingChanges(now, SettingsList(values.begin(), values.end()))) {
+    if (change.other) changed.push_back(change.key + ": " + *change.other + " -> " + change.value);
   }
   return changed;
 }

@@ -25,6 +25,20 @@ bool parseNumber(const std::string& text, T& out) {
 
 }  // namespace
 
+std::vector<SettingChange> settingChanges(const SettingsList& list, const SettingsList& other) {
+  const std::map<std::string, std::string> values(other.begin(), other.end());
+  std::vector<SettingChange> changes;
+  for (const auto& [key, value] : list) {
+    const auto found = values.find(key);
+    if (found == values.end()) {
+      changes.push_back({key, value, std::nullopt});
+    } else if (found->second != value) {
+      changes.push_back({key, value, found->second});
+    }
+  }
+  return changes;
+}
+
 std::string settingText(double v) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
