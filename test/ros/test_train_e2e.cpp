@@ -1,6 +1,5 @@
 // End to end over ROS (train_e2e.test): trainer_node learns on arm_sim_node while rosbag records.
 // The learning must show in the returns, and the bag must hold what was sent.
-#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -11,7 +10,6 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <mutex>
 #include <numeric>
 
 #include "bamddpg/EpisodeSummary.h"
@@ -40,31 +38,13 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
     }
   } stop_recorder{recorder};
   ros::NodeHandle nh;
-  std::mutex mutex;
-  std::vector<bamddpg::EpisodeSummary> episodes;
-  auto sub =
-      nh.subscribe<bamddpg::EpisodeSummary>("/trainer/episode", 1000, [&](const bamddpg::EpisodeSummary::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        episodes.push_back(*m);
-      });
-  std::map<std::string, std::string> diagnostics;  // the trainer's latest "Training" status
-  auto diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& array) {
-        std::lock_guard<std::mutex> lock(mutex);
-        for (const auto& status : array->status) {
-          if (status.name.find("Training") == std::string::npos) continue;
-          for (const auto& kv : status.values) diagnostics[kv.key] = kv.value;
-        }
-      });
+  bamddpg_test::MessageLog<bamddpg::EpisodeSummary> episode_log(nh, "/trainer/episode");
+  bamddpg_test::DiagnosticsWatch diagnostics(nh, "Training");  // the trainer's latest status
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(400.0);
   bool saved = false;
   for (;;) {
-    int done = 0;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      done = static_cast<int>(episodes.size());
-      if (done >= kEpisodes) break;
-    }
+    const int done = static_cast<int>(episode_log.size());
+    if (done >= kEpisodes) break;
     if (!saved && done >= kEpisodes / 2) {
       // The save service in the middle of training: a whole ensemble, served between two steps.
       std_srvs::Trigger save;
@@ -81,7 +61,8 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
   recorder.interrupt();
   ASSERT_EQ(recorder.wait(30.0), 0) << recorder.output();
 
-  std::lock_guard<std::mutex> lock(mutex);
+  const std::vector<bamddpg::EpisodeSummary> episodes = episode_log.messages();
+  ASSERT_GE(episodes.size(), static_cast<size_t>(kEpisodes));
   long steps = 0;
   for (int e = 0; e < kEpisodes; ++e) {
     EXPECT_EQ(episodes[static_cast<size_t>(e)].episode, static_cast<uint32_t>(e));
@@ -139,13 +120,13 @@ TEST(TrainOverRos, ReturnsImproveAndTheBagHoldsTheRun) {
   const char* const kNonFinite = "states not finite (episodes cut, races replaced)";
   for (const char* key : {"episodes", "episodes per second", "member updates per second", "replay size",
                           "seconds since the last checkpoint", kNonFinite}) {
-    EXPECT_EQ(diagnostics.count(key), 1u) << "no '" << key << "' in the trainer's diagnostics";
+    EXPECT_NE(diagnostics.value(key), "") << "no '" << key << "' in the trainer's diagnostics";
   }
-  if (diagnostics.count("replay size")) {
-    EXPECT_GT(std::stol(diagnostics["replay size"]), 1000);
+  if (!diagnostics.value("replay size").empty()) {
+    EXPECT_GT(std::stol(diagnostics.value("replay size")), 1000);
   }
-  if (diagnostics.count(kNonFinite)) {
-    EXPECT_EQ(diagnostics[kNonFinite], "0") << "the arm sends only finite states";
+  if (!diagnostics.value(kNonFinite).empty()) {
+    EXPECT_EQ(diagnostics.value(kNonFinite), "0") << "the arm sends only finite states";
   }
   // The run directory holds the parameters the trainer ran with, under the YAML's keys.
   std::ifstream settings("/tmp/bamddpg_e2e_test/settings.yaml");
