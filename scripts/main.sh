@@ -51,8 +51,14 @@ lib="$workspace/devel/lib/bamddpg"
 if [ "$shipped" = 1 ]; then
   echo "== 1. The shipped policy ($(basename "$policy")), 5000 steps of each track (roslaunch bamddpg eval_torcs.launch)"
   mkdir -p "$out/shipped"
-  roslaunch bamddpg eval_torcs.launch checkpoint:="$policy" settings:="$settings" out:="$out/shipped" \
-    port:=3081 > "$out/shipped/eval.log" 2>&1 || { tail -n 30 "$out/shipped/eval.log" >&2; exit 1; }
+  rm -f "$out/shipped/table4.md"
+  # roslaunch ends with 0 when a required node dies: the table says whether the evaluator finished.
+  if ! roslaunch bamddpg eval_torcs.launch checkpoint:="$policy" settings:="$settings" out:="$out/shipped" \
+    port:=3081 > "$out/shipped/eval.log" 2>&1 || [ ! -s "$out/shipped/table4.md" ]; then
+    tail -n 30 "$out/shipped/eval.log" >&2
+    echo "main.sh: the shipped policy's evaluation failed (log: $out/shipped/eval.log)" >&2
+    exit 1
+  fi
   cat "$out/shipped/table4.md"
 fi
 
