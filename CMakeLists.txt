@@ -293,8 +293,9 @@ if(CATKIN_ENABLE_TESTING)
       BAMDDPG_TORCS_DRIVER_DIR="${BAMDDPG_TORCS_DRIVER_DIR}"
       BAMDDPG_SHIPPED_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/aalborg_actors.ckpt"
       BAMDDPG_RACING_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/racing_actors.ckpt"
-      BAMDDPG_ROAD_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/road_actors.ckpt")
-    add_dependencies(test_torcs_robot bamddpg_scr)
+      BAMDDPG_ROAD_POLICY="${CMAKE_CURRENT_SOURCE_DIR}/policies/road_actors.ckpt"
+      BAMDDPG_SCR_DRIVE="$<TARGET_FILE:bamddpg_scr_drive>")
+    add_dependencies(test_torcs_robot bamddpg_scr bamddpg_scr_drive)
     # A short training with the default settings whose aggregate must lap Aalborg (deterministic).
     # Deterministic for one instruction set: another sums the products' terms in another order and
     # so learns another run. Seed 4's first lap-completing check (bamddpg_torcs_experiment --seed 4

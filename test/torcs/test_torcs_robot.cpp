@@ -35,10 +35,10 @@ using namespace bamddpg;
 namespace {
 
 // A port of its own per test, away from the SCR default 3001 a user's race may hold.
-bamddpg_test::Child startRace(int port, bool sync, const std::string& name) {
+bamddpg_test::Child startRace(int port, bool sync, const std::string& name, const std::string& track = "road/aalborg") {
   std::vector<std::string> argv = {"bash",         BAMDDPG_TORCS_RACE,
                                    "--driver-dir", BAMDDPG_TORCS_DRIVER_DIR,
-                                   "--track",      "road/aalborg",
+                                   "--track",      track,
                                    "--laps",       "1",
                                    "--port",       std::to_string(port),
                                    "--time-limit", "120",
@@ -276,6 +276,49 @@ TEST(TorcsRobot, WithoutAnswersTheRaceGoesOnAfterTheWindow) {
   for (int step = 0; step < 100; ++step) ASSERT_EQ(client.receive(5.0, s), ScrClientEvent::kSensors) << step;
   EXPECT_GT(s.cur_lap_time, -1.0);
   endRace(race, "silent");
+}
+
+// bamddpg_scr_drive --brake: why the learned drivers brake at about half the pedal (docs/racing.md).
+// From 200 km/h on michigan's straight, the full pedal locks car1-trb1's front wheels at once
+// and the car goes on straight whatever it steers; half the pedal or a slip limit keeps them
+// turning and the car steers, at a longer stop.
+double reported(const std::string& output, const std::string& key) {
+  const size_t at = output.find("\n" + key + ": ");
+  return at == std::string::npos ? std::nan("") : std::atof(output.c_str() + at + key.size() + 3);
+}
+
+TEST(TorcsRobot, AFullBrakeLocksTheFrontWheelsWhereHalfOfItOrASlipLimitSteers) {
+  struct Case {
+    std::vector<std::string> flags;
+    bool locks;
+  };
+  std::vector<double> distances;
+  for (const Case& c : {Case{{"--brake", "1"}, true}, Case{{"--brake", "0.5"}, false},
+                        Case{{"--brake", "1", "--brake-slip-limit", "0.2"}, false}}) {
+    auto race = startRace(3134, true, "brake", "oval/michigan");
+    std::vector<std::string> argv = {
+        BAMDDPG_SCR_DRIVE,    "--port", "3134",          "--upshifts", "83,131,178,227,277",
+        "--downshift-margin", "10",     "--brake-steer", "0.3"};
+    argv.insert(argv.end(), c.flags.begin(), c.flags.end());
+    auto tool = bamddpg_test::spawn(argv, "/tmp/bamddpg_torcs_test_brake_drive.log");
+    ASSERT_EQ(tool.wait(120.0), 0) << tool.output();
+    const std::string out = "\n" + tool.output();
+    const std::string what = ::testing::PrintToString(c.flags) + "\n" + tool.output();
+    EXPECT_NE(out.find("\nending: braked\n"), std::string::npos) << what;
+    if (c.locks) {
+      EXPECT_GE(reported(out, "front_locked_after_s"), 0.0) << what;
+      EXPECT_LT(reported(out, "front_locked_after_s"), 0.3) << what;
+      EXPECT_LT(reported(out, "track_pos_change"), 0.0) << "steering left did not move it left: " << what;
+    } else {
+      EXPECT_EQ(reported(out, "front_locked_after_s"), -1.0) << what;
+      EXPECT_GT(reported(out, "track_pos_change"), 0.1) << "steering left moved it left: " << what;
+    }
+    distances.push_back(reported(out, "braking_m"));
+    endRace(race, "brake");
+  }
+  ASSERT_EQ(distances.size(), 3u);
+  EXPECT_LT(distances[0], distances[1]) << "locked, the car still stops shortest";
+  EXPECT_LT(distances[0], distances[2]);
 }
 
 TEST(TorcsEnvironment, EpisodesAreRacesWithEquation14RewardsAndTheSameStart) {
