@@ -44,8 +44,10 @@ struct BrakingResult {
   bool started = false;
   bool done = false;
   double start_dist = 0.0, start_time = 0.0, start_track_pos = 0.0;
-  std::array<double, 4> wheel_radius{};  // m, from the wheels' and the car's speed as it began
-  double front_locked_after = -1.0;      // s; -1: never
+  // m, from the wheels' and the car's speed as it began (at full throttle the driven wheels spin a
+  // little faster than the road, so their slip reads a little high)
+  std::array<double, 4> wheel_radius{};
+  double front_locked_after = -1.0;  // s; -1: never
   double distance = 0.0, seconds = 0.0, track_pos_change = 0.0;
 };
 
