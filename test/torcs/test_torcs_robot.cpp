@@ -308,10 +308,10 @@ TEST(TorcsRobot, AFullBrakeLocksTheFrontWheelsWhereHalfOfItOrASlipLimitSteers) {
     if (c.locks) {
       EXPECT_GE(reported(out, "front_locked_after_s"), 0.0) << what;
       EXPECT_LT(reported(out, "front_locked_after_s"), 0.3) << what;
-      EXPECT_LT(reported(out, "track_pos_change"), 0.0) << "steering left did not move it left: " << what;
+      EXPECT_LT(reported(out, "track_pos_change"), 0.0) << "locked, it moved left all the same: " << what;
     } else {
       EXPECT_EQ(reported(out, "front_locked_after_s"), -1.0) << what;
-      EXPECT_GT(reported(out, "track_pos_change"), 0.1) << "steering left moved it left: " << what;
+      EXPECT_GT(reported(out, "track_pos_change"), 0.1) << "steering left did not move it left: " << what;
     }
     distances.push_back(reported(out, "braking_m"));
     endRace(race, "brake");
