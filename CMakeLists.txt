@@ -72,6 +72,7 @@ add_library(bamddpg_learning SHARED
   src/core/learning/mlp.cpp
   src/core/learning/ou_noise.cpp
   src/core/learning/replay_buffer.cpp
+  src/core/learning/return_window.cpp
   src/core/learning/train.cpp
   src/core/learning/training_profile.cpp
   src/core/learning/update_scheduler.cpp
@@ -223,6 +224,7 @@ if(CATKIN_ENABLE_TESTING)
     test_mlp
     test_adam
     test_replay
+    test_return_window
     test_bootstrap
     test_ou_noise
     test_ensemble

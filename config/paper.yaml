@@ -6,6 +6,7 @@ actor_preactivation_penalty: 0.0
 twin_critics: false        # no TD3: one critic, no target smoothing, an actor step per critic step
 target_noise: 0.0
 policy_delay: 1
+n_step: 1                  # one-step targets, as eq. 4
 brake_mapping: affine      # Table 3's brake from the actor's [-1, 1]
 pedals: both
 observe_previous_action: false

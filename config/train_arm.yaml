@@ -25,6 +25,7 @@ replay_capacity: 50000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000
 updates_per_step: 1      # updates of every member per environment step (Algorithm 1: 1)
+n_step: 1                # rewards per stored transition: the critic's target bootstraps n steps on (Algorithm 1: 1)
 noise_theta: 0.15        # Ornstein-Uhlenbeck, per action dimension, fresh each episode
 noise_sigma: 0.3
 noise_dt: 1.0

@@ -27,6 +27,7 @@ replay_capacity: 100000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000
 updates_per_step: 1      # updates of every member per environment step (Algorithm 1: 1)
+n_step: 1                # rewards per stored transition: the critic's target bootstraps n steps on (Algorithm 1: 1)
 # Ornstein-Uhlenbeck per action, fresh each episode, in the actor's [-1, 1], centred on the
 # actor's own action (mu 0): a mean offset leaves the actor's own actions unexplored.
 noise_steer_theta: 0.6

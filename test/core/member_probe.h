@@ -35,12 +35,13 @@ struct Record {
 };
 
 // The replay holds one record, so every minibatch is that record.
-inline CentralReplay replayOf(const Record& record, bool terminal) {
+// `steps`: the environment steps the record spans (an n-step return).
+inline CentralReplay replayOf(const Record& record, bool terminal, int steps = 1) {
   ReplayConfig rc;
   rc.capacity = 1;
   rc.subsample_ratio = 1.0;
   CentralReplay replay(rc, kState, kAction, 1, 3);
-  replay.store(TransitionView{record.s, record.a, record.r, record.s2, terminal});
+  replay.store(TransitionView{record.s, record.a, record.r, record.s2, terminal, steps});
   return replay;
 }
 

@@ -418,6 +418,46 @@ TEST_F(CheckpointTest, VersionOneFilesStillLoad) {
   expectSameMembers(trained_, loaded);
 }
 
+namespace {
+// Where the replay's records begin in a file: found by their bytes (the states are random).
+size_t recordsOffset(const std::vector<uint8_t>& bytes, const ReplayBuffer& buffer) {
+  const auto* first = reinterpret_cast<const uint8_t*>(buffer.records().data());
+  const size_t length = static_cast<size_t>(buffer.recordSize()) * sizeof(Scalar);
+  const auto at = std::search(bytes.begin(), bytes.end(), first, first + length);
+  return at == bytes.end() ? bytes.size() : static_cast<size_t>(at - bytes.begin());
+}
+}  // namespace
+
+// Version 5 stores a record's step count where version 4 had 1 for terminal and 0 for not: such
+// a file loads with one step each, the terminal ones negated; a count of 0 is refused.
+TEST_F(CheckpointTest, VersionFourRecordsLoadAsOneStepEachAndAZeroStepCountIsRefused) {
+  std::vector<uint8_t> bytes = readBytes(path_);
+  const size_t offset = recordsOffset(bytes, replay_.buffer());
+  ASSERT_LT(offset, bytes.size()) << "the records were not found in the file";
+  const size_t record_bytes = static_cast<size_t>(replay_.buffer().recordSize()) * sizeof(Scalar);
+  std::vector<uint8_t> zero_steps = bytes;
+  for (Index slot = 0; slot < replay_.size(); ++slot) {
+    const Scalar old_end = replay_.buffer().terminal(slot) ? Scalar(1) : Scalar(0);
+    std::memcpy(bytes.data() + offset + (slot + 1) * record_bytes - sizeof(Scalar), &old_end, sizeof(Scalar));
+  }
+  bytes[8] = 4;
+  fixChecksum(bytes);
+  writeBytes(path_, bytes);
+  Ensemble loaded(config(99));
+  CentralReplay loaded_replay(replayConfig(), 3, 2, 2, 1);
+  loadCheckpoint(path_, loaded, &loaded_replay);
+  EXPECT_EQ(loaded_replay.buffer().records(), replay_.buffer().records());
+  int terminals = 0;
+  for (Index slot = 0; slot < replay_.size(); ++slot) terminals += replay_.buffer().terminal(slot) ? 1 : 0;
+  EXPECT_GT(terminals, 0) << "the test must hold both kinds";
+  EXPECT_LT(terminals, replay_.size()) << "the test must hold both kinds";
+
+  const Scalar no_step = 0;
+  std::memcpy(zero_steps.data() + offset + 3 * record_bytes - sizeof(Scalar), &no_step, sizeof(Scalar));
+  fixChecksum(zero_steps);
+  expectRejected(zero_steps, "a replay record's step count is not a whole number from 1 to");
+}
+
 TEST_F(CheckpointTest, AHeaderAskingForHugeNetworksIsRefusedBeforeAnyAllocation) {
   std::vector<uint8_t> bytes = readBytes(path_);
   // The actor's shape follows magic, version, flags and the three sizes: its count, then sizes.

@@ -38,6 +38,24 @@ TEST(DdpgEquation4, ATerminalTransitionsTargetIsTheRewardAlone) {
   EXPECT_NEAR(stats.critic_loss, (q - rec.r) * (q - rec.r), 1e-5);
 }
 
+// n_step: a record of k rewards bootstraps from its s' with gamma^k; a terminal one still not at all.
+TEST(DdpgEquation4, ARecordOfThreeStepsBootstrapsWithGammaCubed) {
+  const Record rec;
+  DdpgMember member = memberWithDistinctTargets();
+  const float q = criticOutput(member.critic(), rec.s, rec.a[0]);
+  const float next_q = criticOutput(member.criticTarget(), rec.s2, actorOutput(member.actorTarget(), rec.s2));
+  const float y = rec.r + 0.729f * next_q;
+  ASSERT_GT(std::abs(0.81f * next_q), 0.005f) << "the test must tell gamma^3 from gamma^2 and gamma";
+  CentralReplay replay = replayOf(rec, false, 3);
+  const UpdateStats stats = member.update(replay.buffer(), replay.sampler(), 0);
+  EXPECT_NEAR(stats.critic_loss, (q - y) * (q - y), 1e-5 * std::max(1.0f, (q - y) * (q - y)));
+
+  DdpgMember terminal_member = memberWithDistinctTargets();
+  CentralReplay terminal = replayOf(rec, true, 3);
+  EXPECT_NEAR(terminal_member.update(terminal.buffer(), terminal.sampler(), 0).critic_loss, (q - rec.r) * (q - rec.r),
+              1e-5);
+}
+
 TEST(DdpgEquation4, TheCriticStepLowersTheTdErrorOfItsRecord) {
   const Record rec;
   DdpgMember member = memberWithDistinctTargets();

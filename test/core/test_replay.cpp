@@ -56,6 +56,28 @@ TEST(ReplayBuffer, RefusesNonFiniteValuesAndKeepsItsContents) {
   EXPECT_EQ(buffer.nextSlot(), 1);
 }
 
+// n_step: a record knows how many rewards it sums, and whether the last of them ended the episode.
+TEST(ReplayBuffer, KeepsATransitionsStepCountBesideItsEnd) {
+  ReplayBuffer buffer(4, 1, 1);
+  const float s[1] = {1.0f}, a[1] = {0.5f}, s2[1] = {2.0f};
+  buffer.add(TransitionView{s, a, 1.0f, s2, false, 3});
+  buffer.add(TransitionView{s, a, 1.0f, s2, true, 2});
+  buffer.add(TransitionView{s, a, 1.0f, s2, true});
+  EXPECT_EQ(buffer.steps(0), 3);
+  EXPECT_FALSE(buffer.terminal(0));
+  EXPECT_EQ(buffer.steps(1), 2);
+  EXPECT_TRUE(buffer.terminal(1));
+  EXPECT_EQ(buffer.steps(2), 1);
+  EXPECT_TRUE(buffer.terminal(2));
+  try {
+    buffer.add(TransitionView{s, a, 1.0f, s2, false, 0});
+    ADD_FAILURE() << "a transition of no step was stored";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "replay buffer: refused a transition of 0 steps");
+  }
+  EXPECT_EQ(buffer.size(), 3);
+}
+
 TEST(ReplayBuffer, RejectsInvalidSizes) {
   EXPECT_THROW(ReplayBuffer(0, 2, 1), std::invalid_argument);
   EXPECT_THROW(ReplayBuffer(5, 0, 1), std::invalid_argument);

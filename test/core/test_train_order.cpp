@@ -4,6 +4,7 @@
 // is learnt: trainBamddpg must end with the weights of Algorithm 1 written out sequentially.
 #include <gtest/gtest.h>
 
+#include <deque>
 #include <stdexcept>
 
 #include "bamddpg/learning/train.h"
@@ -50,6 +51,7 @@ struct Setting {
   std::vector<int> lengths;  // one environment per entry
   int updates_per_step;
   bool td3;
+  int n_step = 1;
 };
 
 EnsembleConfig ensembleFor(const Setting& s) {
@@ -74,6 +76,7 @@ TrainConfig trainFor(const Setting& s) {
   c.episodes = 7;
   c.warmup_transitions = 6;
   c.updates_per_step = s.updates_per_step;
+  c.n_step = s.n_step;
   c.noise = {OuParams{0.15, 0.0, 0.0, 1.0}};  // no exploration noise: the reference needs none
   c.seed = 5;
   return c;
@@ -87,11 +90,35 @@ ReplayConfig replayFor() {
   return c;
 }
 
+// A step whose n-step return is not whole yet.
+struct PendingStep {
+  Vector state, action;
+  Scalar reward;
+};
+
+// The oldest pending step's transition to `next` over every pending reward, summed in double.
+void storeOldest(CentralReplay& replay, std::deque<PendingStep>& pending, const Vector& next, bool terminal,
+                 double gamma) {
+  double sum = 0.0, discount = 1.0;
+  for (const PendingStep& step : pending) {
+    sum += discount * step.reward;
+    discount *= gamma;
+  }
+  const PendingStep& oldest = pending.front();
+  replay.store(TransitionView{oldest.state.data(), oldest.action.data(), static_cast<Scalar>(sum), next.data(),
+                              terminal, static_cast<int>(pending.size())});
+  pending.pop_front();
+}
+
 // Algorithm 1, one thing after another: every environment acts and steps, the transitions are
-// stored in environment order, then every member is updated.
+// stored in environment order, then every member is updated; with n-step returns a step's
+// transition is stored once n rewards follow it, and an ended episode's last, shorter ones after
+// the updates.
 void sequentialAlgorithm1(Ensemble& ensemble, CentralReplay& replay, const std::vector<Environment*>& envs,
                           const TrainConfig& config) {
   const int n = static_cast<int>(envs.size());
+  const double gamma = ensemble.config().member.gamma;
+  std::vector<std::deque<PendingStep>> pending(envs.size());
   std::vector<Vector> state(envs.size(), Vector::Zero(2)), next = state, action(envs.size(), Vector::Zero(1));
   std::vector<int> member(envs.size());
   std::vector<bool> running(envs.size());
@@ -113,15 +140,22 @@ void sequentialAlgorithm1(Ensemble& ensemble, CentralReplay& replay, const std::
         result[k] = envs[k]->step(action[k].data(), next[k].data());
       }
       if (!any) break;
+      std::vector<int> ended;
       for (int k = 0; k < n; ++k) {
         if (!running[k]) continue;
-        replay.store(
-            TransitionView{state[k].data(), action[k].data(), result[k].reward, next[k].data(), result[k].terminal});
+        pending[k].push_back(PendingStep{state[k], action[k], result[k].reward});
+        if (static_cast<int>(pending[k].size()) == config.n_step) {
+          storeOldest(replay, pending[k], next[k], result[k].terminal, gamma);
+        }
         std::swap(state[k], next[k]);
         running[k] = !result[k].done();
+        if (!running[k]) ended.push_back(k);
       }
       if (replay.size() >= config.warmup_transitions) {
         for (int u = 0; u < config.updates_per_step; ++u) ensemble.updateAll(replay, member[0]);
+      }
+      for (int k : ended) {
+        while (!pending[k].empty()) storeOldest(replay, pending[k], state[k], result[k].terminal, gamma);
       }
     }
   }
@@ -147,6 +181,8 @@ TEST(TrainOrder, TrainingEndsWithTheWeightsOfAlgorithm1StepByStep) {
       {"one environment, 2 updates per step, TD3", {11}, 2, true},
       {"three races side by side", {6, 9, 13}, 1, false},
       {"three races side by side, 2 updates per step, TD3", {6, 9, 13}, 2, true},
+      {"one environment, 3-step returns", {11}, 1, false, 3},
+      {"three races side by side, 4-step returns, TD3", {6, 9, 13}, 2, true, 4},
   };
   for (const Setting& s : settings) {
     SCOPED_TRACE(s.name);

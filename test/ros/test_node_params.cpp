@@ -202,6 +202,7 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
   expectRejected("trainer_node", "torcs_trainer", {"_pedals:=left_foot"}, "must be both or one_foot");
   expectRejected("trainer_node", "torcs_trainer", {"_brake_pulse_steps:=0"},
                  "brake_pulse_steps must be a positive integer");
+  expectRejected("trainer_node", "torcs_trainer", {"_n_step:=0"}, "n_step must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");
   expectRejected("trainer_node", "torcs_trainer", {}, "track_angles must be 19 angles ascending in [-90, 90] degrees",

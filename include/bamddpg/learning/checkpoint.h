@@ -28,8 +28,9 @@ class CheckpointError : public std::runtime_error {
 };
 
 // Version 2 added the twin critics, version 3 stores only the replay slots in use, version 4 the
-// policy's settings; files of versions 1 (never twins) to 3 still load.
-constexpr uint32_t kCheckpointVersion = 4;
+// policy's settings, version 5 a replay record's step count (n_step; before, the end was 1 for
+// terminal and 0 for not); files of versions 1 (never twins) to 4 still load.
+constexpr uint32_t kCheckpointVersion = 5;
 
 struct CheckpointInfo {
   uint32_t version = 0;

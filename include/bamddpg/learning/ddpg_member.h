@@ -93,7 +93,7 @@ class DdpgMember {
     Matrix q_grad;             // 1 x batch
     Matrix critic_input_grad;  // (state + action) x batch
     Matrix action_grad;        // action x batch
-    Matrix targets;            // 1 x batch: y = r + gamma * (1 - terminal) * Q'
+    Matrix targets;            // 1 x batch: y = r + gamma^k * (1 - terminal) * Q' (k steps)
     Matrix discounts;          // 1 x batch
   };
   LearnScratch makeLearnScratch() const;

@@ -1,9 +1,12 @@
 // The centralized experience replay buffer that every member fills and samples (Algorithm 1, R).
 //
-// A ring of fixed-size records [s | a | r | s' | terminal] in one flat float array: inserting is
+// A ring of fixed-size records [s | a | r | s' | end] in one flat float array: inserting is
 // one copy into the next slot, and gathering a minibatch reads one contiguous record per sample.
+// `end` is the transition's step count k (s' is s_t+k, r the discounted sum of k rewards; 1 but
+// with n_step), negated when the last of those steps ended the episode for good (terminal).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +20,7 @@ struct TransitionView {
   Scalar reward;
   const Scalar* next_state;
   bool terminal;  // a true end (success, crash), not a time limit: the target then has no bootstrap term
+  int steps = 1;  // the environment steps from state to next_state, whose rewards `reward` sums
 };
 
 class ReplayBuffer {
@@ -27,7 +31,7 @@ class ReplayBuffer {
   // Stores a transition in the next slot, overwriting the oldest once full; returns the slot.
   // Throws std::invalid_argument (and stores nothing) when any value is not finite.
   Index add(const TransitionView& transition);
-  // Whether add() would store it: every value finite.
+  // Whether add() would store it: every value finite, at least one step.
   bool accepts(const TransitionView& transition) const;
 
   Index capacity() const { return capacity_; }
@@ -43,7 +47,8 @@ class ReplayBuffer {
   const Scalar* action(Index slot) const { return record(slot) + state_size_; }
   Scalar reward(Index slot) const { return record(slot)[state_size_ + action_size_]; }
   const Scalar* nextState(Index slot) const { return record(slot) + state_size_ + action_size_ + 1; }
-  bool terminal(Index slot) const { return record(slot)[record_size_ - 1] != Scalar(0); }
+  bool terminal(Index slot) const { return record(slot)[record_size_ - 1] < Scalar(0); }
+  int steps(Index slot) const { return static_cast<int>(std::abs(record(slot)[record_size_ - 1])); }
 
   // For checkpoints: the raw records and the ring position.
   const std::vector<Scalar>& records() const { return data_; }

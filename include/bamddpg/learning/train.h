@@ -22,6 +22,9 @@ struct TrainConfig {
   Index warmup_transitions = 1000;
   // Updates of every member per environment step (Algorithm 1: 1).
   int updates_per_step = 1;
+  // Rewards in a stored transition (n-step returns, ReturnWindow): the critic's target sums n
+  // rewards and bootstraps from the state n steps on with gamma^n (Algorithm 1: 1, one step).
+  int n_step = 1;
   // OU process per action dimension; one value is repeated for every dimension.
   std::vector<OuParams> noise{OuParams{}};
   // The noise scale sigma is multiplied by this after every episode (1 keeps it constant),

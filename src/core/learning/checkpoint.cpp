@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -27,6 +28,8 @@ constexpr uint32_t kFlagRunState = 8u;
 constexpr uint32_t kFlagPolicy = 16u;
 constexpr uint32_t kKnownFlags = kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState | kFlagPolicy;
 constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
+// The most steps a stored transition may span (n_step is far below it).
+constexpr int kMaxRecordSteps = 1 << 20;
 // A TORCS policy is 7 settings; the bound only keeps a crafted count from asking for memory.
 constexpr uint32_t kMaxPolicySettings = 256;
 // The most weights and biases (actors and critics, all members) a checkpoint may describe: 2^25,
@@ -438,6 +441,22 @@ std::vector<StagedMember> readMembers(Reader& r, const CheckpointInfo& info, con
   return members;
 }
 
+// Records of files before version 5 end in 1 (terminal) or 0 (not): one step either way.
+void countOneStep(std::vector<Scalar>& records, size_t record_size) {
+  for (size_t end = record_size - 1; end < records.size(); end += record_size) {
+    records[end] = records[end] != Scalar(0) ? Scalar(-1) : Scalar(1);
+  }
+}
+
+// A stored record's end is its step count, negated when terminal: never 0.
+bool stepCountsValid(const std::vector<Scalar>& records, size_t stored, size_t record_size) {
+  for (size_t slot = 0; slot < stored; ++slot) {
+    const Scalar steps = std::abs(records[slot * record_size + record_size - 1]);
+    if (!(steps >= Scalar(1) && steps <= Scalar(kMaxRecordSteps)) || steps != std::floor(steps)) return false;
+  }
+  return true;
+}
+
 StagedReplay readReplay(Reader& r, const CheckpointInfo& info, const CentralReplay* replay) {
   StagedReplay staged;
   staged.capacity = r.get<int64_t>();
@@ -457,6 +476,11 @@ StagedReplay readReplay(Reader& r, const CheckpointInfo& info, const CentralRepl
   if (staged.size < 0 || staged.size > staged.capacity ||
       (stored != every && stored != static_cast<size_t>(staged.size * record_size))) {
     r.fail("replay records do not match its size");
+  }
+  if (info.version < 5) {
+    countOneStep(staged.records, static_cast<size_t>(record_size));
+  } else if (!stepCountsValid(staged.records, static_cast<size_t>(staged.size), static_cast<size_t>(record_size))) {
+    r.fail("a replay record's step count is not a whole number from 1 to " + std::to_string(kMaxRecordSteps));
   }
   if (replay != nullptr) staged.records.resize(every, Scalar(0));
   staged.ratio = r.get<double>();

@@ -138,7 +138,8 @@ void DdpgMember::copyMinibatch(const ReplayBuffer& replay, int slot) {
   }
 }
 
-// Spreads the staged records [s | a | r | s' | terminal] over the networks' input buffers.
+// Spreads the staged records [s | a | r | s' | end] over the networks' input buffers; a record of
+// k steps bootstraps with gamma^k (end: k, or -k when terminal).
 void DdpgMember::unpackMinibatch(const Matrix& records, LearnScratch& x) {
   const int s = config_.state_size;
   const int a = config_.action_size;
@@ -148,8 +149,13 @@ void DdpgMember::unpackMinibatch(const Matrix& records, LearnScratch& x) {
   x.actor_target.input() = records.middleRows(s + a + 1, s);
   x.critic_target.input().topRows(s) = records.middleRows(s + a + 1, s);
   for (int j = 0; j < config_.batch_size; ++j) {
-    const bool cut = config_.terminal_masking && records(2 * s + a + 1, j) != Scalar(0);
-    x.discounts(0, j) = cut ? Scalar(0) : gamma;
+    const Scalar end = records(2 * s + a + 1, j);
+    const Scalar steps = std::abs(end);
+    if (config_.terminal_masking && end < Scalar(0)) {
+      x.discounts(0, j) = Scalar(0);
+    } else {
+      x.discounts(0, j) = steps == Scalar(1) ? gamma : static_cast<Scalar>(std::pow(config_.gamma, steps));
+    }
   }
 }
 

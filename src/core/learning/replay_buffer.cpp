@@ -28,13 +28,15 @@ ReplayBuffer::ReplayBuffer(Index capacity, int state_size, int action_size)
 }
 
 bool ReplayBuffer::accepts(const TransitionView& t) const {
-  return allFinite(t.state, state_size_) && allFinite(t.action, action_size_) && std::isfinite(t.reward) &&
-         allFinite(t.next_state, state_size_);
+  return t.steps >= 1 && allFinite(t.state, state_size_) && allFinite(t.action, action_size_) &&
+         std::isfinite(t.reward) && allFinite(t.next_state, state_size_);
 }
 
 Index ReplayBuffer::add(const TransitionView& t) {
   if (!accepts(t)) {
-    throw std::invalid_argument("replay buffer: refused a transition with a NaN or infinite value");
+    throw std::invalid_argument(t.steps < 1
+                                    ? "replay buffer: refused a transition of " + std::to_string(t.steps) + " steps"
+                                    : "replay buffer: refused a transition with a NaN or infinite value");
   }
   const Index slot = next_;
   Scalar* out = data_.data() + slot * record_size_;
@@ -42,7 +44,7 @@ Index ReplayBuffer::add(const TransitionView& t) {
   out = std::copy(t.action, t.action + action_size_, out);
   *out++ = t.reward;
   out = std::copy(t.next_state, t.next_state + state_size_, out);
-  *out = t.terminal ? Scalar(1) : Scalar(0);
+  *out = static_cast<Scalar>(t.terminal ? -t.steps : t.steps);
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
   return slot;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "bamddpg/learning/return_window.h"
 #include "bamddpg/util/lockstep_threads.h"
 
 namespace bamddpg {
@@ -16,6 +17,7 @@ void TrainConfig::validate() const {
   if (first_episode < 0) throw std::invalid_argument("train: first_episode must be >= 0");
   if (warmup_transitions < 1) throw std::invalid_argument("train: warmup_transitions must be >= 1");
   if (updates_per_step < 1) throw std::invalid_argument("train: updates_per_step must be >= 1");
+  if (n_step < 1) throw std::invalid_argument("train: n_step must be >= 1");
   if (noise.empty()) throw std::invalid_argument("train: noise needs at least one OU parameter set");
   if (!(noise_decay > 0.0 && noise_decay <= 1.0)) throw std::invalid_argument("train: noise_decay must be in (0, 1]");
   if (!(min_noise_scale >= 0.0 && min_noise_scale <= 1.0)) {
@@ -82,14 +84,15 @@ struct Rollout {
   int index = 0;  // the environment's
   Environment* env = nullptr;
   Vector state, action, next_state;
-  Vector noise;                 // N_t of the next action
-  bool brake_released = false;  // the gate of the next action is open
-  int pulse_left = 0;           // steps of the current pulse still to come, this one included
+  Vector noise;                       // N_t of the next action
+  bool brake_released = false;        // the gate of the next action is open
+  int pulse_left = 0;                 // steps of the current pulse still to come, this one included
+  ReturnWindow window{1, 0.0, 1, 1};  // the steps whose n-step transitions are not whole yet
   EpisodeRecord record;
   bool running = false;
 };
 
-std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<Environment*>& environments) {
+std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<Environment*>& environments, int n_step) {
   std::vector<Rollout> rollouts(environments.size());
   for (size_t k = 0; k < environments.size(); ++k) {
     Rollout& r = rollouts[k];
@@ -99,6 +102,7 @@ std::vector<Rollout> makeRollouts(const Ensemble& ensemble, const std::vector<En
     r.next_state = r.state;
     r.action = Vector::Zero(ensemble.actionSize());
     r.noise = r.action;
+    r.window = ReturnWindow(n_step, ensemble.config().member.gamma, ensemble.stateSize(), ensemble.actionSize());
   }
   return rollouts;
 }
@@ -153,23 +157,20 @@ void startEpisode(Rollout& r, int episode, int members, int environments, double
   r.record.member = actingMember(episode, r.index, members, environments);
   r.record.noise_scale = noise_scale;
   r.pulse_left = 0;
+  r.window.clear();
   r.env->reset(deriveSeed(seed, (static_cast<uint64_t>(episode) << 8) + static_cast<uint64_t>(r.index)),
                r.state.data());
   r.running = true;
 }
 
-TransitionView transitionOf(const Rollout& r, const StepResult& result) {
-  return TransitionView{r.state.data(), r.action.data(), result.reward, r.next_state.data(), result.terminal};
+bool finiteStep(const Rollout& r, const StepResult& result) {
+  return std::isfinite(result.reward) && r.next_state.allFinite();
 }
 
-// Stores (s_t, a_t, r_t, s_t+1) in R. A simulator (or a message) that hands out NaN or inf must not
-// poison every member's critic through the shared buffer: such a transition is refused and the
-// episode cut there. Returns the step's result as the episode sees it.
-StepResult storeTransition(CentralReplay& replay, Rollout& r, StepResult result) {
-  if (std::isfinite(result.reward) && r.next_state.allFinite()) {
-    replay.store(transitionOf(r, result));
-    return result;
-  }
+// A simulator (or a message) that hands out NaN or inf must not poison every member's critic
+// through the shared buffer: such a step is not stored and the episode is cut before it, as if a
+// time limit had ended it in s_t. Returns the step's result as the episode sees it.
+StepResult cutBefore(Rollout& r) {
   std::fprintf(stderr, "train: episode %d, step %d: a non-finite state or reward was refused; the episode ends there\n",
                r.record.episode, r.record.steps + 1);
   r.next_state = r.state;
@@ -206,6 +207,14 @@ class AnnouncementGuard {
 
 int countRunning(const std::vector<Rollout>& rollouts) {
   return static_cast<int>(std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.running; }));
+}
+
+// The transitions the next round stores: one per running environment whose next step makes its
+// oldest pending step's n-step return whole (with one-step returns, every running one).
+int countCompleting(const std::vector<Rollout>& rollouts) {
+  return static_cast<int>(std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) {
+    return r.running && r.window.completesWithNextStep();
+  }));
 }
 
 // A round's updates of every member (updates_per_step each), submitted as early as the replay's
@@ -309,7 +318,7 @@ class TrainingRounds {
       : ensemble_(ensemble),
         replay_(replay),
         config_(config),
-        rollouts_(makeRollouts(ensemble, environments)),
+        rollouts_(makeRollouts(ensemble, environments, config.n_step)),
         results_(rollouts_.size()),
         acts_(static_cast<size_t>(ensemble.size())),
         turns_(rollouts_),
@@ -341,7 +350,7 @@ class TrainingRounds {
       acts_[static_cast<size_t>(r.record.member)] = true;
     }
     timer_.lap(time_.acting_s);
-    replay_.announce(countRunning(rollouts_));
+    replay_.announce(countCompleting(rollouts_));
     timer_.lap(time_.storing_s);
   }
 
@@ -380,22 +389,28 @@ class TrainingRounds {
     time_.environment_steps_s += phase - waited - acted - staged;
   }
 
-  // All of the round's transitions, or (a refused one) one by one as storeTransition decides;
-  // then s_t <- s_t+1.
+  // The round's transitions that are whole (with one-step returns, every step's), all at once
+  // as announced, or one by one when a step with a NaN or inf is cut (cutBefore); then s_t <- s_t+1.
   void store() {
     arrived_.clear();
-    for (const Rollout& r : rollouts_) {
-      if (r.running) arrived_.push_back(transitionOf(r, results_[static_cast<size_t>(r.index)]));
+    for (Rollout& r : rollouts_) {
+      if (!r.running) continue;
+      StepResult& result = results_[static_cast<size_t>(r.index)];
+      if (!finiteStep(r, result)) {
+        result = cutBefore(r);
+        continue;
+      }
+      r.window.add(r.state.data(), r.action.data(), result.reward);
+      if (r.window.full()) arrived_.push_back(r.window.takeOldest(r.next_state.data(), result.terminal));
     }
-    const bool stored = replay_.storeAnnounced(arrived_);
+    if (!replay_.storeAnnounced(arrived_)) {
+      for (const TransitionView& t : arrived_) replay_.store(t);
+    }
     ended_.clear();
     for (Rollout& r : rollouts_) {
       if (!r.running) continue;
       ++time_.steps;
-      const StepResult& result = results_[static_cast<size_t>(r.index)];
-      if (advance(r, stored ? result : storeTransition(replay_, r, result), ++total_steps_, start_)) {
-        ended_.push_back(&r);
-      }
+      if (advance(r, results_[static_cast<size_t>(r.index)], ++total_steps_, start_)) ended_.push_back(&r);
     }
     timer_.lap(time_.storing_s);
   }
@@ -405,6 +420,17 @@ class TrainingRounds {
     if (replay_.size() < config_.warmup_transitions) updates_.begin(false);
     updates_.rest(rollouts_.front().record.member, time_);
     timer_.lap(time_.staging_s);
+  }
+
+  // The ended episodes' last steps, whose returns the end cut short of n_step rewards: stored
+  // after the round's updates, in environment order, so that none of those updates could have
+  // drawn them (no announcement knows of an episode's end before its step).
+  void storeEpisodeEnds() {
+    for (Rollout* r : ended_) {
+      const bool terminal = results_[static_cast<size_t>(r->index)].terminal;
+      while (r->window.pending() > 0) replay_.store(r->window.takeOldest(r->state.data(), terminal));
+    }
+    timer_.lap(time_.storing_s);
   }
 
   // After the round's updates: a checkpoint the callback saves after episode k then holds what a
@@ -423,7 +449,7 @@ class TrainingRounds {
   std::vector<Rollout> rollouts_;
   std::vector<StepResult> results_;
   std::vector<TransitionView> arrived_;
-  std::vector<const Rollout*> ended_;
+  std::vector<Rollout*> ended_;
   std::vector<bool> acts_;  // per member: acts in this round
   EnvironmentTurns turns_;
   RoundUpdates updates_;
@@ -456,6 +482,7 @@ void trainBamddpg(Ensemble& ensemble, CentralReplay& replay, const std::vector<E
       rounds.actAndStep();         //   a_t = mu_i(s_t | theta_i) + N_t; execute a_t, observe r_t and s_t+1
       rounds.store();              //   store (s_t, a_t, r_t, s_t+1) in R
       rounds.updateMembers();      //   every member: a minibatch of its own subsample; eq. 4-6; soft targets
+      rounds.storeEpisodeEnds();   //   (n-step returns: an ended episode's last, shorter ones)
       rounds.reportEndedEpisodes(on_episode);
       if (between_rounds) between_rounds();
     }

@@ -55,6 +55,7 @@ void learning(SettingsList& s, const EnsembleConfig& e, const ReplayConfig& r, c
                      {"subsample_ratio", settingText(r.subsample_ratio)},
                      {"warmup_transitions", std::to_string(t.warmup_transitions)},
                      {"updates_per_step", std::to_string(t.updates_per_step)},
+                     {"n_step", std::to_string(t.n_step)},
                      {"noise_decay", settingText(t.noise_decay)},
                      {"min_noise_scale", settingText(t.min_noise_scale)}});
 }
@@ -92,6 +93,7 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
   train.seed = ensemble.seed;
   train.warmup_transitions = settings.positiveInt("warmup_transitions");
   train.updates_per_step = settings.positiveInt("updates_per_step");
+  train.n_step = settings.positiveInt("n_step");
   train.noise_decay = settings.get<double>("noise_decay", inUnitInterval, "in (0, 1]");
   train.min_noise_scale = settings.inRange("min_noise_scale", 0.0, 1.0);
   if (replay.capacity < m.batch_size) {
