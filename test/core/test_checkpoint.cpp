@@ -297,6 +297,12 @@ TEST_F(CheckpointTest, MergedActorsStoreTheirInputsPolicyAndRefuseAnother) {
     }
     EXPECT_FALSE(std::ifstream(path_ + ".refused").good());
   }
+  // Replacing the stored policy: the inputs must still agree with each other.
+  EXPECT_EQ(mergeActors({a, b}, merged, other, true), 4);
+  EXPECT_EQ(inspectCheckpoint(merged).policy, other);
+  EXPECT_THROW(mergeActors({a, merged}, path_ + ".refused", kPolicy, true), CheckpointError);
+  EXPECT_THROW(mergeActors({a}, path_ + ".refused", {}, true), CheckpointError);
+  EXPECT_FALSE(std::ifstream(path_ + ".refused").good());
   for (const std::string& p : {a, b, plain, merged}) std::remove(p.c_str());
 }
 

@@ -121,6 +121,24 @@ TEST_F(CheckpointPolicy, TheMergeToolStoresTheSettingsFilesPolicyAndRefusesAnoth
   for (const std::string& p : {out, log}) std::remove(p.c_str());
 }
 
+// --replace: the same networks stored with another policy (another gearbox), each change printed.
+TEST_F(CheckpointPolicy, TheMergeToolReplacesAStoredPolicyWhenAskedAndSaysWhatChanged) {
+  saveActors(path_, actorsFor(road_), torcsPolicySettings(road_));
+  const std::string out = path_ + ".replaced", log = path_ + ".log";
+  auto tool = bamddpg_test::spawn(
+      {BAMDDPG_MERGE_TOOL, "--policy", tools::configDirectory() + "/racing.yaml", "--replace", out, path_}, log);
+  ASSERT_EQ(tool.wait(30), 0) << tool.output();
+  EXPECT_NE(tool.output().find("gear_downshift_margin_kmh: 0 (stored: 10)"), std::string::npos) << tool.output();
+  TorcsTaskConfig racing = road_;
+  racing.gearbox.downshift_margin = 0.0;
+  EXPECT_EQ(inspectCheckpoint(out).policy, torcsPolicySettings(racing));
+  Ensemble original = actorsFor(road_), replaced = actorsFor(road_);
+  loadCheckpoint(path_, original);
+  loadCheckpoint(out, replaced);
+  EXPECT_EQ(replaced.member(0).actor().params(), original.member(0).actor().params());
+  for (const std::string& p : {out, log}) std::remove(p.c_str());
+}
+
 TEST_F(CheckpointPolicy, ATorcsRunsActorsStoreEveryPolicyKeyOfItsSettings) {
   const TorcsExperimentConfig c = testing_support::shippedTorcsExperiment("racing_road_pulses.yaml");
   const SettingsList policy = torcsLearner(c).actors_policy;

@@ -66,7 +66,10 @@ void saveActors(const std::string& path, const Ensemble& ensemble, const Setting
 // driven as one, say), stored with the policy of the inputs that store one, else `policy`.
 // Returns its members. Throws CheckpointError when an input cannot be read, its actors' shape
 // differs from the first's, or it stores a policy other than another input's or than `policy`.
-int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy = {});
+// `replace_stored`: `out` stores `policy` whatever the inputs store (they must still agree with
+// each other): the same networks driven another way, another gearbox say.
+int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy = {},
+                bool replace_stored = false);
 
 // Reads only the header (after checking the whole file's checksum). Throws CheckpointError.
 CheckpointInfo inspectCheckpoint(const std::string& path);

@@ -326,18 +326,21 @@ std::string firstDifference(const SettingsList& a, const SettingsList& b) {
 
 }  // namespace
 
-int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy) {
+int mergeActors(const std::vector<std::string>& inputs, const std::string& out, const SettingsList& policy,
+                bool replace_stored) {
   if (inputs.empty()) throw CheckpointError("merge: no checkpoints to merge");
+  if (replace_stored && policy.empty()) throw CheckpointError("merge: no policy given to replace the stored one");
   std::vector<CheckpointInfo> infos;
   int members = 0;
-  SettingsList merged_policy = policy;
+  // Members that act with other settings (another gearbox, say) would not drive as one: the
+  // inputs must agree, and unless it replaces theirs, agree with the policy given.
+  SettingsList merged_policy = replace_stored ? SettingsList{} : policy;
   std::string policy_origin = "the policy given";
   for (const std::string& in : inputs) {
     infos.push_back(inspectCheckpoint(in));
     if (infos.back().actor != infos.front().actor) {  // the actor's input size is the state size
       throw CheckpointError("merge: " + in + "'s actors differ in shape from " + inputs.front() + "'s");
     }
-    // Members that act with other settings (another gearbox, say) would not drive as one.
     const SettingsList& stored = infos.back().policy;
     if (!stored.empty() && merged_policy.empty()) {
       merged_policy = stored;
@@ -348,6 +351,7 @@ int mergeActors(const std::vector<std::string>& inputs, const std::string& out, 
     }
     members += infos.back().members;
   }
+  if (replace_stored) merged_policy = policy;
   EnsembleConfig config = ensembleConfigFor(infos.front());
   config.members = members;
   config.threads = 1;
