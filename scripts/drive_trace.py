@@ -4,13 +4,16 @@ gear, track position, heading and the command that answered it, read from a bag 
 `roslaunch bamddpg drive_torcs.launch record:=true` (its env0/car_state and env0/car_command).
 
   scripts/drive_trace.py BAG [--from 0] [--to 1e9] [--lap 1] [--every 4] [--ns env0] [--summary]
+                        [--gears [--rpm 9000]]
 
 --from/--to are metres from the start line (distFromStart: the drive tables' `ended at`,
 scripts/track_turns.py --at names the segment there); --lap which lap of the first race (from
 the start signal); --every one row per so many packets (4: one per control step of action_repeat 4).
 Prints a Markdown table; --summary instead the stretch in a line: the speed entering it, the
 slowest and the widest (abs track position) in it, the strongest brake and the share of packets
-braking (brake above 0.1), and the throttle's median while braking. Needs Debian's python3-rosbag
+braking (brake above 0.1), and the throttle's median while braking; --gears instead a table of
+the time in each gear: its packets, how many of them at --rpm or above (car1-trb1's limiter cuts
+in at 9152 rpm: a car held there gains no speed) and its top speed. Needs Debian's python3-rosbag
 (run with /usr/bin/python3).
 """
 import argparse
@@ -57,6 +60,21 @@ def summary(stretch):
     return text
 
 
+def gears(stretch, rpm):
+    """A Markdown table: per gear the packets, those at `rpm` or above, and the top speed."""
+    lines = ["| gear | packets | share | at %.0f rpm or above | top speed (km/h) |" % rpm,
+             "| ---: | ---: | ---: | ---: | ---: |"]
+    for gear in sorted({s.gear for s, _ in stretch}):
+        in_gear = [s for s, _ in stretch if s.gear == gear]
+        lines.append("| %d | %d | %.1f %% | %d | %.1f |" % (
+            gear, len(in_gear), 100.0 * len(in_gear) / len(stretch), sum(1 for s in in_gear if s.rpm >= rpm),
+            max(s.speed_x for s in in_gear) * KMH_PER_MS))
+    high = sum(1 for s, _ in stretch if s.rpm >= rpm)
+    lines.append("| all | %d | 100 %% | %d (%.1f %%) | %.1f |" % (
+        len(stretch), high, 100.0 * high / len(stretch), max(s.speed_x for s, _ in stretch) * KMH_PER_MS))
+    return "\n".join(lines)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag")
@@ -66,12 +84,17 @@ def main():
     parser.add_argument("--every", type=int, default=4, help="one row per so many packets")
     parser.add_argument("--ns", default="env0", help="the environment's namespace")
     parser.add_argument("--summary", action="store_true", help="one line about the stretch instead of the table")
+    parser.add_argument("--gears", action="store_true", help="the time in each gear instead of the table")
+    parser.add_argument("--rpm", type=float, default=9000.0, help="--gears counts the packets at this rpm or above")
     args = parser.parse_args()
     if args.every < 1 or args.lap < 1 or args.end <= args.start:
         parser.error("--every and --lap must be >= 1 and --to beyond --from")
     stretch = [(s, c) for s, c in rows(args.bag, args.ns, args.lap) if args.start <= s.dist_from_start <= args.end]
     if args.summary and stretch:
         print(summary(stretch))
+        return 0
+    if args.gears and stretch:
+        print(gears(stretch, args.rpm))
         return 0
     lines = []
     for k, (s, c) in enumerate(stretch):
