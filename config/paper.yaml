@@ -3,6 +3,7 @@
 # plain DDPG members and the paper's task, none of this package's additions. What the paper does
 # not state (noise, action repeat, reward scale, network sizes) stays the package's.
 actor_preactivation_penalty: 0.0
+actor_smoothness: 0.0
 twin_critics: false        # no TD3: one critic, no target smoothing, an actor step per critic step
 target_noise: 0.0
 policy_delay: 1

@@ -16,6 +16,7 @@ gamma: 0.99
 tau: 0.005
 batch_size: 64
 actor_preactivation_penalty: 0.01 # x mean |z|^2 in the actor's loss, z before tanh (keeps it from saturating)
+actor_smoothness: 0.0             # x mean |mu(s) - mu(s')|^2 in the actor's loss (smooth actions)
 # TD3's additions per member (docs/experiments/seed_sweeps.md: what helped): two critics and the smaller target value,
 # N(0, target_noise) clipped to +-target_noise_clip on the target action, the actor stepping once
 # per policy_delay critic steps.

@@ -12,7 +12,7 @@ TrainerSetup armTrainerSetup(const ParamReader& params, ros::NodeHandle& nh, con
   const ArmExperimentConfig& c = spec.experiment;
   const double dt = params.positive("env_dt");
   TrainerSetup setup;
-  setup.learner = {c.ensemble, c.replay, c.train};
+  setup.learner = {c.ensemble, c.replay, c.train, {}};  // the arm's actors store no policy
   setup.plan = spec.plan;
   setup.settings = runSettings(spec);
   for (int k = 0; k < spec.plan.envs; ++k) {

@@ -191,7 +191,7 @@ int run(int argc, char** argv) {
   Validator validate = [&](Ensemble& e, int /*failures_allowed: one environment*/) {
     return validateBySuccess(e, check_task, t.spec.check_episodes, check_seed, members);
   };
-  TrainingSession session({c.ensemble, c.replay, c.train}, t.spec.plan, t.place, runSettings(t.spec), environments,
+  TrainingSession session({c.ensemble, c.replay, c.train, {}}, t.spec.plan, t.place, runSettings(t.spec), environments,
                           validate);
   if (!session.run.resumed()) saveCommandLine(t.place.directory, t.args);
   printStart(t, session);

@@ -93,6 +93,43 @@ TEST(DdpgEquation5, TheActorMovesAlongTheUpdatedCriticsGradientAtItsOwnAction) {
   EXPECT_GT(checked, 5);
 }
 
+// actor_smoothness: the actor climbs J = Q(s, mu(s)) - lambda |mu(s) - mu(s')|^2 instead, its
+// gradient reaching the actor through both states.
+TEST(DdpgEquation5, ASmoothActorAlsoPullsItsActionsAtSAndAtTheNextStateTogether) {
+  const Record rec;
+  DdpgConfig config = smallMember();
+  config.actor_smoothness = 5.0;
+  DdpgMember member = memberWithDistinctTargets(config);
+  const Vector actor_before = member.actor().params();
+  CentralReplay replay = replayOf(rec, false);
+  member.update(replay.buffer(), replay.sampler(), 0);
+  DdpgMember::Net probe = member.actor();
+  auto objective = [&](bool smooth) {
+    const float a = actorOutput(probe, rec.s), gap = a - actorOutput(probe, rec.s2);
+    return criticOutput(member.critic(), rec.s, a) - (smooth ? 5.0 * gap * gap : 0.0);
+  };
+  int checked = 0, told_apart = 0;
+  for (Index i = 0; i < actor_before.size(); ++i) {
+    const float h = 1e-2f;
+    double up[2], down[2];
+    for (int smooth = 0; smooth < 2; ++smooth) {
+      probe.params() = actor_before;
+      probe.params()[i] += h;
+      up[smooth] = objective(smooth);
+      probe.params()[i] -= 2 * h;
+      down[smooth] = objective(smooth);
+    }
+    const double gradient = (up[1] - down[1]) / (2 * h), q_only = (up[0] - down[0]) / (2 * h);
+    if (std::abs(gradient) < 1e-3) continue;
+    const double moved = member.actor().params()[i] - actor_before[i];
+    EXPECT_GT(moved * gradient, 0.0) << "parameter " << i << ": dJ/dtheta " << gradient << ", moved " << moved;
+    told_apart += gradient * q_only < 0.0 ? 1 : 0;
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+  EXPECT_GT(told_apart, 0) << "no parameter where the smoothness term turns the gradient: the test tells nothing";
+}
+
 TEST(DdpgEquation6, BothTargetsMoveByTauTowardsTheUpdatedNetworks) {
   const Record rec;
   DdpgMember member = memberWithDistinctTargets();

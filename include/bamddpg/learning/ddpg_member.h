@@ -33,6 +33,10 @@ struct DdpgConfig {
   // Weight of mean |z|^2 in the actor's loss, z its output pre-activations: keeps a tanh actor
   // from saturating (0: the plain DDPG actor loss -Q).
   double actor_preactivation_penalty = 0.0;
+  // Weight of mean |mu(s) - mu(s')|^2 in the actor's loss, s' the record's next state (the
+  // temporal term of CAPS, Mysore et al. 2021): an actor whose action jumps between successive
+  // states (steering from lock to lock at speed) pays for it; the critic's objective is unchanged.
+  double actor_smoothness = 0.0;
   // TD3's three additions to DDPG (Fujimoto et al. 2018), each off by default, against the
   // critic's overestimation: an actor that climbs a critic's error (say, a brake the replay barely
   // shows) drives worse than the critic believes, and the ensemble's mean hides it.
@@ -90,11 +94,14 @@ class DdpgMember {
     Net::Workspace twin;           // the second critic's Q2([s; a]) (twin_critics only)
     Net::Workspace twin_target;    // Q2'([s'; mu'(s')])
     Vector actor_grads, critic_grads, twin_grads;
-    Matrix q_grad;             // 1 x batch
-    Matrix critic_input_grad;  // (state + action) x batch
-    Matrix action_grad;        // action x batch
-    Matrix targets;            // 1 x batch: y = r + gamma^k * (1 - terminal) * Q' (k steps)
-    Matrix discounts;          // 1 x batch
+    Matrix q_grad;              // 1 x batch
+    Matrix critic_input_grad;   // (state + action) x batch
+    Matrix action_grad;         // action x batch
+    Matrix targets;             // 1 x batch: y = r + gamma^k * (1 - terminal) * Q' (k steps)
+    Matrix discounts;           // 1 x batch
+    Net::Workspace actor_next;  // mu(s') (actor_smoothness only)
+    Vector actor_next_grads;
+    Matrix next_action_grad;  // action x batch
   };
   LearnScratch makeLearnScratch() const;
 
@@ -150,6 +157,7 @@ class DdpgMember {
   void unpackMinibatch(const Matrix& records, LearnScratch& x);
   void criticStep(int slot, UpdateStats& stats, LearnScratch& x);
   void actorStep(UpdateStats& stats, LearnScratch& x);
+  void smoothnessGradient(LearnScratch& x);
 
   struct Critic {
     Net net, target;

@@ -32,6 +32,9 @@ void DdpgConfig::validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) fail("gamma " + std::to_string(gamma) + " is outside [0, 1]");
   if (!(tau > 0.0 && tau <= 1.0)) fail("tau " + std::to_string(tau) + " is outside (0, 1]");
   if (batch_size < 1) fail("batch_size " + std::to_string(batch_size) + " is below 1");
+  if (!(actor_smoothness >= 0.0 && std::isfinite(actor_smoothness))) {
+    fail("actor_smoothness " + std::to_string(actor_smoothness) + " is not a finite value >= 0");
+  }
   if (!(actor_preactivation_penalty >= 0.0 && std::isfinite(actor_preactivation_penalty))) {
     fail("actor_preactivation_penalty " + std::to_string(actor_preactivation_penalty) + " is not a finite value >= 0");
   }
@@ -236,13 +239,27 @@ void DdpgMember::actorStep(UpdateStats& stats, LearnScratch& x) {
   x.q_grad.setConstant(Scalar(-1) / static_cast<Scalar>(config_.batch_size));  // maximise mean Q
   critic_.backward(x.q_grad, x.critic, nullptr, &x.critic_input_grad);
   x.action_grad = x.critic_input_grad.bottomRows(a);
+  if (config_.actor_smoothness > 0.0) smoothnessGradient(x);
   actor_.backward(x.action_grad, x.actor, &x.actor_grads, nullptr,
                   static_cast<Scalar>(config_.actor_preactivation_penalty));
+  if (config_.actor_smoothness > 0.0) x.actor_grads += x.actor_next_grads;
   actor_optimizer_.step(actor_.params(), x.actor_grads, actor_target_.params(), static_cast<Scalar>(config_.tau));
+}
+
+// The gradient of lambda * mean |mu(s) - mu(s')|^2: into dLoss/dmu(s) for the pass on s, and
+// through a pass of the same actor on s' into actor_next_grads.
+void DdpgMember::smoothnessGradient(LearnScratch& x) {
+  x.actor_next.input() = x.actor_target.input();  // s', the target actor's input
+  actor_.forward(x.actor_next);
+  const Scalar weight = static_cast<Scalar>(2.0 * config_.actor_smoothness / config_.batch_size);
+  x.next_action_grad = weight * (x.actor_next.output() - x.actor.output());
+  x.action_grad -= x.next_action_grad;
+  actor_.backward(x.next_action_grad, x.actor_next, &x.actor_next_grads, nullptr);
 }
 
 DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
   const int b = config_.batch_size;
+  const bool smooth = config_.actor_smoothness > 0.0;
   LearnScratch x{actor_.makeWorkspace(b),
                  actor_.makeWorkspace(b),
                  critic_.makeWorkspace(b),
@@ -256,7 +273,10 @@ DdpgMember::LearnScratch DdpgMember::makeLearnScratch() const {
                  Matrix::Zero(config_.state_size + config_.action_size, b),
                  Matrix::Zero(config_.action_size, b),
                  Matrix::Zero(1, b),
-                 Matrix::Zero(1, b)};
+                 Matrix::Zero(1, b),
+                 smooth ? actor_.makeWorkspace(b) : Net::Workspace{},
+                 Vector::Zero(smooth ? actor_.numParams() : 0),
+                 Matrix::Zero(config_.action_size, smooth ? b : 0)};
   return x;
 }
 

@@ -47,6 +47,7 @@ void learning(SettingsList& s, const EnsembleConfig& e, const ReplayConfig& r, c
                      {"tau", settingText(m.tau)},
                      {"batch_size", std::to_string(m.batch_size)},
                      {"actor_preactivation_penalty", settingText(m.actor_preactivation_penalty)},
+                     {"actor_smoothness", settingText(m.actor_smoothness)},
                      {"twin_critics", m.twin_critics ? "true" : "false"},
                      {"target_noise", settingText(m.target_noise)},
                      {"target_noise_clip", settingText(m.target_noise_clip)},
@@ -83,6 +84,7 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
   m.tau = settings.get<double>("tau", inUnitInterval, "in (0, 1]");
   m.batch_size = settings.positiveInt("batch_size");
   m.actor_preactivation_penalty = settings.nonNegative("actor_preactivation_penalty");
+  m.actor_smoothness = settings.nonNegative("actor_smoothness");
   m.twin_critics = settings.get<bool>("twin_critics");
   m.target_noise = settings.nonNegative("target_noise");
   m.target_noise_clip = settings.nonNegative("target_noise_clip");
