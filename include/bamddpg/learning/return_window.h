@@ -1,8 +1,8 @@
 // One episode's last steps folded into n-step transitions for the replay (n_step): the step
 // (s_t, a_t) with R = r_t + gamma r_t+1 + ... + gamma^(k-1) r_t+k-1 and s_t+k, where k = n, or
 // fewer for the steps that the episode's end leaves short. The critic then bootstraps from s_t+k
-// with gamma^k, so a reward reaches the value of the state n steps before it in one update: a
-// brake point's worth shows before the turn, not only after many updates have carried it back.
+// with gamma^k, so a reward reaches the value of the state n steps before it in one update, not
+// only after n rounds of updates have carried it back one step at a time.
 #pragma once
 
 #include <vector>
