@@ -6,7 +6,8 @@ budget, JOBS at a time (one worker thread each, on ports of their own), then a s
 
 Resumable: a seed whose result.json exists is not run again, a seed that was interrupted goes on
 from its last checkpoint (bamddpg_torcs_experiment --resume; training is deterministic per seed),
-and running the same command again continues the sweep. The extra flags go to every run unchanged; a sweep directory refuses to go on
+and running the same command again continues the sweep (Ctrl-C or a kill of the sweep stops
+its running seeds first). The extra flags go to every run unchanged; a sweep directory refuses to go on
 with other flags or another budget. Writes OUT/seed_N/ (the tool's output and its log) and
 OUT/summary.md, OUT/summary.json.
 """
@@ -16,6 +17,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -238,7 +240,18 @@ def last_line(path):
         return ""
 
 
+def stop_on_signals():
+    """Ctrl-C and a kill (SIGTERM) both stop the running seeds where the same command goes on from;
+    also in the background, where the shell starts the sweep ignoring SIGINT, and a kill would
+    otherwise leave its seeds training on without it."""
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGINT, interrupt)
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 def main():
+    stop_on_signals()
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True)
     parser.add_argument("--seeds", default="1-10")
