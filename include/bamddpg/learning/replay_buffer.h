@@ -47,8 +47,14 @@ class ReplayBuffer {
   const Scalar* action(Index slot) const { return record(slot) + state_size_; }
   Scalar reward(Index slot) const { return record(slot)[state_size_ + action_size_]; }
   const Scalar* nextState(Index slot) const { return record(slot) + state_size_ + action_size_ + 1; }
-  bool terminal(Index slot) const { return record(slot)[record_size_ - 1] < Scalar(0); }
-  int steps(Index slot) const { return static_cast<int>(std::abs(record(slot)[record_size_ - 1])); }
+  bool terminal(Index slot) const { return endIsTerminal(record(slot)[record_size_ - 1]); }
+  int steps(Index slot) const { return static_cast<int>(endSteps(record(slot)[record_size_ - 1])); }
+
+  // A record's last value, `end`: its step count, negated when terminal. The one rule for every
+  // reader of raw records (a member's staged minibatch, a checkpoint's replay).
+  static Scalar endOf(int steps, bool terminal) { return static_cast<Scalar>(terminal ? -steps : steps); }
+  static bool endIsTerminal(Scalar end) { return end < Scalar(0); }
+  static Scalar endSteps(Scalar end) { return std::abs(end); }
 
   // For checkpoints: the raw records and the ring position.
   const std::vector<Scalar>& records() const { return data_; }

@@ -448,14 +448,14 @@ std::vector<StagedMember> readMembers(Reader& r, const CheckpointInfo& info, con
 // Records of files before version 5 end in 1 (terminal) or 0 (not): one step either way.
 void countOneStep(std::vector<Scalar>& records, size_t record_size) {
   for (size_t end = record_size - 1; end < records.size(); end += record_size) {
-    records[end] = records[end] != Scalar(0) ? Scalar(-1) : Scalar(1);
+    records[end] = ReplayBuffer::endOf(1, records[end] != Scalar(0));
   }
 }
 
 // A stored record's end is its step count, negated when terminal: never 0.
 bool stepCountsValid(const std::vector<Scalar>& records, size_t stored, size_t record_size) {
   for (size_t slot = 0; slot < stored; ++slot) {
-    const Scalar steps = std::abs(records[slot * record_size + record_size - 1]);
+    const Scalar steps = ReplayBuffer::endSteps(records[slot * record_size + record_size - 1]);
     if (!(steps >= Scalar(1) && steps <= Scalar(kMaxRecordSteps)) || steps != std::floor(steps)) return false;
   }
   return true;

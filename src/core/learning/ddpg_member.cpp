@@ -153,8 +153,8 @@ void DdpgMember::unpackMinibatch(const Matrix& records, LearnScratch& x) {
   x.critic_target.input().topRows(s) = records.middleRows(s + a + 1, s);
   for (int j = 0; j < config_.batch_size; ++j) {
     const Scalar end = records(2 * s + a + 1, j);
-    const Scalar steps = std::abs(end);
-    if (config_.terminal_masking && end < Scalar(0)) {
+    const Scalar steps = ReplayBuffer::endSteps(end);
+    if (config_.terminal_masking && ReplayBuffer::endIsTerminal(end)) {
       x.discounts(0, j) = Scalar(0);
     } else {
       x.discounts(0, j) = steps == Scalar(1) ? gamma : static_cast<Scalar>(std::pow(config_.gamma, steps));

@@ -44,7 +44,7 @@ Index ReplayBuffer::add(const TransitionView& t) {
   out = std::copy(t.action, t.action + action_size_, out);
   *out++ = t.reward;
   out = std::copy(t.next_state, t.next_state + state_size_, out);
-  *out = static_cast<Scalar>(t.terminal ? -t.steps : t.steps);
+  *out = endOf(t.steps, t.terminal);
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
   return slot;
