@@ -4,6 +4,8 @@ port: 3001                  # 3001 + car index
 client_id: SCR              # the id sent to a server the bridge does not start (launch_races: a random one)
 # track_angles, the directions of the 19 track-edge sensors (degrees), are the policy's:
 # config/torcs_policy.yaml, which torcs_env.launch loads here too (with the settings file).
+policy_checkpoint: ""       # an actors file: ask for the track_angles of the policy it stores instead
+                            # (drive_torcs.launch and eval_torcs.launch give their checkpoint); empty: track_angles
 identify_resend: 0.05       # s between identification attempts (a new race listens within ~0.1 s)
 identify_timeout: 60.0      # s before a missing server is reported (the bridge keeps trying)
 sync: true                  # true: wait for the command of every packet (training); false: answer window

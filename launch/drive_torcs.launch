@@ -11,7 +11,7 @@
   <!-- A checkpoint that stores its policy (every one a run writes) drives with it: brake_mapping
        and the settings' gearbox, pedals and observation are then for older files. -->
   <arg name="brake_mapping" default="" doc="for a checkpoint that stores no policy: how the brake output becomes the pedal, positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
-  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for unless the checkpoint stores them"/>
   <arg name="out" default="$(env HOME)/.ros/bamddpg_torcs" doc="directory of the bag"/>
   <arg name="give_up_after" default="" doc="s of simulated time without 2 m of progress that end the drive (empty: config/torcs_driver.yaml's 30; 0: never)"/>
   <arg name="use_sim_time" default="true" doc="run ROS time from the simulated clock"/>
@@ -27,6 +27,7 @@
     <arg name="port" value="$(arg port)"/>
     <arg name="publish_clock" value="$(arg use_sim_time)"/>
     <arg name="settings" value="$(arg settings)"/>
+    <arg name="policy_checkpoint" value="$(arg checkpoint)"/>
   </include>
   <node pkg="bamddpg" type="torcs_inference_node" name="driver" ns="env0" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_policy.yaml"/>

@@ -7,7 +7,7 @@
   <!-- A checkpoint that stores its policy (every one a run writes) drives with it: brake_mapping
        and the settings' gearbox, pedals and observation are then for older files. -->
   <arg name="brake_mapping" default="" doc="for a checkpoint that stores no policy: how the brake output becomes the pedal, positive_part or affine (empty: the settings', positive_part in torcs_policy.yaml)"/>
-  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for"/>
+  <arg name="settings" default="" doc="a YAML file of settings over the defaults: for a checkpoint that stores no policy, the one it trained with (its gearbox); for any, its track_angles, which the bridge asks for unless the checkpoint stores them"/>
   <arg name="out" default="" doc="directory for table4.md/json (empty: print only)"/>
   <arg name="port" default="3001" doc="UDP port of the races"/>
   <arg name="tracks" default="[road/aalborg, road/g-track-1, road/g-track-2]" doc="the tracks to drive, a YAML list"/>
@@ -16,6 +16,7 @@
   <!-- 5000 steps (400 s of simulated time) never run out of a 15-lap race -->
   <include file="$(find bamddpg)/launch/torcs_env.launch">
     <arg name="port" value="$(arg port)"/><arg name="laps" value="15"/><arg name="settings" value="$(arg settings)"/>
+    <arg name="policy_checkpoint" value="$(arg checkpoint)"/>
   </include>
   <node pkg="bamddpg" type="evaluator_node" name="evaluator" output="screen" required="true">
     <rosparam command="load" file="$(find bamddpg)/config/train_torcs.yaml"/>

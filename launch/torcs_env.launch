@@ -14,6 +14,7 @@
   <arg name="spare_port" default="$(eval int(arg('port')) + 100)" doc="the next race loads on this port while one is driven (0: none)"/>
   <arg name="node" default="true" doc="true: start torcs_bridge_node; false: only its parameters, for a bridge in trainer_node (bridges_in_trainer)"/>
   <arg name="settings" default="" doc="the policy's settings file (its track_angles, the sensors the bridge asks for; empty: torcs_policy.yaml's)"/>
+  <arg name="policy_checkpoint" default="" doc="the actors file the bridge's car is driven with: the bridge asks for the track_angles its stored policy has, over the settings' (empty: the settings')"/>
   <!-- The bridge's parameters, where torcs_bridge_node (and a bridge hosted by trainer_node) reads them. -->
   <group ns="$(arg ns)/torcs_bridge">
     <rosparam command="load" file="$(find bamddpg)/config/torcs_bridge.yaml"/>
@@ -28,6 +29,7 @@
     <param name="race_script" value="$(find bamddpg)/scripts/torcs_race.sh"/>
     <param name="driver_dir" value="$(arg driver_dir)"/>
     <param name="spare_port" value="$(arg spare_port)"/>
+    <param name="policy_checkpoint" value="$(arg policy_checkpoint)"/>
     <!-- one car per namespace, so one pair of frames each -->
     <param name="odom_frame" value="$(arg ns)/odom"/>
     <param name="base_frame" value="$(arg ns)/base_link"/>

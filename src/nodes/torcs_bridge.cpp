@@ -13,6 +13,7 @@
 #include <limits>
 #include <system_error>
 
+#include "bridge_track_angles.h"
 #include "car_state_conversions.h"
 #include "param_reader.h"
 
@@ -43,7 +44,18 @@ ScrLinkConfig TorcsBridge::readLinkParams(const ParamReader& params, const ros::
   const auto angles = params.get<std::vector<double>>(
       "track_angles", [](const std::vector<double>& v) { return v.size() == kScrTrackSensors; },
       "a list of 19 angles in degrees");
-  std::copy(angles.begin(), angles.end(), client.track_angles.begin());
+  const std::string checkpoint = params.get<std::string>("policy_checkpoint");
+  std::vector<double> asked;
+  try {
+    asked = bridgeTrackAngles(angles, checkpoint);
+  } catch (const std::exception& e) {
+    throw ParamError("parameter " + private_nh.resolveName("policy_checkpoint") + ": " + e.what());
+  }
+  if (asked != angles) {
+    ROS_INFO("torcs_bridge: the track sensors along %s, the angles %s stores (parameter track_angles: %s)",
+             settingList(asked).c_str(), checkpoint.c_str(), settingList(angles).c_str());
+  }
+  std::copy(asked.begin(), asked.end(), client.track_angles.begin());
   client.identify_resend_s = params.positive("identify_resend");
   link.sync = params.get<bool>("sync");
   link.answer_window_s = params.positive("answer_window");

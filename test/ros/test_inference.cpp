@@ -290,12 +290,21 @@ TEST(TorcsInference, WaitsForARecorderBeforeItDrives) {
   node.wait(10);
 }
 
-// A checkpoint that stores its policy drives with it: the parameters' gearbox and action repeat
-// give way to the file's, and the log names each one overridden.
+// A checkpoint that stores its policy drives with it: the parameters' gearbox, action repeat and
+// track sensor angles give way to the file's, and the log names each one overridden. Its bridge
+// keeps the default angles as a parameter but serves the same file (policy_checkpoint), so it asks
+// for the file's angles, and the driver accepts it.
 TEST(TorcsInference, ACheckpointStoringItsPolicyDrivesWithItOverTheParameters) {
   bamddpg::TorcsTaskConfig trained;
   trained.action_repeat = 2;
   trained.gearbox = {bamddpg::kCar1Trb1RpmUpshifts, 7.5};
+  trained.track_angles = {-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, 20, 30, 45, 60, 90};
+  // The driver runs in the root namespace, so its bridge's parameters are /torcs_bridge/...
+  setDefaultTrackAngles("torcs_bridge");
+  ros::param::set("/torcs_bridge/policy_checkpoint", std::string("/tmp/bamddpg_torcs_stamped.ckpt"));
+  struct BridgeParams {
+    ~BridgeParams() { ros::param::del("/torcs_bridge"); }
+  } other_tests_see_no_bridge;
   auto node = spawnDriver("torcs_stamped", "tstamp", {"_give_up_after:=0", "_races:=0", "_wait_for_recorder:=false"},
                           bamddpg::torcsPolicySettings(trained));
   ros::NodeHandle nh;
@@ -322,7 +331,8 @@ TEST(TorcsInference, ACheckpointStoringItsPolicyDrivesWithItOverTheParameters) {
   node.wait(10);
   for (const char* said :
        {"drives with the policy it stores, where the configured one differs: ", "action_repeat: 2 (configured: 1)",
-        "gear_upshift_kmh: [83, 131, 178, 227, 277]", "gear_downshift_margin_kmh: 7.5 (configured: 0)"}) {
+        "gear_upshift_kmh: [83, 131, 178, 227, 277]", "gear_downshift_margin_kmh: 7.5 (configured: 0)",
+        "track_angles: [-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, 20, 30, 45, 60, 90]"}) {
     EXPECT_NE(node.output().find(said), std::string::npos) << said << "\n" << node.output();
   }
 }

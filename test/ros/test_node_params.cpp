@@ -16,6 +16,7 @@
 #include "../common/shipped_settings.h"
 #include "../common/small_ensemble.h"
 #include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
 #include "test_helpers.h"
 
 using bamddpg_test::spawn;
@@ -165,6 +166,8 @@ TEST(TorcsBridgeParams, RejectsWrongValuesAndAMissingRaceScript) {
                  "/spare_port must be 0 or a UDP port other than port");
   expectRejected("torcs_bridge_node", "torcs_bridge", {"_launch_races:=true", "_spare_port:=-1"},
                  "/spare_port must be an integer >= 0");
+  expectRejected("torcs_bridge_node", "torcs_bridge", {"_policy_checkpoint:=/nonexistent.ckpt"},
+                 "/policy_checkpoint: checkpoint /nonexistent.ckpt: cannot open the file");
 }
 
 TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveUpAndAnArmCheckpoint) {
@@ -188,6 +191,19 @@ TEST(TorcsInferenceParams, RejectsABadRepeatAGearboxOfTheWrongTypeANegativeGiveU
       "/other_angles/torcs_bridge/track_angles is [-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, "
       "20, 30, 45, 60, 90], but the policy observes the track sensors along [-90, -75, -60",
       "/other_angles");
+  // A bridge that keeps the default angles as a parameter but serves a file storing others.
+  bamddpg::TorcsTaskConfig other;
+  other.track_angles = {-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, 20, 30, 45, 60, 90};
+  const std::string stored = "/tmp/bamddpg_param_test_stored_angles.ckpt";
+  bamddpg::saveActors(
+      stored, bamddpg::Ensemble(bamddpg_test::smallEnsemble(2, bamddpg::kTorcsStateSize, bamddpg::kTorcsActionSize, 8)),
+      bamddpg::torcsPolicySettings(other));
+  ros::param::set("/stored_angles/torcs_bridge/policy_checkpoint", stored);
+  expectRejected("torcs_inference_node", "torcs_inference", {"_checkpoint:=" + torcs},
+                 "the bridge asks for the angles of " + stored +
+                     ", [-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, "
+                     "10, 15, 20, 30, 45, 60, 90], but the policy observes the track sensors along [-90, -75, -60",
+                 "/stored_angles");
 }
 
 TEST(TorcsTrainerParams, RejectsWrongValues) {

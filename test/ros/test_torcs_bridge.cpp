@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "../common/small_ensemble.h"
 #include "../common/udp_peer.h"
 #include "bamddpg/CarCommand.h"
 #include "bamddpg/CarState.h"
@@ -23,6 +24,8 @@
 #include "bamddpg/RestartRace.h"
 #include "bamddpg/envs/torcs/scr_protocol.h"
 #include "bamddpg/envs/torcs/torcs_task.h"
+#include "bamddpg/learning/checkpoint.h"
+#include "bamddpg/run/run_settings.h"
 #include "test_helpers.h"
 
 using bamddpg_test::UdpPeer;
@@ -305,6 +308,33 @@ TEST(BridgeShutdown, EndsWithinTwoSecondsUnderAFloodWhileRestartsWait) {
   EXPECT_EQ(code, 0) << node.output();
   EXPECT_LT(took, 2.0);
   for (auto& r : restarts) EXPECT_FALSE(r.get()) << "no race was identified, so no restart succeeded";
+}
+
+// A bridge given the checkpoint its car is driven with (policy_checkpoint, as drive_torcs.launch
+// gives it) asks the server for the track sensor angles that file's policy stores, whatever its
+// track_angles parameter says.
+TEST(BridgePolicyCheckpoint, AsksForTheAnglesTheCheckpointStores) {
+  UdpPeer server(3187);
+  ASSERT_TRUE(server.bound()) << "port 3187 is taken";
+  bamddpg::TorcsTaskConfig trained;
+  trained.track_angles = {-90, -60, -45, -30, -20, -15, -10, -5, -2, 0, 2, 5, 10, 15, 20, 30, 45, 60, 90};
+  const std::string path = "/tmp/bamddpg_bridge_policy_test.ckpt";
+  bamddpg::saveActors(
+      path, bamddpg::Ensemble(bamddpg_test::smallEnsemble(2, trained.stateSize(), bamddpg::kTorcsActionSize, 8)),
+      bamddpg::torcsPolicySettings(trained));
+  auto node = bamddpg_test::spawn({std::string(BAMDDPG_NODE_DIR) + "/torcs_bridge_node", "__name:=policy_bridge",
+                                   "__ns:=/policy_test", "_policy_checkpoint:=" + path},
+                                  "/tmp/bamddpg_bridge_policy_test.log");
+  std::string init;
+  for (int i = 0; i < 20 && init.rfind("SCR(init", 0) != 0; ++i) init = server.receive();
+  EXPECT_EQ(init.rfind("SCR(init -90 -60 -45 -30 -20 -15 -10 -5 -2 0 2 5 10 15 20 30 45 60 90)", 0), 0u)
+      << init << "\n"
+      << node.output();
+  node.interrupt();
+  EXPECT_EQ(node.wait(10.0), 0) << node.output();
+  EXPECT_NE(node.output().find("the angles " + path + " stores (parameter track_angles: [-90, -75, -60"),
+            std::string::npos)
+      << node.output();
 }
 
 }  // namespace
