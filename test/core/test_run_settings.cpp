@@ -133,13 +133,15 @@ TEST(RunSettings, TheRoadYamlTrainsOnSixTracksButThePapersForItsStepBudget) {
   EXPECT_EQ(spec.experiment.train.pulse_probability, 0.0);
 }
 
-// config/racing_road_pulses.yaml: eight tracks for the target's 1.8 M steps, brake pulses and
-// keep_partial.
-TEST(RunSettings, TheRoadPulsesYamlTrainsOnEightTracksWithBrakePulsesAndKeepsPartialChecks) {
+// config/racing_road_pulses.yaml: eight tracks for the target's 1.8 M steps, brake pulses,
+// three-step returns with the noise floor at 0.3, and keep_partial.
+TEST(RunSettings, TheRoadPulsesYamlTrainsOnEightTracksWithBrakePulsesAndThreeStepReturns) {
   const TorcsRunSpec spec = expectRoadRacing("racing_road_pulses.yaml", 8, 1800000);
   EXPECT_TRUE(spec.plan.keep_partial);
   EXPECT_EQ(spec.experiment.train.pulse_probability, 0.02);
   EXPECT_EQ(spec.experiment.train.pulse_steps, 5);
+  EXPECT_EQ(spec.experiment.train.n_step, 3);
+  EXPECT_EQ(spec.experiment.train.min_noise_scale, 0.3);
 }
 
 // config/paper.yaml over the defaults (what --paper loads): the paper's task and gearbox whatever
