@@ -1,11 +1,11 @@
 # The road racing configuration with brake pulses, over config/train_torcs.yaml and torcs_policy.yaml
 # (bamddpg_torcs_experiment --settings config/racing_road_pulses.yaml; train_torcs.launch
 # settings:=...): config/racing_road.yaml's reward and gearbox, trained on eight road tracks in
-# turn for 1.8 M environment steps (23-47 minutes each, two runs at a time on a 2-core machine,
-# as busy as it is), exploring with brake pulses, learning from three-step returns, and keeping the
-# lap check that laps the most training tracks until one laps them all. Aalborg, CG1 and CG2 are
+# turn for 1.8 M environment steps (32-35 minutes each, two runs at a time on a 2-core machine),
+# exploring with brake pulses, learning from three-step returns, and keeping the lap check that
+# laps the most training tracks until one laps them all. Aalborg, CG1 and CG2 are
 # held out for testing. docs/racing.md ("Three-step returns with exploration that decays to 0.3
-# on 8 of 10 seeds") has what it gives; before 2026-12-25 this file had one-step returns and the
+# on 10 seeds") has what it gives; before 2026-12-25 this file had one-step returns and the
 # 0.1 noise floor (--n-step 1 --min-noise-scale 0.1 runs it as it was).
 reward: progress                           # the speed along the track, uncapped
 reward_center_penalty: 0.0
