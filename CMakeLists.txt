@@ -238,6 +238,7 @@ if(CATKIN_ENABLE_TESTING)
     test_train_order
     test_ddpg_equations
     test_td3
+    test_policy_average
     test_training_run
     test_arm_learning
     test_scr_protocol

@@ -7,6 +7,7 @@ actor_smoothness: 0.0
 twin_critics: false        # no TD3: one critic, no target smoothing, an actor step per critic step
 target_noise: 0.0
 policy_delay: 1
+policy_average_rate: 0.0  # the policy is the actor itself, as in the paper
 n_step: 1                  # one-step targets, as eq. 4
 brake_mapping: affine      # Table 3's brake from the actor's [-1, 1]
 pedals: both

@@ -24,6 +24,8 @@ twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5
 policy_delay: 2
+policy_average_rate: 0.0   # > 0: each member's policy is its actor averaged, average += this x (actor - average)
+                           # after every actor step; the online actor explores and learns (0: the actor itself)
 replay_capacity: 100000
 subsample_ratio: 0.5     # m/n of the m-out-of-n bootstrap; 1 = plain DDPG replay
 warmup_transitions: 1000

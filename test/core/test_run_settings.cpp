@@ -323,6 +323,7 @@ TEST(RunSettings, WrongValuesAreRefusedWithTheKeyAndWhereItCameFrom) {
   expectRefused("pedals", "left_foot", "must be both or one_foot");
   expectRefused("brake_pulse_probability", "1.5", "setting brake_pulse_probability (from --flag) must be in [0, 1]");
   expectRefused("n_step", "0", "setting n_step (from --flag) must be a positive integer");
+  expectRefused("policy_average_rate", "-0.001", "setting policy_average_rate (from --flag) must be in [0, 1]");
   expectRefused("actor_smoothness", "-1", "setting actor_smoothness (from --flag)");
   expectRefused("replay_capacity", "10", "(10) must be at least batch_size (64)");
   auto missing = std::make_shared<TextSettings>();

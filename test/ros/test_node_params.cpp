@@ -220,6 +220,8 @@ TEST(TorcsTrainerParams, RejectsWrongValues) {
                  "brake_pulse_steps must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_n_step:=0"}, "n_step must be a positive integer");
   expectRejected("trainer_node", "torcs_trainer", {"_policy_delay:=0"}, "policy_delay must be a positive integer");
+  expectRejected("trainer_node", "torcs_trainer", {"_policy_average_rate:=1.5"},
+                 "policy_average_rate must be in [0, 1]");
   expectRejected("trainer_node", "torcs_trainer", {"_target_noise:=-0.2"}, "target_noise must be >= 0");
   expectRejected("trainer_node", "torcs_trainer", {}, "track_angles must be 19 angles ascending in [-90, 90] degrees",
                  "", [](XmlRpc::XmlRpcValue& p) { p["track_angles"][9] = 1.0; });

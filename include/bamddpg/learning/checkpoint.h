@@ -43,6 +43,7 @@ struct CheckpointInfo {
   bool actors_only = false;
   bool twin_critics = false;
   bool has_run_state = false;
+  bool policy_average = false;  // a full checkpoint's members keep averaged actors
   // How the actors act, as settings (a TORCS policy's action repeat, pedals, gearbox and
   // observation: what the networks alone do not say); empty when the file does not say.
   SettingsList policy;
@@ -57,7 +58,8 @@ struct CheckpointInfo {
 void saveCheckpoint(const std::string& path, const Ensemble& ensemble, const CentralReplay* replay = nullptr,
                     const std::string* run_state = nullptr);
 
-// Writes only the members' actors: enough to act and aggregate, not to go on training; with the
+// Writes only the members' policies (their averaged actors where they keep them, else their
+// actors): enough to act and aggregate, not to go on training; with the
 // `policy` they act with, so that a driver needs nothing but the file.
 void saveActors(const std::string& path, const Ensemble& ensemble, const SettingsList& policy = {});
 

@@ -48,6 +48,12 @@ struct DdpgConfig {
   double target_noise_clip = 0.5;
   // The actor and its target take one step (eq. 5, 6) per policy_delay critic steps.
   int policy_delay = 1;
+  // Polyak averaging of the actor for the member's policy: after every actor step
+  // average += rate * (actor - average), and the average is what act() and the saved actors
+  // drive. The online actor still explores and learns, so training is the same with or without
+  // it; the average smooths the policy's swings between successive lap checks. 0: no average,
+  // act() is the online actor.
+  double policy_average_rate = 0.0;
 
   MlpShape actorShape() const;
   MlpShape criticShape() const;
@@ -80,8 +86,11 @@ class DdpgMember {
   // Initialises actor and critic from `seed` and copies them into the targets.
   DdpgMember(const DdpgConfig& config, uint64_t seed);
 
-  // Deterministic policy mu(s) for one state. Uses a private buffer: one caller at a time.
+  // The member's policy for one state: the averaged actor when policy_average_rate > 0, else
+  // mu(s). Uses a private buffer: one caller at a time (with actOnline()).
   void act(const Scalar* state, Scalar* action);
+  // The online actor mu(s), which explores in training and learns.
+  void actOnline(const Scalar* state, Scalar* action);
 
   // The buffers of one update. Any member of the same shape can use them: a worker thread keeps
   // one and lends it to whichever member it updates, so the buffers stay in cache and a member
@@ -128,6 +137,10 @@ class DdpgMember {
   const DdpgConfig& config() const { return config_; }
   Net& actor() { return actor_; }
   Net& actorTarget() { return actor_target_; }
+  // The policy act() drives (and actor files hold): the average when kept, else the actor.
+  Net& policy() { return policy_average_ ? *policy_average_ : actor_; }
+  const Net& policy() const { return policy_average_ ? *policy_average_ : actor_; }
+  bool hasPolicyAverage() const { return policy_average_ != nullptr; }
   Net& critic() { return critic_; }
   Net& criticTarget() { return critic_target_; }
   const Net& actor() const { return actor_; }
@@ -169,6 +182,7 @@ class DdpgMember {
   Net actor_, actor_target_, critic_, critic_target_;
   Adam<Scalar> actor_optimizer_, critic_optimizer_;
   std::unique_ptr<Critic> twin_;
+  std::unique_ptr<Net> policy_average_;  // policy_average_rate > 0 only
 
   Net::Workspace act_ws_;  // batch of one, for acting
   std::vector<Index> slots_;

@@ -53,8 +53,11 @@ class Ensemble {
 
   // Blocks until member i's submitted updates have finished (act() does so itself).
   void waitForMember(int i) const;
-  // Subpolicy i: mu_i(s), after member i's submitted updates.
+  // Subpolicy i: member i's policy (its averaged actor when kept, else mu_i(s)), after its
+  // submitted updates.
   void act(int member, const Scalar* state, Scalar* action);
+  // Member i's online actor mu_i(s), the one that explores in training.
+  void actOnline(int member, const Scalar* state, Scalar* action);
   // The final policy mu(s) = mean of mu_i(s), and optionally the members' spread (population
   // standard deviation per action dimension). The members act on `act_threads` threads; the
   // helper threads start with the first call.

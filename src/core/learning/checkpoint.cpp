@@ -26,7 +26,9 @@ constexpr uint32_t kFlagActorsOnly = 2u;
 constexpr uint32_t kFlagTwinCritics = 4u;
 constexpr uint32_t kFlagRunState = 8u;
 constexpr uint32_t kFlagPolicy = 16u;
-constexpr uint32_t kKnownFlags = kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState | kFlagPolicy;
+constexpr uint32_t kFlagPolicyAverage = 32u;
+constexpr uint32_t kKnownFlags =
+    kFlagReplay | kFlagActorsOnly | kFlagTwinCritics | kFlagRunState | kFlagPolicy | kFlagPolicyAverage;
 constexpr size_t kMaxRunStateBytes = size_t{1} << 28;
 // The most steps a stored transition may span (n_step is far below it).
 constexpr int kMaxRecordSteps = 1 << 20;
@@ -52,6 +54,7 @@ struct StagedMember {
   StagedAdam actor_adam, critic_adam;
   std::vector<Scalar> twin, twin_target;
   StagedAdam twin_adam;
+  std::vector<Scalar> policy_average;
   Rng rng;
 };
 
@@ -115,11 +118,13 @@ uint32_t readFlags(Reader& r, CheckpointInfo& info) {
   info.actors_only = (flags & kFlagActorsOnly) != 0;
   info.twin_critics = (flags & kFlagTwinCritics) != 0;
   info.has_run_state = (flags & kFlagRunState) != 0;
+  info.policy_average = (flags & kFlagPolicyAverage) != 0;
   if (flags & ~kKnownFlags) r.fail("unknown flags " + std::to_string(flags));
   if ((flags & kFlagPolicy) != 0 && info.version < 4) r.fail("invalid flags (a policy before version 4)");
   if (info.has_run_state && info.version < 2) r.fail("invalid flags (a run state in a version 1 file)");
   if (info.has_replay && info.actors_only) r.fail("invalid flags (a replay buffer without critics)");
   if (info.twin_critics && (info.actors_only || info.version < 2)) r.fail("invalid flags (twin critics)");
+  if (info.policy_average && info.actors_only) r.fail("invalid flags (a policy average in an actors file)");
   return flags;
 }
 
@@ -226,11 +231,15 @@ std::string describe(const MlpShape& shape) {
 
 namespace {
 
+// An actors file holds each member's policy (its averaged actor when it keeps one): what drives.
 void putMembers(Writer& w, const Ensemble& ensemble, bool actors_only, bool twins) {
   for (int i = 0; i < ensemble.size(); ++i) {
     const DdpgMember& m = ensemble.member(i);
+    if (actors_only) {
+      putVector(w, m.policy().params());
+      continue;
+    }
     putVector(w, m.actor().params());
-    if (actors_only) continue;
     putVector(w, m.actorTarget().params());
     putVector(w, m.critic().params());
     putVector(w, m.criticTarget().params());
@@ -241,6 +250,7 @@ void putMembers(Writer& w, const Ensemble& ensemble, bool actors_only, bool twin
       putVector(w, m.twinCriticTarget().params());
       putAdam(w, m.twinCriticOptimizer());
     }
+    if (m.hasPolicyAverage()) putVector(w, m.policy().params());
     w.putEngine(m.rng());
   }
 }
@@ -283,9 +293,10 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
   for (char c : kMagic) w.put<char>(c);
   w.put<uint32_t>(kCheckpointVersion);
   const bool twins = !actors_only && ensemble.config().member.twin_critics;
+  const bool average = !actors_only && ensemble.config().member.policy_average_rate > 0.0;
   w.put<uint32_t>((replay != nullptr ? kFlagReplay : 0u) | (actors_only ? kFlagActorsOnly : 0u) |
                   (twins ? kFlagTwinCritics : 0u) | (run_state != nullptr ? kFlagRunState : 0u) |
-                  (policy.empty() ? 0u : kFlagPolicy));
+                  (policy.empty() ? 0u : kFlagPolicy) | (average ? kFlagPolicyAverage : 0u));
   w.put<int32_t>(ensemble.size());
   w.put<int32_t>(ensemble.stateSize());
   w.put<int32_t>(ensemble.actionSize());
@@ -417,6 +428,11 @@ void checkFits(Reader& r, const CheckpointInfo& info, const Ensemble& ensemble, 
     r.fail(info.twin_critics ? "holds twin critics, the ensemble's members have one critic each"
                              : "holds one critic per member, the ensemble's members have twin critics");
   }
+  const bool wants_average = expected.policy_average_rate > 0.0;
+  if (!info.actors_only && info.policy_average != wants_average) {
+    r.fail(info.policy_average ? "holds averaged actors, the ensemble's members keep none (policy_average_rate 0)"
+                               : "holds no averaged actors, the ensemble's members keep one (policy_average_rate > 0)");
+  }
   if (wants_replay && !info.has_replay) r.fail("holds no replay buffer");
   if (wants_run_state && !info.has_run_state) r.fail("holds no run state (not a training run's checkpoint)");
 }
@@ -440,6 +456,7 @@ std::vector<StagedMember> readMembers(Reader& r, const CheckpointInfo& info, con
       s.twin_target = r.getArray<Scalar>(critic_size);
       s.twin_adam = getAdam(r, critic_size);
     }
+    if (info.policy_average) s.policy_average = r.getArray<Scalar>(actor_size);
     s.rng = r.getEngine<Rng>();
   }
   return members;
@@ -530,6 +547,7 @@ void installMembers(Ensemble& ensemble, const std::vector<StagedMember>& members
     assign(m.actor().params(), s.actor);
     if (info.actors_only) {
       assign(m.actorTarget().params(), s.actor);
+      if (m.hasPolicyAverage()) assign(m.policy().params(), s.actor);
       continue;
     }
     assign(m.actorTarget().params(), s.actor_target);
@@ -542,6 +560,7 @@ void installMembers(Ensemble& ensemble, const std::vector<StagedMember>& members
       assign(m.twinCriticTarget().params(), s.twin_target);
       assign(m.twinCriticOptimizer(), s.twin_adam);
     }
+    if (info.policy_average) assign(m.policy().params(), s.policy_average);
     m.rng() = s.rng;
   }
 }

@@ -45,6 +45,9 @@ void DdpgConfig::validate() const {
     fail("target_noise_clip " + std::to_string(target_noise_clip) + " is not a finite value >= 0");
   }
   if (policy_delay < 1) fail("policy_delay " + std::to_string(policy_delay) + " is below 1");
+  if (!(policy_average_rate >= 0.0 && policy_average_rate <= 1.0)) {
+    fail("policy_average_rate " + std::to_string(policy_average_rate) + " is outside [0, 1] (0: no average)");
+  }
   actorShape().validate("ddpg: actor");
   criticShape().validate("ddpg: critic");
   actor_optimizer.validate("ddpg: actor_optimizer");
@@ -80,13 +83,20 @@ DdpgMember::DdpgMember(const DdpgConfig& config, uint64_t seed)
     twin_ = std::make_unique<Critic>(
         Critic{std::move(twin), std::move(target), Adam<Scalar>(critic_.numParams(), config_.critic_optimizer)});
   }
+  if (config_.policy_average_rate > 0.0) policy_average_ = std::make_unique<Net>(actor_);
 }
 
-void DdpgMember::act(const Scalar* state, Scalar* action) {
-  act_ws_.input() = Eigen::Map<const Matrix>(state, config_.state_size, 1);
-  actor_.forward(act_ws_);
-  Eigen::Map<Matrix>(action, config_.action_size, 1) = act_ws_.output();
+namespace {
+void actWith(DdpgMember::Net& net, DdpgMember::Net::Workspace& ws, const Scalar* state, Scalar* action) {
+  ws.input() = Eigen::Map<const Matrix>(state, ws.input().rows(), 1);
+  net.forward(ws);
+  Eigen::Map<Matrix>(action, ws.output().rows(), 1) = ws.output();
 }
+}  // namespace
+
+void DdpgMember::act(const Scalar* state, Scalar* action) { actWith(policy(), act_ws_, state, action); }
+
+void DdpgMember::actOnline(const Scalar* state, Scalar* action) { actWith(actor_, act_ws_, state, action); }
 
 void DdpgMember::stage(const ReplayBuffer& replay, const BootstrapSampler& sampler, int member_index, int slot) {
   checkReplay(replay, sampler);
@@ -244,6 +254,10 @@ void DdpgMember::actorStep(UpdateStats& stats, LearnScratch& x) {
                   static_cast<Scalar>(config_.actor_preactivation_penalty));
   if (config_.actor_smoothness > 0.0) x.actor_grads += x.actor_next_grads;
   actor_optimizer_.step(actor_.params(), x.actor_grads, actor_target_.params(), static_cast<Scalar>(config_.tau));
+  if (policy_average_) {
+    const auto rate = static_cast<Scalar>(config_.policy_average_rate);
+    policy_average_->params() += rate * (actor_.params() - policy_average_->params());
+  }
 }
 
 // The gradient of lambda * mean |mu(s) - mu(s')|^2: into dLoss/dmu(s) for the pass on s, and

@@ -94,6 +94,11 @@ void Ensemble::act(int member_index, const Scalar* state, Scalar* action) {
   member(member_index).act(state, action);
 }
 
+void Ensemble::actOnline(int member_index, const Scalar* state, Scalar* action) {
+  checkMember(member_index);
+  member(member_index).actOnline(state, action);
+}
+
 int Ensemble::actThreads() const {
   if (config_.act_threads > 0) return std::min(config_.act_threads, size());
   const size_t bytes = static_cast<size_t>(members_.front()->actor().numParams()) * sizeof(Scalar) * members_.size();

@@ -136,7 +136,7 @@ class Exploration {
   // a_t = mu_i(s_t) + N_t, kept inside the action bounds. Touches only r and its member, so
   // environments bound to different members may act at the same time.
   void act(Ensemble& ensemble, Rollout& r) const {
-    ensemble.act(r.record.member, r.state.data(), r.action.data());
+    ensemble.actOnline(r.record.member, r.state.data(), r.action.data());
     r.action = (r.action + r.noise).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
     if (r.pulse_left > 0) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.pulse_value);
     if (r.brake_released) r.action[config_.gated_dimension] = static_cast<Scalar>(config_.gate_released_value);

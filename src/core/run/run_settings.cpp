@@ -52,6 +52,7 @@ void learning(SettingsList& s, const EnsembleConfig& e, const ReplayConfig& r, c
                      {"target_noise", settingText(m.target_noise)},
                      {"target_noise_clip", settingText(m.target_noise_clip)},
                      {"policy_delay", std::to_string(m.policy_delay)},
+                     {"policy_average_rate", settingText(m.policy_average_rate)},
                      {"replay_capacity", std::to_string(r.capacity)},
                      {"subsample_ratio", settingText(r.subsample_ratio)},
                      {"warmup_transitions", std::to_string(t.warmup_transitions)},
@@ -89,6 +90,7 @@ void readLearning(const SettingsReader& settings, EnsembleConfig& ensemble, Repl
   m.target_noise = settings.nonNegative("target_noise");
   m.target_noise_clip = settings.nonNegative("target_noise_clip");
   m.policy_delay = settings.positiveInt("policy_delay");
+  m.policy_average_rate = settings.inRange("policy_average_rate", 0.0, 1.0);
   replay.capacity = settings.positiveInt("replay_capacity");
   replay.subsample_ratio = settings.get<double>("subsample_ratio", inUnitInterval, "in (0, 1] (m/n)");
   train.episodes = settings.nonNegativeInt("episodes");
