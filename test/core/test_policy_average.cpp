@@ -2,10 +2,10 @@
 // which drives and is saved, while the online actor explores and learns exactly as without it.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 #include "bamddpg/learning/checkpoint.h"
 #include "bamddpg/learning/train.h"
