@@ -140,7 +140,13 @@ TEST_F(PolicyAverageFile, ARunsCheckpointKeepsTheAverageAndActorsFilesHoldIt) {
   fill(replay);
   for (int step = 0; step < 4; ++step) trained.updateAll(replay);
   saveCheckpoint(path_, trained, &replay);
-  EXPECT_TRUE(inspectCheckpoint(path_).policy_average);
+  const CheckpointInfo info = inspectCheckpoint(path_);
+  EXPECT_TRUE(info.policy_average);
+  EXPECT_EQ(info.policy_average_rate, 0.1);
+  // A driver builds its ensemble from the file alone: it keeps and drives the averages.
+  Ensemble driven(ensembleConfigFor(info));
+  loadCheckpoint(path_, driven);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(driven.member(i).policy().params(), trained.member(i).policy().params()) << i;
 
   EnsembleConfig other = smallEnsemble(0.1);
   other.seed = 8;

@@ -43,7 +43,8 @@ struct CheckpointInfo {
   bool actors_only = false;
   bool twin_critics = false;
   bool has_run_state = false;
-  bool policy_average = false;  // a full checkpoint's members keep averaged actors
+  bool policy_average = false;       // a full checkpoint's members keep averaged actors ...
+  double policy_average_rate = 0.0;  // ... at this rate (so ensembleConfigFor builds members that do)
   // How the actors act, as settings (a TORCS policy's action repeat, pedals, gearbox and
   // observation: what the networks alone do not say); empty when the file does not say.
   SettingsList policy;

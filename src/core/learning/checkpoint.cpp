@@ -209,6 +209,10 @@ CheckpointInfo readHeader(Reader& r, const std::vector<uint8_t>& bytes, const st
   info.actor = r.getShape();
   info.critic = r.getShape();
   if ((flags & kFlagPolicy) != 0) info.policy = getPolicy(r);
+  if (info.policy_average) {
+    info.policy_average_rate = r.get<double>();
+    if (!(info.policy_average_rate > 0.0 && info.policy_average_rate <= 1.0)) r.fail("invalid policy average rate");
+  }
   // An ensemble is built from the sizes in the header: they must be the networks' own ends.
   const std::vector<int>& actor = info.actor.layer_sizes;
   const std::vector<int>& critic = info.critic.layer_sizes;
@@ -303,6 +307,7 @@ void writeCheckpoint(const std::string& path, const Ensemble& ensemble, const Ce
   w.putShape(ensemble.config().member.actorShape());
   w.putShape(ensemble.config().member.criticShape());
   if (!policy.empty()) putPolicy(w, policy);
+  if (average) w.put<double>(ensemble.config().member.policy_average_rate);
   putMembers(w, ensemble, actors_only, twins);
   if (replay != nullptr) putReplay(w, *replay, path);
   if (run_state != nullptr) {
@@ -401,6 +406,7 @@ EnsembleConfig ensembleConfigFor(const CheckpointInfo& info) {
   config.member.critic_hidden.assign(info.critic.layer_sizes.begin() + 1, info.critic.layer_sizes.end() - 1);
   config.member.actor_output = info.actor.output_activation;
   config.member.twin_critics = info.twin_critics;
+  config.member.policy_average_rate = info.policy_average_rate;
   return config;
 }
 
